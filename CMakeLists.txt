@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(amc VERSION 0.1.0 LANGUAGES CXX)
+
+# Adaptive real-time nonlinear MPC over DDS. See README.md and DESIGN notes in docs/.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Every executable lands in build/bin, every library in build/lib.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(AMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AMC_UNIT_TESTS_ONLY "Build only the libraries and unit tests (the sanitizer pass)" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(AMC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(tinyxml2 REQUIRED)   # comes with libfastrtps-dev; used to locate errors in DDS profiles
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the shipped configuration lives; binaries fall back to it when no path is given.
+set(AMC_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
+
+include(CTest)
+include(Catch)
+
+add_subdirectory(idl)
+add_subdirectory(components)
+add_subdirectory(rt_loop)
+add_subdirectory(supervisor)
+if(BUILD_TESTING)
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,280 @@
+// The DDS layer: one Participant per process, typed writers and readers over
+// the generated types, QoS only by profile name (config/dds/profiles.xml).
+//
+//   amc::dds::Participant p(settings, "amc-mpc");
+//   auto status = p.writer(amc::dds::topics::mpc_status);
+//   auto state  = p.latest_reader(amc::dds::topics::state);
+//   ...
+//   if (state.take_new(x)) { ... }      // lock-free, on any one thread
+//
+// Writers and readers must be destroyed before their participant (declare
+// them after it). Destroying the participant removes its shared-memory files.
+#pragma once
+
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <thread>
+
+#include "amc/common/latest_value.hpp"
+#include "amc/dds/topics.hpp"
+#include "amc/dds/types.hpp"
+
+namespace amc::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+struct DdsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Settings {
+  int domain_id = 0;
+  std::string robot;                       // key of every sample this participant writes
+  std::string topic_prefix = "amc";        // topic "state" is "<prefix>/state" on the wire
+  std::filesystem::path profiles_file;     // Fast DDS XML profiles
+  std::string participant_profile = "amc_loopback";
+};
+
+// Loads a Fast DDS XML profiles file into the process (once per path).
+// Throws DdsError naming the file when it is missing or malformed.
+void load_profiles(const std::filesystem::path& file);
+
+// CLOCK_MONOTONIC in nanoseconds: the stamp of every AMC message.
+std::uint64_t monotonic_ns();
+
+template <class T> class Writer;
+template <class T> class LatestReader;
+template <class T> class SampleReader;
+
+class Participant {
+ public:
+  // `listener` (optional, outliving the participant) hears discovery events.
+  Participant(Settings settings, std::string_view name, fdds::DomainParticipantListener* listener = nullptr);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  const Settings& settings() const { return settings_; }
+  std::string topic_name(std::string_view topic) const;
+
+  template <class T> Writer<T> writer(const TopicDef<T>& def) { return Writer<T>(*this, def); }
+  // Newest sample of the configured robot, lock-free for one consumer thread.
+  template <class T> LatestReader<T> latest_reader(const TopicDef<T>& def) { return LatestReader<T>(*this, def); }
+  // Every sample in order (commands), polled by the caller.
+  template <class T> SampleReader<T> sample_reader(const TopicDef<T>& def) { return SampleReader<T>(*this, def); }
+
+  fdds::DomainParticipant* native() { return participant_; }
+
+  // Used by Writer/Reader: the topic (created once, type registered once).
+  template <class T>
+  fdds::Topic* topic(std::string_view name) {
+    return topic_impl(name, [] { return fdds::TypeSupport(new typename TypeSupportOf<T>::type()); });
+  }
+  fdds::DataWriter* create_writer(fdds::Topic* topic, std::string_view profile);
+  fdds::DataReader* create_reader(fdds::Topic* topic, std::string_view profile, fdds::DataReaderListener* listener);
+  void delete_writer(fdds::DataWriter* w);
+  void delete_reader(fdds::DataReader* r);
+
+ private:
+  template <class MakeType>
+  fdds::Topic* topic_impl(std::string_view name, MakeType make_type);
+  fdds::Topic* find_or_create_topic(const std::string& full_name, fdds::TypeSupport type);
+
+  Settings settings_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;  // topic map; entity creation happens at start-up, not in loops
+  std::map<std::string, fdds::Topic*, std::less<>> topics_;
+};
+
+template <class MakeType>
+fdds::Topic* Participant::topic_impl(std::string_view name, MakeType make_type) {
+  const std::string full = topic_name(name);
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = topics_.find(full); it != topics_.end()) return it->second;
+  }
+  return find_or_create_topic(full, make_type());
+}
+
+// Waits until `count()` reaches n or the timeout passes.
+template <class CountFn>
+bool wait_until_count(CountFn count, std::size_t n, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (count() < n) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+template <class T>
+class Writer {
+ public:
+  Writer(Participant& p, const TopicDef<T>& def)
+      : participant_(&p), writer_(p.create_writer(p.topic<T>(def.name), def.profile)) {}
+  ~Writer() {
+    if (writer_) participant_->delete_writer(writer_);
+  }
+  Writer(Writer&& o) noexcept : participant_(o.participant_), writer_(o.writer_), seq_(o.seq_) { o.writer_ = nullptr; }
+  Writer& operator=(Writer&&) = delete;
+  Writer(const Writer&) = delete;
+
+  // Stamps the header (robot, next sequence number, and now when stamp_ns is
+  // 0) and writes. False if DDS refused the sample.
+  bool write(T& sample) {
+    sample.robot(participant_->settings().robot);
+    sample.seq(++seq_);
+    if (sample.stamp_ns() == 0) sample.stamp_ns(monotonic_ns());
+    return writer_->write(&sample);
+  }
+
+  std::size_t matched() const {
+    fdds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return static_cast<std::size_t>(st.current_count);
+  }
+  bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const {
+    return wait_until_count([this] { return matched(); }, n, timeout);
+  }
+  std::uint64_t written() const { return seq_; }
+
+ private:
+  Participant* participant_;
+  fdds::DataWriter* writer_;
+  std::uint64_t seq_ = 0;
+};
+
+namespace detail {
+template <class T>
+std::size_t reader_matched(fdds::DataReader* r) {
+  fdds::SubscriptionMatchedStatus st;
+  r->get_subscription_matched_status(st);
+  return static_cast<std::size_t>(st.current_count);
+}
+template <class Name>  // std::string or the generated fixed_string
+bool robot_matches(const std::string& wanted, const Name& got) {
+  return wanted.empty() || wanted == got.c_str();
+}
+}  // namespace detail
+
+// Delivers the newest sample of the participant's robot (all robots when the
+// robot is empty) from DDS's receive threads to one consumer thread. The
+// consumer's take_new() is an atomic exchange and a copy, no lock.
+template <class T>
+class LatestReader {
+  struct Listener : fdds::DataReaderListener {
+    std::string robot;
+    LatestValue<T> latest;
+    T scratch;
+    std::atomic<std::uint64_t> received{0};
+    void on_data_available(fdds::DataReader* reader) override {
+      latest.produce([&](T& slot) {
+        bool got = false;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&scratch, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data || !detail::robot_matches(robot, scratch.robot())) continue;
+          std::swap(slot, scratch);
+          got = true;
+          received.fetch_add(1, std::memory_order_relaxed);
+        }
+        return got;
+      });
+    }
+  };
+
+ public:
+  LatestReader(Participant& p, const TopicDef<T>& def) : participant_(&p), listener_(std::make_unique<Listener>()) {
+    listener_->robot = p.settings().robot;
+    reader_ = p.create_reader(p.topic<T>(def.name), def.profile, listener_.get());
+  }
+  ~LatestReader() {
+    if (reader_) participant_->delete_reader(reader_);
+  }
+  LatestReader(LatestReader&& o) noexcept
+      : participant_(o.participant_), listener_(std::move(o.listener_)), reader_(o.reader_) {
+    o.reader_ = nullptr;
+  }
+  LatestReader(const LatestReader&) = delete;
+
+  // Copies the newest sample into `out` if one arrived since the last call.
+  bool take_new(T& out) { return listener_->latest.take_new(out); }
+  // Brings in the newest sample if any; front() then refers to it without a copy.
+  bool update() { return listener_->latest.update(); }
+  const T& front() const { return listener_->latest.front(); }
+  bool has_value() const { return listener_->latest.has_value(); }
+  std::uint64_t received() const { return listener_->received.load(std::memory_order_relaxed); }
+
+  std::size_t matched() const { return detail::reader_matched<T>(reader_); }
+  bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const {
+    return wait_until_count([this] { return matched(); }, n, timeout);
+  }
+  fdds::DataReader* native() { return reader_; }
+
+ private:
+  Participant* participant_;
+  std::unique_ptr<Listener> listener_;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+// Every sample of the participant's robot, in order, for commands and logs.
+template <class T>
+class SampleReader {
+ public:
+  SampleReader(Participant& p, const TopicDef<T>& def)
+      : participant_(&p), robot_(p.settings().robot),
+        reader_(p.create_reader(p.topic<T>(def.name), def.profile, nullptr)) {}
+  ~SampleReader() {
+    if (reader_) participant_->delete_reader(reader_);
+  }
+  SampleReader(SampleReader&& o) noexcept : participant_(o.participant_), robot_(std::move(o.robot_)), reader_(o.reader_) {
+    o.reader_ = nullptr;
+  }
+  SampleReader(const SampleReader&) = delete;
+
+  // The next unread sample, if any (non-blocking).
+  bool take(T& out) {
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data && detail::robot_matches(robot_, out.robot())) return true;
+    }
+    return false;
+  }
+  // Blocks until a sample is unread or the timeout passes.
+  bool wait(std::chrono::milliseconds timeout) {
+    return reader_->wait_for_unread_message(
+        eprosima::fastrtps::Duration_t(static_cast<double>(timeout.count()) / 1000.0));
+  }
+  std::size_t matched() const { return detail::reader_matched<T>(reader_); }
+  bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const {
+    return wait_until_count([this] { return matched(); }, n, timeout);
+  }
+  fdds::DataReader* native() { return reader_; }
+
+ private:
+  Participant* participant_;
+  std::string robot_;
+  fdds::DataReader* reader_;
+};
+
+}  // namespace amc::dds

@@ -1,0 +1,1 @@
+# rt_loop: arrives with the running-system issues.

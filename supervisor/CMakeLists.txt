@@ -1,0 +1,1 @@
+# supervisor: arrives with the running-system issues.

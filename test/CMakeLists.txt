@@ -1,0 +1,41 @@
+# amc_add_test(NAME <target> SOURCES ... LIBS ... [LABEL unit|integration] [SERIAL])
+# One Catch2 executable per area; every TEST_CASE becomes its own ctest test.
+# Tests labelled "unit" also run in the ASan/UBSan pass.
+function(amc_add_test)
+  cmake_parse_arguments(T "SERIAL" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  if(AMC_UNIT_TESTS_ONLY AND NOT T_LABEL STREQUAL "unit")
+    return()
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE amc_test_main ${T_LIBS})
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm
+  endif()
+  catch_discover_tests(${T_NAME}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    PROPERTIES LABELS ${T_LABEL} RUN_SERIAL ${serial}
+    TEST_PREFIX "${T_NAME}: ")
+endfunction()
+
+# Catch2's main, compiled once.
+add_library(amc_test_main STATIC test_main.cpp)
+target_link_libraries(amc_test_main PUBLIC Catch2::Catch2)
+# GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s <regex>
+# (used by Catch2's runner) when built with the sanitizers; not our code.
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+target_compile_definitions(amc_test_main PUBLIC AMC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_subdirectory(common)
+add_subdirectory(config)
+add_subdirectory(idl)
+add_subdirectory(dds)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/model/CMakeLists.txt)
+  add_subdirectory(model)
+endif()
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_subdirectory(bench)
+endif()

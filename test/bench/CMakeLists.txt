@@ -1,0 +1,1 @@
+# Benchmarks: binaries that print tables (not tests).

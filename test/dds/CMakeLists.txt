@@ -1,0 +1,10 @@
+amc_add_test(NAME test_dds SOURCES dds_test.cpp LIBS amc_dds)
+if(NOT AMC_UNIT_TESTS_ONLY)
+  # A second process for the tests to talk to.
+  add_executable(test_dds_peer dds_peer.cpp)
+  target_link_libraries(test_dds_peer PRIVATE amc_dds)
+  target_compile_definitions(test_dds_peer PRIVATE AMC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  amc_add_test(NAME test_dds_process SOURCES dds_process_test.cpp LIBS amc_dds LABEL integration SERIAL)
+  target_compile_definitions(test_dds_process PRIVATE AMC_DDS_PEER="$<TARGET_FILE:test_dds_peer>")
+  add_dependencies(test_dds_process test_dds_peer)
+endif()
