@@ -1,5 +1,5 @@
 // DDS between two processes on the default profile, and clean shutdown:
-// the peer exits 0 promptly on SIGINT and leaves nothing in /dev/shm.
+// the peer exits 0 promptly on SIGINT or SIGTERM and leaves nothing in /dev/shm.
 #include <catch2/catch.hpp>
 
 #include <signal.h>
@@ -53,10 +53,10 @@ struct Peer {
     while (::read(out, &c, 1) == 1 && c != '\n') line.push_back(c);
     return line;
   }
-  // SIGINT, then wait; returns the exit status (-1 if it did not exit within `limit`).
-  int interrupt(std::chrono::milliseconds limit, std::chrono::milliseconds* took) {
+  // Sends `sig`, then waits; returns the exit status (-1 if it did not exit within `limit`).
+  int stop(int sig, std::chrono::milliseconds limit, std::chrono::milliseconds* took) {
     const auto start = std::chrono::steady_clock::now();
-    kill(pid, SIGINT);
+    kill(pid, sig);
     int status = 0;
     while (std::chrono::steady_clock::now() - start < limit) {
       if (waitpid(pid, &status, WNOHANG) == pid) {
@@ -106,7 +106,7 @@ TEST_CASE("a second process publishes state to this one and shuts down cleanly",
       REQUIRE(fresh == 20);
     }
     std::chrono::milliseconds took{};
-    REQUIRE(peer.interrupt(2000ms, &took) == 0);
+    REQUIRE(peer.stop(SIGINT, 2000ms, &took) == 0);
     INFO("peer exited " << took.count() << " ms after SIGINT");
     CHECK(took < 2000ms);
   }
@@ -118,7 +118,7 @@ TEST_CASE("a second process publishes state to this one and shuts down cleanly",
   REQUIRE(left.empty());
 }
 
-TEST_CASE("this process publishes state to a second one", "[dds][process]") {
+TEST_CASE("this process publishes state to a second one, which SIGTERM stops cleanly", "[dds][process]") {
   const auto shm_before = fastdds_shm_files();
   {
     Peer peer(121, "subscribe");
@@ -137,7 +137,7 @@ TEST_CASE("this process publishes state to a second one", "[dds][process]") {
       std::this_thread::sleep_for(100ms);  // let the last samples land before the peer is stopped
     }
     std::chrono::milliseconds took{};
-    REQUIRE(peer.interrupt(2000ms, &took) == 0);
+    REQUIRE(peer.stop(SIGTERM, 2000ms, &took) == 0);
     const std::string report = peer.read_line();
     unsigned long long received = 0, last = 0;
     REQUIRE(std::sscanf(report.c_str(), "received %llu last_seq %llu", &received, &last) == 2);

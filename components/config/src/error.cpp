@@ -7,11 +7,15 @@ namespace amc::config {
 namespace {
 std::string compose(const std::string& file, int line, int column, const std::string& key,
                     const std::string& problem) {
+  // Appends one piece at a time: GCC 12 warns falsely (-Wrestrict) on
+  // `":" + std::to_string(n)` in optimized builds.
   std::string text = file;
-  if (line > 0) text += ":" + std::to_string(line) + ":" + std::to_string(column);
-  text += ": ";
-  if (!key.empty()) text += key + ": ";
-  text += problem;
+  if (line > 0) {
+    text.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
+  }
+  text.append(": ");
+  if (!key.empty()) text.append(key).append(": ");
+  text.append(problem);
   return text;
 }
 }  // namespace
