@@ -1,1 +1,5 @@
 # Benchmarks: binaries that print tables (not tests).
+if(TARGET amc_shm)
+  add_executable(amc-bench-shm bench_shm.cpp)
+  target_link_libraries(amc-bench-shm PRIVATE amc_shm)
+endif()

@@ -1,0 +1,8 @@
+amc_add_test(NAME test_shm SOURCES gain_schedule_test.cpp hardware_port_test.cpp LIBS amc_shm)
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_executable(test_shm_peer shm_peer.cpp)
+  target_link_libraries(test_shm_peer PRIVATE amc_shm)
+  amc_add_test(NAME test_shm_process SOURCES shm_process_test.cpp LIBS amc_shm LABEL integration)
+  target_compile_definitions(test_shm_process PRIVATE AMC_SHM_PEER="$<TARGET_FILE:test_shm_peer>")
+  add_dependencies(test_shm_process test_shm_peer)
+endif()
