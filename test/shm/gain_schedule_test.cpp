@@ -15,24 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "shm_pattern.hpp"
 
 using namespace amc::shm;
 using amc::test::pattern_gain;
 using amc::test::pattern_state;
-
-// Counts allocations, to show that reading allocates nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -198,10 +187,19 @@ TEST_CASE("reading allocates nothing", "[shm]") {
   GainScheduleReader<10, 3> r(name, Interpolation::linear);
   publish(w, 3, kT0);
   ScheduleSample<10, 3> s;
-  const long before = g_allocations.load();
+  if (!amc::test::allocation_counting_available()) {
+    WARN("allocation counting is not available in sanitizer builds");
+    return;
+  }
+  // The counter must see an allocation, or the zero below proves nothing.
+  const long probe_before = amc::test::allocations();
+  int* volatile probe = new int(1);
+  delete probe;
+  REQUIRE(amc::test::allocations() == probe_before + 1);
+  const long before = amc::test::allocations();
   int ok = 0;
   for (int i = 0; i < 1000; ++i) ok += r.read(kT0 + std::uint64_t(i) * 1'000'000, s) == ReadStatus::ok;
-  CHECK(g_allocations.load() == before);
+  CHECK(amc::test::allocations() == before);
   CHECK(ok == 1000);
 }
 
