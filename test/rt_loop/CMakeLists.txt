@@ -1,0 +1,1 @@
+amc_add_test(NAME test_rt_loop SOURCES controller_test.cpp period_statistics_test.cpp LIBS amc_rt_loop amc_test_allocation_counter)
