@@ -28,6 +28,7 @@ target_link_libraries(amc_test_main PUBLIC Catch2::Catch2)
 # (used by Catch2's runner) when built with the sanitizers; not our code.
 set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 target_compile_definitions(amc_test_main PUBLIC AMC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(amc_test_main PUBLIC support)   # helpers every test may use
 
 # Counting global operator new, for tests proving a hot path does not allocate.
 add_library(amc_test_allocation_counter STATIC support/allocation_counter.cpp)

@@ -3,18 +3,15 @@
 #include <catch2/catch.hpp>
 
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <set>
 #include <string>
 #include <thread>
 
+#include "child_process.hpp"
 #include "dds_test_support.hpp"
 
-extern char** environ;
 using namespace std::chrono_literals;
 
 namespace {
@@ -29,60 +26,12 @@ std::set<std::string> fastdds_shm_files() {
   return out;
 }
 
-// A child process with its stdout on a pipe.
-struct Peer {
-  pid_t pid = -1;
-  int out = -1;
-  Peer(int domain, const char* mode) {
-    int fds[2];
-    REQUIRE(pipe(fds) == 0);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&fa, fds[0]);
-    const std::string d = std::to_string(domain);
-    char* argv[] = {const_cast<char*>(AMC_DDS_PEER), const_cast<char*>(d.c_str()), const_cast<char*>(mode), nullptr};
-    REQUIRE(posix_spawn(&pid, AMC_DDS_PEER, &fa, nullptr, argv, environ) == 0);
-    posix_spawn_file_actions_destroy(&fa);
-    close(fds[1]);
-    out = fds[0];
-  }
-  std::string read_line() {
-    std::string line;
-    char c;
-    while (::read(out, &c, 1) == 1 && c != '\n') line.push_back(c);
-    return line;
-  }
-  // Sends `sig`, then waits; returns the exit status (-1 if it did not exit within `limit`).
-  int stop(int sig, std::chrono::milliseconds limit, std::chrono::milliseconds* took) {
-    const auto start = std::chrono::steady_clock::now();
-    kill(pid, sig);
-    int status = 0;
-    while (std::chrono::steady_clock::now() - start < limit) {
-      if (waitpid(pid, &status, WNOHANG) == pid) {
-        *took = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(5ms);
-    }
-    return -1;
-  }
-  ~Peer() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-    if (out >= 0) close(out);
-  }
-};
-
 }  // namespace
 
 TEST_CASE("a second process publishes state to this one and shuts down cleanly", "[dds][process]") {
   const auto shm_before = fastdds_shm_files();
   {
-    Peer peer(120, "publish");
+    amc::test::ChildProcess peer(AMC_DDS_PEER, {"120", "publish"});
     REQUIRE(peer.read_line() == "ready");
     {
       amc::dds::Participant p(amc::test::dds_settings(120), "test");
@@ -121,7 +70,7 @@ TEST_CASE("a second process publishes state to this one and shuts down cleanly",
 TEST_CASE("this process publishes state to a second one, which SIGTERM stops cleanly", "[dds][process]") {
   const auto shm_before = fastdds_shm_files();
   {
-    Peer peer(121, "subscribe");
+    amc::test::ChildProcess peer(AMC_DDS_PEER, {"121", "subscribe"});
     REQUIRE(peer.read_line() == "ready");
     {
       amc::dds::Participant p(amc::test::dds_settings(121), "test");

@@ -5,8 +5,6 @@
 #include <catch2/catch.hpp>
 
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -16,9 +14,9 @@
 #include <thread>
 
 #include "amc/shm/gain_schedule.hpp"
+#include "child_process.hpp"
 #include "shm_pattern.hpp"
 
-extern char** environ;
 using namespace amc::shm;
 using namespace std::chrono_literals;
 
@@ -39,52 +37,13 @@ bool matches_pattern(const ScheduleSample<10, 3>& s) {
   return true;
 }
 
-struct Writer {
-  pid_t pid = -1;
-  int out = -1;
-  Writer(const std::vector<std::string>& args) {
-    int fds[2];
-    REQUIRE(pipe(fds) == 0);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&fa, fds[0]);
-    std::vector<char*> argv{const_cast<char*>(AMC_SHM_PEER)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    REQUIRE(posix_spawn(&pid, AMC_SHM_PEER, &fa, nullptr, argv.data(), environ) == 0);
-    posix_spawn_file_actions_destroy(&fa);
-    close(fds[1]);
-    out = fds[0];
-  }
-  std::string read_line() {
-    std::string line;
-    char c;
-    while (::read(out, &c, 1) == 1 && c != '\n') line.push_back(c);
-    return line;
-  }
-  int wait() {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  ~Writer() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-    if (out >= 0) close(out);
-  }
-};
-
 std::string segment_name(const char* what) { return "/amc_test_" + std::to_string(getpid()) + "_" + what; }
 
 }  // namespace
 
 TEST_CASE("10 million reads against a full-speed writer use no torn data", "[shm][stress]") {
   const std::string name = segment_name("stress");
-  Writer writer({"writer", name, "20"});
+  amc::test::ChildProcess writer(AMC_SHM_PEER, {"writer", name, "20"});
   REQUIRE(writer.read_line() == "ready 0");
   GainScheduleReader<10, 3> reader(name, Interpolation::zero_order_hold);
   ScheduleSample<10, 3> s;
@@ -111,7 +70,7 @@ TEST_CASE("10 million reads against a full-speed writer use no torn data", "[shm
       }
     }
   }
-  kill(writer.pid, SIGTERM);
+  writer.signal(SIGTERM);
   writer.wait();
   Segment::remove(name);
   INFO("reads " << reads << ", ok " << ok << ", last good " << last_good << ", other " << other << ", torn seen "
@@ -132,12 +91,12 @@ TEST_CASE("writers killed mid-write: the half-written slot is never used, the ne
   int kills = 0, mid_write = 0;
   std::unique_ptr<GainScheduleReader<10, 3>> reader;
   for (int round = 0; round < 25; ++round) {
-    Writer writer({"slow-writer", name});
+    amc::test::ChildProcess writer(AMC_SHM_PEER, {"slow-writer", name});
     REQUIRE(writer.read_line() == (round == 0 ? "ready 0" : "ready 1"));  // later writers take over
     if (!reader) reader = std::make_unique<GainScheduleReader<10, 3>>(name, Interpolation::zero_order_hold);
     REQUIRE(reader->writer_alive());
     std::this_thread::sleep_for(std::chrono::microseconds(pause_us(rng)));
-    kill(writer.pid, SIGKILL);
+    writer.signal(SIGKILL);
     writer.wait();
     ++kills;
     CHECK_FALSE(reader->writer_alive());
