@@ -1,4 +1,6 @@
 # Benchmarks: binaries that print tables (not tests).
+add_executable(amc-bench-model bench_model.cpp)
+target_link_libraries(amc-bench-model PRIVATE amc_model)
 if(TARGET amc_shm)
   add_executable(amc-bench-shm bench_shm.cpp)
   target_link_libraries(amc-bench-shm PRIVATE amc_shm)

@@ -1,0 +1,77 @@
+#pragma once
+
+// Full nonlinear 3D model of the ballbot Rezero (Neunert et al., Sec. IV-A):
+// two rigid bodies (ball, upper body), rolling without slip, no friction,
+// wheel and motor inertia neglected, motor torques as inputs.
+//
+// Conventions (fixed, so that results are comparable):
+//   state  x = [th_x dth_x th_y dth_y th_z dth_z phi_x dphi_x phi_y dphi_y]  (rad, rad/s)
+//   input  u = [tau_1 tau_2 tau_3]  motor torques (N m)
+//   body orientation R = Rz(th_z) Ry(th_y) Rx(th_x)
+//   ball centre (r_k phi_y, -r_k phi_x, r_k), ball angular velocity (dphi_x, dphi_y, 0) in world axes
+//   body CoM at R (0, 0, l) from the ball centre
+//   wheel i at azimuth beta_i = 0, 120, 240 deg about body z, zenith angle alpha:
+//     omega_i = (r_k / r_w) d_i^T (R^T omega_ball - omega_body),
+//     d_i = (-cos(alpha) cos(beta_i), -cos(alpha) sin(beta_i), sin(alpha))
+//   motor torques enter by virtual power, Q = (d omega / d dq)^T tau.
+// The equations M(q) ddq = Q - h with q = (phi_x, phi_y, th_x, th_y, th_z) are
+// derived by Lagrange in tools/model_gen/ballbot_gen.py (SymPy) and generated
+// into straight-line C++; A and B are exact:
+//   d ddq/dq = M^-1 (dQ/dq - dh/dq - dM/dq ddq), d ddq/d dq = M^-1 d(Q-h)/d dq, d ddq/d tau = M^-1 J_w^T.
+
+#include "amc/model/generated/ballbot_constants.hpp"
+#include "amc/model/model.hpp"
+
+namespace amc::model {
+
+// Default values: Rezero (the paper's robot). Field names equal the keys of
+// the [ballbot] table in config/robots/rezero.toml.
+struct BallbotParameters {
+  double ball_radius = 0.125;            // r_k (m)
+  double ball_mass = 2.65;               // m_k (kg)
+  double ball_inertia = 0.0166;          // I_k, isotropic (kg m^2)
+  double body_mass = 18.66;              // m_a (kg)
+  double body_com_height = 0.1956;       // l, ball centre to body CoM (m)
+  double body_inertia_x = 1.80;          // I_ax about the CoM, body x (kg m^2)
+  double body_inertia_y = 1.8037;        // I_ay about the CoM, body y (kg m^2)
+  double body_inertia_z = 0.166703;      // I_az about the CoM, body z (kg m^2)
+  double wheel_radius = 0.064;           // r_w omniwheel radius (m)
+  double wheel_zenith_angle_deg = 45.0;  // alpha (degrees)
+  double gravity = 9.81;                 // g (m/s^2)
+  double max_motor_torque = 10.0;        // |tau_i| limit, symmetric (N m); not used by f
+};
+
+class BallbotModel : public ModelTypes<10, 3> {
+ public:
+  // Named state indices (paper order).
+  struct Index {
+    static constexpr int theta_x = 0, theta_x_rate = 1;
+    static constexpr int theta_y = 2, theta_y_rate = 3;
+    static constexpr int theta_z = 4, theta_z_rate = 5;
+    static constexpr int phi_x = 6, phi_x_rate = 7;
+    static constexpr int phi_y = 8, phi_y_rate = 9;
+  };
+
+  BallbotModel() : BallbotModel(BallbotParameters{}) {}
+  // Derives the generated code's constants once (including cos/sin of alpha).
+  explicit BallbotModel(const BallbotParameters& parameters);
+
+  const BallbotParameters& parameters() const { return parameters_; }
+
+  void dynamics(const State& x, const Input& u, State& xdot) const;
+  void jacobians(const State& x, const Input& u, State& xdot, StateMatrix& A, InputMatrix& B) const;
+
+  // Kinetic plus potential energy (J); potential zero with both centres at
+  // ground level, so it is positive near upright.
+  double energy(const State& x) const;
+
+  // Omniwheel speeds omega_1..3 (rad/s), relative to the body; the motor power
+  // is tau^T omega, which is also dE/dt along f (tested).
+  Eigen::Vector3d wheelSpeeds(const State& x) const;
+
+ private:
+  BallbotParameters parameters_;
+  generated::ballbot::Constants constants_;  // raw + parameter-only subexpressions
+};
+
+}  // namespace amc::model

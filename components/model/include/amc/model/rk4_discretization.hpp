@@ -1,0 +1,121 @@
+#pragma once
+
+// Fixed-step RK4 discretization x_{k+1} = F(x_k, u_k) of any DynamicsModel,
+// with u held constant over the step (zero-order hold), and the exact
+// Jacobians of F by the chain rule through the four stages:
+//   k1 = f(x, u)                 K1 = A1                     L1 = B1
+//   k2 = f(x + h/2 k1, u)        K2 = A2 (I + h/2 K1)        L2 = A2 (h/2 L1) + B2
+//   k3 = f(x + h/2 k2, u)        K3 = A3 (I + h/2 K2)        L3 = A3 (h/2 L2) + B3
+//   k4 = f(x + h k3, u)          K4 = A4 (I + h K3)          L4 = A4 (h L3) + B4
+//   F  = x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+//   dF/dx = I + h/6 (K1 + 2 K2 + 2 K3 + K4),  dF/du = h/6 (L1 + 2 L2 + 2 L3 + L4)
+// (Ai, Bi are the model Jacobians at stage i.) The arithmetic of the state
+// update follows Boost.Odeint's runge_kutta4, so step() agrees with
+// OdeintRk4Integrator to rounding (tested to 1e-12).
+
+#include <stdexcept>
+#include <utility>
+
+#include "amc/model/model.hpp"
+
+namespace amc::model {
+
+// Preallocated scratch for stepWithJacobians; one per thread.
+template <DynamicsModel Model>
+struct Rk4Workspace {
+  typename Model::State stage_state;
+  typename Model::State k1, k2, k3, k4;
+  typename Model::StateMatrix stage_A;
+  typename Model::InputMatrix stage_B;
+  typename Model::StateMatrix stage_dk_dx[2];  // current and previous stage, swapped
+  typename Model::InputMatrix stage_dk_du[2];
+};
+
+template <DynamicsModel Model>
+class Rk4Discretization {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using StateMatrix = typename Model::StateMatrix;
+  using InputMatrix = typename Model::InputMatrix;
+  static constexpr int nx = Model::nx;
+  static constexpr int nu = Model::nu;
+
+  // step_length in seconds (the paper's MPC uses 0.02 s).
+  Rk4Discretization(const Model& model, double step_length) : model_(model), step_length_(step_length) {
+    if (!(step_length > 0.0)) throw std::invalid_argument("Rk4Discretization: step length must be positive");
+  }
+
+  const Model& model() const { return model_; }
+  double stepLength() const { return step_length_; }
+
+  void step(const State& x, const Input& u, State& x_next) const {
+    const double h = step_length_;
+    State k1, k2, k3, k4, xs;
+    model_.dynamics(x, u, k1);
+    xs = x + (h / 2) * k1;
+    model_.dynamics(xs, u, k2);
+    xs = x + (h / 2) * k2;
+    model_.dynamics(xs, u, k3);
+    xs = x + h * k3;
+    model_.dynamics(xs, u, k4);
+    combine(x, k1, k2, k3, k4, x_next);
+  }
+
+  // x_next = F(x, u), dF_dx = dF/dx, dF_du = dF/du (exact).
+  void stepWithJacobians(const State& x, const Input& u, State& x_next, StateMatrix& dF_dx, InputMatrix& dF_du,
+                         Rk4Workspace<Model>& ws) const {
+    const double h = step_length_;
+    StateMatrix* Kprev = &ws.stage_dk_dx[0];
+    StateMatrix* Kcur = &ws.stage_dk_dx[1];
+    InputMatrix* Lprev = &ws.stage_dk_du[0];
+    InputMatrix* Lcur = &ws.stage_dk_du[1];
+
+    // Stage 1.
+    model_.jacobians(x, u, ws.k1, *Kprev, *Lprev);
+    dF_dx = *Kprev;
+    dF_du = *Lprev;
+
+    // Stages 2..4: weight of stage i in the sum, offset coefficient of its state.
+    State* k_prev = &ws.k1;
+    State* k_stage[3] = {&ws.k2, &ws.k3, &ws.k4};
+    const double offset[3] = {h / 2, h / 2, h};
+    const double weight[3] = {2.0, 2.0, 1.0};
+    for (int i = 0; i < 3; ++i) {
+      const double c = offset[i];
+      ws.stage_state = x + c * (*k_prev);
+      model_.jacobians(ws.stage_state, u, *k_stage[i], ws.stage_A, ws.stage_B);
+      // K = A (I + c Kprev): scale Kprev in place, add the identity, one product.
+      (*Kprev) *= c;
+      Kprev->diagonal().array() += 1.0;
+      // lazyProduct: Eigen would send a fixed 10x10 product to its GEMM kernel (~2x slower).
+      Kcur->noalias() = ws.stage_A.lazyProduct(*Kprev);
+      (*Lprev) *= c;
+      Lcur->noalias() = ws.stage_A.lazyProduct(*Lprev);
+      (*Lcur) += ws.stage_B;
+      dF_dx += weight[i] * (*Kcur);
+      dF_du += weight[i] * (*Lcur);
+      std::swap(Kprev, Kcur);
+      std::swap(Lprev, Lcur);
+      k_prev = k_stage[i];
+    }
+    dF_dx *= h / 6;
+    dF_dx.diagonal().array() += 1.0;
+    dF_du *= h / 6;
+    combine(x, ws.k1, ws.k2, ws.k3, ws.k4, x_next);
+  }
+
+ private:
+  // Same coefficients and order as odeint's runge_kutta4 (scale_sum5).
+  void combine(const State& x, const State& k1, const State& k2, const State& k3, const State& k4,
+               State& x_next) const {
+    const double h = step_length_;
+    const double b1 = h / 6, b2 = h / 3;
+    x_next = x + b1 * k1 + b2 * k2 + b2 * k3 + b1 * k4;
+  }
+
+  Model model_;
+  double step_length_;
+};
+
+}  // namespace amc::model

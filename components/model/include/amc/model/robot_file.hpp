@@ -1,0 +1,46 @@
+#pragma once
+
+// Robot parameter files (config/robots/*.toml) read into the model parameter
+// structs through amc_config, so a wrong file is refused with
+// "file:line:column: key: what is wrong" before any model is built.
+//
+// A robot file holds exactly one top-level table naming its model:
+//   [ballbot]   the keys of BallbotParameters  (config/robots/rezero.toml)
+//   [cartpole]  the keys of CartPoleParameters (config/robots/cartpole.toml)
+// Every key is required (a parameter file that silently falls back to the
+// Rezero defaults would hide a typo), every key is checked, and keys no field
+// reads are refused -- before missing keys are, so a misspelt key is reported
+// with "did you mean ...?" rather than as the key it replaces being missing.
+
+#include <filesystem>
+#include <variant>
+
+#include "amc/config/reader.hpp"
+#include "amc/model/ballbot.hpp"
+#include "amc/model/cartpole.hpp"
+
+namespace amc::model {
+
+// The model a robot file describes, with its parameters.
+using RobotFile = std::variant<BallbotParameters, CartPoleParameters>;
+
+// The keys of an open [ballbot] / [cartpole] table; finish() is the caller's,
+// so the parameters can also sit inside a larger file.
+//   masses, lengths, inertias, gravity, torque/force limits: finite and > 0
+//   wheel_zenith_angle_deg: in (0, 90) -- at 0 the three wheel axes d_i lie in
+//     the horizontal plane and cannot turn the body about z, at 90 they all
+//     coincide with z; in between the wheel Jacobian (det ~ cos^2(a) sin(a))
+//     is regular, so the three torques reach all three body rotations.
+BallbotParameters read_ballbot_parameters(amc::config::TableReader& ballbot_table);
+CartPoleParameters read_cartpole_parameters(amc::config::TableReader& cartpole_table);
+
+// A file with a [ballbot] (resp. [cartpole]) table and nothing else.
+// Throws amc::config::ConfigError.
+BallbotParameters load_ballbot_parameters(const std::filesystem::path& file);
+CartPoleParameters load_cartpole_parameters(const std::filesystem::path& file);
+
+// A file with either table; which one it has decides the model. Neither or
+// both is a ConfigError that names the two allowed tables.
+RobotFile load_robot_file(const std::filesystem::path& file);
+
+}  // namespace amc::model

@@ -1,0 +1,107 @@
+#include "amc/model/ballbot.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "generated/ballbot_dynamics.hpp"
+#include "small_ldlt.hpp"
+
+namespace amc::model {
+namespace {
+
+namespace gen = generated::ballbot;
+using Matrix5 = Eigen::Matrix<double, 5, 5>;
+using Vector5 = Eigen::Matrix<double, 5, 1>;
+
+// Generalized coordinate i of q = (phi_x, phi_y, th_x, th_y, th_z) sits at state
+// index kPosition[i], its rate at kPosition[i] + 1.
+constexpr int kPosition[5] = {BallbotModel::Index::phi_x, BallbotModel::Index::phi_y, BallbotModel::Index::theta_x,
+                              BallbotModel::Index::theta_y, BallbotModel::Index::theta_z};
+
+gen::Constants constantsOf(const BallbotParameters& p) {
+  const double alpha = p.wheel_zenith_angle_deg * std::numbers::pi / 180.0;
+  gen::Constants c{};
+  c.r_k = p.ball_radius;
+  c.m_k = p.ball_mass;
+  c.I_k = p.ball_inertia;
+  c.m_a = p.body_mass;
+  c.l = p.body_com_height;
+  c.I_ax = p.body_inertia_x;
+  c.I_ay = p.body_inertia_y;
+  c.I_az = p.body_inertia_z;
+  c.r_w = p.wheel_radius;
+  c.cos_alpha = std::cos(alpha);
+  c.sin_alpha = std::sin(alpha);
+  c.g = p.gravity;
+  gen::computeDerivedConstants(c);
+  return c;
+}
+
+void writeStateDerivative(const BallbotModel::State& x, const Vector5& qdd, BallbotModel::State& xdot) {
+  for (int i = 0; i < 5; ++i) {
+    xdot(kPosition[i]) = x(kPosition[i] + 1);
+    xdot(kPosition[i] + 1) = qdd(i);
+  }
+}
+
+}  // namespace
+
+BallbotModel::BallbotModel(const BallbotParameters& parameters)
+    : parameters_(parameters), constants_(constantsOf(parameters)) {}
+
+void BallbotModel::dynamics(const State& x, const Input& u, State& xdot) const {
+  Matrix5 M;
+  Vector5 rhs;
+  gen::massMatrixAndRhs(constants_, x, u, M, rhs);
+  // M is symmetric positive definite (kinetic energy), so LDL^T needs no pivoting.
+  Vector5 qdd = rhs;
+  detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  writeStateDerivative(x, qdd, xdot);
+}
+
+void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateMatrix& A, InputMatrix& B) const {
+  Matrix5 M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
+  Vector5 rhs;
+  Eigen::Matrix<double, 5, 3> drhs_dtau;
+  gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+
+  const detail::SmallLdlt<5> ldlt(M);
+  Vector5 qdd = rhs;
+  ldlt.solveInPlace(qdd);
+
+  // Differentiating M qdd = rhs: M d(qdd) = d(rhs) - d(M) qdd. M does not
+  // depend on phi_x, phi_y (columns 0, 1), so those columns are d(rhs) only
+  // (and zero, but taking them from the generated matrix keeps this exact).
+  Eigen::Matrix<double, 5, 13, Eigen::RowMajor> D;
+  D.col(0) = drhs_dq.col(0);
+  D.col(1) = drhs_dq.col(1);
+  D.col(2).noalias() = drhs_dq.col(2) - dM_dthx * qdd;
+  D.col(3).noalias() = drhs_dq.col(3) - dM_dthy * qdd;
+  D.col(4).noalias() = drhs_dq.col(4) - dM_dthz * qdd;
+  D.middleCols<5>(5) = drhs_ddq;
+  D.rightCols<3>() = drhs_dtau;
+  ldlt.solveInPlace(D);
+
+  A.setZero();
+  B.setZero();
+  for (int i = 0; i < 5; ++i) {
+    const int pos = kPosition[i];
+    A(pos, pos + 1) = 1.0;  // d(position)/dt = rate
+    for (int j = 0; j < 5; ++j) {
+      A(pos + 1, kPosition[j]) = D(i, j);
+      A(pos + 1, kPosition[j] + 1) = D(i, 5 + j);
+    }
+    for (int k = 0; k < 3; ++k) B(pos + 1, k) = D(i, 10 + k);
+  }
+  writeStateDerivative(x, qdd, xdot);
+}
+
+double BallbotModel::energy(const State& x) const { return gen::energy(constants_, x); }
+
+Eigen::Vector3d BallbotModel::wheelSpeeds(const State& x) const {
+  Eigen::Vector3d omega;
+  gen::wheelSpeeds(constants_, x, omega);
+  return omega;
+}
+
+}  // namespace amc::model

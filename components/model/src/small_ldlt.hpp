@@ -1,0 +1,49 @@
+#pragma once
+
+// M = L D L^T (unit lower L, diagonal D) of a small fixed-size symmetric
+// positive definite matrix, with solves for many right-hand sides at once.
+// Why not Eigen's LLT: for a 5x5 it costs ~110 ns (factor + one solve) in its
+// generic code; this unrollable version ~50-70 ns, and avoiding square roots
+// (one division per pivot) shortens the dependency chain. The ballbot model
+// solves with its 5x5 mass matrix on every evaluation.
+
+#include <Eigen/Core>
+
+namespace amc::model::detail {
+
+template <int N>
+class SmallLdlt {
+ public:
+  // Reads the lower triangle of M.
+  explicit SmallLdlt(const Eigen::Matrix<double, N, N>& M) {
+    double d[N];
+    for (int j = 0; j < N; ++j) {
+      double dj = M(j, j);
+      for (int k = 0; k < j; ++k) dj -= L_(j, k) * L_(j, k) * d[k];
+      d[j] = dj;
+      inv_d_[j] = 1.0 / dj;
+      for (int i = j + 1; i < N; ++i) {
+        double s = M(i, j);
+        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k) * d[k];
+        L_(i, j) = s * inv_d_[j];
+      }
+    }
+  }
+
+  // X <- M^-1 X. A multi-column X is row-major so that each substitution step
+  // is one vectorized operation on a whole row (all right-hand sides at once).
+  template <int C>
+  void solveInPlace(Eigen::Matrix<double, N, C, (C == 1 ? Eigen::ColMajor : Eigen::RowMajor)>& X) const {
+    for (int i = 0; i < N; ++i)
+      for (int k = 0; k < i; ++k) X.row(i) -= L_(i, k) * X.row(k);
+    for (int i = 0; i < N; ++i) X.row(i) *= inv_d_[i];
+    for (int i = N - 1; i >= 0; --i)
+      for (int k = i + 1; k < N; ++k) X.row(i) -= L_(k, i) * X.row(k);
+  }
+
+ private:
+  Eigen::Matrix<double, N, N> L_;  // strictly lower part used
+  double inv_d_[N];
+};
+
+}  // namespace amc::model::detail

@@ -1,0 +1,59 @@
+// Evaluating a model, a discrete step with Jacobians, or an odeint step must
+// not allocate (counted by the test executable's operator new, test/support;
+// not available under AddressSanitizer, which owns operator new itself).
+
+#include <catch2/catch.hpp>
+
+#include "allocation_counter.hpp"
+#include "amc/model/ballbot.hpp"
+#include "amc/model/cartpole.hpp"
+#include "amc/model/odeint_integrator.hpp"
+#include "amc/model/rk4_discretization.hpp"
+
+namespace {
+
+template <class Model>
+long allocationsDuringEvaluation(const Model& model, const typename Model::State& x, const typename Model::Input& u) {
+  // Everything the calls use is created before counting starts.
+  const amc::model::Rk4Discretization<Model> rk4(model, 0.02);
+  amc::model::Rk4Workspace<Model> ws;
+  amc::model::OdeintRk4Integrator<Model> odeint(model);
+  typename Model::State xdot, x_next, x_sim = x;
+  typename Model::StateMatrix A;
+  typename Model::InputMatrix B;
+  const long before = amc::test::allocations();
+  for (int i = 0; i < 10; ++i) {
+    model.dynamics(x, u, xdot);
+    model.jacobians(x, u, xdot, A, B);
+    rk4.step(x, u, x_next);
+    rk4.stepWithJacobians(x, u, x_next, A, B, ws);
+    odeint.step(x_sim, u, 1e-3);
+  }
+  return amc::test::allocations() - before;
+}
+
+}  // namespace
+
+TEST_CASE("model evaluation, RK4 with Jacobians and odeint steps do not allocate", "[model]") {
+  if (!amc::test::allocation_counting_available()) {
+    WARN("allocation counting is not available in sanitizer builds");
+    return;
+  }
+  // The counter itself must work, or the zero below proves nothing.
+  const long before = amc::test::allocations();
+  int* volatile probe = new int(1);  // volatile: the compiler may not elide the allocation
+  delete probe;
+  REQUIRE(amc::test::allocations() == before + 1);
+
+  amc::model::BallbotModel::State x = amc::model::BallbotModel::State::Constant(0.1);
+  REQUIRE(allocationsDuringEvaluation(amc::model::BallbotModel{}, x, amc::model::BallbotModel::Input(1, 2, 3)) == 0);
+  REQUIRE(allocationsDuringEvaluation(amc::model::CartPoleModel{}, amc::model::CartPoleModel::State(0, 1, 2, 3),
+                                      amc::model::CartPoleModel::Input(1.0)) == 0);
+  amc::model::BallbotModel ballbot;
+  REQUIRE(ballbot.energy(x) > 0.0);
+  const long before_energy = amc::test::allocations();
+  (void)ballbot.energy(x);
+  (void)ballbot.wheelSpeeds(x);
+  REQUIRE(amc::test::allocations() == before_energy);
+}
+
