@@ -6,7 +6,8 @@ add_subdirectory(dds)      # participant factory over the XML profiles, typed re
 foreach(dir
     model    # model interface, RK4 discretization, ballbot, cart-pole
     optcon   # costs, iLQG, LQR
-    shm)     # the lock-free double buffer: gain schedule, hardware port
+    shm      # the lock-free double buffer: gain schedule, hardware port
+    launch)  # amc-launch, the embedded default's process supervisor
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

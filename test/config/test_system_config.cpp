@@ -1,6 +1,7 @@
 // SystemConfig: the shipped file, good and bad system files.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -28,6 +29,7 @@ TEST_CASE("the shipped config/system.toml loads", "[config][system]") {
   CHECK(c.dds.profiles_file == std::filesystem::path(AMC_SOURCE_DIR) / "config/dds/profiles.xml");
   CHECK(c.dds.participant_profile == "amc_loopback");
   CHECK(c.log.level == amc::log::Level::info);
+  CHECK(c.launch == LaunchConfig{});
 }
 
 TEST_CASE("a system file with every key set loads exactly", "[config][system]") {
@@ -49,6 +51,9 @@ TEST_CASE("a system file with only the required keys takes the defaults", "[conf
   CHECK(c.dds.profiles_file == fixture("good/dds/profiles.xml"));
   CHECK(c.dds.participant_profile == "amc_loopback");
   CHECK(c.log.level == amc::log::Level::info);
+  // No [launch] table: nothing to launch, the stop timeout at its default.
+  CHECK(c.launch.stop_timeout_s == 2.0);
+  CHECK(c.launch.components.empty());
 }
 
 TEST_CASE("bad system files are refused with position, key and reason", "[config][system]") {
@@ -104,4 +109,105 @@ TEST_CASE("a refused file leaves the previous configuration as it was", "[config
   CHECK_THROWS_AS(current = load_system_config(fixture("bad/system_bad_enum.toml")), ConfigError);
   CHECK(current == before);
   CHECK(current.robot == "rezero_2");
+}
+
+TEST_CASE("a [launch] table loads every key exactly, and defaults for the rest", "[config][system][launch]") {
+  const SystemConfig c = load_system_config(fixture("good/system_launch.toml"));
+  CHECK(c.launch.stop_timeout_s == 3.5);
+  REQUIRE(c.launch.components.size() == 2);
+  const LaunchComponentConfig& sim = c.launch.components[0];
+  CHECK(sim.name == "sim-1");
+  CHECK(sim.executable == "/opt/amc/bin/amc-sim");
+  CHECK(sim.args == std::vector<std::string>{"--robot", "ballbot", ""});
+  CHECK(sim.restart == RestartPolicy::always);
+  CHECK(sim.restart_delay_s == 0.25);
+  CHECK(sim.start_limit_burst == 3);
+  CHECK(sim.start_limit_interval_s == 0.0);
+  CHECK(sim.start_delay_s == 1.0);
+  const LaunchComponentConfig& rt = c.launch.components[1];
+  CHECK(rt.name == "rt_loop");
+  // Kept as written: amc-launch resolves it against its bin dir, not this file's directory.
+  CHECK(rt.executable == "amc-rt-loop");
+  CHECK(rt.args.empty());
+  CHECK(rt.restart == RestartPolicy::on_failure);
+  CHECK(rt.restart_delay_s == 0.5);
+  CHECK(rt.start_limit_burst == 5);
+  CHECK(rt.start_limit_interval_s == 10.0);
+  CHECK(rt.start_delay_s == 0.0);
+}
+
+TEST_CASE("an empty [launch] table takes the defaults", "[config][system][launch]") {
+  const SystemConfig c = load_string("robot = 'r'\n[dds]\ndomain_id = 0\nprofiles_file = '" AMC_SOURCE_DIR
+                                     "/config/dds/profiles.xml'\n[launch]\n",
+                                     "s.toml", read_system_config);
+  CHECK(c.launch == LaunchConfig{});
+  CHECK(c.launch.stop_timeout_s == 2.0);
+}
+
+TEST_CASE("bad [launch] tables are refused with position, key and reason", "[config][system][launch]") {
+  CHECK(system_error("launch_name.toml") ==
+        fixture("bad/launch_name.toml") +
+            ":7:8: launch.component[0].name: must contain only a-z, 0-9, _ and -, got \"Sim\"");
+  CHECK(system_error("launch_duplicate.toml") ==
+        fixture("bad/launch_duplicate.toml") +
+            ":16:8: launch.component[2].name: duplicate component name, already used by launch.component[0]");
+  CHECK(system_error("launch_restart.toml") ==
+        fixture("bad/launch_restart.toml") +
+            ":9:11: launch.component[0].restart: must be one of \"no\", \"on-failure\", \"always\", got "
+            "\"on-abnormal\"");
+  CHECK(system_error("launch_burst.toml") ==
+        fixture("bad/launch_burst.toml") + ":9:21: launch.component[0].start_limit_burst: must be >= 1, got 0");
+  CHECK(system_error("launch_stop_timeout.toml") ==
+        fixture("bad/launch_stop_timeout.toml") + ":7:18: launch.stop_timeout_s: must be in (0, 3600], got 0");
+  // The first entry lacking it is named, at its [[launch.component]] header.
+  CHECK(system_error("launch_missing_executable.toml") ==
+        fixture("bad/launch_missing_executable.toml") +
+            ":6:1: launch.component[0].executable: missing required key");
+  CHECK(system_error("launch_unknown_key.toml") ==
+        fixture("bad/launch_unknown_key.toml") +
+            ":9:17: launch.component[0].restart_delay: unknown key; did you mean \"restart_delay_s\"?");
+  CHECK(system_error("launch_args_type.toml") ==
+        fixture("bad/launch_args_type.toml") +
+            ":9:19: launch.component[0].args[1]: expected a string, got an integer");
+  CHECK(system_error("launch_component_table.toml") ==
+        fixture("bad/launch_component_table.toml") +
+            ":6:1: launch.component: expected an array of tables, got a table");
+}
+
+TEST_CASE("[launch] values outside their ranges and character sets are refused", "[config][system][launch]") {
+  const std::string head = "robot = 'r'\n[dds]\ndomain_id = 0\nprofiles_file = '" AMC_SOURCE_DIR
+                           "/config/dds/profiles.xml'\n";
+  auto error = [&](const std::string& text) {
+    return error_of([&] { load_string(head + text, "s.toml", read_system_config); });
+  };
+  const std::string entry = "[[launch.component]]\nname = 'sim'\nexecutable = 'amc-sim'\n";
+  CHECK(error("[launch]\nstop_timeout_s = inf\n") == "s.toml:6:18: launch.stop_timeout_s: must be in (0, 3600], got inf");
+  CHECK(error("[launch]\nstop_timeout_s = -1\n") == "s.toml:6:18: launch.stop_timeout_s: must be in (0, 3600], got -1");
+  CHECK(error(entry + "restart_delay_s = -0.1\n") ==
+        "s.toml:8:19: launch.component[0].restart_delay_s: must be in [0, 3600], got -0.1");
+  CHECK(error(entry + "start_delay_s = 3600.5\n") ==
+        "s.toml:8:17: launch.component[0].start_delay_s: must be in [0, 3600], got 3600.5");
+  CHECK(error(entry + "start_limit_interval_s = -inf\n") ==
+        "s.toml:8:26: launch.component[0].start_limit_interval_s: must be in [0, 86400], got -inf");
+  CHECK(error(entry + "start_limit_burst = 1.5\n") ==
+        "s.toml:8:21: launch.component[0].start_limit_burst: expected an integer, got a floating-point number");
+  CHECK(error("[[launch.component]]\nname = ''\nexecutable = 'x'\n") ==
+        "s.toml:6:8: launch.component[0].name: must not be empty");
+  CHECK(error("[[launch.component]]\nname = '" + std::string(64, 'a') + "'\nexecutable = 'x'\n") ==
+        "s.toml:6:8: launch.component[0].name: must be at most 63 characters long, got 64");
+  CHECK(error("[[launch.component]]\nname = 'a.b'\nexecutable = 'x'\n") ==
+        "s.toml:6:8: launch.component[0].name: must contain only a-z, 0-9, _ and -, got \"a.b\"");
+  CHECK(error("[[launch.component]]\nname = 'sim'\nexecutable = ''\n") ==
+        "s.toml:7:14: launch.component[0].executable: must not be empty");
+  CHECK(error("[[launch.component]]\nname = 'sim'\nexecutable = \"a\\u0000b\"\n") ==
+        "s.toml:7:14: launch.component[0].executable: must not contain a NUL character, got \"a\\u0000b\"");
+  CHECK(error(entry + "args = ['ok', \"x\\u0000\"]\n") ==
+        "s.toml:8:15: launch.component[0].args[1]: must not contain a NUL character, got \"x\\u0000\"");
+  CHECK(error(entry + "args = 'one string'\n") ==
+        "s.toml:8:8: launch.component[0].args: expected an array, got a string");
+  CHECK(error_of([] {
+          load_string("robot = 'r'\nlaunch = 3\n[dds]\ndomain_id = 0\nprofiles_file = '" AMC_SOURCE_DIR
+                    "/config/dds/profiles.xml'\n",
+                    "s.toml", read_system_config);
+        }) == "s.toml:2:10: launch: expected a table, got an integer");
 }

@@ -1,6 +1,8 @@
 #include "amc/config/system_config.hpp"
 
 #include <algorithm>
+#include <cstddef>
+#include <utility>
 #include <system_error>
 
 namespace amc::config {
@@ -18,6 +20,61 @@ bool is_topic_prefix(const std::string& prefix) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
            c == '_' || c == '/';
   });
+}
+
+bool is_component_name(const std::string& name) {
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+// execv() ends every string at its first NUL, so a NUL would silently cut it.
+bool has_no_nul(const std::string& text) { return text.find('\0') == std::string::npos; }
+
+// Durations stay finite and below an hour (a day for the rate-limit window):
+// larger values are typos, and infinity would overflow the clock arithmetic.
+constexpr double max_delay_s = 3600;
+constexpr double max_interval_s = 86400;
+
+RestartPolicy parse_restart(const std::string& text) {
+  if (text == "no") return RestartPolicy::no;
+  if (text == "always") return RestartPolicy::always;
+  return RestartPolicy::on_failure;  // one_of() admitted only these three
+}
+
+LaunchComponentConfig read_launch_component(TableReader& entry) {
+  LaunchComponentConfig c;
+  c.name = entry.required<std::string>("name", non_empty(), max_length(63),
+                                       satisfies(is_component_name, "must contain only a-z, 0-9, _ and -"));
+  c.executable = entry.required<std::string>(
+      "executable", non_empty(), satisfies(has_no_nul, "must not contain a NUL character"));
+  c.args = entry.optional_array<std::string>("args", {}, Length::any(),
+                                             satisfies(has_no_nul, "must not contain a NUL character"));
+  c.restart = parse_restart(
+      entry.optional<std::string>("restart", "on-failure", one_of({"no", "on-failure", "always"})));
+  c.restart_delay_s = entry.optional<double>("restart_delay_s", 0.5, in_range(0.0, max_delay_s));
+  c.start_limit_burst = entry.optional<int>("start_limit_burst", 5, at_least(1));
+  c.start_limit_interval_s =
+      entry.optional<double>("start_limit_interval_s", 10.0, in_range(0.0, max_interval_s));
+  c.start_delay_s = entry.optional<double>("start_delay_s", 0.0, in_range(0.0, max_delay_s));
+  return c;
+}
+
+LaunchConfig read_launch(TableReader& launch) {
+  LaunchConfig config;
+  config.stop_timeout_s = launch.optional<double>(
+      "stop_timeout_s", 2.0, in_range(0.0, max_delay_s, Bound::exclusive, Bound::inclusive));
+  std::vector<TableReader> entries = launch.optional_tables("component");
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    LaunchComponentConfig c = read_launch_component(entries[i]);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (config.components[j].name == c.name) {
+        entries[i].fail("name", "duplicate component name, already used by " + entries[j].key_path());
+      }
+    }
+    config.components.push_back(std::move(c));
+  }
+  return config;
 }
 
 }  // namespace
@@ -53,6 +110,10 @@ SystemConfig read_system_config(TableReader& root) {
     const std::string level =
         log_table->optional<std::string>("level", "info", one_of({"debug", "info", "warn", "error"}));
     config.log.level = *amc::log::parse_level(level);  // one_of() admitted only names it knows
+  }
+
+  if (std::optional<TableReader> launch = root.optional_table("launch")) {
+    config.launch = read_launch(*launch);
   }
   return config;
 }

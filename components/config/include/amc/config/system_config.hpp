@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "amc/common/log.hpp"
 #include "amc/config/reader.hpp"
@@ -26,12 +27,49 @@ struct LogConfig {
   bool operator==(const LogConfig&) const = default;
 };
 
+// What amc-launch does when a component's process ends: systemd's Restart=.
+// A failure is a non-zero exit status or death by a signal other than
+// SIGHUP, SIGINT, SIGTERM and SIGPIPE (systemd's clean signals).
+enum class RestartPolicy { no, on_failure, always };
+
+// One [[launch.component]] entry: a process amc-launch starts, in file order.
+struct LaunchComponentConfig {
+  std::string name;  // [a-z0-9_-]+, at most 63 bytes, unique; the output prefix "[name] "
+  // As written. A relative path is resolved by amc-launch against its bin
+  // dir (--bin-dir, else the directory amc-launch itself lives in), because
+  // the binaries are a property of the build or install, not of where this
+  // file lies.
+  std::filesystem::path executable;
+  std::vector<std::string> args;  // argv[1..], passed unchanged (no shell)
+  RestartPolicy restart = RestartPolicy::on_failure;
+  double restart_delay_s = 0.5;  // after the process ended, before it starts again
+  // More than start_limit_burst starts within start_limit_interval_s: amc-launch
+  // gives up on the component (systemd's StartLimitBurst/StartLimitIntervalSec);
+  // an interval of 0 disables the limit.
+  int start_limit_burst = 5;
+  double start_limit_interval_s = 10;
+  // The next component starts this long after this one started (and only if it
+  // is then still running or has ended for good).
+  double start_delay_s = 0;
+
+  bool operator==(const LaunchComponentConfig&) const = default;
+};
+
+// The optional [launch] table: amc-launch's process list.
+struct LaunchConfig {
+  double stop_timeout_s = 2;  // per component: SIGTERM, then SIGKILL after this long
+  std::vector<LaunchComponentConfig> components;
+
+  bool operator==(const LaunchConfig&) const = default;
+};
+
 struct SystemConfig {
   // Names the shared-memory segments (/amc_<robot>_gains) and is the DDS key
   // of every message: [a-z0-9_]+, at most 63 bytes (the IDL bound).
   std::string robot;
   DdsConfig dds;
   LogConfig log;
+  LaunchConfig launch;
 
   bool operator==(const SystemConfig&) const = default;
 };

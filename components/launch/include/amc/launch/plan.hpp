@@ -1,0 +1,28 @@
+// From the [launch] table of system.toml to the processes amc-launch runs.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "amc/config/system_config.hpp"
+#include "amc/launch/launcher.hpp"
+
+namespace amc::launch {
+
+// Converts the durations and resolves each executable: an absolute path is
+// taken as it is, a relative one ("amc-sim", "../libexec/x") is relative to
+// bin_dir. bin_dir is the directory of the binaries (--bin-dir, else
+// amc-launch's own directory), not the config file's: one system.toml then
+// serves a build tree and an installation alike.
+LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir);
+
+// What keeps the plan from starting, one line per problem
+// ("sim: /opt/amc/bin/amc-sim: no such file"); empty when every executable
+// is a regular file this user may execute.
+std::vector<std::string> check_executables(const LaunchPlan& plan);
+
+// The directory holding the running executable (/proc/self/exe).
+std::filesystem::path own_directory();
+
+}  // namespace amc::launch

@@ -1,0 +1,61 @@
+#include "amc/launch/plan.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+namespace amc::launch {
+
+namespace {
+Duration from_seconds(double s) {
+  // The loader bounds every duration to a day, so the conversion cannot overflow.
+  return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
+}
+}  // namespace
+
+LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir) {
+  LaunchPlan plan;
+  plan.stop_timeout = from_seconds(config.stop_timeout_s);
+  const std::filesystem::path base = std::filesystem::absolute(bin_dir);
+  for (const config::LaunchComponentConfig& c : config.components) {
+    ComponentSpec spec;
+    spec.name = c.name;
+    spec.executable = (c.executable.is_absolute() ? c.executable : base / c.executable).lexically_normal();
+    spec.args = c.args;
+    spec.restart = c.restart;
+    spec.restart_delay = from_seconds(c.restart_delay_s);
+    spec.start_delay = from_seconds(c.start_delay_s);
+    spec.start_limit_burst = c.start_limit_burst;
+    spec.start_limit_interval = from_seconds(c.start_limit_interval_s);
+    plan.components.push_back(std::move(spec));
+  }
+  return plan;
+}
+
+std::vector<std::string> check_executables(const LaunchPlan& plan) {
+  std::vector<std::string> problems;
+  for (const ComponentSpec& spec : plan.components) {
+    const std::string path = spec.executable.string();
+    std::error_code ec;
+    const auto status = std::filesystem::status(spec.executable, ec);
+    if (!std::filesystem::exists(status)) {
+      problems.push_back(spec.name + ": " + path + ": no such file");
+    } else if (!std::filesystem::is_regular_file(status)) {
+      problems.push_back(spec.name + ": " + path + ": not a regular file");
+    } else if (::access(path.c_str(), X_OK) != 0) {
+      problems.push_back(spec.name + ": " + path + ": not executable: " + std::strerror(errno));
+    }
+  }
+  return problems;
+}
+
+std::filesystem::path own_directory() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return std::filesystem::current_path();
+  return self.parent_path();
+}
+
+}  // namespace amc::launch
