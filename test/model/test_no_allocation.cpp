@@ -1,6 +1,5 @@
 // Evaluating a model, a discrete step with Jacobians, or an odeint step must
-// not allocate (counted by the test executable's operator new, test/support;
-// not available under AddressSanitizer, which owns operator new itself).
+// not allocate (counted by the test executable's operator new, test/support).
 
 #include <catch2/catch.hpp>
 
@@ -35,10 +34,6 @@ long allocationsDuringEvaluation(const Model& model, const typename Model::State
 }  // namespace
 
 TEST_CASE("model evaluation, RK4 with Jacobians and odeint steps do not allocate", "[model]") {
-  if (!amc::test::allocation_counting_available()) {
-    WARN("allocation counting is not available in sanitizer builds");
-    return;
-  }
   // The counter itself must work, or the zero below proves nothing.
   const long before = amc::test::allocations();
   int* volatile probe = new int(1);  // volatile: the compiler may not elide the allocation

@@ -144,11 +144,9 @@ TEST_CASE("a new fallback gain takes effect at the next tick, without allocating
   Controller::Gain retargeted = lqr_gain();
   retargeted(0, 0) = 0.7;
   c.set_fallback(retargeted);
-  long before = 0;
-  const bool counting = amc::test::allocation_counting_available();
-  if (counting) before = amc::test::allocations();
+  const long before = amc::test::allocations();
   Controller::Tick t;
   for (int i = 0; i < 100; ++i) t = c.tick(kNow, state(), ReadStatus::ok, mpc_step(), 0);
-  if (counting) CHECK(amc::test::allocations() == before);
+  CHECK(amc::test::allocations() == before);
   CHECK(t.u(0) == Approx(0.7 - 2.0 * 0.2));
 }

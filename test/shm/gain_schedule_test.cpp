@@ -187,10 +187,6 @@ TEST_CASE("reading allocates nothing", "[shm]") {
   GainScheduleReader<10, 3> r(name, Interpolation::linear);
   publish(w, 3, kT0);
   ScheduleSample<10, 3> s;
-  if (!amc::test::allocation_counting_available()) {
-    WARN("allocation counting is not available in sanitizer builds");
-    return;
-  }
   // The counter must see an allocation, or the zero below proves nothing.
   const long probe_before = amc::test::allocations();
   int* volatile probe = new int(1);

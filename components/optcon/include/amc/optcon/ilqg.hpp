@@ -1,0 +1,477 @@
+#pragma once
+
+// iLQG (Todorov & Li 2005; here in the form of Tassa, Erez & Todorov 2012,
+// "Synthesis and stabilization of complex behaviors through online
+// trajectory optimization") for any DynamicsModel discretized with RK4 and any
+// CostFunction. The problem is
+//   min J = h(x_N) + sum_{k<N} dt l(x_k, u_k)   s.t.  x_{k+1} = F(x_k, u_k),  x_0 given,
+// with F the RK4 step; the dynamics enter through their exact first
+// derivatives (no second-order dynamics terms, as in Tassa et al.).
+//
+// One iteration: linearize F along the nominal trajectory (exact RK4
+// Jacobians), expand the cost to second order, run the backward Riccati pass
+// with Levenberg-Marquardt regularization of Q_uu, then a forward pass with a
+// backtracking line search that accepts a step when the actual cost reduction
+// is a large enough share of the reduction the quadratic model predicts.
+//
+// Layout (Crocoddyl style): the description -- Rk4Discretization (model and
+// step length), cost, settings -- is separate from the per-step data (stored
+// by value, sized to a capacity at construction). A solve sets its horizon
+// (steps <= capacity), may follow changes of weights, goal, model or settings,
+// and allocates nothing.
+//
+// Output: the time-indexed affine policy of the paper's eq. (2),
+// u_k = G_k [1; x] with G_k = K(t_k)^T (nu x (nx + 1)), and the nominal
+// trajectory (x_0..x_N, u_0..u_{N-1}), which is exactly the rollout of that
+// policy from x_0.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "amc/model/model.hpp"
+#include "amc/model/rk4_discretization.hpp"
+#include "amc/optcon/cost.hpp"
+#include "amc/optcon/policy.hpp"
+
+namespace amc::optcon {
+
+enum class IterationMode {
+  fixed_iterations,  // exactly `iterations` iterations: a fixed computation time (paper: 4)
+  to_convergence,    // until the convergence test holds, at most `max_iterations`
+};
+
+struct IlqgSettings {
+  IterationMode mode = IterationMode::fixed_iterations;
+  int iterations = 4;        // fixed_iterations mode
+  int max_iterations = 100;  // to_convergence mode
+  // to_convergence: converged when the reduction the quadratic model predicts
+  // for a full step is at most tolerance * max(1, |J|).
+  double tolerance = 1e-12;
+
+  // Levenberg-Marquardt regularization Q_uu + mu I with Tassa et al.'s
+  // schedule: on failure  delta = max(factor, delta factor), mu = max(mu_min, mu delta);
+  //            on success delta = min(1/factor, delta/factor), mu = mu delta, or 0 below mu_min.
+  double mu_initial = 0.0;
+  double mu_min = 1e-6;
+  double mu_max = 1e10;  // beyond it the solve gives up (status regularization_limit)
+  double mu_factor = 2.0;
+
+  // Line search: alpha = 1, b, b^2, ... (line_search_steps values, b = line_search_factor);
+  // a step is accepted when (J - J_new) / expected(alpha) > min_reduction_ratio.
+  int line_search_steps = 10;
+  double line_search_factor = 0.5;
+  double min_reduction_ratio = 1e-4;
+
+  // Time the phases of each solve (a few steady_clock reads per iteration).
+  bool profile = false;
+};
+
+// Throws std::invalid_argument naming the first bad field.
+inline void validate(const IlqgSettings& settings);
+
+enum class IlqgStatus {
+  iterations_done,          // fixed_iterations: all iterations ran
+  converged,                // to_convergence: the convergence test holds
+  iteration_limit,          // to_convergence: max_iterations ran without converging
+  regularization_limit,     // mu exceeded mu_max; the last accepted trajectory is returned
+  initial_rollout_diverged  // the initial policy's rollout is not finite; policy = initial policy
+};
+
+inline const char* toString(IlqgStatus status);
+
+// Wall time per phase of one solve (seconds); filled only with settings.profile.
+struct IlqgPhaseTimes {
+  double dynamics = 0.0;  // linearization: RK4 steps with exact Jacobians
+  double cost = 0.0;      // second-order cost expansion
+  double backward = 0.0;  // Riccati pass, including retries with larger mu
+  double forward = 0.0;   // rollouts: the initial one and every line-search trial (RK4 steps + cost values)
+  double total = 0.0;     // the whole solve; total minus the four phases is bookkeeping (policy assembly, swaps)
+};
+
+struct IlqgResult {
+  IlqgStatus status = IlqgStatus::iterations_done;
+  int iterations = 0;                 // linearize + backward + line search cycles run
+  int accepted_steps = 0;             // line searches that accepted a step
+  double initial_cost = 0.0;          // J of the initial policy's rollout
+  double cost = 0.0;                  // J of the returned nominal trajectory
+  double expected_reduction = 0.0;    // full-step prediction of the last backward pass
+  double last_step_size = 0.0;        // alpha of the last accepted step (0 when none)
+  double mu = 0.0;                    // regularization at the end
+  IlqgPhaseTimes times;
+};
+
+template <model::DynamicsModel Model, CostFunction Cost>
+  requires(Cost::nx == Model::nx && Cost::nu == Model::nu)
+class Ilqg {
+ public:
+  static constexpr int nx = Model::nx;
+  static constexpr int nu = Model::nu;
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using StateMatrix = typename Model::StateMatrix;
+  using InputMatrix = typename Model::InputMatrix;
+  using Gain = AffineGain<nx, nu>;
+  using FeedbackGain = Eigen::Matrix<double, nu, nx>;
+  using Dynamics = model::Rk4Discretization<Model>;
+
+  // Everything the backward pass needs at step k, and what it leaves there.
+  struct StepData {
+    StateMatrix A;                           // dF/dx at (x_k, u_k)
+    InputMatrix B;                           // dF/du
+    RunningCostDerivatives<nx, nu> cost;     // of dt l, at (x_k, u_k)
+    FeedbackGain K;                          // du = k + K dx
+    Input k;
+  };
+
+  // Scratch of the backward pass; holds V_x, V_xx of the step after the current one.
+  struct BackwardWorkspace {
+    State Vx;
+    StateMatrix Vxx;
+    StateMatrix VxxA;
+    InputMatrix VxxB;
+    State Qx;
+    Input Qu;
+    StateMatrix Qxx;
+    Eigen::Matrix<double, nu, nu> Quu;
+    Eigen::Matrix<double, nu, nu> Quu_reg;
+    Eigen::Matrix<double, nu, nx> Qux;
+    Eigen::Matrix<double, nu, nx> QuuK_Qux;
+    Input Quuk_Qu;
+    Eigen::LLT<Eigen::Matrix<double, nu, nu>> llt;
+  };
+
+  Ilqg(const Dynamics& dynamics, const Cost& cost, int capacity, const IlqgSettings& settings = {})
+      : dynamics_(dynamics), cost_(cost), settings_(settings), capacity_(capacity) {
+    if (capacity < 1) throw std::invalid_argument("Ilqg: capacity must be at least one step");
+    validate(settings);
+    const auto n = static_cast<std::size_t>(capacity);
+    steps_data_.resize(n);
+    x_.resize(n + 1);
+    x_trial_.resize(n + 1);
+    u_.resize(n);
+    u_trial_.resize(n);
+    policy_.resize(n);
+  }
+
+  // --- the description; changes take effect at the next solve -------------
+  Cost& cost() { return cost_; }
+  const Cost& cost() const { return cost_; }
+  const Dynamics& dynamics() const { return dynamics_; }
+  void setDynamics(const Dynamics& dynamics) { dynamics_ = dynamics; }
+  const IlqgSettings& settings() const { return settings_; }
+  void setSettings(const IlqgSettings& settings) {
+    validate(settings);
+    settings_ = settings;
+  }
+  int capacity() const { return capacity_; }
+
+  // Optimize the policy over `steps` steps of dynamics().stepLength() from x0,
+  // starting from the rollout of a time-constant affine policy (e.g. LQR).
+  const IlqgResult& solve(const State& x0, int steps, const Gain& initial_policy) {
+    if (steps < 1 || steps > capacity_) throw std::invalid_argument("Ilqg::solve: steps must be in [1, capacity]");
+    using Clock = std::chrono::steady_clock;
+    const bool profile = settings_.profile;
+    const Clock::time_point solve_start = profile ? Clock::now() : Clock::time_point{};
+    Clock::time_point mark = solve_start;
+    // Seconds since the last mark, added to `phase`.
+    auto lap = [&](double& phase) {
+      if (!profile) return;
+      const Clock::time_point now = Clock::now();
+      phase += std::chrono::duration<double>(now - mark).count();
+      mark = now;
+    };
+    // Start the next phase here: what ran since the last lap counts as "rest".
+    auto skip = [&] {
+      if (profile) mark = Clock::now();
+    };
+
+    steps_ = steps;
+    result_ = IlqgResult{};
+    IlqgPhaseTimes& times = result_.times;
+
+    // The initial policy as "nominal + feedback", so that the policy assembled
+    // at the end is the initial one if no iteration succeeds.
+    x_[0] = x0;
+    for (int k = 0; k < steps; ++k) {
+      StepData& s = steps_data_[static_cast<std::size_t>(k)];
+      s.K = initial_policy.template rightCols<nx>();
+      s.k.setZero();
+    }
+    double J = rolloutAffine(initial_policy);
+    result_.initial_cost = J;
+    lap(times.forward);
+    if (!std::isfinite(J)) {
+      result_.status = IlqgStatus::initial_rollout_diverged;
+      for (int k = 0; k < steps; ++k) policy_[static_cast<std::size_t>(k)] = initial_policy;
+      result_.cost = J;
+      if (profile) times.total = std::chrono::duration<double>(Clock::now() - solve_start).count();
+      return result_;
+    }
+
+    double mu = settings_.mu_initial;
+    double delta = 1.0;
+    const double f0 = settings_.mu_factor;
+    auto increaseMu = [&] {
+      delta = std::max(f0, delta * f0);
+      mu = std::max(settings_.mu_min, mu * delta);
+    };
+    auto decreaseMu = [&] {
+      delta = std::min(1.0 / f0, delta / f0);
+      mu = mu * delta > settings_.mu_min ? mu * delta : 0.0;
+    };
+
+    const bool to_convergence = settings_.mode == IterationMode::to_convergence;
+    const int max_iterations = to_convergence ? settings_.max_iterations : settings_.iterations;
+    result_.status = to_convergence ? IlqgStatus::iteration_limit : IlqgStatus::iterations_done;
+    while (result_.iterations < max_iterations) {
+      ++result_.iterations;
+      linearize();
+      lap(times.dynamics);
+      expandCost();
+      lap(times.cost);
+
+      double dV1 = 0.0, dV2 = 0.0;
+      bool backward_ok = backwardPass(mu, dV1, dV2);
+      while (!backward_ok && mu <= settings_.mu_max) {
+        increaseMu();
+        backward_ok = mu <= settings_.mu_max && backwardPass(mu, dV1, dV2);
+      }
+      lap(times.backward);
+      if (!backward_ok) {
+        result_.status = IlqgStatus::regularization_limit;
+        break;
+      }
+      result_.expected_reduction = -(dV1 + dV2);
+      if (to_convergence && result_.expected_reduction <= settings_.tolerance * std::max(1.0, std::abs(J))) {
+        result_.status = IlqgStatus::converged;
+        break;
+      }
+
+      bool accepted = false;
+      double alpha = 1.0;
+      for (int trial = 0; trial < settings_.line_search_steps; ++trial, alpha *= settings_.line_search_factor) {
+        const double J_new = forwardPass(alpha);
+        const double expected = -alpha * (dV1 + alpha * dV2);
+        const double actual = J - J_new;
+        const double ratio = expected > 0.0 ? actual / expected : (actual > 0.0 ? 1.0 : -1.0);
+        if (std::isfinite(J_new) && ratio > settings_.min_reduction_ratio) {
+          J = J_new;
+          accepted = true;
+          break;
+        }
+      }
+      lap(times.forward);
+      if (accepted) {
+        std::swap(x_, x_trial_);
+        std::swap(u_, u_trial_);
+        ++result_.accepted_steps;
+        result_.last_step_size = alpha;
+        decreaseMu();
+      } else {
+        increaseMu();
+        if (mu > settings_.mu_max) {
+          result_.status = IlqgStatus::regularization_limit;
+          break;
+        }
+      }
+      skip();
+    }
+
+    // u = u_k + K_k (x - x_k) around the nominal: the rollout of this policy
+    // from x0 is the nominal trajectory (the accepted step, alpha included).
+    for (int k = 0; k < steps; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      affineGainAround<nx, nu>(steps_data_[i].K, x_[i], u_[i], policy_[i]);
+    }
+    result_.cost = J;
+    result_.mu = mu;
+    if (profile) times.total = std::chrono::duration<double>(Clock::now() - solve_start).count();
+    return result_;
+  }
+
+  // --- the last solve's output ----------------------------------------------
+  int steps() const { return steps_; }
+  const Gain& policy(int k) const { return policy_[static_cast<std::size_t>(k)]; }  // k < steps()
+  const State& state(int k) const { return x_[static_cast<std::size_t>(k)]; }       // k <= steps()
+  const Input& input(int k) const { return u_[static_cast<std::size_t>(k)]; }       // k < steps()
+  const IlqgResult& result() const { return result_; }
+
+  // J = h(x_N) + sum dt l(x_k, u_k) of a trajectory (steps() steps, as the solver counts it).
+  double trajectoryCost(const State* x, const Input* u, int steps) const {
+    const double dt = dynamics_.stepLength();
+    double J = 0.0;
+    for (int k = 0; k < steps; ++k) J += dt * cost_.running(x[k], u[k]);
+    return J + cost_.terminal(x[steps]);
+  }
+
+  // --- the per-step kernels, public so that the benchmark times exactly them ---
+  // One backward step: from V_x, V_xx of step k+1 in ws to those of step k;
+  // writes K, k into s and adds to the expected-reduction terms. False when
+  // Q_uu + mu I is not positive definite.
+  static bool backwardStep(StepData& s, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
+    // lazyProduct throughout: Eigen's default product would send these small
+    // fixed-size products to its GEMM kernel, about twice as slow here.
+    ws.VxxA.noalias() = ws.Vxx.lazyProduct(s.A);
+    ws.VxxB.noalias() = ws.Vxx.lazyProduct(s.B);
+    ws.Qx = s.cost.lx;
+    ws.Qx.noalias() += s.A.transpose().lazyProduct(ws.Vx);
+    ws.Qu = s.cost.lu;
+    ws.Qu.noalias() += s.B.transpose().lazyProduct(ws.Vx);
+    ws.Qxx = s.cost.lxx;
+    ws.Qxx.noalias() += s.A.transpose().lazyProduct(ws.VxxA);
+    ws.Qux = s.cost.lux;
+    ws.Qux.noalias() += s.B.transpose().lazyProduct(ws.VxxA);
+    ws.Quu = s.cost.luu;
+    ws.Quu.noalias() += s.B.transpose().lazyProduct(ws.VxxB);
+    ws.Quu_reg = ws.Quu;
+    ws.Quu_reg.diagonal().array() += mu;
+    ws.llt.compute(ws.Quu_reg);
+    if (ws.llt.info() != Eigen::Success) return false;
+    s.k = ws.llt.solve(ws.Qu);
+    s.k = -s.k;
+    s.K = ws.llt.solve(ws.Qux);
+    s.K = -s.K;
+    // Tassa et al. eq. (11): the value function of the regularized gains under the true Q.
+    ws.Quuk_Qu.noalias() = ws.Quu.lazyProduct(s.k);
+    dV1 += s.k.dot(ws.Qu);
+    dV2 += 0.5 * s.k.dot(ws.Quuk_Qu);
+    ws.Quuk_Qu += ws.Qu;
+    ws.QuuK_Qux.noalias() = ws.Quu.lazyProduct(s.K);
+    ws.QuuK_Qux += ws.Qux;
+    ws.Vx = ws.Qx;
+    ws.Vx.noalias() += s.K.transpose().lazyProduct(ws.Quuk_Qu);
+    ws.Vx.noalias() += ws.Qux.transpose().lazyProduct(s.k);
+    ws.Vxx = ws.Qxx;
+    ws.Vxx.noalias() += s.K.transpose().lazyProduct(ws.QuuK_Qux);
+    ws.Vxx.noalias() += ws.Qux.transpose().lazyProduct(s.K);
+    // Keep V_xx exactly symmetric; rounding asymmetry would grow over the horizon.
+    ws.VxxA = 0.5 * (ws.Vxx + ws.Vxx.transpose());
+    ws.Vxx = ws.VxxA;
+    return true;
+  }
+
+  // One forward step: u_new = u + alpha k + K (x_new - x), x_next = F(x_new, u_new);
+  // returns dt l(x_new, u_new).
+  static double forwardStep(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
+                            const Input& u, double alpha, const State& x_new, Input& u_new, State& x_next) {
+    const State dx = x_new - x;
+    u_new = u;
+    u_new += alpha * s.k;
+    u_new.noalias() += s.K.lazyProduct(dx);
+    dynamics.step(x_new, u_new, x_next);
+    return dynamics.stepLength() * cost.running(x_new, u_new);
+  }
+
+ private:
+  // x_k, u_k from x_0 under u = G [1; x]; returns J.
+  double rolloutAffine(const Gain& G) {
+    const double dt = dynamics_.stepLength();
+    double J = 0.0;
+    for (int k = 0; k < steps_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      applyAffineGain<nx, nu>(G, x_[i], u_[i]);
+      dynamics_.step(x_[i], u_[i], x_[i + 1]);
+      J += dt * cost_.running(x_[i], u_[i]);
+    }
+    return J + cost_.terminal(x_[static_cast<std::size_t>(steps_)]);
+  }
+
+  void linearize() {
+    State x_next;
+    for (int k = 0; k < steps_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      StepData& s = steps_data_[i];
+      dynamics_.stepWithJacobians(x_[i], u_[i], x_next, s.A, s.B, rk4_ws_);
+    }
+  }
+
+  void expandCost() {
+    const double dt = dynamics_.stepLength();
+    for (int k = 0; k < steps_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      RunningCostDerivatives<nx, nu>& d = steps_data_[i].cost;
+      cost_.runningDerivatives(x_[i], u_[i], d);
+      d.l *= dt;
+      d.lx *= dt;
+      d.lu *= dt;
+      d.lxx *= dt;
+      d.luu *= dt;
+      d.lux *= dt;
+    }
+    cost_.terminalDerivatives(x_[static_cast<std::size_t>(steps_)], terminal_);
+  }
+
+  bool backwardPass(double mu, double& dV1, double& dV2) {
+    dV1 = 0.0;
+    dV2 = 0.0;
+    bws_.Vx = terminal_.hx;
+    bws_.Vxx = terminal_.hxx;
+    for (int k = steps_ - 1; k >= 0; --k) {
+      if (!backwardStep(steps_data_[static_cast<std::size_t>(k)], mu, bws_, dV1, dV2)) return false;
+    }
+    return true;
+  }
+
+  // Trial trajectory into x_trial_, u_trial_; returns its J (inf/NaN when it diverges).
+  double forwardPass(double alpha) {
+    x_trial_[0] = x_[0];
+    double J = 0.0;
+    for (int k = 0; k < steps_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      J += forwardStep(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
+                       x_trial_[i + 1]);
+    }
+    return J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
+  }
+
+  Dynamics dynamics_;
+  Cost cost_;
+  IlqgSettings settings_;
+  int capacity_;
+  int steps_ = 0;
+
+  std::vector<StepData> steps_data_;
+  std::vector<State> x_, x_trial_;
+  std::vector<Input> u_, u_trial_;
+  std::vector<Gain> policy_;
+  TerminalCostDerivatives<nx> terminal_;
+  model::Rk4Workspace<Model> rk4_ws_;
+  BackwardWorkspace bws_;
+  IlqgResult result_;
+};
+
+inline void validate(const IlqgSettings& s) {
+  auto fail = [](const char* what) { throw std::invalid_argument(std::string("IlqgSettings: ") + what); };
+  if (s.iterations < 1) fail("iterations must be at least 1");
+  if (s.max_iterations < 1) fail("max_iterations must be at least 1");
+  if (!(s.tolerance >= 0.0)) fail("tolerance must be >= 0");
+  if (!(s.mu_initial >= 0.0)) fail("mu_initial must be >= 0");
+  if (!(s.mu_min > 0.0)) fail("mu_min must be > 0");
+  if (!(s.mu_max > s.mu_min)) fail("mu_max must be > mu_min");
+  if (!(s.mu_factor > 1.0)) fail("mu_factor must be > 1");
+  if (s.line_search_steps < 1) fail("line_search_steps must be at least 1");
+  if (!(s.line_search_factor > 0.0 && s.line_search_factor < 1.0)) fail("line_search_factor must be in (0, 1)");
+  if (!(s.min_reduction_ratio >= 0.0 && s.min_reduction_ratio < 1.0)) fail("min_reduction_ratio must be in [0, 1)");
+}
+
+inline const char* toString(IlqgStatus status) {
+  switch (status) {
+    case IlqgStatus::iterations_done: return "iterations done";
+    case IlqgStatus::converged: return "converged";
+    case IlqgStatus::iteration_limit: return "iteration limit";
+    case IlqgStatus::regularization_limit: return "regularization limit";
+    case IlqgStatus::initial_rollout_diverged: return "initial rollout diverged";
+  }
+  return "unknown";
+}
+
+}  // namespace amc::optcon

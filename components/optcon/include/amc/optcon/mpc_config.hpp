@@ -1,0 +1,73 @@
+#pragma once
+
+// The MPC's settings file (config/mpc.toml): step length and horizon, iLQG
+// settings, and a diagonal quadratic cost (QuadraticCost). Read with the
+// checked TOML reader, so a bad file is refused with file:line:column and
+// nothing of it is applied. Vectors are read for a given model size and must
+// have exactly nx (or nu) elements.
+
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include "amc/config/reader.hpp"
+#include "amc/optcon/cost.hpp"
+#include "amc/optcon/ilqg.hpp"
+
+namespace amc::optcon {
+
+// Diagonals and vectors of QuadraticCost, model-size independent.
+struct CostConfig {
+  std::vector<double> running_state_weights;    // diag Q, nx
+  std::vector<double> running_input_weights;    // diag R, nu, all > 0 (Q_uu must be positive definite)
+  std::vector<double> running_state_reference;  // x_r, nx
+  std::vector<double> running_input_reference;  // u_r, nu
+  std::vector<double> terminal_state_weights;   // diag H, nx
+  double terminal_scale = 1.0;                  // s
+  std::vector<double> goal;                     // x_d, nx
+
+  bool operator==(const CostConfig&) const = default;
+};
+
+struct MpcConfig {
+  double step_length = 0.02;  // s
+  double horizon = 3.0;       // s, a whole number of steps
+  double max_horizon = 5.0;   // s, >= horizon; sizes the solver
+  IlqgSettings ilqg;
+  CostConfig cost;
+
+  int steps() const;     // horizon / step_length
+  int capacity() const;  // max_horizon / step_length
+};
+
+// The keys of mpc.toml from an open document (finish() is the caller's).
+MpcConfig read_mpc_config(config::TableReader& root, int nx, int nu);
+// Load and check a file; throws config::ConfigError on any problem.
+MpcConfig load_mpc_config(const std::filesystem::path& file, int nx, int nu);
+
+// Copy the configured weights, references and goal into a cost. Allocates
+// nothing, so it can run between solves. Throws std::invalid_argument when the
+// vectors do not have the cost's dimensions.
+template <int NX, int NU>
+void applyCostConfig(const CostConfig& c, QuadraticCost<NX, NU>& cost) {
+  auto check = [](const std::vector<double>& v, int n) {
+    if (v.size() != static_cast<std::size_t>(n)) throw std::invalid_argument("applyCostConfig: dimension mismatch");
+  };
+  check(c.running_state_weights, NX);
+  check(c.running_input_weights, NU);
+  check(c.running_state_reference, NX);
+  check(c.running_input_reference, NU);
+  check(c.terminal_state_weights, NX);
+  check(c.goal, NX);
+  using State = Eigen::Matrix<double, NX, 1>;
+  using Input = Eigen::Matrix<double, NU, 1>;
+  cost.setRunningStateWeight(Eigen::Map<const State>(c.running_state_weights.data()).asDiagonal());
+  cost.setRunningInputWeight(Eigen::Map<const Input>(c.running_input_weights.data()).asDiagonal());
+  cost.setRunningReference(Eigen::Map<const State>(c.running_state_reference.data()),
+                           Eigen::Map<const Input>(c.running_input_reference.data()));
+  cost.setTerminalWeight(Eigen::Map<const State>(c.terminal_state_weights.data()).asDiagonal());
+  cost.setTerminalScale(c.terminal_scale);
+  cost.setGoal(Eigen::Map<const State>(c.goal.data()));
+}
+
+}  // namespace amc::optcon

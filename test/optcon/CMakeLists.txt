@@ -1,0 +1,22 @@
+# test_optcon: costs, LQR (against scipy's DARE solver), iLQG, the MPC file,
+# and that a solve allocates nothing. The LQR reference comes from
+# solve_dare.py run by the system interpreter (Debian's python3-scipy), not by
+# whatever python3 is first on PATH.
+set(AMC_SCIPY_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with SciPy for test/optcon/solve_dare.py")
+amc_add_test(NAME test_optcon
+  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp test_no_allocation.cpp
+  LIBS amc_optcon amc_test_allocation_counter
+  LABEL unit)
+target_compile_definitions(test_optcon PRIVATE AMC_SCIPY_PYTHON="${AMC_SCIPY_PYTHON}")
+
+# test_optcon_ipopt: the same discretized problems solved by IPOPT (Debian's
+# coinor-libipopt-dev, test-only); iLQG must reach IPOPT's optimum. It solves
+# 3 s horizons with a limited-memory Hessian, so it is an integration test.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  amc_add_test(NAME test_optcon_ipopt
+    SOURCES test_ipopt.cpp
+    LIBS amc_optcon PkgConfig::IPOPT
+    LABEL integration)
+endif()

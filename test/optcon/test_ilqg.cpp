@@ -1,0 +1,224 @@
+// iLQG on the ballbot and the cart-pole: convergence, first-order optimality
+// (adjoint gradient, independent of the solver's own bookkeeping), the policy
+// and nominal trajectory it returns, horizons, modes and regularization.
+
+#include <catch2/catch.hpp>
+
+#include <vector>
+
+#include "optcon_test_support.hpp"
+
+namespace {
+
+using namespace amc::optcon;
+using amc::model::BallbotModel;
+using amc::model::CartPoleModel;
+using BallbotIlqg = Ilqg<BallbotModel, BallbotCost>;
+
+// Max deviation of the rollout of the solver's policy from its nominal trajectory.
+template <class Solver>
+double policyRolloutMismatch(const Solver& s) {
+  typename Solver::State x = s.state(0), x_next;
+  typename Solver::Input u;
+  double worst = 0.0;
+  for (int k = 0; k < s.steps(); ++k) {
+    applyAffineGain<Solver::nx, Solver::nu>(s.policy(k), x, u);
+    worst = std::max(worst, (u - s.input(k)).cwiseAbs().maxCoeff());
+    s.dynamics().step(x, u, x_next);
+    x = x_next;
+    worst = std::max(worst, (x - s.state(k + 1)).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("iLQG converges on the ballbot to a stationary point of the discrete problem", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  BallbotIlqg solver(p.rk4, p.cost, 150, test::convergedSettings());
+  std::vector<BallbotModel::State> x;
+  std::vector<BallbotModel::Input> u;
+  for (const auto& x0 : test::ballbotInitialStates()) {
+    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
+    INFO("status " << toString(r.status) << ", iterations " << r.iterations << ", J " << r.cost);
+    REQUIRE(r.status == IlqgStatus::converged);
+    CHECK(r.iterations <= 20);
+    CHECK(r.cost < r.initial_cost);
+    CHECK(r.mu == 0.0);
+    test::nominal(solver, x, u);
+    CHECK(solver.trajectoryCost(x.data(), u.data(), 150) == Approx(r.cost).epsilon(1e-13));
+    // dJ/du = 0 at the optimum, in closed loop; the LQR guess's derivative is O(1) (next test).
+    const double derivative =
+        test::closedLoopDerivative(p.rk4, p.cost, x0, 150, [&](int k) -> const auto& { return solver.policy(k); });
+    INFO("closed-loop dJ/deps " << derivative);
+    CHECK(std::abs(derivative) < 1e-6);
+    CHECK(policyRolloutMismatch(solver) < 1e-12);
+    // The robot actually goes to the goal (terminal ball position within 10 cm).
+    const double r_ball = p.model.parameters().ball_radius;
+    CHECK(r_ball * std::abs(x.back()(6) - p.cost.goal()(6)) < 0.1);
+    CHECK(r_ball * std::abs(x.back()(8) - p.cost.goal()(8)) < 0.1);
+  }
+}
+
+TEST_CASE("the LQR initial guess is far from optimal, so the optimality check can fail", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  IlqgSettings one = test::convergedSettings();
+  one.mode = IterationMode::fixed_iterations;
+  one.iterations = 1;
+  BallbotIlqg solver(p.rk4, p.cost, 150, one);
+  const auto x0 = test::ballbotInitialStates()[2];
+  const AffineGain<10, 3> G = p.lqr.affineGain();
+  const double derivative = test::closedLoopDerivative(p.rk4, p.cost, x0, 150, [&](int) -> const auto& { return G; });
+  INFO("closed-loop dJ/deps of the LQR policy " << derivative);
+  CHECK(std::abs(derivative) > 1e-2);
+  // The initial cost the solver reports is the LQR rollout's.
+  std::vector<BallbotModel::State> x(151);
+  std::vector<BallbotModel::Input> u(150);
+  x[0] = x0;
+  for (std::size_t k = 0; k < 150; ++k) {
+    p.lqr.input(x[k], u[k]);
+    p.rk4.step(x[k], u[k], x[k + 1]);
+  }
+  const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
+  CHECK(r.iterations == 1);
+  CHECK(r.initial_cost == Approx(solver.trajectoryCost(x.data(), u.data(), 150)).epsilon(1e-13));
+}
+
+TEST_CASE("fixed-iteration mode runs exactly its iterations and the cost never increases", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  IlqgSettings s;
+  BallbotIlqg solver(p.rk4, p.cost, 150, s);
+  const auto x0 = test::ballbotInitialStates()[1];
+  double previous = INFINITY;
+  for (int iterations = 1; iterations <= 6; ++iterations) {
+    s.iterations = iterations;
+    solver.setSettings(s);
+    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
+    CHECK(r.status == IlqgStatus::iterations_done);
+    CHECK(r.iterations == iterations);
+    CHECK(r.cost <= previous);
+    CHECK(policyRolloutMismatch(solver) < 1e-12);
+    previous = r.cost;
+  }
+  // The paper's 4 iterations come within 1e-6 of the converged cost (paper V-C: converges in <= 3).
+  s.iterations = 4;
+  solver.setSettings(s);
+  const double four = solver.solve(x0, 150, p.lqr.affineGain()).cost;
+  solver.setSettings(test::convergedSettings());
+  const double converged = solver.solve(x0, 150, p.lqr.affineGain()).cost;
+  CHECK((four - converged) / converged < 1e-6);
+}
+
+TEST_CASE("the horizon changes per solve up to the capacity", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  BallbotIlqg solver(p.rk4, p.cost, 250, test::convergedSettings());
+  CHECK(solver.capacity() == 250);
+  const auto x0 = test::ballbotInitialStates()[0];
+  for (int steps : {150, 25, 250, 1, 50}) {
+    const IlqgResult& r = solver.solve(x0, steps, p.lqr.affineGain());
+    CHECK(r.status == IlqgStatus::converged);
+    CHECK(solver.steps() == steps);
+    CHECK(policyRolloutMismatch(solver) < 1e-12);
+  }
+  CHECK_THROWS_AS(solver.solve(x0, 251, p.lqr.affineGain()), std::invalid_argument);
+  CHECK_THROWS_AS(solver.solve(x0, 0, p.lqr.affineGain()), std::invalid_argument);
+  CHECK_THROWS_AS(BallbotIlqg(p.rk4, p.cost, 0), std::invalid_argument);
+}
+
+TEST_CASE("a new goal and new weights take effect at the next solve", "[optcon][ilqg]") {
+  using I = BallbotModel::Index;
+  const auto p = test::ballbotProblem();
+  BallbotIlqg solver(p.rk4, p.cost, 150, test::convergedSettings());
+  const double r = p.model.parameters().ball_radius;
+  const BallbotModel::State start = p.cost.goal();  // at rest at the old goal
+  BallbotModel::State goal = p.cost.goal();
+  goal(I::phi_y) += 1.0 / r;  // 1 m further
+  solver.cost().setGoal(goal);
+  REQUIRE(solver.solve(start, 150, p.lqr.affineGain()).status == IlqgStatus::converged);
+  CHECK(r * std::abs(solver.state(150)(I::phi_y) - goal(I::phi_y)) < 0.1);
+  const double moved_cost = solver.result().cost;
+  // Ten times the input weight: the same task costs more.
+  solver.cost().setRunningInputWeight(10.0 * p.cost.runningInputWeight());
+  REQUIRE(solver.solve(start, 150, p.lqr.affineGain()).status == IlqgStatus::converged);
+  CHECK(solver.result().cost > moved_cost);
+}
+
+TEST_CASE("iLQG converges on the cart-pole", "[optcon][ilqg]") {
+  const auto p = test::cartPoleProblem();
+  Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100, test::convergedSettings());
+  const IlqgResult& r = solver.solve(test::cartPoleInitialState(), 100, p.lqr.affineGain());
+  REQUIRE(r.status == IlqgStatus::converged);
+  CHECK(r.cost < r.initial_cost);
+  std::vector<CartPoleModel::State> x;
+  std::vector<CartPoleModel::Input> u;
+  test::nominal(solver, x, u);
+  const double derivative = test::closedLoopDerivative(p.rk4, p.cost, test::cartPoleInitialState(), 100,
+                                                       [&](int k) -> const auto& { return solver.policy(k); });
+  CHECK(std::abs(derivative) < 1e-6);
+  // The open-loop gradient is well conditioned on this short, mildly unstable problem.
+  CHECK(test::maxInputGradient(p.rk4, p.cost, x, u) < 1e-7);
+  CHECK(std::abs(x.back()(2) - M_PI) < 0.05);
+}
+
+TEST_CASE("the backward step refuses an indefinite Q_uu until regularized", "[optcon][ilqg]") {
+  using Solver = Ilqg<CartPoleModel, QuadraticCost<4, 1>>;
+  Solver::StepData s;
+  s.A.setIdentity();
+  s.B.setZero();
+  s.B(1, 0) = 0.1;
+  s.cost.lx.setZero();
+  s.cost.lu.setConstant(1.0);
+  s.cost.lxx.setIdentity();
+  s.cost.luu.setConstant(-1.0);  // concave in u
+  s.cost.lux.setZero();
+  Solver::BackwardWorkspace ws;
+  ws.Vx.setZero();
+  ws.Vxx.setIdentity();  // B^T Vxx B = 0.01
+  double dV1 = 0.0, dV2 = 0.0;
+  CHECK_FALSE(Solver::backwardStep(s, 0.0, ws, dV1, dV2));
+  ws.Vx.setZero();
+  ws.Vxx.setIdentity();
+  REQUIRE(Solver::backwardStep(s, 2.0, ws, dV1, dV2));
+  // k = -(Q_uu + mu)^-1 Q_u with Q_uu = -0.99: -(1 / 1.01).
+  CHECK(s.k(0) == Approx(-1.0 / 1.01));
+}
+
+TEST_CASE("an initial policy whose rollout diverges is reported", "[optcon][ilqg]") {
+  const auto p = test::cartPoleProblem();
+  Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100);
+  AffineGain<4, 1> runaway = AffineGain<4, 1>::Zero();
+  runaway(0, 2) = 1e200;  // u = 1e200 th
+  const IlqgResult& r = solver.solve(test::cartPoleInitialState(), 100, runaway);
+  CHECK(r.status == IlqgStatus::initial_rollout_diverged);
+  CHECK(r.iterations == 0);
+  CHECK(solver.policy(0) == runaway);
+}
+
+TEST_CASE("bad solver settings are refused", "[optcon][ilqg]") {
+  IlqgSettings s;
+  s.iterations = 0;
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  s = IlqgSettings{};
+  s.mu_factor = 1.0;
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  s = IlqgSettings{};
+  s.line_search_factor = 1.0;
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  CHECK_NOTHROW(validate(IlqgSettings{}));
+}
+
+TEST_CASE("profiling fills the phase times of a solve", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  IlqgSettings s;
+  s.profile = true;
+  BallbotIlqg solver(p.rk4, p.cost, 50, s);
+  const IlqgPhaseTimes t = solver.solve(test::ballbotInitialStates()[0], 50, p.lqr.affineGain()).times;
+  CHECK(t.dynamics > 0.0);
+  CHECK(t.cost > 0.0);
+  CHECK(t.backward > 0.0);
+  CHECK(t.forward > 0.0);
+  CHECK(t.total >= t.dynamics + t.cost + t.backward + t.forward);
+  s.profile = false;
+  solver.setSettings(s);
+  CHECK(solver.solve(test::ballbotInitialStates()[0], 50, p.lqr.affineGain()).times.total == 0.0);
+}

@@ -1,0 +1,143 @@
+// config/mpc.toml: it loads, it is the paper's cost for Rezero's ball radius,
+// and bad files are refused at the offending value.
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "amc/config/reader.hpp"
+#include "amc/optcon/ballbot_cost.hpp"
+#include "amc/optcon/mpc_config.hpp"
+
+namespace {
+
+const std::string kMpcToml = std::string(AMC_SOURCE_DIR) + "/config/mpc.toml";
+
+const char* kGood = R"([mpc]
+step_length = 0.02
+horizon = 1.0
+max_horizon = 2.0
+
+[ilqg]
+mode = "to_convergence"
+
+[cost]
+running_state_weights = [1, 2]
+running_input_weights = [0.5]
+running_state_reference = [0, 3.14]
+running_input_reference = [0]
+terminal_state_weights = [10, 1]
+terminal_scale = 2.0
+goal = [1, 0]
+)";
+
+amc::optcon::MpcConfig loadText(const std::string& text) {
+  return amc::config::load_string(text, "test.toml", [](amc::config::TableReader& root) {
+    return amc::optcon::read_mpc_config(root, 2, 1);
+  });
+}
+
+// The error of loading `text`, which must be refused.
+amc::config::ConfigError refusal(const std::string& text) {
+  try {
+    loadText(text);
+  } catch (const amc::config::ConfigError& e) {
+    return e;
+  }
+  FAIL("the file was accepted");
+  throw std::logic_error("unreachable");
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  REQUIRE(pos != std::string::npos);
+  return text.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("config/mpc.toml is the paper's setup for Rezero", "[optcon][config]") {
+  const amc::optcon::MpcConfig c = amc::optcon::load_mpc_config(kMpcToml, 10, 3);
+  CHECK(c.step_length == 0.02);
+  CHECK(c.steps() == 150);
+  CHECK(c.capacity() == 250);
+  CHECK(c.ilqg.mode == amc::optcon::IterationMode::fixed_iterations);
+  CHECK(c.ilqg.iterations == 4);
+  CHECK_NOTHROW(amc::optcon::validate(c.ilqg));
+
+  // The ball radius the file's r-scaled numbers assume is the robot file's.
+  amc::config::TableReader robot = amc::config::open_file(std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml");
+  const double r = robot.table("ballbot").required<double>("ball_radius");
+  REQUIRE(r == 0.125);
+
+  amc::optcon::BallbotCost from_file;
+  amc::optcon::applyCostConfig(c.cost, from_file);
+  const amc::optcon::BallbotCost paper = amc::optcon::paperBallbotCost(r);
+  CHECK(from_file.runningStateWeight() == paper.runningStateWeight());
+  CHECK(from_file.runningInputWeight() == paper.runningInputWeight());
+  CHECK(from_file.runningStateReference() == paper.runningStateReference());
+  CHECK(from_file.runningInputReference() == paper.runningInputReference());
+  CHECK(from_file.terminalWeight() == paper.terminalWeight());
+  CHECK(from_file.terminalScale() == paper.terminalScale());
+  CHECK(from_file.goal() == paper.goal());
+}
+
+TEST_CASE("an MPC file of another model size loads with that size", "[optcon][config]") {
+  const amc::optcon::MpcConfig c = loadText(kGood);
+  CHECK(c.steps() == 50);
+  CHECK(c.capacity() == 100);
+  CHECK(c.ilqg.mode == amc::optcon::IterationMode::to_convergence);
+  CHECK(c.ilqg.iterations == 4);  // absent keys keep the defaults
+  amc::optcon::QuadraticCost<2, 1> cost;
+  amc::optcon::applyCostConfig(c.cost, cost);
+  CHECK(cost.runningStateWeight() == Eigen::Matrix2d(Eigen::Vector2d(1, 2).asDiagonal()));
+  CHECK(cost.runningStateReference() == Eigen::Vector2d(0, 3.14));
+  CHECK(cost.goal() == Eigen::Vector2d(1, 0));
+  CHECK(cost.terminalScale() == 2.0);
+  amc::optcon::QuadraticCost<3, 1> wrong_size;
+  CHECK_THROWS_AS(amc::optcon::applyCostConfig(c.cost, wrong_size), std::invalid_argument);
+}
+
+TEST_CASE("bad MPC files are refused at the offending value", "[optcon][config]") {
+  {
+    const auto e = refusal(replaced(kGood, "running_state_weights = [1, 2]", "running_state_weights = [1, 2, 3]"));
+    CHECK(e.key() == "cost.running_state_weights");
+    CHECK(e.line() == 10);
+    CHECK(std::string(e.what()).find("test.toml:10:") == 0);
+    CHECK(e.problem().find("2 elements") != std::string::npos);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "running_input_weights = [0.5]", "running_input_weights = [0.0]"));
+    CHECK(e.key() == "cost.running_input_weights[0]");
+    CHECK(e.line() == 11);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "horizon = 1.0", "horizon = 1.01"));
+    CHECK(e.key() == "mpc.horizon");
+    CHECK(e.line() == 3);
+    CHECK(e.problem().find("whole number of steps") != std::string::npos);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "max_horizon = 2.0", "max_horizon = 0.5"));
+    CHECK(e.key() == "mpc.max_horizon");
+    CHECK(e.line() == 4);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "mode = \"to_convergence\"", "mode = \"fast\""));
+    CHECK(e.key() == "ilqg.mode");
+    CHECK(e.line() == 7);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "terminal_scale = 2.0", "terminal_scale = 2.0\nterminal_sacle = 1.0"));
+    CHECK(e.key() == "cost.terminal_sacle");
+    CHECK(e.line() == 16);
+  }
+  {
+    const auto e = refusal(replaced(kGood, "[ilqg]", "[ilqg]\nmu_max = 1e-7"));
+    CHECK(e.key() == "ilqg.mu_max");  // below mu_min's default 1e-6
+  }
+  {
+    const auto e = refusal(replaced(kGood, "goal = [1, 0]\n", ""));
+    CHECK(e.key() == "cost.goal");
+  }
+}
