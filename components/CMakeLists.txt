@@ -1,14 +1,8 @@
-# Shared libraries of the components, one folder each.
+# Shared libraries of the components, one folder each (order: dependencies first).
 add_subdirectory(common)   # logging, latest-value box, shutdown signals
 add_subdirectory(config)   # TOML loading into checked, typed settings
 add_subdirectory(dds)      # participant factory over the XML profiles, typed readers/writers
-# Folders that arrive with work in progress are included once they have a CMakeLists.txt.
-foreach(dir
-    model    # model interface, RK4 discretization, ballbot, cart-pole
-    optcon   # costs, iLQG, LQR
-    shm      # the lock-free double buffer: gain schedule, hardware port
-    launch)  # amc-launch, the embedded default's process supervisor
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(model)    # model interface, RK4 discretization, ballbot, cart-pole; amc-model
+add_subdirectory(optcon)   # costs, iLQG, LQR
+add_subdirectory(shm)      # the lock-free double buffer: gain schedule, hardware port; amc-shm
+add_subdirectory(launch)   # amc-launch, the embedded default's process supervisor
