@@ -30,9 +30,6 @@ The C++ side solves the 5x5 system with a fixed-size LLT and forms
   d ddq / dq = M^-1 (drhs/dq - dM/dq ddq), d ddq / ddq = M^-1 drhs/ddq, d ddq / dtau = M^-1 drhs/dtau.
 """
 
-import argparse
-import sys
-import time
 
 import sympy as sp
 
@@ -230,17 +227,7 @@ namespace %(ns)s {
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", default=codegen.repository_path(DYNAMICS_PATH),
-                        help="dynamics header (default: %(default)s)")
-    parser.add_argument("--constants-output", default=codegen.repository_path(CONSTANTS_PATH),
-                        help="constants header (default: %(default)s)")
-    args = parser.parse_args()
-    start = time.time()
-    dynamics, constants = generate()
-    codegen.write_file(dynamics, args.output)
-    codegen.write_file(constants, args.constants_output)
-    print("ballbot_gen: %.1f s" % (time.time() - start), file=sys.stderr)
+    codegen.run_generator("ballbot_gen", __doc__.splitlines()[0], generate, DYNAMICS_PATH, CONSTANTS_PATH)
 
 
 if __name__ == "__main__":

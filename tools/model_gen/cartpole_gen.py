@@ -18,9 +18,6 @@ The generator checks that these follow from the Lagrangian below.
 State x = [p dp th dth] (cart position, cart velocity, pole angle, pole rate), u = [f].
 """
 
-import argparse
-import sys
-import time
 
 import sympy as sp
 
@@ -118,17 +115,7 @@ namespace %(ns)s {
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", default=codegen.repository_path(DYNAMICS_PATH),
-                        help="dynamics header (default: %(default)s)")
-    parser.add_argument("--constants-output", default=codegen.repository_path(CONSTANTS_PATH),
-                        help="constants header (default: %(default)s)")
-    args = parser.parse_args()
-    start = time.time()
-    dynamics, constants = generate()
-    codegen.write_file(dynamics, args.output)
-    codegen.write_file(constants, args.constants_output)
-    print("cartpole_gen: %.1f s" % (time.time() - start), file=sys.stderr)
+    codegen.run_generator("cartpole_gen", __doc__.splitlines()[0], generate, DYNAMICS_PATH, CONSTANTS_PATH)
 
 
 if __name__ == "__main__":

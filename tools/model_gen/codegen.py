@@ -186,3 +186,21 @@ def repository_path(relative):
 def write_file(text, path):
     with open(path, "w", encoding="utf-8", newline="\n") as f:
         f.write(text)
+
+
+def run_generator(name, description, generate, dynamics_path, constants_path):
+    """The command line every generator shares: write the dynamics and the
+    constants header (by default into the repository), report the time."""
+    import argparse
+    import time
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--output", default=repository_path(dynamics_path),
+                        help="dynamics header (default: %(default)s)")
+    parser.add_argument("--constants-output", default=repository_path(constants_path),
+                        help="constants header (default: %(default)s)")
+    args = parser.parse_args()
+    start = time.time()
+    dynamics, constants = generate()
+    write_file(dynamics, args.output)
+    write_file(constants, args.constants_output)
+    print("%s: %.1f s" % (name, time.time() - start), file=sys.stderr)
