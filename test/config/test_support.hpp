@@ -1,6 +1,8 @@
 // Helpers shared by the config tests.
 #pragma once
 
+#include "config_error.hpp"
+
 #include <string>
 #include <string_view>
 
@@ -15,17 +17,6 @@ inline std::string fixture(std::string_view name) {
   return std::string(AMC_SOURCE_DIR) + "/test/config/" + std::string(name);
 }
 
-// what() of the ConfigError that `load` throws; fails the test when it does
-// not throw one.
-template <class Load>
-std::string error_of(Load&& load) {
-  try {
-    load();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  FAIL("no ConfigError was thrown");
-  return {};
-}
+using amc::test::error_of;
 
 }  // namespace amc::config::test

@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "config_error.hpp"
+
 #include <array>
 #include <string>
 #include <utility>
@@ -52,16 +54,7 @@ static_assert(sizeof(CartPoleParameters) == kCartPoleFields.size() * sizeof(doub
 std::string shipped(const std::string& name) { return std::string(AMC_SOURCE_DIR) + "/config/robots/" + name; }
 std::string bad(const std::string& name) { return std::string(AMC_SOURCE_DIR) + "/test/model/bad/" + name; }
 
-template <class Load>
-std::string error_of(Load&& load) {
-  try {
-    load();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  FAIL("no ConfigError was thrown");
-  return {};
-}
+using amc::test::error_of;
 
 std::string robot_file_error(const std::string& name) {
   return error_of([&] { amc::model::load_robot_file(bad(name)); });
