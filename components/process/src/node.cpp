@@ -1,0 +1,60 @@
+#include "amc/process/node.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+
+namespace amc::process {
+
+dds::Settings dds_settings(const config::SystemConfig& system) {
+  dds::Settings s;
+  s.domain_id = system.dds.domain_id;
+  s.robot = system.robot;
+  s.topic_prefix = system.dds.topic_prefix;
+  s.profiles_file = system.dds.profiles_file;
+  s.participant_profile = system.dds.participant_profile;
+  return s;
+}
+
+std::string segment_name(const config::SystemConfig& system, std::string_view kind) {
+  return "/amc_" + system.robot + "_" + std::string(kind);
+}
+
+StatusPublisher::StatusPublisher(dds::Participant& participant, std::string name, double period_s)
+    : writer_(participant.writer(dds::topics::component_status)),
+      period_ns_(static_cast<std::uint64_t>(std::llround(period_s * 1e9))) {
+  status_.name(name);
+  status_.pid(static_cast<std::uint32_t>(::getpid()));
+  status_.health(msg::HEALTH_STARTING);
+}
+
+void StatusPublisher::set_health(msg::Health health, std::string_view detail) {
+  status_.health(health);
+  status_.detail(std::string(detail.substr(0, 255)));
+}
+
+void StatusPublisher::set_counter(std::string_view name, double value) {
+  for (msg::Counter& c : status_.counters()) {
+    if (std::string_view(c.name().c_str()) == name) {
+      c.value(value);
+      return;
+    }
+  }
+  if (status_.counters().size() >= 32) return;
+  msg::Counter c;
+  c.name(std::string(name.substr(0, 63)));
+  c.value(value);
+  status_.counters().push_back(c);
+}
+
+bool StatusPublisher::maybe_publish(std::uint64_t now_ns, bool force) {
+  if (!force && published_ && now_ns - last_ns_ < period_ns_) return false;
+  status_.heartbeat(status_.heartbeat() + 1);
+  status_.stamp_ns(now_ns);
+  writer_.write(status_);
+  last_ns_ = now_ns;
+  published_ = true;
+  return true;
+}
+
+}  // namespace amc::process
