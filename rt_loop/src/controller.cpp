@@ -21,6 +21,7 @@ const char* to_string(Fallback f) {
     case Fallback::non_finite_gains: return "non-finite gains";
     case Fallback::non_finite_output: return "non-finite torque";
     case Fallback::non_finite_state: return "non-finite state";
+    case Fallback::state_stale: return "no fresh state";
   }
   return "?";
 }

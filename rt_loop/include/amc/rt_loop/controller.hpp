@@ -31,7 +31,8 @@ enum class Fallback : std::uint8_t {
   writer_silent,      // no publish or heartbeat from the MPC for writer_timeout_s
   non_finite_gains,   // the step's gains are NaN or infinite
   non_finite_output,  // the law gave a NaN or infinite torque
-  non_finite_state    // the measured state is unusable: zero torque
+  non_finite_state,   // the measured state is unusable: zero torque
+  state_stale         // no sensor reading, or none recent enough: zero torque
 };
 
 const char* to_string(Mode m);
@@ -89,6 +90,13 @@ class RtController {
       return lqr(t, x, why);
     }
     return lqr(t, x, Fallback::none);
+  }
+
+  // A tick without a usable sensor reading (none yet, or too old): zero torque.
+  Tick tick_without_state() noexcept {
+    if (fallback_box_.update()) fallback_ = fallback_box_.front();
+    Tick t;
+    return finish(t, Mode::hold, Fallback::state_stale);
   }
 
   // Automatic switches from MPC to LQR (the supervisor's requests not counted).
