@@ -7,3 +7,4 @@ add_subdirectory(model)    # model interface, RK4 discretization, ballbot, cart-
 add_subdirectory(optcon)   # costs, iLQG, LQR
 add_subdirectory(shm)      # the lock-free double buffer: gain schedule, hardware port; amc-shm
 add_subdirectory(launch)   # amc-launch, the embedded default's process supervisor
+add_subdirectory(monitor)  # amc-monitor: watching the running system over DDS
