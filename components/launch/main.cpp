@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   amc::log::set_level(config.log.level);
-  const LaunchPlan plan = make_plan(config.launch, bin_dir);
+  const LaunchPlan plan = make_plan(config.launch, bin_dir, config_file);
   if (plan.components.empty()) {
     amc::log::error(config_file, ": no [[launch.component]] entries: nothing to launch");
     return exit_usage;

@@ -58,6 +58,24 @@ TEST_CASE("relative executables resolve against the bin dir, absolute ones stay"
   CHECK(relative.components[0].executable == fs::current_path() / "bin/amc-sim");
 }
 
+TEST_CASE("{system} and {config_dir} in arguments name the launched configuration", "[launch][plan]") {
+  amc::config::LaunchConfig config;
+  amc::config::LaunchComponentConfig mpc;
+  mpc.name = "mpc";
+  mpc.executable = "amc-mpc";
+  mpc.args = {"--system", "{system}", "--config={config_dir}/mpc.toml", "{config_dir}{config_dir}", "{other}"};
+  config.components = {mpc};
+  const LaunchPlan plan = make_plan(config, "/opt/amc/bin", "/etc/amc/./system.toml");
+  CHECK(plan.components[0].args == std::vector<std::string>{"--system", "/etc/amc/system.toml",
+                                                            "--config=/etc/amc/mpc.toml", "/etc/amc/etc/amc",
+                                                            "{other}"});
+  // Without a file the arguments stay as written.
+  CHECK(make_plan(config, "/opt/amc/bin").components[0].args == mpc.args);
+  // A relative file is taken from the current directory.
+  CHECK(make_plan(config, "/opt/amc/bin", "cfg/system.toml").components[0].args[1] ==
+        (fs::current_path() / "cfg/system.toml").string());
+}
+
 TEST_CASE("executables that cannot run are refused before anything starts", "[launch][plan]") {
   char dir_template[] = "/tmp/amc_launch_plan_XXXXXX";
   REQUIRE(::mkdtemp(dir_template) != nullptr);

@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string_view>
 #include <system_error>
 
 namespace amc::launch {
@@ -13,9 +14,15 @@ Duration from_seconds(double s) {
   // The loader bounds every duration to a day, so the conversion cannot overflow.
   return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
 }
+void replace_all(std::string& s, std::string_view what, const std::string& with) {
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) {
+    s.replace(at, what.size(), with);
+  }
+}
 }  // namespace
 
-LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir) {
+LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir,
+                     const std::filesystem::path& system_file) {
   LaunchPlan plan;
   plan.stop_timeout = from_seconds(config.stop_timeout_s);
   const std::filesystem::path base = std::filesystem::absolute(bin_dir);
@@ -24,6 +31,13 @@ LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::
     spec.name = c.name;
     spec.executable = (c.executable.is_absolute() ? c.executable : base / c.executable).lexically_normal();
     spec.args = c.args;
+    if (!system_file.empty()) {
+      const std::filesystem::path file = std::filesystem::absolute(system_file).lexically_normal();
+      for (std::string& a : spec.args) {
+        replace_all(a, "{system}", file.string());
+        replace_all(a, "{config_dir}", file.parent_path().string());
+      }
+    }
     spec.restart = c.restart;
     spec.restart_delay = from_seconds(c.restart_delay_s);
     spec.start_delay = from_seconds(c.start_delay_s);

@@ -15,7 +15,13 @@ namespace amc::launch {
 // bin_dir. bin_dir is the directory of the binaries (--bin-dir, else
 // amc-launch's own directory), not the config file's: one system.toml then
 // serves a build tree and an installation alike.
-LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir);
+//
+// In the arguments, "{system}" becomes the absolute path of the system
+// configuration being launched (system_file) and "{config_dir}" its
+// directory, so every component reads the same file the launcher read and
+// finds the files beside it, wherever it is started from.
+LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir,
+                     const std::filesystem::path& system_file = {});
 
 // What keeps the plan from starting, one line per problem
 // ("sim: /opt/amc/bin/amc-sim: no such file"); empty when every executable
