@@ -1,5 +1,5 @@
 amc_add_test(NAME test_model
-  SOURCES test_ballbot.cpp test_cartpole.cpp test_rk4.cpp test_no_allocation.cpp test_parameter_files.cpp
+  SOURCES test_ballbot.cpp test_ballbot_geometry.cpp test_cartpole.cpp test_rk4.cpp test_no_allocation.cpp test_parameter_files.cpp
   LIBS amc_model amc_test_allocation_counter)
 
 # The amc-model tool run as a process; it checks the tool's numbers against

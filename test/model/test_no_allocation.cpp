@@ -49,6 +49,10 @@ TEST_CASE("model evaluation, RK4 with Jacobians and odeint steps do not allocate
   const long before_energy = amc::test::allocations();
   (void)ballbot.energy(x);
   (void)ballbot.wheelSpeeds(x);
+  amc::model::BallbotModel::State xdot;
+  ballbot.dynamicsWithBodyForce(x, amc::model::BallbotModel::Input(1, 2, 3), Eigen::Vector2d(10, -20), xdot);
+  (void)ballbot.comVelocity(x);
+  (void)ballbot.tilt(x);
   REQUIRE(amc::test::allocations() == before_energy);
 }
 

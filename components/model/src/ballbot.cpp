@@ -96,6 +96,79 @@ void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateM
   writeStateDerivative(x, qdd, xdot);
 }
 
+void BallbotModel::dynamicsWithBodyForce(const State& x, const Input& u, const Eigen::Vector2d& force_world,
+                                         State& xdot) const {
+  Matrix5 M;
+  Vector5 rhs;
+  gen::massMatrixAndRhs(constants_, x, u, M, rhs);
+  Vector5 qdd = rhs + bodyForceGeneralized(x, force_world);
+  detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  writeStateDerivative(x, qdd, xdot);
+}
+
+// The body CoM is p_com = c + l b with the ball centre c = (r phi_y, -r phi_x, r)
+// and the body axis b = R e_z = Rz(th_z) Ry(th_y) Rx(th_x) e_z:
+//   b = (cz sy cx + sz sx,  sz sy cx - cz sx,  cy cx)     (cx = cos th_x, sx = sin th_x, ...)
+// Its columns of J_com = d p_com / dq:
+//   d/d phi_x = (0, -r, 0)
+//   d/d phi_y = (r, 0, 0)
+//   d/d th_x  = l (-cz sy sx + sz cx,  -sz sy sx - cz cx,  -cy sx)
+//   d/d th_y  = l ( cz cy cx,           sz cy cx,          -sy cx)
+//   d/d th_z  = l (-sz sy cx + cz sx,   cz sy cx + sz sx,   0)
+// For a horizontal force only the first two rows matter.
+namespace {
+Eigen::Matrix<double, 3, 5> comJacobian(const BallbotParameters& p, const BallbotModel::State& x) {
+  using I = BallbotModel::Index;
+  const double r = p.ball_radius, l = p.body_com_height;
+  const double sx = std::sin(x(I::theta_x)), cx = std::cos(x(I::theta_x));
+  const double sy = std::sin(x(I::theta_y)), cy = std::cos(x(I::theta_y));
+  const double sz = std::sin(x(I::theta_z)), cz = std::cos(x(I::theta_z));
+  Eigen::Matrix<double, 3, 5> J;
+  J.col(0) << 0.0, -r, 0.0;
+  J.col(1) << r, 0.0, 0.0;
+  J.col(2) << l * (-cz * sy * sx + sz * cx), l * (-sz * sy * sx - cz * cx), -l * cy * sx;
+  J.col(3) << l * cz * cy * cx, l * sz * cy * cx, -l * sy * cx;
+  J.col(4) << l * (-sz * sy * cx + cz * sx), l * (cz * sy * cx + sz * sx), 0.0;
+  return J;
+}
+}  // namespace
+
+Eigen::Matrix<double, 5, 1> BallbotModel::bodyForceGeneralized(const State& x, const Eigen::Vector2d& force_world) const {
+  return comJacobian(parameters_, x).topRows<2>().transpose() * force_world;
+}
+
+Eigen::Vector3d BallbotModel::comPosition(const State& x) const {
+  const double r = parameters_.ball_radius, l = parameters_.body_com_height;
+  const double sx = std::sin(x(Index::theta_x)), cx = std::cos(x(Index::theta_x));
+  const double sy = std::sin(x(Index::theta_y)), cy = std::cos(x(Index::theta_y));
+  const double sz = std::sin(x(Index::theta_z)), cz = std::cos(x(Index::theta_z));
+  return Eigen::Vector3d(r * x(Index::phi_y) + l * (cz * sy * cx + sz * sx),
+                         -r * x(Index::phi_x) + l * (sz * sy * cx - cz * sx), r + l * cy * cx);
+}
+
+Eigen::Vector3d BallbotModel::comVelocity(const State& x) const {
+  Vector5 dq;
+  for (int i = 0; i < 5; ++i) dq(i) = x(kPosition[i] + 1);
+  return comJacobian(parameters_, x) * dq;
+}
+
+Eigen::Vector2d BallbotModel::ballPosition(const State& x) const {
+  return Eigen::Vector2d(parameters_.ball_radius * x(Index::phi_y), -parameters_.ball_radius * x(Index::phi_x));
+}
+
+void BallbotModel::setBallPosition(State& x, const Eigen::Vector2d& p) const {
+  x(Index::phi_y) = p.x() / parameters_.ball_radius;
+  x(Index::phi_x) = -p.y() / parameters_.ball_radius;
+}
+
+double BallbotModel::tilt(const State& x) {
+  // b = R e_z; tilt = atan2(|b_xy|, b_z) (|b| = 1), exact near upright where acos is not.
+  const double sx = std::sin(x(Index::theta_x)), cx = std::cos(x(Index::theta_x));
+  const double sy = std::sin(x(Index::theta_y)), cy = std::cos(x(Index::theta_y));
+  // |b_xy|^2 = (sy cx)^2 + sx^2, independent of th_z.
+  return std::atan2(std::sqrt(sy * cx * sy * cx + sx * sx), cy * cx);
+}
+
 double BallbotModel::energy(const State& x) const { return gen::energy(constants_, x); }
 
 Eigen::Vector3d BallbotModel::wheelSpeeds(const State& x) const {
