@@ -1,0 +1,5 @@
+# amc_sim: the simulated robot (scenario files, BallbotSimulator, sim.toml),
+# and amc-sim, the process that paces it in real time on the hardware port.
+add_library(amc_sim src/scenario.cpp src/simulator.cpp)
+target_include_directories(amc_sim PUBLIC include)
+target_link_libraries(amc_sim PUBLIC amc_model amc_config Eigen3::Eigen Boost::headers)

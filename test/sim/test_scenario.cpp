@@ -1,0 +1,143 @@
+// Scenario files (amc/sim/scenario.hpp): the shipped push_recovery scenario,
+// every field of a good file, and bad files refused at the offending value
+// with "file:line:column: key: problem".
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "amc/config/reader.hpp"
+#include "amc/sim/scenario.hpp"
+#include "config_error.hpp"
+
+using amc::sim::load_scenario;
+using amc::sim::PushEvent;
+using amc::sim::read_scenario;
+using amc::sim::Scenario;
+using amc::test::error_of;
+
+namespace {
+
+Scenario parse(const std::string& text) { return amc::config::load_string(text, "s.toml", read_scenario); }
+std::string error_in(const std::string& text) {
+  return error_of([&] { parse(text); });
+}
+
+const std::string kHeader =
+    "name = \"t\"\n"             // line 1
+    "description = \"d\"\n"      // line 2
+    "duration_s = 10\n"          // line 3
+    "goal_m = [1.5, -2]\n";      // line 4
+
+}  // namespace
+
+TEST_CASE("the shipped push_recovery scenario is the paper's experiment 1", "[sim][scenario]") {
+  const Scenario s = load_scenario(std::string(AMC_SOURCE_DIR) + "/config/scenarios/push_recovery.toml");
+  CHECK(s.name == "push_recovery");
+  CHECK(!s.description.empty());
+  CHECK(s.duration_s == 60.0);
+  CHECK(s.goal_m == Eigen::Vector2d(0, 0));
+  CHECK(s.initial_state.empty());
+  REQUIRE(s.pushes.size() >= 7);
+  int rate = 0, force = 0;
+  double previous_time = -1, previous_rate = 0;
+  for (const PushEvent& p : s.pushes) {
+    REQUIRE(p.time_s > previous_time + 4.9);  // spaced about 5-6 s apart
+    REQUIRE(p.time_s < s.duration_s - 5.0);   // time to recover from the last one
+    previous_time = p.time_s;
+    const double size = std::hypot(p.x, p.y);
+    if (p.kind == PushEvent::Kind::body_rate) {
+      ++rate;
+      REQUIRE(size >= previous_rate - 1e-3);  // growing
+      previous_rate = size;
+      REQUIRE(p.duration_s == 0.0);
+    } else {
+      ++force;
+      REQUIRE(p.duration_s > 0.0);
+    }
+  }
+  CHECK(rate >= 5);
+  CHECK(force >= 2);
+  CHECK(previous_rate == Approx(0.5).epsilon(1e-3));
+}
+
+TEST_CASE("a scenario file: every field, defaults, pushes sorted by time", "[sim][scenario]") {
+  const Scenario s = parse(kHeader +
+                           "initial_state = [0.1, 0, 0, 0, 0, 0, 0, 0, 0, 2]\n"
+                           "[[push]]\ntime_s = 7\nkind = \"force\"\nx = 20\ny = -5\nduration_s = 0.25\n"
+                           "[[push]]\ntime_s = 2\nkind = \"body_rate\"\nx = 0.1\ny = 0.2\n"
+                           "[[push]]\ntime_s = 7\nkind = \"body_rate\"\nx = -0.3\ny = 0\n");
+  CHECK(s.name == "t");
+  CHECK(s.description == "d");
+  CHECK(s.duration_s == 10.0);
+  CHECK(s.goal_m == Eigen::Vector2d(1.5, -2));
+  REQUIRE(s.initial_state.size() == 10);
+  CHECK(s.initial_state[0] == 0.1);
+  CHECK(s.initial_state[9] == 2.0);
+  REQUIRE(s.pushes.size() == 3);
+  CHECK(s.pushes[0].time_s == 2.0);
+  CHECK(s.pushes[0].kind == PushEvent::Kind::body_rate);
+  CHECK(s.pushes[0].x == 0.1);
+  CHECK(s.pushes[0].y == 0.2);
+  CHECK(s.pushes[0].duration_s == 0.0);
+  // Equal times keep file order.
+  CHECK(s.pushes[1].kind == PushEvent::Kind::force);
+  CHECK(s.pushes[1].x == 20.0);
+  CHECK(s.pushes[1].y == -5.0);
+  CHECK(s.pushes[1].duration_s == 0.25);
+  CHECK(s.pushes[2].kind == PushEvent::Kind::body_rate);
+  CHECK(s.pushes[2].x == -0.3);
+
+  const Scenario bare = parse(kHeader);
+  CHECK(bare.initial_state.empty());
+  CHECK(bare.pushes.empty());
+}
+
+TEST_CASE("bad scenario values are refused at their position with the key", "[sim][scenario]") {
+  const std::string push = "[[push]]\n";  // line 5
+  // One case per check; each message starts with the exact position.
+  CHECK(error_in(kHeader + push + "time_s = 10\nkind = \"body_rate\"\nx = 0\ny = 0\n") ==
+        "s.toml:6:10: push[0].time_s: must be in [0, 10), got 10");
+  CHECK(error_in(kHeader + push + "time_s = -1\nkind = \"body_rate\"\nx = 0\ny = 0\n") ==
+        "s.toml:6:10: push[0].time_s: must be in [0, 10), got -1");
+  CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"shove\"\nx = 0\ny = 0\n") ==
+        "s.toml:7:8: push[0].kind: must be one of \"body_rate\", \"force\", got \"shove\"");
+  CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"body_rate\"\nx = nan\ny = 0\n") ==
+        "s.toml:8:5: push[0].x: must be a number, got nan");
+  CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"force\"\nx = 1\ny = inf\nduration_s = 1\n") ==
+        "s.toml:9:5: push[0].y: must be finite, got inf");
+  CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"body_rate\"\nx = 0\ny = 0\nduration_s = 0.2\n") ==
+        "s.toml:10:14: push[0].duration_s: a body_rate push is instantaneous; only a force push has a duration");
+  CHECK_THAT(error_in(kHeader + push + "time_s = 1\nkind = \"force\"\nx = 1\ny = 0\n"), Catch::Matchers::Equals("s.toml:5:1: push[0].duration_s: missing required key: a force push needs a duration"));
+  CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"force\"\nx = 1\ny = 0\nduration_s = 0\n") ==
+        "s.toml:10:14: push[0].duration_s: must be > 0, got 0");
+  CHECK_THAT(error_in(kHeader + push + "time_s = 1\nkind = \"force\"\nx = 1\ny = 0\nduration = 0.2\n"), Catch::Matchers::Equals("s.toml:10:12: push[0].duration: unknown key; did you mean \"duration_s\"?"));
+  // Top level.
+  CHECK_THAT(error_in("description = \"d\"\nduration_s = 10\ngoal_m = [0, 0]\n"), Catch::Matchers::Contains("name"));
+  CHECK(error_in("name = \"\"\ndescription = \"d\"\nduration_s = 10\ngoal_m = [0, 0]\n") ==
+        "s.toml:1:8: name: must not be empty");
+  CHECK(error_in("name = \"t\"\ndescription = \"d\"\nduration_s = 0\ngoal_m = [0, 0]\n") ==
+        "s.toml:3:14: duration_s: must be in (0, 86400], got 0");
+  CHECK(error_in("name = \"t\"\ndescription = \"d\"\nduration_s = 10\ngoal_m = [0, 0, 0]\n") ==
+        "s.toml:4:10: goal_m: must have 2 elements, got 3");
+  CHECK(error_in("name = \"t\"\ndescription = \"d\"\nduration_s = 10\ngoal_m = [0, -inf]\n") ==
+        "s.toml:4:14: goal_m[1]: must be finite, got -inf");
+  CHECK(error_in(kHeader + "initial_state = [0, 0]\n") == "s.toml:5:17: initial_state: must have 10 elements, got 2");
+  CHECK(error_in(kHeader + "initial_state = [0, 0, 0, 0, 0, 0, 0, 0, 0, nan]\n") ==
+        "s.toml:5:45: initial_state[9]: must be a number, got nan");
+  CHECK_THAT(error_in(kHeader + "goal = [1, 2]\n"), Catch::Matchers::StartsWith("s.toml:5:8: goal: unknown key"));
+  // A table no scenario reader knows (an experiment file's tables belong to its own loader).
+  CHECK_THAT(error_in(kHeader + "[experiment]\nruns = 3\n"), Catch::Matchers::StartsWith("s.toml:5:"));
+}
+
+TEST_CASE("scenario files on disk: errors name the file, line, column and key", "[sim][scenario]") {
+  const std::string dir = std::string(AMC_SOURCE_DIR) + "/test/sim/bad/";
+  const std::string rate = error_of([&] { load_scenario(dir + "push_rate_with_duration.toml"); });
+  CHECK(rate == dir + "push_rate_with_duration.toml:11:14: push[0].duration_s: "
+                      "a body_rate push is instantaneous; only a force push has a duration");
+  const std::string table = error_of([&] { load_scenario(dir + "unknown_table.toml"); });
+  CHECK_THAT(table, Catch::Matchers::StartsWith(dir + "unknown_table.toml:6:"));
+  CHECK_THAT(table, Catch::Matchers::Contains("goals: unknown key"));
+  const std::string missing = error_of([&] { load_scenario(dir + "does_not_exist.toml"); });
+  CHECK_THAT(missing, Catch::Matchers::Contains("does_not_exist.toml"));
+}

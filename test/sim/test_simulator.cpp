@@ -1,0 +1,341 @@
+// BallbotSimulator: noise-free it is exactly one RK4 step of the model;
+// pushes do what they say (checked with rotation matrices and energy, not
+// with the simulator's own formulas); noise has the configured statistics;
+// fallen() trips and latches; step() does not allocate. Plus sim.toml.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "../model/model_test_support.hpp"
+#include "allocation_counter.hpp"
+#include "amc/config/reader.hpp"
+#include "amc/model/ballbot.hpp"
+#include "amc/model/odeint_integrator.hpp"
+#include "amc/model/rk4_discretization.hpp"
+#include "amc/sim/simulator.hpp"
+#include "config_error.hpp"
+
+using amc::model::BallbotModel;
+using amc::sim::BallbotSimulator;
+using amc::sim::PushEvent;
+using amc::sim::SimConfig;
+using I = BallbotModel::Index;
+using State = BallbotModel::State;
+using Input = BallbotModel::Input;
+using Eigen::Matrix3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+SimConfig noiseFree() {
+  SimConfig c;
+  c.step_s = 0.001;
+  c.input_noise_sigma.setZero();
+  c.seed = 7;
+  return c;
+}
+
+Matrix3d rotation(double thx, double thy, double thz) {
+  return (Eigen::AngleAxisd(thz, Vector3d::UnitZ()) * Eigen::AngleAxisd(thy, Vector3d::UnitY()) *
+          Eigen::AngleAxisd(thx, Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// World angular velocity of the body from [w]x = dR/dt R^T, dR/dt by central
+// differences along the Euler rates -- independent of any Euler-rate formula.
+Vector3d worldAngularVelocity(const State& x) {
+  const double h = 1e-6;
+  const Vector3d th(x(I::theta_x), x(I::theta_y), x(I::theta_z));
+  const Vector3d dth(x(I::theta_x_rate), x(I::theta_y_rate), x(I::theta_z_rate));
+  const Vector3d p = th + h * dth, m = th - h * dth;
+  const Matrix3d dR = (rotation(p(0), p(1), p(2)) - rotation(m(0), m(1), m(2))) / (2 * h);
+  const Matrix3d W = dR * rotation(th(0), th(1), th(2)).transpose();
+  return Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2;
+}
+
+PushEvent bodyRate(double x, double y) { return PushEvent{0.0, PushEvent::Kind::body_rate, x, y, 0.0}; }
+PushEvent force(double x, double y, double duration) { return PushEvent{0.0, PushEvent::Kind::force, x, y, duration}; }
+
+// Motor plus push power at x: the rate of change of the model's energy.
+double power(const BallbotModel& m, const State& x, const Input& u, const Vector2d& F) {
+  return u.dot(m.wheelSpeeds(x)) + Vector3d(F.x(), F.y(), 0).dot(m.comVelocity(x));
+}
+
+}  // namespace
+
+TEST_CASE("noise-free, push-free simulator step equals one odeint RK4 and one Rk4Discretization step",
+          "[sim][simulator]") {
+  const BallbotModel model;
+  std::mt19937 rng(21);
+  for (int n = 0; n < 20; ++n) {
+    const State x0 = amc::model::test::randomBallbotState(rng);
+    const Input u = amc::model::test::randomBallbotInput(rng);
+    BallbotSimulator sim(model, noiseFree(), x0);
+    sim.set_torque(u);
+    amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
+    const amc::model::Rk4Discretization<BallbotModel> rk4(model, 0.001);
+    State x_odeint = x0, x_rk4 = x0, next;
+    for (int k = 0; k < 5; ++k) {
+      sim.step();
+      odeint.step(x_odeint, u, 0.001);
+      rk4.step(x_rk4, u, next);
+      x_rk4 = next;
+      const double scale = 1.0 + x_odeint.cwiseAbs().maxCoeff();
+      REQUIRE((sim.state() - x_odeint).cwiseAbs().maxCoeff() <= 1e-12 * scale);
+      REQUIRE((sim.state() - x_rk4).cwiseAbs().maxCoeff() <= 1e-12 * scale);
+      REQUIRE(sim.applied_torque() == u);
+    }
+    CHECK(sim.steps() == 5);
+    CHECK(sim.time_s() == Approx(0.005).epsilon(1e-15));
+  }
+}
+
+TEST_CASE("torques are held until changed, and the noise enters as input noise", "[sim][simulator]") {
+  const BallbotModel model;
+  SimConfig c = noiseFree();
+  c.input_noise_sigma = Vector3d(0.3, 0.3, 0.3);
+  std::mt19937 rng(22);
+  const State x0 = amc::model::test::randomBallbotState(rng);
+  BallbotSimulator sim(model, c, x0);
+  CHECK(sim.commanded_torque() == Input::Zero());  // zero before the first command
+  sim.set_torque(Input(1, 2, 3));
+  amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
+  State x = x0;
+  for (int k = 0; k < 10; ++k) {
+    sim.step();
+    REQUIRE(sim.commanded_torque() == Input(1, 2, 3));
+    REQUIRE(sim.applied_torque() != sim.commanded_torque());
+    // x_{k+1} = RK4 step under u + eps with this step's eps, held over the step.
+    odeint.step(x, sim.applied_torque(), c.step_s);
+    REQUIRE((sim.state() - x).cwiseAbs().maxCoeff() <= 1e-12 * (1 + x.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0), nothing else", "[sim][simulator]") {
+  const BallbotModel model;
+  std::mt19937 rng(23);
+  for (int n = 0; n < 50; ++n) {
+    const State x0 = amc::model::test::randomBallbotState(rng);
+    BallbotSimulator sim(model, noiseFree(), x0);
+    const Vector2d dw(amc::model::test::uniform(rng, -1, 1), amc::model::test::uniform(rng, -1, 1));
+    sim.push(bodyRate(dw.x(), dw.y()));
+    const State& x1 = sim.state();
+    const Vector3d change = worldAngularVelocity(x1) - worldAngularVelocity(x0);
+    INFO("attitude " << x0.segment<1>(I::theta_x) << " " << x0(I::theta_y) << " " << x0(I::theta_z));
+    // Central differences of R at h = 1e-6: rounding ~1e-10.
+    REQUIRE((change - Vector3d(dw.x(), dw.y(), 0.0)).norm() <= 1e-8);
+    for (int i : {I::theta_x, I::theta_y, I::theta_z, I::phi_x, I::phi_x_rate, I::phi_y, I::phi_y_rate})
+      REQUIRE(x1(i) == x0(i));
+    CHECK(sim.time_s() == 0.0);  // instantaneous
+  }
+  // Upright it is a plain change of the tilt rates: about world x is th_x, about world y is th_y.
+  BallbotSimulator upright(model, noiseFree(), State::Zero());
+  upright.push(bodyRate(0.3, -0.2));
+  CHECK(upright.state()(I::theta_x_rate) == Approx(0.3).epsilon(1e-15));
+  CHECK(upright.state()(I::theta_y_rate) == Approx(-0.2).epsilon(1e-15));
+  CHECK(upright.state()(I::theta_z_rate) == 0.0);
+}
+
+TEST_CASE("force push: a zero force is no push; the impulse is exact; energy grows by tau.omega + F.v_com",
+          "[sim][simulator]") {
+  const BallbotModel model;
+  std::mt19937 rng(24);
+  State x0 = amc::model::test::randomBallbotState(rng);
+  x0(I::theta_x) = 0.05;  // near upright so that 0.3 s of free fall stays far from falling over
+  x0(I::theta_y) = -0.04;
+  const Input u(0.5, -0.3, 0.2);
+
+  SECTION("zero force equals the plain dynamics, bit for bit") {
+    BallbotSimulator pushed(model, noiseFree(), x0), plain(model, noiseFree(), x0);
+    pushed.set_torque(u);
+    plain.set_torque(u);
+    pushed.push(force(0.0, 0.0, 0.05));
+    for (int k = 0; k < 100; ++k) {
+      pushed.step();
+      plain.step();
+    }
+    REQUIRE(pushed.state() == plain.state());
+  }
+
+  SECTION("the force acts from now for duration_s, a partly covered step by its fraction") {
+    BallbotSimulator sim(model, noiseFree(), x0);
+    for (int k = 0; k < 3; ++k) sim.step();
+    sim.push(force(20.0, -10.0, 0.0125));  // 12.5 steps
+    Vector2d impulse = Vector2d::Zero();
+    int steps_with_force = 0;
+    for (int k = 0; k < 20; ++k) {
+      sim.step();
+      impulse += sim.applied_force() * sim.step_s();
+      if (sim.applied_force() != Vector2d::Zero()) ++steps_with_force;
+    }
+    CHECK(steps_with_force == 13);
+    CHECK(sim.active_forces() == 0);
+    REQUIRE((impulse - Vector2d(20.0, -10.0) * 0.0125).norm() <= 1e-12);
+  }
+
+  SECTION("energy balance over a 0.2 s push") {
+    BallbotSimulator sim(model, noiseFree(), x0);
+    sim.set_torque(u);
+    const Vector2d F(30.0, 40.0);
+    sim.push(force(F.x(), F.y(), 0.2));
+    double residual = 0.0, residual_without_push = 0.0, magnitude = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const State before = sim.state();
+      sim.step();
+      REQUIRE(sim.applied_force() == F);
+      const State& after = sim.state();
+      // dE/dt = P, integrated over the step by the trapezoid rule (error ~h^3 P'' / 12 per step).
+      const double dE = model.energy(after) - model.energy(before);
+      const double h = sim.step_s();
+      residual += std::abs(dE - h / 2 * (power(model, before, u, F) + power(model, after, u, F)));
+      residual_without_push +=
+          std::abs(dE - h / 2 * (power(model, before, u, Vector2d::Zero()) + power(model, after, u, Vector2d::Zero())));
+      magnitude += h * std::abs(power(model, before, u, F));
+    }
+    INFO("summed residual " << residual << " J, without the push term " << residual_without_push << " J, of "
+                            << magnitude << " J");
+    REQUIRE(magnitude > 1.0);  // the push does real work
+    REQUIRE(residual <= 1e-6 * magnitude);
+    REQUIRE(residual_without_push > 0.1 * magnitude);
+  }
+}
+
+TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, repeatable by seed",
+          "[sim][simulator]") {
+  const BallbotModel model;
+  SimConfig c = noiseFree();
+  c.input_noise_sigma = Vector3d(0.1, 0.2, 0.5);
+  c.seed = 12345;
+  BallbotSimulator sim(model, c, State::Zero()), same(model, c, State::Zero());
+  SimConfig other = c;
+  other.seed = 12346;
+  BallbotSimulator different(model, other, State::Zero());
+  const Input u(1.0, -2.0, 3.0);
+  sim.set_torque(u);
+  same.set_torque(u);
+  different.set_torque(u);
+  const int n = 20000;
+  std::vector<Vector3d> eps(n);
+  int equal_to_same = 0, equal_to_different = 0;
+  for (int k = 0; k < n; ++k) {
+    // eps does not depend on the state, so the (uncontrolled, falling) motion does not matter here.
+    sim.step();
+    same.step();
+    different.step();
+    eps[k] = sim.applied_torque() - u;
+    equal_to_same += sim.applied_torque() == same.applied_torque();
+    equal_to_different += sim.applied_torque() == different.applied_torque();
+  }
+  CHECK(equal_to_same == n);
+  CHECK(equal_to_different == 0);
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& e : eps) mean += e;
+  mean /= n;
+  Matrix3d cov = Matrix3d::Zero();
+  Vector3d lag1 = Vector3d::Zero();
+  for (int k = 0; k < n; ++k) {
+    const Vector3d d = eps[k] - mean;
+    cov += d * d.transpose();
+    if (k > 0) lag1 += d.cwiseProduct(eps[k - 1] - mean);
+  }
+  cov /= n - 1;
+  lag1 /= n - 1;
+  for (int i = 0; i < 3; ++i) {
+    const double sigma = c.input_noise_sigma(i);
+    INFO("motor " << i << ": mean " << mean(i) << ", std " << std::sqrt(cov(i, i)));
+    // Standard error of the mean sigma/sqrt(n) = 0.7 % of sigma: 5 of them.
+    REQUIRE(std::abs(mean(i)) <= 5 * sigma / std::sqrt(n));
+    // Standard error of the sample std ~ sigma/sqrt(2n) = 0.5 %: 3 % is 6 of them.
+    REQUIRE(std::sqrt(cov(i, i)) == Approx(sigma).epsilon(0.03));
+    // Correlations (between motors, and with the previous step) have standard error 1/sqrt(n) = 0.007.
+    REQUIRE(std::abs(lag1(i)) / cov(i, i) <= 0.04);
+    for (int j = 0; j < i; ++j) REQUIRE(std::abs(cov(i, j)) / std::sqrt(cov(i, i) * cov(j, j)) <= 0.04);
+  }
+}
+
+TEST_CASE("fallen() trips beyond fall_tilt_rad and stays set", "[sim][simulator]") {
+  const BallbotModel model;
+  SimConfig c = noiseFree();
+  c.fall_tilt_rad = 0.2;
+  BallbotSimulator sim(model, c, State::Zero());
+  CHECK(!sim.fallen());
+  sim.push(bodyRate(0.5, 0.0));  // tips the top towards -y, uncontrolled
+  int k = 0;
+  while (!sim.fallen() && k < 5000) {
+    REQUIRE(sim.tilt_rad() <= 0.2);
+    sim.step();
+    ++k;
+  }
+  REQUIRE(sim.fallen());
+  CHECK(sim.tilt_rad() > 0.2);
+  CHECK(sim.tilt_rad() < 0.21);  // it tripped at the first step beyond
+  // Bring it back (a strong push the other way): it stays fallen.
+  sim.push(bodyRate(-3.0, 0.0));
+  int back = 0;
+  while (sim.tilt_rad() > 0.1 && back < 5000) {
+    sim.step();
+    ++back;
+  }
+  REQUIRE(sim.tilt_rad() <= 0.1);
+  CHECK(sim.fallen());
+
+  State tilted = State::Zero();
+  tilted(I::theta_y) = 0.25;
+  CHECK(BallbotSimulator(model, c, tilted).fallen());  // a start beyond the limit counts
+}
+
+TEST_CASE("simulator push and step do not allocate", "[sim][simulator]") {
+  const BallbotModel model;
+  SimConfig c = noiseFree();
+  c.input_noise_sigma = Vector3d(0.1, 0.1, 0.1);
+  BallbotSimulator sim(model, c, State::Zero());
+  const long before = amc::test::allocations();
+  sim.set_torque(Input(0.1, 0.2, 0.3));
+  sim.push(force(10, 0, 0.01));
+  sim.push(bodyRate(0.1, 0.1));
+  for (int k = 0; k < 100; ++k) sim.step();
+  REQUIRE(amc::test::allocations() == before);
+}
+
+TEST_CASE("push refuses what it cannot apply", "[sim][simulator]") {
+  const BallbotModel model;
+  BallbotSimulator sim(model, noiseFree(), State::Zero());
+  CHECK_THROWS_AS(sim.push(bodyRate(NAN, 0)), std::invalid_argument);
+  CHECK_THROWS_AS(sim.push(force(1, 0, 0)), std::invalid_argument);
+  CHECK_THROWS_AS(sim.push(force(1, INFINITY, 1)), std::invalid_argument);
+  for (int i = 0; i < BallbotSimulator::kMaxActiveForces; ++i) sim.push(force(1, 0, 1));
+  CHECK_THROWS_AS(sim.push(force(1, 0, 1)), std::length_error);
+  CHECK(sim.state() == State::Zero());
+}
+
+TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
+  const SimConfig c = amc::sim::load_sim_config(std::string(AMC_SOURCE_DIR) + "/config/sim.toml");
+  CHECK(c.step_s == 0.001);
+  CHECK(c.input_noise_sigma == Vector3d(0.1, 0.1, 0.1));
+  CHECK(c.seed == 1);
+  CHECK(c.true_state_rate_hz == 50.0);
+  CHECK(c.fall_tilt_rad == 0.8);
+
+  auto error_in = [](const std::string& body) {
+    return amc::test::error_of(
+        [&] { amc::config::load_string("[sim]\n" + body, "sim.toml", amc::sim::read_sim_config); });
+  };
+  const std::string rest = "seed = 1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 0.8\n";  // lines 4-6
+  CHECK(error_in("step_s = 0\ninput_noise_sigma = [0, 0, 0]\n" + rest) ==
+        "sim.toml:2:10: sim.step_s: must be in (0, 0.01], got 0");
+  CHECK(error_in("step_s = 0.001\ninput_noise_sigma = [0, -1, 0]\n" + rest) ==
+        "sim.toml:3:25: sim.input_noise_sigma[1]: must be >= 0, got -1");
+  CHECK(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0]\n" + rest) ==
+        "sim.toml:3:21: sim.input_noise_sigma: must have 3 elements, got 2");
+  CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = -1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 0.8\n"), Catch::Matchers::StartsWith("sim.toml:4:8: sim.seed: "));
+  CHECK_THAT(error_in("step_s = 0.01\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 101\nfall_tilt_rad = 0.8\n"), Catch::Matchers::StartsWith("sim.toml:5:22: sim.true_state_rate_hz: must be at most 1 / step_s = 100 Hz"));
+  CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 2\n"), Catch::Matchers::StartsWith("sim.toml:6:17: sim.fall_tilt_rad: must be in (0, "));
+  CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\n" + rest + "noise = 1\n"), Catch::Matchers::StartsWith("sim.toml:7:9: sim.noise: unknown key"));
+}
