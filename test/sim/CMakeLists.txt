@@ -1,3 +1,13 @@
 amc_add_test(NAME test_sim
   SOURCES test_scenario.cpp test_simulator.cpp
   LIBS amc_sim amc_test_allocation_counter)
+
+# amc-sim as a process: port pacing, torque, DDS ground truth and pushes, SIGINT.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  amc_add_test(NAME test_sim_process
+    SOURCES sim_process_test.cpp
+    LIBS amc_sim amc_shm amc_dds amc_process
+    LABEL integration)
+  target_compile_definitions(test_sim_process PRIVATE AMC_SIM_BIN="$<TARGET_FILE:amc-sim>")
+  add_dependencies(test_sim_process amc-sim)
+endif()
