@@ -64,6 +64,10 @@ TEST_CASE("config/mpc.toml is the paper's setup for Rezero", "[optcon][config]")
   CHECK(c.ilqg.mode == amc::optcon::IterationMode::fixed_iterations);
   CHECK(c.ilqg.iterations == 4);
   CHECK_NOTHROW(amc::optcon::validate(c.ilqg));
+  CHECK_FALSE(c.warm_start);
+  CHECK(c.prediction.enabled);
+  CHECK(c.prediction.fixed_delay_s == 0.002);
+  CHECK(c.prediction.step_s == 0.005);
 
   // The ball radius the file's r-scaled numbers assume is the robot file's.
   amc::config::TableReader robot = amc::config::open_file(std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml");
@@ -88,6 +92,8 @@ TEST_CASE("an MPC file of another model size loads with that size", "[optcon][co
   CHECK(c.capacity() == 100);
   CHECK(c.ilqg.mode == amc::optcon::IterationMode::to_convergence);
   CHECK(c.ilqg.iterations == 4);  // absent keys keep the defaults
+  CHECK_FALSE(c.warm_start);
+  CHECK(c.prediction == amc::optcon::PredictionConfig{});  // absent table: defaults
   amc::optcon::QuadraticCost<2, 1> cost;
   amc::optcon::applyCostConfig(c.cost, cost);
   CHECK(cost.runningStateWeight() == Eigen::Matrix2d(Eigen::Vector2d(1, 2).asDiagonal()));
@@ -96,6 +102,20 @@ TEST_CASE("an MPC file of another model size loads with that size", "[optcon][co
   CHECK(cost.terminalScale() == 2.0);
   amc::optcon::QuadraticCost<3, 1> wrong_size;
   CHECK_THROWS_AS(amc::optcon::applyCostConfig(c.cost, wrong_size), std::invalid_argument);
+}
+
+TEST_CASE("the prediction table and warm_start are read", "[optcon][config]") {
+  const amc::optcon::MpcConfig c = loadText(
+      replaced(kGood, "max_horizon = 2.0", "max_horizon = 2.0\nwarm_start = true") +
+      "\n[prediction]\nenabled = false\nfixed_delay_s = 0.0\nstep_s = 0.001\n");
+  CHECK(c.warm_start);
+  CHECK_FALSE(c.prediction.enabled);
+  CHECK(c.prediction.fixed_delay_s == 0.0);
+  CHECK(c.prediction.step_s == 0.001);
+  const amc::optcon::MpcConfig partial = loadText(std::string(kGood) + "\n[prediction]\nfixed_delay_s = 0.004\n");
+  CHECK(partial.prediction.enabled);
+  CHECK(partial.prediction.fixed_delay_s == 0.004);
+  CHECK(partial.prediction.step_s == 0.005);
 }
 
 TEST_CASE("bad MPC files are refused at the offending value", "[optcon][config]") {
@@ -139,5 +159,28 @@ TEST_CASE("bad MPC files are refused at the offending value", "[optcon][config]"
   {
     const auto e = refusal(replaced(kGood, "goal = [1, 0]\n", ""));
     CHECK(e.key() == "cost.goal");
+  }
+  {
+    const auto e = refusal(replaced(kGood, "max_horizon = 2.0", "max_horizon = 2.0\nwarm_start = 1"));
+    CHECK(e.key() == "mpc.warm_start");
+    CHECK(e.line() == 5);
+  }
+  const std::string with_prediction = std::string(kGood) + "\n[prediction]\n";  // the table is line 18
+  {
+    const auto e = refusal(with_prediction + "fixed_delay_s = -0.001\n");
+    CHECK(e.key() == "prediction.fixed_delay_s");
+    CHECK(e.line() == 19);
+  }
+  {
+    const auto e = refusal(with_prediction + "step_s = 0.0\n");
+    CHECK(e.key() == "prediction.step_s");
+  }
+  {
+    const auto e = refusal(with_prediction + "enabled = \"yes\"\n");
+    CHECK(e.key() == "prediction.enabled");
+  }
+  {
+    const auto e = refusal(with_prediction + "step = 0.005\n");  // misspelt key
+    CHECK(e.key() == "prediction.step");
   }
 }

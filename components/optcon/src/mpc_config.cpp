@@ -59,6 +59,17 @@ CostConfig read_cost(TableReader& r, int nx, int nu) {
   return c;
 }
 
+PredictionConfig read_prediction(TableReader& r) {
+  using config::at_least;
+  using config::at_most;
+  using config::greater_than;
+  PredictionConfig p;
+  p.enabled = r.optional<bool>("enabled", p.enabled);
+  p.fixed_delay_s = r.optional<double>("fixed_delay_s", p.fixed_delay_s, at_least(0.0), at_most(1.0));
+  p.step_s = r.optional<double>("step_s", p.step_s, greater_than(0.0), at_most(1.0));
+  return p;
+}
+
 }  // namespace
 
 int MpcConfig::steps() const { return wholeSteps(horizon, step_length); }
@@ -77,6 +88,7 @@ MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
     if (wholeSteps(c.max_horizon, c.step_length) < 1) {
       mpc.fail("max_horizon", "must be a whole number of steps of step_length, at most 1e7 steps");
     }
+    c.warm_start = mpc.optional<bool>("warm_start", c.warm_start);
   }
   {
     TableReader ilqg = root.table("ilqg");
@@ -85,6 +97,9 @@ MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
   {
     TableReader cost = root.table("cost");
     c.cost = read_cost(cost, nx, nu);
+  }
+  if (auto prediction = root.optional_table("prediction")) {
+    c.prediction = read_prediction(*prediction);
   }
   return c;
 }

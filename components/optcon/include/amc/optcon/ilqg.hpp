@@ -177,6 +177,20 @@ class Ilqg {
   // Optimize the policy over `steps` steps of dynamics().stepLength() from x0,
   // starting from the rollout of a time-constant affine policy (e.g. LQR).
   const IlqgResult& solve(const State& x0, int steps, const Gain& initial_policy) {
+    return solveFrom(x0, steps, [&](int) -> const Gain& { return initial_policy; });
+  }
+
+  // The same from a time-varying affine policy u_k = G_k [1; x], G_k =
+  // initial_policy[k] for k < steps (e.g. the previous solve's policy, shifted:
+  // a warm start). The array must not be this solver's own policy storage.
+  const IlqgResult& solve(const State& x0, int steps, const Gain* initial_policy) {
+    return solveFrom(x0, steps, [&](int k) -> const Gain& { return initial_policy[k]; });
+  }
+
+ private:
+  // policy_at(k) -> const Gain&: the initial policy's gain at step k.
+  template <class PolicyAt>
+  const IlqgResult& solveFrom(const State& x0, int steps, PolicyAt&& policy_at) {
     if (steps < 1 || steps > capacity_) throw std::invalid_argument("Ilqg::solve: steps must be in [1, capacity]");
     using Clock = std::chrono::steady_clock;
     const bool profile = settings_.profile;
@@ -203,15 +217,15 @@ class Ilqg {
     x_[0] = x0;
     for (int k = 0; k < steps; ++k) {
       StepData& s = steps_data_[static_cast<std::size_t>(k)];
-      s.K = initial_policy.template rightCols<nx>();
+      s.K = policy_at(k).template rightCols<nx>();
       s.k.setZero();
     }
-    double J = rolloutAffine(initial_policy);
+    double J = rolloutAffine(policy_at);
     result_.initial_cost = J;
     lap(times.forward);
     if (!std::isfinite(J)) {
       result_.status = IlqgStatus::initial_rollout_diverged;
-      for (int k = 0; k < steps; ++k) policy_[static_cast<std::size_t>(k)] = initial_policy;
+      for (int k = 0; k < steps; ++k) policy_[static_cast<std::size_t>(k)] = policy_at(k);
       result_.cost = J;
       if (profile) times.total = std::chrono::duration<double>(Clock::now() - solve_start).count();
       return result_;
@@ -298,6 +312,7 @@ class Ilqg {
     return result_;
   }
 
+ public:
   // --- the last solve's output ----------------------------------------------
   int steps() const { return steps_; }
   const Gain& policy(int k) const { return policy_[static_cast<std::size_t>(k)]; }  // k < steps()
@@ -372,13 +387,14 @@ class Ilqg {
   }
 
  private:
-  // x_k, u_k from x_0 under u = G [1; x]; returns J.
-  double rolloutAffine(const Gain& G) {
+  // x_k, u_k from x_0 under u = G_k [1; x], G_k = policy_at(k); returns J.
+  template <class PolicyAt>
+  double rolloutAffine(PolicyAt& policy_at) {
     const double dt = dynamics_.stepLength();
     double J = 0.0;
     for (int k = 0; k < steps_; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      applyAffineGain<nx, nu>(G, x_[i], u_[i]);
+      applyAffineGain<nx, nu>(policy_at(k), x_[i], u_[i]);
       dynamics_.step(x_[i], u_[i], x_[i + 1]);
       J += dt * cost_.running(x_[i], u_[i]);
     }

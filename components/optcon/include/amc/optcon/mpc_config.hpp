@@ -3,7 +3,8 @@
 // The MPC's settings file (config/mpc.toml): step length and horizon, iLQG
 // settings, and a diagonal quadratic cost (QuadraticCost). Read with the
 // checked TOML reader, so a bad file is refused with file:line:column and
-// nothing of it is applied. Vectors are read for a given model size and must
+// nothing of it is applied. The [prediction] table and warm_start are optional
+// (defaults as below). Vectors are read for a given model size and must
 // have exactly nx (or nu) elements.
 
 #include <filesystem>
@@ -29,11 +30,24 @@ struct CostConfig {
   bool operator==(const CostConfig&) const = default;
 };
 
+// State prediction (paper Sec. III-C): the measured state is simulated
+// forward by delta = fixed_delay_s + the measured duration of the last solve,
+// under the feedback law the RT loop applies meanwhile.
+struct PredictionConfig {
+  bool enabled = true;          // false: delta = 0, solves start from the measured state
+  double fixed_delay_s = 0.002; // communication delay (state to the MPC, schedule to the RT loop), s
+  double step_s = 0.005;        // the RT loop's period: the law is held over steps of this length, s
+
+  bool operator==(const PredictionConfig&) const = default;
+};
+
 struct MpcConfig {
   double step_length = 0.02;  // s
   double horizon = 3.0;       // s, a whole number of steps
   double max_horizon = 5.0;   // s, >= horizon; sizes the solver
+  bool warm_start = false;    // initialize a solve from the previous policy, shifted (else the LQR)
   IlqgSettings ilqg;
+  PredictionConfig prediction;
   CostConfig cost;
 
   int steps() const;     // horizon / step_length
