@@ -6,5 +6,6 @@ add_subdirectory(process)  # what process shells share: command line, status hea
 add_subdirectory(model)    # model interface, RK4 discretization, ballbot, cart-pole; amc-model
 add_subdirectory(optcon)   # costs, iLQG, LQR
 add_subdirectory(shm)      # the lock-free double buffer: gain schedule, hardware port; amc-shm
+add_subdirectory(mpc)      # state prediction, the solve loop, prediction errors; amc-mpc
 add_subdirectory(launch)   # amc-launch, the embedded default's process supervisor
 add_subdirectory(monitor)  # amc-monitor: watching the running system over DDS

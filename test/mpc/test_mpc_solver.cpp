@@ -1,0 +1,341 @@
+// MpcSolver: the goal, a solve's schedule, warm start, prediction against a
+// simulated plant with a real delay, and no allocation per solve.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "amc/model/rk4_discretization.hpp"
+#include "amc/mpc/mpc_solver.hpp"
+#include "amc/rt_loop/controller.hpp"
+#include "amc/shm/gain_schedule.hpp"
+#include "mpc_test_support.hpp"
+
+using namespace amc::mpc;
+using namespace amc::mpc::test;
+
+namespace {
+
+amc::optcon::MpcConfig testConfig(double horizon = 2.0) {
+  amc::optcon::MpcConfig c = shippedConfig();
+  c.horizon = horizon;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("the goal is the ball at a world position, upright and at rest", "[mpc][solver]") {
+  using I = BallbotModel::Index;
+  const BallbotModel m;
+  const double r = m.parameters().ball_radius;
+  const State g = ballbotGoalState(m.parameters(), 1.5, -0.5);
+  CHECK(g(I::phi_y) == Approx(1.5 / r));
+  CHECK(g(I::phi_x) == Approx(0.5 / r));
+  CHECK(g.norm() == Approx(std::hypot(1.5, 0.5) / r));  // nothing else set
+
+  MpcSolver mpc(m, testConfig());
+  mpc.setGoal(1.5, -0.5);
+  CHECK(mpc.goal() == g);
+  CHECK(mpc.lqr().x_eq == g);  // the initial policy is about the goal
+  CHECK(mpc.lqr().ok());
+  // u = G [1; x] is zero at the goal, for the initial policy and the fallback.
+  Eigen::Matrix<double, 11, 1> xa;
+  xa << 1.0, g;
+  CHECK((mpc.initialPolicy() * xa).norm() < 1e-9);
+  CHECK((mpc.fallbackGain() * xa).norm() < 1e-9);
+  CHECK(mpc.steps() == 100);
+  mpc.setHorizon(3.0);
+  CHECK(mpc.steps() == 150);
+  CHECK_THROWS_AS(mpc.setHorizon(5.02), std::invalid_argument);  // beyond max_horizon
+  CHECK_THROWS_AS(mpc.setHorizon(0.03), std::invalid_argument);  // not whole steps
+}
+
+TEST_CASE("a solve from a tilted state makes a finite schedule from the predicted state", "[mpc][solver]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, testConfig(3.0));
+  mpc.setGoal(1.0, 0.0);
+  const State x_m = tiltedState();
+  const double delta = mpc.predictionDelay(0.003);
+  CHECK(delta == Approx(0.005));  // fixed 2 ms + the last solve's 3 ms
+
+  const SolveOutcome& o = mpc.solve(x_m, kT0, delta);
+  REQUIRE(o.success);
+  CHECK(std::string(o.message).empty());
+  CHECK(o.seq == 1);
+  CHECK(o.result.iterations == 4);
+  CHECK(std::isfinite(o.result.cost));
+  CHECK(o.result.cost < o.result.initial_cost);
+  CHECK(o.start_ns == kT0 + 5 * kMs);
+  CHECK(o.x_measured == x_m);
+  CHECK((o.x_predicted - x_m).norm() > 1e-3);      // tilted and moving: 5 ms matter
+  CHECK(o.prediction.fallback_ticks == 1);          // no schedule yet: the RT loop is on its LQR
+
+  const BallbotSchedule& s = mpc.schedule();
+  CHECK(s.id() == 1);
+  CHECK(s.start_ns() == o.start_ns);
+  CHECK(s.step_s() == 0.02);
+  CHECK(s.steps() == 150);
+  CHECK(s.state(0) == o.x_predicted);  // the nominal trajectory starts at the predicted state
+  for (int k = 0; k < s.steps(); ++k) {
+    REQUIRE(s.gain(k).allFinite());
+    REQUIRE(s.state(k).allFinite());
+    CHECK(s.gain(k) == mpc.solver().policy(k));
+    CHECK(s.state(k) == mpc.nominalState(k));
+  }
+  CHECK(mpc.nominalSteps() == 150);
+  // The policy reproduces its nominal trajectory: u_0 = G_0 [1; x_0].
+  Eigen::Matrix<double, 11, 1> xa;
+  xa << 1.0, s.state(0);
+  CHECK((s.gain(0) * xa - mpc.solver().input(0)).norm() < 1e-9);
+
+  // The next solve predicts with this schedule in force.
+  const SolveOutcome& o2 = mpc.solve(mpc.nominalState(1), kT0 + 20 * kMs, delta);
+  REQUIRE(o2.success);
+  CHECK(o2.seq == 2);
+  CHECK(o2.prediction.schedule_ticks == 1);
+  CHECK(o2.prediction.fallback_ticks == 0);
+
+  // --no-prediction: delta 0, the solve starts from the measurement.
+  mpc.setPredictionEnabled(false);
+  CHECK(mpc.predictionDelay(0.003) == 0.0);
+  const SolveOutcome& o3 = mpc.solve(x_m, kT0 + 40 * kMs, 0.0);
+  REQUIRE(o3.success);
+  CHECK(o3.x_predicted == x_m);
+  CHECK(o3.start_ns == kT0 + 40 * kMs);
+  CHECK(mpc.schedule().state(0) == x_m);
+
+  // A non-finite measurement makes no schedule; the one in force stays.
+  State bad = x_m;
+  bad(0) = std::nan("");
+  const SolveOutcome& o4 = mpc.solve(bad, kT0 + 60 * kMs, 0.005);
+  CHECK_FALSE(o4.success);
+  CHECK(std::string(o4.message) == "measured state not finite");
+  CHECK(mpc.schedule().id() == 3);
+}
+
+TEST_CASE("a warm start begins from the previous policy, shifted, and starts better than the LQR",
+          "[mpc][solver]") {
+  const BallbotModel m;
+  amc::optcon::MpcConfig config = testConfig(2.0);
+  MpcSolver cold(m, config);
+  config.warm_start = true;
+  MpcSolver warm(m, config);
+  CHECK(warm.warmStart());
+  cold.setGoal(1.0, 0.0);
+  warm.setGoal(1.0, 0.0);
+  const State x_m = tiltedState();
+
+  REQUIRE(warm.solve(x_m, kT0, 0.0).success);
+  // One step later (amc-mpc re-solves every few ms), from where the plan said the robot would be.
+  const State x_next = warm.nominalState(1);
+  const SolveOutcome& w = warm.solve(x_next, kT0 + 20 * kMs, 0.0);
+  const SolveOutcome& c = cold.solve(x_next, kT0 + 20 * kMs, 0.0);
+  REQUIRE(w.success);
+  REQUIRE(c.success);
+  INFO("initial cost warm " << w.result.initial_cost << ", cold " << c.result.initial_cost);
+  CHECK(w.result.initial_cost < 0.9 * c.result.initial_cost);
+  // Both reach the same optimum within the 4 iterations.
+  CHECK(w.result.cost == Approx(c.result.cost).epsilon(1e-4));
+}
+
+namespace {
+
+struct ClosedLoop {
+  int solves = 0, mpc_ticks = 0, exact = 0, tracked = 0;
+  double with = 0.0, without = 0.0;                  // mean |x_pred - x(start)|, |x_m - x(start)|, exact
+  double tracked_with = 0.0, tracked_without = 0.0;  // the same as the tracker measured them
+  State x_final;
+};
+
+ClosedLoop runClosedLoop(double noise_sigma) {
+  // The test plays plant and RT loop. The plant: the ballbot integrated by
+  // RK4 at 1 ms with Gaussian input noise (per tick). The RT
+  // loop: ticks every 5 ms, reads the schedule from shared memory (the real
+  // reader, linear interpolation), applies it with the real control-law class
+  // (LQR fallback, saturation). The MPC measures at a tick, "solves" for a
+  // varying 4-12 ms, and its schedule reaches the RT loop 2 ms (the
+  // communication delay) after that; its next solve starts at the next tick.
+  // delta = 2 ms + the last solve's duration, as amc-mpc computes it.
+  const BallbotModel m;
+  const amc::optcon::MpcConfig config = testConfig(2.0);
+  MpcSolver mpc(m, config);
+  mpc.setGoal(1.0, 0.5);
+  const std::string name = uniqueName("closed_loop");
+  amc::shm::GainScheduleWriter writer(name, {10, 3, static_cast<std::uint32_t>(mpc.schedule().capacity())});
+  amc::shm::GainScheduleReader<10, 3> reader(name, amc::shm::Interpolation::linear);
+  const Input u_max = Input::Constant(m.parameters().max_motor_torque);
+  amc::rt_loop::RtController<10, 3> rt({}, mpc.fallbackGain(), -u_max, u_max);
+
+  const amc::model::Rk4Discretization<BallbotModel> plant_step(m, 0.001);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, noise_sigma);
+  std::uniform_real_distribution<double> solve_time(0.004, 0.012);
+  constexpr std::uint64_t kTick = 5 * kMs;
+  constexpr std::uint64_t kComm = 2 * kMs;
+
+  State x = tiltedState();
+  std::uint64_t t = kT0;
+  Input u_held = Input::Zero();
+  // Integrates the plant to `until` with the held input.
+  auto advance = [&](std::uint64_t until) {
+    while (t < until) {
+      const std::uint64_t dt = std::min<std::uint64_t>(kMs, until - t);
+      State next;
+      if (dt == kMs) {
+        plant_step.step(x, u_held, next);
+      } else {
+        amc::model::Rk4Discretization<BallbotModel>(m, static_cast<double>(dt) * 1e-9).step(x, u_held, next);
+      }
+      x = next;
+      t += dt;
+    }
+  };
+
+  std::uint64_t next_tick = kT0;
+  std::uint64_t publish_at = 0;       // 0: nothing in flight
+  bool mpc_idle = true;
+  double last_solve_s = 0.0;
+  std::map<std::uint64_t, std::uint64_t> truth_due;  // start_ns -> seq
+  std::map<std::uint64_t, State> x_predicted, x_measured, x_true;
+  ClosedLoop out;
+  int& solves = out.solves;
+  int& mpc_ticks = out.mpc_ticks;
+  int& tracked = out.tracked;
+  double& tracked_with = out.tracked_with;
+  double& tracked_without = out.tracked_without;
+  const std::uint64_t end = kT0 + 1500 * kMs;
+  while (t < end) {
+    std::uint64_t event = next_tick;
+    if (publish_at) event = std::min(event, publish_at);
+    if (!truth_due.empty()) event = std::min(event, truth_due.begin()->first);
+    advance(event);
+    while (!truth_due.empty() && truth_due.begin()->first == t) {
+      x_true[truth_due.begin()->second] = x;
+      truth_due.erase(truth_due.begin());
+    }
+    if (publish_at == t) {
+      const BallbotSchedule& s = mpc.schedule();
+      writer.publish(s.meta(), s.gains(), s.states(), t);
+      mpc.published(t);
+      publish_at = 0;
+      mpc_idle = true;
+    }
+    if (t == next_tick) {
+      mpc.feedState(t, x);  // the RT loop's measured state, as amc-mpc takes it
+      if (mpc_idle) {
+        const double delta = mpc.predictionDelay(last_solve_s);
+        const SolveOutcome& o = mpc.solve(x, t, delta);
+        REQUIRE(o.success);
+        ++solves;
+        x_predicted[o.seq] = o.x_predicted;
+        x_measured[o.seq] = o.x_measured;
+        truth_due[o.start_ns] = o.seq;
+        last_solve_s = solve_time(rng);
+        publish_at = t + static_cast<std::uint64_t>(std::llround(last_solve_s * 1e9)) + kComm;
+        mpc_idle = false;
+      }
+      amc::shm::ScheduleSample<10, 3> sample;
+      const auto status = reader.read(t, sample);
+      const auto tick = rt.tick(t, x, status, sample, reader.heartbeat_age_ns(t));
+      if (tick.mode == amc::rt_loop::Mode::mpc) ++mpc_ticks;
+      // One result per published schedule, taken as they come (amc-mpc puts one into each MpcStatus).
+      PredictionError e;
+      while (mpc.takePredictionError(e)) {
+        tracked_with += e.error;
+        tracked_without += e.error_without;
+        ++tracked;
+      }
+      u_held = tick.u;
+      for (int i = 0; i < 3; ++i) u_held(i) += noise(rng);
+      next_tick += kTick;
+    }
+  }
+
+  for (const auto& [seq, truth] : x_true) {
+    out.with += (x_predicted[seq] - truth).norm();
+    out.without += (x_measured[seq] - truth).norm();
+    ++out.exact;
+  }
+  out.with /= out.exact;
+  out.without /= out.exact;
+  out.tracked_with /= out.tracked;
+  out.tracked_without /= out.tracked;
+  out.x_final = x;
+  return out;
+}
+
+void checkClosedLoop(const ClosedLoop& c, double max_ratio) {
+  INFO(c.solves << " solves, " << c.mpc_ticks << " ticks on the MPC's schedule; mean |x_pred - x(start)| = "
+                << c.with << ", mean |x_m - x(start)| = " << c.without << "; tracker: " << c.tracked_with << " / "
+                << c.tracked_without << " over " << c.tracked);
+  REQUIRE(c.solves > 80);
+  CHECK(c.mpc_ticks > 250);
+  CHECK(c.exact >= c.solves - 2);
+  CHECK(c.tracked >= c.solves - 3);
+  CHECK(c.with < max_ratio * c.without);                    // prediction pays, by a clear margin
+  CHECK(c.tracked_with < max_ratio * c.tracked_without);    // and the tracker sees it
+  // Interpolating between the 5 ms ticks is close to the exact state at the start.
+  CHECK(std::abs(c.tracked_without - c.without) < 0.05 * c.without);
+  CHECK(std::abs(c.tracked_with - c.with) < 0.05 * c.without);
+  // The robot balanced and went towards the goal (1, 0.5) under the MPC, from (-0.75, -0.5).
+  const double r = BallbotModel().parameters().ball_radius;
+  const State& x = c.x_final;
+  CHECK(std::abs(x(BallbotModel::Index::theta_x)) < 0.1);
+  CHECK(std::abs(x(BallbotModel::Index::theta_y)) < 0.1);
+  CHECK(std::hypot(r * x(BallbotModel::Index::phi_y) - 1.0, -r * x(BallbotModel::Index::phi_x) - 0.5) <
+        0.7 * std::hypot(1.75, 1.0));
+}
+
+}  // namespace
+
+TEST_CASE("against a plant with a real delay, prediction makes the start state far more accurate",
+          "[mpc][solver][closed_loop]") {
+  SECTION("no input noise: the prediction is the plant's own closed loop, up to integration") {
+    const ClosedLoop c = runClosedLoop(0.0);
+    checkClosedLoop(c, 0.01);
+  }
+  SECTION("Gaussian input noise of 0.1 N m per tick, which no prediction can foresee") {
+    const ClosedLoop c = runClosedLoop(0.1);
+    checkClosedLoop(c, 0.2);
+  }
+}
+
+TEST_CASE("a solve allocates nothing after the first", "[mpc][solver][allocation]") {
+  const long probe_before = amc::test::allocations();
+  int* volatile probe = new int(1);
+  delete probe;
+  REQUIRE(amc::test::allocations() == probe_before + 1);
+
+  const BallbotModel m;
+  amc::optcon::MpcConfig config = testConfig(2.0);
+  config.warm_start = true;
+  MpcSolver mpc(m, config);
+  mpc.setGoal(1.0, 0.0);
+  State x = tiltedState();
+  std::uint64_t t = kT0;
+  mpc.feedState(t, x);
+  REQUIRE(mpc.solve(x, t, mpc.predictionDelay(0.003)).success);  // the first
+
+  const long before = amc::test::allocations();
+  int ok = 0;
+  PredictionError e;
+  int errors = 0;
+  for (int i = 0; i < 6; ++i) {
+    mpc.published(t + 5 * kMs);
+    t += 10 * kMs;
+    x = mpc.nominalState(1);
+    mpc.feedState(t, x);
+    while (mpc.takePredictionError(e)) ++errors;
+    if (i == 3) mpc.setWarmStart(false);
+    if (i == 4) mpc.setHorizon(3.0);
+    ok += mpc.solve(x, t, mpc.predictionDelay(0.004)).success;
+  }
+  const long allocations = amc::test::allocations() - before;
+  CHECK(ok == 6);
+  CHECK(errors >= 5);
+  CHECK(allocations == 0);
+}
