@@ -5,3 +5,10 @@ amc_add_test(NAME test_mpc
   SOURCES test_state_predictor.cpp test_prediction_error.cpp test_mpc_solver.cpp
   LIBS amc_mpc amc_test_allocation_counter
   LABEL unit)
+
+# test_mpc_process: amc-mpc as a child process, over DDS and shared memory.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  amc_add_test(NAME test_mpc_process SOURCES mpc_process_test.cpp LIBS amc_dds amc_shm LABEL integration)
+  target_compile_definitions(test_mpc_process PRIVATE AMC_MPC_BIN="$<TARGET_FILE:amc-mpc>")
+  add_dependencies(test_mpc_process amc-mpc)
+endif()

@@ -1,0 +1,240 @@
+// amc-mpc: the MPC loop of the paper's Fig. 1 as a process.
+//
+// Takes the RT loop's measured state from DDS (topics::state, newest only),
+// and for each state newer than the last one solved: predicts it forward by
+// delta = fixed delay + the last solve's duration (paper Sec. III-C), solves
+// with iLQG, publishes the gain schedule into shared memory
+// (/amc_<robot>_gains, created here) and an MpcStatus on DDS. Between solves
+// it polls every 0.2 ms and beats the segment's heartbeat, so the RT loop sees
+// the writer alive. Every state it takes also goes to the prediction-error
+// tracker, whose results ride on the MpcStatus messages. One log line a
+// second. SIGINT/SIGTERM end it normally (exit 0; the segment and the DDS
+// shared-memory files are removed).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "amc/common/log.hpp"
+#include "amc/common/shutdown.hpp"
+#include "amc/config/system_config.hpp"
+#include "amc/dds/participant.hpp"
+#include "amc/model/ballbot.hpp"
+#include "amc/model/robot_file.hpp"
+#include "amc/mpc/mpc_solver.hpp"
+#include "amc/optcon/mpc_config.hpp"
+#include "amc/process/command_line.hpp"
+#include "amc/process/node.hpp"
+#include "amc/process/realtime.hpp"
+#include "amc/shm/gain_schedule.hpp"
+
+namespace {
+
+using namespace amc;
+using Model = model::BallbotModel;
+constexpr int NX = Model::nx, NU = Model::nu;
+constexpr std::uint64_t kPollNs = 200'000;       // 0.2 ms between looks for a new state
+constexpr std::uint64_t kLogPeriodNs = 1'000'000'000;
+
+double median(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// The status of one solve, in place (the vectors keep their capacity).
+void fill_status(msg::MpcStatus& s, const mpc::MpcSolver& mpc, const mpc::SolveOutcome& o, double solve_ms) {
+  s.stamp_ns(0);  // the writer stamps it now
+  s.solve_seq(o.seq);
+  s.settings_version(0);  // the configured settings: no MpcSettings applied yet
+  s.success(o.success);
+  s.message(o.message);
+  s.solve_time_ms(solve_ms);
+  s.iterations(static_cast<std::uint32_t>(o.result.iterations));
+  s.cost(o.result.cost);
+  s.horizon_s(mpc.horizon());
+  s.step_s(mpc.stepLength());
+  s.steps(static_cast<std::uint32_t>(mpc.steps()));
+  s.measured_stamp_ns(o.measured_ns);
+  s.predicted_delay_s(o.delta_s);
+  for (int i = 0; i < NX; ++i) s.start_state()[static_cast<std::size_t>(i)] = o.x_predicted[i];
+  auto& trajectory = s.predicted_trajectory();
+  if (o.success) {
+    const int states = mpc.nominalSteps() + 1;
+    trajectory.resize(static_cast<std::size_t>(states * NX));
+    for (int k = 0; k < states; ++k) {
+      const Model::State& x = mpc.nominalState(k);
+      for (int i = 0; i < NX; ++i) trajectory[static_cast<std::size_t>(k * NX + i)] = x[i];
+    }
+  } else {
+    trajectory.clear();
+  }
+  s.prediction_for_seq(0);
+  s.prediction_error(0.0);
+  s.prediction_error_without(0.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  log::set_component("amc-mpc");
+  ShutdownSignal::install();
+  process::CommandLine cl("amc-mpc",
+                          "The MPC loop: predicts the RT loop's measured state over the expected delay, solves the\n"
+                          "finite-horizon problem with iLQG and hands the gain schedule to the RT loop through\n"
+                          "shared memory; status and predicted trajectory on DDS.");
+  cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
+      .option("--config", "FILE", "MPC settings: horizon, iLQG, cost, prediction", "config/mpc.toml")
+      .option("--robot", "FILE", "robot parameters (the model the MPC plans with)", "config/robots/rezero.toml")
+      .option_n("--goal", 2, "X Y", "ball position to go to (m, world)", {"0", "0"})
+      .flag("--no-prediction", "solve from the measured state itself (delta = 0), for comparisons")
+      .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when the solver, the segment or DDS cannot be set up,\n"
+              "2 for bad arguments or a refused configuration.");
+  cl.parse(argc, argv);
+
+  config::SystemConfig system;
+  optcon::MpcConfig config;
+  model::BallbotParameters parameters;
+  double goal_x = 0, goal_y = 0;
+  try {
+    system = config::load_system_config(cl.get("--system"));
+    config = optcon::load_mpc_config(cl.get("--config"), NX, NU);
+    parameters = model::load_ballbot_parameters(cl.get("--robot"));
+    goal_x = cl.number("--goal", 0);
+    goal_y = cl.number("--goal", 1);
+    if (!std::isfinite(goal_x) || !std::isfinite(goal_y)) throw std::invalid_argument("--goal: not finite");
+  } catch (const std::exception& e) {
+    log::error(e.what());
+    return process::exit_usage;
+  }
+  log::set_level(system.log.level);
+
+  try {
+    const Model model(parameters);
+    mpc::MpcSolver mpc(model, config);
+    mpc.setGoal(goal_x, goal_y);
+    if (cl.given("--no-prediction")) mpc.setPredictionEnabled(false);
+
+    const std::string gains_name = process::segment_name(system, "gains");
+    shm::GainScheduleWriter writer(gains_name,
+                                   {NX, NU, static_cast<std::uint32_t>(mpc.schedule().capacity())});
+    dds::Participant participant(process::dds_settings(system), "amc-mpc");
+    auto state_reader = participant.latest_reader(dds::topics::state);
+    auto status_writer = participant.writer(dds::topics::mpc_status);
+    process::StatusPublisher heartbeat(participant, "mpc");
+    heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
+
+    log::info("solving for ball at (", goal_x, ", ", goal_y, ") m: horizon ", mpc.horizon(), " s in ", mpc.steps(),
+              " steps, ", config.ilqg.iterations, " iLQG iterations, prediction ",
+              mpc.predictionEnabled() ? "on (fixed delay " + std::to_string(config.prediction.fixed_delay_s) +
+                                            " s + the last solve)"
+                                      : std::string("off"),
+              mpc.warmStart() ? ", warm start" : "", "; schedule to ", gains_name,
+              writer.took_over() ? " (taken over from a dead writer)" : "");
+
+    msg::State state;
+    msg::MpcStatus status;
+    status.start_state().resize(NX);
+    status.predicted_trajectory().reserve(static_cast<std::size_t>((mpc.schedule().capacity() + 1) * NX));
+    Model::State x_new = Model::State::Zero();
+    std::uint64_t new_stamp = 0, last_solved_stamp = 0;
+    bool have_new = false;
+    double last_solve_s = 0.0;
+    std::uint64_t solves = 0, failures = 0, bad_states = 0;
+
+    // Per-second statistics.
+    std::vector<double> window_ms;
+    window_ms.reserve(4096);
+    std::uint64_t window_solves = 0, window_iterations = 0;
+    std::uint64_t next_log_ns = process::now_ns() + kLogPeriodNs;
+    double rate_hz = 0.0, median_ms = 0.0;
+
+    while (!ShutdownSignal::requested()) {
+      std::uint64_t now = process::now_ns();
+      if (state_reader.take_new(state)) {
+        if (state.x().size() != static_cast<std::size_t>(NX)) {
+          if (bad_states++ == 0) log::warn("state with ", state.x().size(), " values, not ", NX, ": ignored");
+        } else {
+          Model::State x;
+          for (int i = 0; i < NX; ++i) x[i] = state.x()[static_cast<std::size_t>(i)];
+          mpc.feedState(state.stamp_ns(), x);
+          if (state.stamp_ns() > last_solved_stamp) {
+            x_new = x;
+            new_stamp = state.stamp_ns();
+            have_new = true;
+          }
+        }
+      }
+
+      const bool solving = have_new;
+      if (solving) {
+        have_new = false;
+        last_solved_stamp = new_stamp;
+        const double delta = mpc.predictionDelay(last_solve_s);
+        const std::uint64_t t0 = process::now_ns();
+        const mpc::SolveOutcome& o = mpc.solve(x_new, new_stamp, delta);
+        std::uint64_t t1 = process::now_ns();
+        if (o.success) {
+          const mpc::BallbotSchedule& s = mpc.schedule();
+          writer.publish(s.meta(), s.gains(), s.states(), t1);
+          t1 = process::now_ns();
+          mpc.published(t1);
+        } else {
+          ++failures;
+          log::warn("solve ", o.seq, " failed: ", o.message);
+        }
+        // The computation delay the next prediction assumes: solve and hand-over.
+        last_solve_s = static_cast<double>(t1 - t0) * 1e-9;
+        ++solves;
+        fill_status(status, mpc, o, last_solve_s * 1e3);
+        mpc::PredictionError e;
+        if (mpc.takePredictionError(e)) {
+          status.prediction_for_seq(e.seq);
+          status.prediction_error(e.error);
+          status.prediction_error_without(e.error_without);
+        }
+        status_writer.write(status);
+        if (window_ms.size() < window_ms.capacity()) window_ms.push_back(last_solve_s * 1e3);
+        ++window_solves;
+        window_iterations += static_cast<std::uint64_t>(o.result.iterations);
+        now = process::now_ns();
+      } else {
+        writer.beat(now);
+      }
+
+      if (now >= next_log_ns) {
+        const double window_s = static_cast<double>(now - next_log_ns + kLogPeriodNs) * 1e-9;
+        rate_hz = static_cast<double>(window_solves) / window_s;
+        median_ms = median(window_ms);
+        if (window_solves > 0) {
+          log::info(rate_hz, " solves/s, solve ", median_ms, " ms median, ",
+                    static_cast<double>(window_iterations) / static_cast<double>(window_solves),
+                    " iterations; delta ", mpc.outcome().delta_s * 1e3, " ms; ", solves, " solves, ", failures,
+                    " failed");
+          heartbeat.set_health(failures == 0 ? msg::HEALTH_OK : msg::HEALTH_DEGRADED, "solving");
+        } else {
+          heartbeat.set_health(solves == 0 ? msg::HEALTH_STARTING : msg::HEALTH_DEGRADED, "waiting for the state");
+        }
+        heartbeat.set_counter("solves", static_cast<double>(solves));
+        heartbeat.set_counter("failures", static_cast<double>(failures));
+        heartbeat.set_counter("rate_hz", rate_hz);
+        heartbeat.set_counter("solve_ms_median", median_ms);
+        window_ms.clear();
+        window_solves = window_iterations = 0;
+        next_log_ns = now + kLogPeriodNs;
+      }
+      heartbeat.maybe_publish(now);
+      if (!solving) process::sleep_until(now + kPollNs);  // after a solve, look again at once
+    }
+    log::info("stopping after ", solves, " solves (", failures, " failed)");
+    heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
+    heartbeat.maybe_publish(process::now_ns(), true);
+  } catch (const std::exception& e) {
+    log::error(e.what());
+    return 1;
+  }
+  return 0;
+}
