@@ -171,9 +171,7 @@ int main(int argc, char** argv) {
   try {
     const Model model(parameters);
     Model::State goal_state = Model::State::Zero();
-    // Ball centre (r phi_y, -r phi_x): see ballbot.hpp.
-    goal_state[Model::Index::phi_y] = goal.x() / parameters.ball_radius;
-    goal_state[Model::Index::phi_x] = -goal.y() / parameters.ball_radius;
+    model.setBallPosition(goal_state, goal);
     const Controller::Gain fallback = lqr_fallback(model, mpc, goal_state, config.period_s());
     const Model::Input limit = Model::Input::Constant(parameters.max_motor_torque);
     Controller controller(config.controller, fallback, -limit, limit);

@@ -121,9 +121,9 @@ int main(int argc, char** argv) {
     const std::string gains_name = process::segment_name(system, "gains");
     shm::GainScheduleWriter writer(gains_name,
                                    {NX, NU, static_cast<std::uint32_t>(mpc.schedule().capacity())});
-    dds::Participant participant(process::dds_settings(system), "amc-mpc");
-    auto state_reader = participant.latest_reader(dds::topics::state);
-    auto status_writer = participant.writer(dds::topics::mpc_status);
+    amc::dds::Participant participant(process::dds_settings(system), "amc-mpc");
+    auto state_reader = participant.latest_reader(amc::dds::topics::state);
+    auto status_writer = participant.writer(amc::dds::topics::mpc_status);
     process::StatusPublisher heartbeat(participant, "mpc");
     heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
 

@@ -29,7 +29,20 @@ TEST_CASE("the shipped config/system.toml loads", "[config][system]") {
   CHECK(c.dds.profiles_file == std::filesystem::path(AMC_SOURCE_DIR) / "config/dds/profiles.xml");
   CHECK(c.dds.participant_profile == "amc_loopback");
   CHECK(c.log.level == amc::log::Level::info);
-  CHECK(c.launch == LaunchConfig{});
+  // The embedded default: the simulated robot, the RT loop, the MPC, in that order.
+  CHECK(c.launch.stop_timeout_s == 2);
+  REQUIRE(c.launch.components.size() == 3);
+  const char* names[] = {"sim", "rt_loop", "mpc"};
+  const char* executables[] = {"amc-sim", "amc-rt-loop", "amc-mpc"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const LaunchComponentConfig& component = c.launch.components[i];
+    CHECK(component.name == names[i]);
+    CHECK(component.executable == executables[i]);
+    REQUIRE(component.args.size() >= 2);
+    CHECK(component.args[0] == "--system");
+    CHECK(component.args[1] == "{system}");  // every component reads the file amc-launch was given
+    CHECK(component.restart == RestartPolicy::on_failure);
+  }
 }
 
 TEST_CASE("a system file with every key set loads exactly", "[config][system]") {

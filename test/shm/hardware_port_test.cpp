@@ -38,6 +38,24 @@ TEST_CASE("state goes from robot to controller, torques back", "[shm][port]") {
   CHECK(stamp == 987654321);
   CHECK(robot.peer_alive());
   CHECK(controller.peer_alive());
+
+  // The two slots do not overlap: each side keeps writing while the other's
+  // value stays readable (a state slot too small for its header once ran into
+  // the command slot, and the robot never saw a torque).
+  for (int i = 0; i < 3; ++i) {
+    robot.write_state(200 + i, sent * i);
+    controller.write_command(300 + i, torque * i);
+    robot.write_state(400 + i, sent * (i + 1));
+    REQUIRE(robot.read_command(u, stamp) == PortRead::fresh);
+    CHECK(u == torque * i);
+    CHECK(stamp == static_cast<std::uint64_t>(300 + i));
+    REQUIRE(controller.read_state(x, stamp) == PortRead::fresh);
+    CHECK(x == sent * (i + 1));
+    CHECK(stamp == static_cast<std::uint64_t>(400 + i));
+  }
+  const PortGeometry g{10, 3};
+  CHECK(g.command_offset() >= g.sensor_offset() + sizeof(PortSlotHeader) + (10 + 1) * sizeof(double));
+  CHECK(g.segment_bytes() >= g.command_offset() + sizeof(PortSlotHeader) + (3 + 1) * sizeof(double));
 }
 
 TEST_CASE("a port slot caught mid-write yields the last good copy", "[shm][port]") {

@@ -139,7 +139,9 @@ TEST_CASE("amc-sim: paced states on the port, held torque, true state and pushes
     REQUIRE(std::abs(yaw_acceleration) > 0.5);
     port->write_command(amc::process::now_ns(), u);
     Sample a = next_state(*port, s.stamp_ns);
-    while (a.x(I::theta_z_rate) == 0.0) a = next_state(*port, a.stamp_ns);  // the command arrived
+    const std::uint64_t command_deadline = a.stamp_ns + 2'000'000'000ull;
+    while (a.x(I::theta_z_rate) == 0.0 && a.stamp_ns < command_deadline) a = next_state(*port, a.stamp_ns);
+    REQUIRE(a.x(I::theta_z_rate) != 0.0);  // the command arrived
     std::this_thread::sleep_for(200ms);
     const Sample b = next_state(*port, a.stamp_ns);
     const double dt = static_cast<double>(b.stamp_ns - a.stamp_ns) * 1e-9;
@@ -172,8 +174,12 @@ TEST_CASE("amc-sim: paced states on the port, held torque, true state and pushes
     push.y(0.0);
     push.duration_s(0.0);
     REQUIRE(pushes.write(push));
+    // Wait for the jump (the spin leaves rounding-sized rates before it), up to 2 s.
     Sample p = next_state(*port, b.stamp_ns);
-    while (p.x(I::theta_x_rate) == 0.0 && p.x(I::theta_y_rate) == 0.0) p = next_state(*port, p.stamp_ns);
+    const std::uint64_t give_up = p.stamp_ns + 2'000'000'000ull;
+    while (std::hypot(p.x(I::theta_x_rate), p.x(I::theta_y_rate)) < 0.05 && p.stamp_ns < give_up) {
+      p = next_state(*port, p.stamp_ns);
+    }
     // Upright (tilt still ~1 ms * 0.2 rad/s), the world x/y rates are the Euler rates rotated by yaw.
     const double c = std::cos(p.x(I::theta_z)), sn = std::sin(p.x(I::theta_z));
     const double wx = c * p.x(I::theta_x_rate) - sn * p.x(I::theta_y_rate);

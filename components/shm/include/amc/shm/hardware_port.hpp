@@ -29,7 +29,7 @@
 namespace amc::shm {
 
 inline constexpr std::uint64_t kPortMagic = 0x3154524F50434D41ull;  // "AMCPORT1"
-inline constexpr std::uint32_t kPortVersion = 1;
+inline constexpr std::uint32_t kPortVersion = 2;  // 2: slots sized for their 64-byte header
 
 struct alignas(64) PortHeader {
   std::atomic<std::uint64_t> magic;
@@ -52,7 +52,8 @@ struct alignas(64) PortSlotHeader {
 
 struct PortGeometry {
   std::uint32_t nx = 0, nu = 0;
-  static std::size_t slot_bytes(std::uint32_t n) { return ((2 + n + 1) * 8 + 63) / 64 * 64; }
+  // Slot: its header (one cache line), n values, their checksum; padded to whole cache lines.
+  static std::size_t slot_bytes(std::uint32_t n) { return (sizeof(PortSlotHeader) + (n + 1) * 8 + 63) / 64 * 64; }
   std::size_t sensor_offset() const { return sizeof(PortHeader); }
   std::size_t command_offset() const { return sensor_offset() + slot_bytes(nx); }
   std::size_t segment_bytes() const { return command_offset() + slot_bytes(nu); }
