@@ -88,7 +88,7 @@ int run_summary(int argc, const char* const* argv) {
   while (!ShutdownSignal::wait_for(std::chrono::milliseconds(5))) {
     while (true_state.take(state)) run.on_true_state(state.stamp_ns(), state.x().data(), static_cast<int>(state.x().size()));
     while (mpc_status.take(status)) {
-      run.on_mpc_status(status.stamp_ns(), status.success(), status.solve_time_ms(), status.horizon_s(),
+      run.on_mpc_status(status.stamp_ns(), status.solve_seq(), status.success(), status.solve_time_ms(), status.horizon_s(),
                         status.prediction_for_seq(), status.prediction_error(), status.prediction_error_without());
     }
     while (applied.take(input)) run.on_applied_input(input.stamp_ns(), mode_of(input.mode()));

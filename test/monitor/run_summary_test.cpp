@@ -48,8 +48,11 @@ TEST_CASE("run summary: MPC rate per whole second, fallback time after the first
   RunSummary run({});
   // 100 solves/s for 3 s, then 50/s for 2 s.
   std::uint64_t t = 100 * s_ns;
-  for (int i = 0; i < 300; ++i) run.on_mpc_status(t + i * (s_ns / 100), true, 2.0 + i % 3, 3.0, 0, 0, 0);
-  for (int i = 0; i < 100; ++i) run.on_mpc_status(t + 3 * s_ns + i * (s_ns / 50), i != 5, 4.0, 3.0, 7, 0.01, 0.05);
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 300; ++i) run.on_mpc_status(t + i * (s_ns / 100), ++seq, true, 2.0 + i % 3, 3.0, 0, 0, 0);
+  for (int i = 0; i < 100; ++i) {
+    run.on_mpc_status(t + 3 * s_ns + i * (s_ns / 50), ++seq, i != 5, 4.0, 3.0, 7, 0.01, 0.05);
+  }
   // The RT loop: LQR during start-up (not counted), MPC, then 0.5 s of LQR, MPC again.
   const std::uint64_t tick = 5'000'000;  // 200 Hz
   std::uint64_t u = t;
@@ -65,6 +68,31 @@ TEST_CASE("run summary: MPC rate per whole second, fallback time after the first
   CHECK(s.prediction_error_median == Approx(0.01));
   CHECK(s.prediction_error_without_median == Approx(0.05));
   CHECK(s.fallback_s == Approx(0.5).margin(1e-9));
+}
+
+TEST_CASE("run summary: the MPC rate counts the solves of statuses the monitor missed, and across a restart") {
+  RunSummary run({});
+  const std::uint64_t t = 50 * s_ns;
+  // 200 solves/s for 4 s, of which the monitor sees every 7th status only.
+  std::uint64_t seq = 1000;  // the MPC had solved before the monitor started
+  for (int i = 0; i < 800; ++i) {
+    ++seq;
+    if (i % 7 == 0) run.on_mpc_status(t + i * (s_ns / 200), seq, true, 3.0, 3.0, 0, 0, 0);
+  }
+  // The MPC restarts: its count begins at 1 again; 200 solves/s for 3 more seconds.
+  for (std::uint64_t i = 0, n = 1; i < 600; ++i, ++n) {
+    if (i % 7 == 0) run.on_mpc_status(t + 4 * s_ns + i * (s_ns / 200), n, true, 3.0, 3.0, 0, 0, 0);
+  }
+  const Summary s = run.summary(t + 7 * s_ns);
+  // Whole seconds hold 200 solves each, but for the windows split by the sparse
+  // statuses, which are off by at most the 7 solves between two seen ones.
+  CHECK(s.mpc_rate_hz_median == Approx(200).margin(7));
+  // Seen last: seq 1799 before the restart, 596 after it (solve 1800 went unseen).
+  CHECK(s.mpc_solves == 1799 + 596);
+  const std::string line = run.status_line(t + 3 * s_ns);
+  const std::size_t at = line.find("MPC ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(line.substr(at + 4)) == Approx(200).margin(7));
 }
 
 TEST_CASE("run summary: restarts from heartbeats, RT statistics, JSON with every field") {

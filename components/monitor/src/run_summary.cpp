@@ -54,11 +54,14 @@ void RunSummary::on_true_state(std::uint64_t now_ns, const double* x, int nx) {
   goal_distance_ = (position - settings_.goal_m).norm();
 }
 
-void RunSummary::on_mpc_status(std::uint64_t now_ns, bool success, double solve_ms, double horizon_s,
-                               std::uint64_t prediction_for_seq, double prediction_error,
+void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms,
+                               double horizon_s, std::uint64_t prediction_for_seq, double prediction_error,
                                double prediction_error_without) {
   start(now_ns);
-  solve_stamps_.push_back(now_ns);
+  // Solves since the last status seen; after a restart the new MPC counts from 1.
+  solves_ += solve_seq > last_seq_ ? solve_seq - last_seq_ : std::max<std::uint64_t>(solve_seq, 1);
+  last_seq_ = solve_seq;
+  solve_counts_.emplace_back(now_ns, solves_);
   solve_ms_.push_back(solve_ms);
   if (!success) ++failed_;
   horizon_s_ = horizon_s;
@@ -89,14 +92,19 @@ void RunSummary::on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::ui
   max_us_ = max_us;
 }
 
+std::uint64_t RunSummary::solves_by(std::uint64_t t_ns) const {
+  const auto after = std::upper_bound(solve_counts_.begin(), solve_counts_.end(), t_ns,
+                                      [](std::uint64_t t, const auto& c) { return t < c.first; });
+  return after == solve_counts_.begin() ? 0 : std::prev(after)->second;
+}
+
 void RunSummary::on_component_status(const std::string& name, std::uint32_t pid) { pids_[name].insert(pid); }
 
 std::string RunSummary::status_line(std::uint64_t now_ns) const {
   const double t = start_ns_ && now_ns > *start_ns_ ? static_cast<double>(now_ns - *start_ns_) * 1e-9 : 0.0;
   // Solves within the last second.
   const std::uint64_t since = now_ns > 1'000'000'000ull ? now_ns - 1'000'000'000ull : 0;
-  const auto recent = std::count_if(solve_stamps_.begin(), solve_stamps_.end(),
-                                    [&](std::uint64_t s) { return s > since && s <= now_ns; });
+  const std::uint64_t recent = solves_by(now_ns) - solves_by(since);
   char buf[200];
   if (have_state_) {
     std::snprintf(buf, sizeof buf, "t=%6.1f s  mode %-4s  MPC %5.1f Hz  horizon %.2f s  goal %.3f m  tilt %.3f rad", t,
@@ -114,16 +122,14 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.falls = falls_;
   s.max_tilt_rad = max_tilt_;
   s.final_goal_distance_m = goal_distance_;
-  // Solves per whole second, from the first solve to the last whole second.
-  if (!solve_stamps_.empty()) {
+  // Solves per whole second, from the first status seen to the last whole second.
+  if (!solve_counts_.empty()) {
     std::vector<double> per_second;
-    const std::uint64_t first = solve_stamps_.front();
-    const std::uint64_t last = solve_stamps_.back();
-    const std::size_t seconds = static_cast<std::size_t>((last - first) / 1'000'000'000ull);
-    per_second.assign(seconds, 0.0);
-    for (std::uint64_t stamp : solve_stamps_) {
-      const std::size_t i = static_cast<std::size_t>((stamp - first) / 1'000'000'000ull);
-      if (i < seconds) per_second[i] += 1;
+    const std::uint64_t first = solve_counts_.front().first;
+    const std::uint64_t seconds = (solve_counts_.back().first - first) / 1'000'000'000ull;
+    for (std::uint64_t i = 0; i < seconds; ++i) {
+      const std::uint64_t a = first + i * 1'000'000'000ull;
+      per_second.push_back(static_cast<double>(solves_by(a + 1'000'000'000ull) - solves_by(a)));
     }
     s.mpc_rate_hz_median = median(per_second);
   }
@@ -136,7 +142,7 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
     s.prediction_error_without_median = median(prediction_error_without_);
   }
   for (const auto& [name, pids] : pids_) s.restarts += static_cast<int>(pids.size()) - 1;
-  s.mpc_solves = solve_stamps_.size();
+  s.mpc_solves = solves_;
   s.mpc_failed_solves = failed_;
   s.rt_period_error_us_max = max_us_;
   s.rt_ticks = ticks_;

@@ -13,6 +13,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace amc::monitor {
@@ -57,7 +58,10 @@ class RunSummary {
 
   // The run's clock starts at the first call of any of these (monotonic ns).
   void on_true_state(std::uint64_t now_ns, const double* x, int nx);
-  void on_mpc_status(std::uint64_t now_ns, bool success, double solve_ms, double horizon_s,
+  // solve_seq is the MPC's own count of solves: the rate and the number of
+  // solves come from it, so statuses the monitor did not see (the topic keeps
+  // only the newest) still count; a smaller seq than before is a restarted MPC.
+  void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms, double horizon_s,
                      std::uint64_t prediction_for_seq, double prediction_error, double prediction_error_without);
   void on_applied_input(std::uint64_t stamp_ns, ControlMode mode);
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
@@ -79,7 +83,10 @@ class RunSummary {
   int falls_ = 0;
   bool fallen_ = false;
   // MPC
-  std::vector<std::uint64_t> solve_stamps_;
+  // (receive time, solves so far) per status seen; solves_ counts across MPC restarts.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> solve_counts_;
+  std::uint64_t solves_ = 0, last_seq_ = 0;
+  std::uint64_t solves_by(std::uint64_t t_ns) const;  // solves counted by the newest status at or before t_ns
   std::vector<double> solve_ms_, prediction_error_, prediction_error_without_;
   std::uint64_t failed_ = 0;
   double horizon_s_ = 0;
