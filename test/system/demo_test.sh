@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# The running system end to end, headless: amc-launch starts sim, RT loop
+# and MPC from config/system.toml (on its own robot name and DDS domain, so
+# it cannot meet another test), amc-monitor watches the push-recovery
+# scenario for 15 s. Asserts: no fall, bounded tilt, the MPC in charge, and a
+# clean shutdown: SIGINT ends the launcher with status 0 within 2 s and
+# leaves nothing of the robot in /dev/shm.
+set -euo pipefail
+root="$1"
+bin="$2"
+duration="${3:-15}"
+
+tmp="$(mktemp -d /tmp/amc_demo_test.XXXXXX)"
+robot="demo_test_$$"
+domain=150
+launcher=""
+cleanup() {
+  [ -z "$launcher" ] || kill -KILL "$launcher" 2>/dev/null || true
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  echo "--- launch log (last 40 lines) ---" >&2
+  tail -n 40 "$tmp/launch.log" >&2 || true
+  exit 1
+}
+
+sed -e "s/^robot = .*/robot = \"$robot\"/" \
+    -e "s/^domain_id = .*/domain_id = $domain/" \
+    -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
+    -e "s#{config_dir}#$root/config#g" \
+    "$root/config/system.toml" >"$tmp/system.toml"
+
+shm_before="$(ls /dev/shm | sort)"
+"$bin/amc-launch" --config "$tmp/system.toml" >"$tmp/launch.log" 2>&1 &
+launcher=$!
+"$bin/amc-monitor" summary --system "$tmp/system.toml" --robot "$root/config/robots/rezero.toml" --duration "$duration" --json "$tmp/summary.json" --quiet \
+  || fail "amc-monitor failed"
+kill -0 "$launcher" 2>/dev/null || fail "amc-launch ended before it was asked to"
+
+start=$(date +%s%N)
+kill -INT "$launcher"
+status=0
+wait "$launcher" || status=$?
+elapsed_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+launcher=""
+echo "shutdown: amc-launch exited with status $status ${elapsed_ms} ms after SIGINT"
+[ "$status" -eq 0 ] || fail "amc-launch exited with status $status"
+[ "$elapsed_ms" -lt 2000 ] || fail "shutdown took ${elapsed_ms} ms (limit 2000)"
+# Nothing new in /dev/shm: neither our segments nor Fast DDS's shared-memory transport files.
+left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) || true)
+[ -z "$left" ] || fail "left in /dev/shm: $left"
+
+cat "$tmp/summary.json"
+python3 - "$tmp/summary.json" "$duration" <<'PY' || fail "summary out of bounds"
+import json, sys
+s = json.load(open(sys.argv[1]))
+duration = float(sys.argv[2])
+problems = []
+if s["falls"] != 0: problems.append(f"falls {s['falls']}")
+if not s["max_tilt_rad"] < 0.35: problems.append(f"max_tilt_rad {s['max_tilt_rad']} (bound 0.35)")
+if not s["duration_s"] > 0.9 * duration: problems.append(f"duration_s {s['duration_s']}")
+# The MPC ran and was in charge for most of the run.
+if not s["mpc_solves"] > 10 * duration: problems.append(f"mpc_solves {s['mpc_solves']}")
+if not s["fallback_s"] < 0.2 * duration: problems.append(f"fallback_s {s['fallback_s']}")
+if s["restarts"] != 0: problems.append(f"restarts {s['restarts']}")
+# State prediction pays: schedules start closer to the state they were designed for.
+if not s["prediction_error_median"] < s["prediction_error_without_median"]:
+    problems.append(f"prediction_error_median {s['prediction_error_median']} not below "
+                    f"prediction_error_without_median {s['prediction_error_without_median']}")
+for p in problems: print("out of bounds:", p, file=sys.stderr)
+sys.exit(1 if problems else 0)
+PY
+echo "PASS"
