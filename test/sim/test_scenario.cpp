@@ -40,7 +40,7 @@ TEST_CASE("the shipped push_recovery scenario is the paper's experiment 1", "[si
   CHECK(s.initial_state.empty());
   REQUIRE(s.pushes.size() >= 7);
   int rate = 0, force = 0;
-  double previous_time = -1, previous_rate = 0;
+  double previous_time = -1, previous_rate = 0, previous_force = 0;
   for (const PushEvent& p : s.pushes) {
     REQUIRE(p.time_s > previous_time + 4.9);  // spaced about 5-6 s apart
     REQUIRE(p.time_s < s.duration_s - 5.0);   // time to recover from the last one
@@ -53,12 +53,16 @@ TEST_CASE("the shipped push_recovery scenario is the paper's experiment 1", "[si
       REQUIRE(p.duration_s == 0.0);
     } else {
       ++force;
+      REQUIRE(size >= previous_force - 1e-2);  // growing
+      previous_force = size;
       REQUIRE(p.duration_s > 0.0);
     }
   }
   CHECK(rate >= 5);
   CHECK(force >= 2);
-  CHECK(previous_rate == Approx(0.5).epsilon(1e-3));
+  // Sized against the MPC (the file's header has the measurements): up to 2.5 rad/s and 120 N.
+  CHECK(previous_rate == Approx(2.5).epsilon(1e-3));
+  CHECK(previous_force == Approx(120.0).epsilon(1e-3));
 }
 
 TEST_CASE("a scenario file: every field, defaults, pushes sorted by time", "[sim][scenario]") {
