@@ -1,1 +1,5 @@
-# supervisor: arrives with the running-system issues.
+# supervisor: the adaptation layer (horizon, goal, cost scales), tasks as
+# files, and the watchdog that asks the RT loop for LQR when the MPC fails.
+add_library(amc_supervisor src/task.cpp src/adaptation.cpp src/watchdog.cpp)
+target_include_directories(amc_supervisor PUBLIC include)
+target_link_libraries(amc_supervisor PUBLIC amc_config Eigen3::Eigen)

@@ -1,0 +1,139 @@
+// Task files: the shipped ones load, a bad one is refused at its position
+// (before anything takes effect), and the goal follows fixed, profile and
+// waypoint tasks as their files say.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "amc/supervisor/task.hpp"
+#include "config_error.hpp"
+
+using namespace amc::supervisor;
+using amc::test::error_of;
+
+namespace {
+
+const MpcLimits limits{0.02, 5.0, 10, 3};
+
+Task parse(const std::string& text) {
+  return amc::config::load_string(text, "t.toml", [](amc::config::TableReader& r) { return read_task(r, limits); });
+}
+
+std::string refusal(const std::string& text) {
+  return error_of([&] { parse(text); });
+}
+
+const std::string kHead =
+    "[task]\nname = \"t\"\n"                               // lines 1-2
+    "[horizon]\ngain_s_per_m = 2\nmin_s = 0.5\nmax_s = 3\n";  // lines 3-6
+
+}  // namespace
+
+TEST_CASE("the shipped tasks load", "[supervisor][task]") {
+  const std::string dir = std::string(AMC_SOURCE_DIR) + "/config/tasks/";
+  const Task station = load_task(dir + "station_keeping.toml", limits);
+  CHECK(station.name == "station_keeping");
+  CHECK(station.goal_kind == Task::GoalKind::fixed);
+  CHECK(station.start_goal_m == Eigen::Vector2d(0, 0));
+  CHECK(station.horizon.min_s == 0.5);  // the paper's T_min
+  CHECK(station.iterations == 4);
+
+  const Task profile = load_task(dir + "goal_profile.toml", limits);
+  CHECK(profile.goal_kind == Task::GoalKind::profile);
+  REQUIRE(profile.segments.size() == 3);
+  CHECK(profile.segments[1].kind == GoalSegment::Kind::step);
+
+  const Task tour = load_task(dir + "waypoint_tour.toml", limits);
+  CHECK(tour.goal_kind == Task::GoalKind::waypoints);
+  REQUIRE(tour.waypoints.size() == 4);
+  CHECK(tour.waypoints[1].tolerance_m == 0.05);  // the default
+  CHECK(tour.waypoints[3].position_m == Eigen::Vector2d(0, 0));
+}
+
+TEST_CASE("the horizon law clamps k_T d to [T_min, T_max]", "[supervisor][task]") {
+  const HorizonLaw law{2.0, 0.5, 3.0};
+  CHECK(law.horizon(0.0) == 0.5);
+  CHECK(law.horizon(0.1) == 0.5);
+  CHECK(law.horizon(1.0) == 2.0);
+  CHECK(law.horizon(1.5) == 3.0);
+  CHECK(law.horizon(100.0) == 3.0);
+}
+
+TEST_CASE("a bad task file is refused at its position", "[supervisor][task][errors]") {
+  const std::string fixed = "[goal]\nkind = \"fixed\"\nposition_m = [0, 0]\n";  // lines 7-9
+  CHECK(parse(kHead + fixed).name == "t");
+
+  // Beyond what the MPC was sized for.
+  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmax_s = 6\n" + fixed),
+             Catch::Contains("t.toml:5:9: horizon.max_s: exceeds the MPC's max_horizon of 5 s"));
+  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 0.01\nmax_s = 3\n" + fixed),
+             Catch::Contains("t.toml:5:9: horizon.min_s: must be at least one MPC step"));
+  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 2\nmax_s = 1\n" + fixed),
+             Catch::Contains("t.toml:6:9: horizon.max_s: must be at least min_s"));
+  // Wrong shapes and kinds.
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [0]\n"), Catch::Contains("t.toml:9:14: goal.position_m"));
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"circle\"\n"), Catch::Contains("t.toml:8:8: goal.kind"));
+  CHECK_THAT(refusal(kHead + fixed + "[cost]\ninput_weight_scales = [1, 0, 1]\n"),
+             Catch::Contains("t.toml:11:23: cost.input_weight_scales: must all be positive"));
+  CHECK_THAT(refusal(kHead + fixed + "[cost]\nstate_weight_scales = [1, 1]\n"),
+             Catch::Contains("t.toml:11:23: cost.state_weight_scales"));
+  // Profiles: segments may not overlap; ramps need a duration.
+  const std::string profile = "[goal]\nkind = \"profile\"\n";  // lines 7-8
+  CHECK_THAT(refusal(kHead + profile +
+                     "[[goal.segment]]\nat_s = 1\nkind = \"ramp\"\nto_m = [1, 0]\nduration_s = 4\n"   // lines 9-13
+                     "[[goal.segment]]\nat_s = 3\nkind = \"step\"\nto_m = [0, 0]\n"),                // lines 14-17
+             Catch::Contains("t.toml:15:8: goal.segment[1].at_s: starts before the previous segment is over (at 5 s)"));
+  CHECK_THAT(refusal(kHead + profile + "[[goal.segment]]\nat_s = 1\nkind = \"ramp\"\nto_m = [1, 0]\n"),
+             Catch::Contains("goal.segment[0].duration_s"));
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"waypoints\"\n"), Catch::Contains("goal.waypoint"));
+  // Unknown keys, with a suggestion.
+  CHECK_THAT(refusal(kHead + fixed + "lop = true\n"), Catch::Contains("t.toml:10:7: goal.lop: unknown key"));
+}
+
+TEST_CASE("goal tracker: fixed goal, a live goal overrides it", "[supervisor][task]") {
+  Task task = parse(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [1.5, -2]\n");
+  GoalTracker g(task);
+  CHECK(g.update(0.0, {0, 0}) == Eigen::Vector2d(1.5, -2));
+  CHECK(g.update(100.0, {1.5, -2}) == Eigen::Vector2d(1.5, -2));
+  CHECK_FALSE(g.finished());
+  g.set_goal({3, 4});
+  CHECK(g.update(101.0, {0, 0}) == Eigen::Vector2d(3, 4));
+}
+
+TEST_CASE("goal tracker: a profile of ramps and steps", "[supervisor][task]") {
+  const Task task = parse(kHead +
+                          "[goal]\nkind = \"profile\"\nstart_m = [0, 1]\n"
+                          "[[goal.segment]]\nat_s = 2\nkind = \"ramp\"\nto_m = [1, 1]\nduration_s = 4\n"
+                          "[[goal.segment]]\nat_s = 10\nkind = \"step\"\nto_m = [1, 0.5]\n"
+                          "[[goal.segment]]\nat_s = 12\nkind = \"ramp\"\nto_m = [0, 0]\nduration_s = 2\n");
+  GoalTracker g(task);
+  const Eigen::Vector2d ball(0, 0);
+  CHECK(g.update(0.0, ball).isApprox(Eigen::Vector2d(0, 1)));
+  CHECK(g.update(1.99, ball).isApprox(Eigen::Vector2d(0, 1)));
+  CHECK(g.update(3.0, ball).isApprox(Eigen::Vector2d(0.25, 1)));
+  CHECK(g.update(5.0, ball).isApprox(Eigen::Vector2d(0.75, 1)));
+  CHECK(g.update(8.0, ball).isApprox(Eigen::Vector2d(1, 1)));
+  CHECK(g.update(10.0, ball).isApprox(Eigen::Vector2d(1, 0.5)));
+  CHECK(g.update(13.0, ball).isApprox(Eigen::Vector2d(0.5, 0.25)));
+  CHECK_FALSE(g.finished());
+  CHECK(g.update(14.0, ball).isZero());
+  CHECK(g.finished());
+}
+
+TEST_CASE("goal tracker: waypoints advance after the dwell inside the tolerance", "[supervisor][task]") {
+  const Task task = parse(kHead +
+                          "[goal]\nkind = \"waypoints\"\nloop = true\n"
+                          "[[goal.waypoint]]\nposition_m = [1, 0]\ntolerance_m = 0.1\ndwell_s = 1\n"
+                          "[[goal.waypoint]]\nposition_m = [0, 0]\ndwell_s = 0\n");
+  GoalTracker g(task);
+  CHECK(g.update(0.0, {0, 0}) == Eigen::Vector2d(1, 0));
+  CHECK(g.update(1.0, {0.95, 0}) == Eigen::Vector2d(1, 0));   // inside from t = 1
+  CHECK(g.update(1.5, {1.2, 0}) == Eigen::Vector2d(1, 0));    // out again: the dwell restarts
+  CHECK(g.update(2.0, {1.05, 0}) == Eigen::Vector2d(1, 0));   // inside from t = 2
+  CHECK(g.update(2.9, {1.0, 0}) == Eigen::Vector2d(1, 0));
+  CHECK(g.update(3.0, {1.0, 0}) == Eigen::Vector2d(0, 0));    // 1 s inside: next waypoint
+  CHECK(g.waypoint_index() == 1);
+  CHECK(g.update(3.1, {1.0, 0}) == Eigen::Vector2d(0, 0));
+  CHECK(g.update(4.0, {0.01, 0}) == Eigen::Vector2d(1, 0));   // no dwell: reached at once; loop
+  CHECK_FALSE(g.finished());
+}
