@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "amc/supervisor/supervisor_config.hpp"
 #include "amc/supervisor/task.hpp"
 #include "config_error.hpp"
 
@@ -136,4 +137,21 @@ TEST_CASE("goal tracker: waypoints advance after the dwell inside the tolerance"
   CHECK(g.update(3.1, {1.0, 0}) == Eigen::Vector2d(0, 0));
   CHECK(g.update(4.0, {0.01, 0}) == Eigen::Vector2d(1, 0));   // no dwell: reached at once; loop
   CHECK_FALSE(g.finished());
+}
+
+TEST_CASE("the shipped supervisor.toml loads with the defaults it documents", "[supervisor][config]") {
+  const SupervisorConfig c = load_supervisor_config(std::string(AMC_SOURCE_DIR) + "/config/supervisor.toml");
+  const SupervisorConfig d;
+  CHECK(c.watchdog.status_timeout_s == d.watchdog.status_timeout_s);
+  CHECK(c.watchdog.solve_budget_ms == d.watchdog.solve_budget_ms);
+  CHECK(c.watchdog.max_cost == d.watchdog.max_cost);
+  CHECK(c.watchdog.cost_growth_factor == d.watchdog.cost_growth_factor);
+  CHECK(c.watchdog.cost_growth_solves == d.watchdog.cost_growth_solves);
+  CHECK(c.watchdog.healthy_solves_to_return == d.watchdog.healthy_solves_to_return);
+  CHECK(c.adaptation.goal_resolution_m == d.adaptation.goal_resolution_m);
+  CHECK(c.status_rate_hz == d.status_rate_hz);
+  CHECK_THAT(error_of([] {
+               amc::config::load_string("[watchdog]\nstatus_timeout = 1\n", "s.toml", read_supervisor_config);
+             }),
+             Catch::Contains("s.toml:2:18: watchdog.status_timeout: unknown key; did you mean \"status_timeout_s\"?"));
 }

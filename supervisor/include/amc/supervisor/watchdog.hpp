@@ -25,7 +25,7 @@ const char* to_string(RequestedMode m);
 
 struct WatchdogSettings {
   double status_timeout_s = 0.1;      // no MpcStatus for this long: the MPC is silent
-  double solve_budget_ms = 20.0;      // a solve slower than this is a fault
+  double solve_budget_ms = 50.0;      // a solve slower than this is a fault (half the RT loop's 0.1 s staleness limit)
   double max_cost = 1e8;              // a (finite) cost above this is a fault
   // Diverging: the cost rose at every one of cost_growth_solves solves in a
   // row and by more than cost_growth_factor overall. A push makes the cost
