@@ -10,3 +10,4 @@ add_subdirectory(sim)      # the simulated robot: scenarios, BallbotSimulator; a
 add_subdirectory(mpc)      # state prediction, the solve loop, prediction errors; amc-mpc
 add_subdirectory(launch)   # amc-launch, the embedded default's process supervisor
 add_subdirectory(monitor)  # amc-monitor: watching the running system over DDS
+add_subdirectory(ctl)      # amc-ctl: the operator's commands (goal, task, push, mode, status)

@@ -93,7 +93,9 @@ void Watchdog::on_operator_mode(RequestedMode mode, const std::string& issuer) {
     set_mode(RequestedMode::lqr, std::move(why), true);
     return;
   }
-  set_mode(mode, "asked by " + issuer, true);
+  // The RT loop heard the operator itself: nothing to relay.
+  mode_ = mode;
+  changed_ = false;
 }
 
 void Watchdog::tick(std::uint64_t now_ns) {

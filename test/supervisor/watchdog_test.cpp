@@ -159,16 +159,22 @@ TEST_CASE("watchdog: an operator's lqr or hold wins until they ask for the MPC",
   std::uint64_t seq = 0, t = healthy(w, 1000 * ms, 3, seq);
   REQUIRE(change(w).mode == RequestedMode::mpc);
   w.on_operator_mode(RequestedMode::hold, "amc-ctl");
+  CHECK(w.mode() == RequestedMode::hold);
   Change c = change(w);
-  CHECK(c.mode == RequestedMode::hold);
-  CHECK(c.reason == "asked by amc-ctl");
+  CHECK_FALSE(c.changed);  // the RT loop heard the operator: nothing to relay
   // A fault and a recovery meanwhile: the watchdog does not hand the robot back by itself.
   w.on_mpc_status(t, {++seq, false, 0, 3, "x"});
   t = healthy(w, t + 5 * ms, 10, seq);
   CHECK(w.mode() == RequestedMode::hold);
   w.on_operator_mode(RequestedMode::mpc, "amc-ctl");
+  CHECK(w.mode() == RequestedMode::mpc);
+  CHECK_FALSE(change(w).changed);
+  // Faults are watched again once the operator handed back to the MPC.
+  w.on_mpc_status(t, {++seq, false, 0, 3, "y"});
   c = change(w);
-  CHECK(c.mode == RequestedMode::mpc);
+  CHECK(c.mode == RequestedMode::lqr);
+  t = healthy(w, t + 5 * ms, 3, seq);
+  REQUIRE(change(w).mode == RequestedMode::mpc);
   // Asking for the MPC while it is faulty gives LQR until it is healthy again.
   w.on_mpc_status(t, {++seq, false, 0, 3, "x"});
   change(w);

@@ -56,7 +56,9 @@ class Watchdog {
   void tick(std::uint64_t now_ns);
 
   // Outputs. The mode the RT loop should be in; a change since the last
-  // take_change() is reported once, with its reason.
+  // take_change() is reported once, with its reason. An operator's own
+  // request is not reported (the RT loop heard it), only the watchdog's
+  // answer when the operator asks for an unhealthy MPC.
   RequestedMode mode() const { return mode_; }
   bool take_change(RequestedMode& mode, std::string& reason);
   const std::string& fault() const { return fault_; }  // "" while healthy

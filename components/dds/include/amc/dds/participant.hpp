@@ -158,6 +158,14 @@ class Writer {
     return wait_until_count([this] { return matched(); }, n, timeout);
   }
   std::uint64_t written() const { return seq_; }
+  // Reliable writers: blocks until every matched reader acknowledged what
+  // was written (a short-lived process writes, waits, then leaves).
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    return writer_->wait_for_acknowledgments(
+               eprosima::fastrtps::Duration_t(static_cast<double>(timeout.count()) / 1000.0)) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+  fdds::DataWriter* native() { return writer_; }
 
  private:
   Participant* participant_;
