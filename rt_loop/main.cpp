@@ -21,14 +21,12 @@
 #include "amc/common/spsc_ring.hpp"
 #include "amc/config/system_config.hpp"
 #include "amc/model/ballbot.hpp"
-#include "amc/model/rk4_discretization.hpp"
 #include "amc/model/robot_file.hpp"
-#include "amc/optcon/cost.hpp"
-#include "amc/optcon/lqr.hpp"
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
 #include "amc/process/realtime.hpp"
+#include "amc/rt_loop/ballbot_fallback.hpp"
 #include "amc/rt_loop/feedback_loop.hpp"
 #include "amc/rt_loop/period_statistics.hpp"
 #include "amc/rt_loop/rt_loop_config.hpp"
@@ -58,21 +56,6 @@ rt_loop::Mode from_msg(msg::ControlMode m) {
     case msg::MODE_LQR: return rt_loop::Mode::lqr;
     default: return rt_loop::Mode::hold;
   }
-}
-
-// The LQR fallback about the upright robot at rest at the goal, for the
-// tick's period, with the weights the MPC's cost implies (paper Sec. III-E).
-Controller::Gain lqr_fallback(const Model& model, const optcon::MpcConfig& mpc, const Model::State& goal,
-                              double period_s) {
-  optcon::QuadraticCost<NX, NU> cost;
-  optcon::applyCostConfig(mpc.cost, cost);
-  Eigen::Matrix<double, NX, NX> Q;
-  Eigen::Matrix<double, NU, NU> R;
-  optcon::lqrWeightsFromCost(cost, period_s, Q, R);
-  const model::Rk4Discretization<Model> rk4(model, period_s);
-  const auto lqr = optcon::discreteLqr(rk4, goal, Model::Input::Zero(), Q, R);
-  if (!lqr.ok()) throw std::runtime_error(std::string("LQR fallback: ") + optcon::toString(lqr.status));
-  return lqr.affineGain();
 }
 
 // Opens the MPC's schedule segment when none is in use, or when the writer
@@ -170,9 +153,10 @@ int main(int argc, char** argv) {
 
   try {
     const Model model(parameters);
-    Model::State goal_state = Model::State::Zero();
-    model.setBallPosition(goal_state, goal);
-    const Controller::Gain fallback = lqr_fallback(model, mpc, goal_state, config.period_s());
+    // The LQR about the goal at the tick period with the MPC cost's weights
+    // (paper Sec. III-E), its ball-position error clipped ([fallback]).
+    const rt_loop::BallbotFallback fallback = rt_loop::ballbot_lqr_fallback(
+        model, mpc, goal, config.period_s(), config.fallback_max_position_error_m);
     const Model::Input limit = Model::Input::Constant(parameters.max_motor_torque);
     Controller controller(config.controller, fallback, -limit, limit);
     controller.request_mode(initial_mode);
@@ -205,7 +189,8 @@ int main(int argc, char** argv) {
     SpscRing<Record> ring(1024);
     Shared shared;
     log::info("ticking at ", config.rate_hz, " Hz on ", port_name, ", schedule from ", gains_name, ", mode ",
-              rt_loop::to_string(initial_mode), ", LQR fallback about (", goal.x(), ", ", goal.y(), ") m");
+              rt_loop::to_string(initial_mode), ", LQR fallback about (", goal.x(), ", ", goal.y(), ") m, position error clipped at ",
+              config.fallback_max_position_error_m, " m");
     std::thread rt([&] { rt_thread(config, loop, ring, shared); });
 
     msg::State state_msg;

@@ -29,6 +29,12 @@ RtLoopConfig read_rt_loop_config(config::TableReader& root) {
   } else {
     c.realtime.fifo_priority = 80;
   }
+  if (root.contains("fallback")) {
+    config::TableReader t = root.table("fallback");
+    // > 0 refuses NaN too; inf is allowed and means no clipping.
+    c.fallback_max_position_error_m =
+        t.optional<double>("max_position_error_m", c.fallback_max_position_error_m, greater_than(0.0));
+  }
   return c;
 }
 

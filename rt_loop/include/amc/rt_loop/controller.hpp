@@ -4,7 +4,8 @@
 // the torques.
 //
 // At each tick: u = K_k [1; x] from the MPC's gain schedule (paper eq. 2) when
-// that schedule is usable, else the LQR fallback u = G [1; x], else zero
+// that schedule is usable, else the LQR fallback (SaturatedLqr: u = u_g +
+// K (x - x_g) with the position error clipped, fallback_law.hpp), else zero
 // torque; then saturation. The fallback is decided here, locally, from what
 // the tick sees, so the robot stays safe with the supervisor or the MPC dead.
 #pragma once
@@ -16,6 +17,7 @@
 #include <cstdint>
 
 #include "amc/common/latest_value.hpp"
+#include "amc/rt_loop/fallback_law.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
 namespace amc::rt_loop {
@@ -49,6 +51,7 @@ class RtController {
   using State = Eigen::Matrix<double, NX, 1>;
   using Input = Eigen::Matrix<double, NU, 1>;
   using Gain = Eigen::Matrix<double, NU, NX + 1>;  // u = Gain [1; x]
+  using FallbackLaw = SaturatedLqr<NX, NU>;
   using Sample = shm::ScheduleSample<NX, NU>;
 
   struct Tick {
@@ -56,19 +59,38 @@ class RtController {
     Mode mode = Mode::hold;      // the controller in force
     Fallback fallback = Fallback::none;
     bool saturated = false;
+    bool position_clipped = false;  // LQR with the goal beyond the fallback's position limit
     std::uint64_t schedule_id = 0;
     double schedule_age_s = -1;  // -1: no schedule in force
   };
 
+  RtController(const ControllerSettings& settings, const FallbackLaw& fallback, const Input& u_min,
+               const Input& u_max)
+      : settings_(settings), fallback_(fallback), staged_(fallback), u_min_(u_min), u_max_(u_max) {}
+  // An affine LQR gain u = G [1; x] as the fallback, without clipping (as before SaturatedLqr).
   RtController(const ControllerSettings& settings, const Gain& fallback, const Input& u_min, const Input& u_max)
-      : settings_(settings), fallback_(fallback), u_min_(u_min), u_max_(u_max) {}
+      : RtController(settings, FallbackLaw::fromAffine(fallback), u_min, u_max) {}
 
   // From any non-RT thread: the mode the supervisor or the operator asks for.
   void request_mode(Mode m) noexcept { requested_.store(m, std::memory_order_relaxed); }
   Mode requested_mode() const noexcept { return requested_.load(std::memory_order_relaxed); }
-  // From one non-RT thread: a new LQR fallback (e.g. re-targeted to a new
-  // goal). The tick picks it up without a lock.
-  void set_fallback(const Gain& g) { fallback_box_.publish(g); }
+  // From one non-RT thread (the same one for all three): a new LQR fallback.
+  // The tick picks it up at its next call without a lock or an allocation.
+  void set_fallback(const FallbackLaw& law) {
+    staged_ = law;
+    fallback_box_.publish(staged_);
+  }
+  void set_fallback(const Gain& g) { set_fallback(FallbackLaw::fromAffine(g)); }
+  // Re-targeting: the fallback in force with another goal state, same gains
+  // and position limit (no Riccati solve; right for a position-invariant
+  // robot, see SaturatedLqr::set_goal).
+  void set_fallback_goal(const State& x_goal) {
+    staged_.set_goal(x_goal);
+    fallback_box_.publish(staged_);
+  }
+  // The law the tick uses (tick thread only; the newest set_fallback once a
+  // tick has run).
+  const FallbackLaw& fallback() const noexcept { return fallback_; }
 
   // One tick. `status` and `sample` are what GainScheduleReader::read gave
   // for `now_ns`; `writer_silent_ns` is its heartbeat age.
@@ -116,10 +138,10 @@ class RtController {
   }
 
   Tick& lqr(Tick& t, const State& x, Fallback why) noexcept {
-    t.u = fallback_.col(0);
-    t.u.noalias() += fallback_.template rightCols<NX>().lazyProduct(x);
+    t.u = fallback_.eval(x, t.position_clipped);
     if (!t.u.allFinite()) {
       t.u.setZero();
+      t.position_clipped = false;
       return finish(t, Mode::hold, Fallback::non_finite_output);
     }
     return finish(t, Mode::lqr, why);
@@ -138,8 +160,9 @@ class RtController {
   }
 
   ControllerSettings settings_;
-  Gain fallback_;
-  LatestValue<Gain> fallback_box_;
+  FallbackLaw fallback_;  // the tick's
+  FallbackLaw staged_;    // the producer's: what set_fallback_goal modifies
+  LatestValue<FallbackLaw> fallback_box_;
   Input u_min_, u_max_;
   std::atomic<Mode> requested_{Mode::mpc};
   Mode last_mode_ = Mode::hold;

@@ -1,6 +1,6 @@
 // amc-rt-loop's settings (config/rt_loop.toml): tick rate, when a schedule
 // stops being usable, how stale a sensor reading may be, and the real-time
-// scheduling it asks for.
+// scheduling it asks for, the LQR fallback's position limit.
 #pragma once
 
 #include <filesystem>
@@ -19,6 +19,9 @@ struct RtLoopConfig {
   double sensor_timeout_s = 0.02;       // a state older than this: hold (zero torque)
   double status_rate_hz = 2;            // RtLoopStatus and ComponentStatus
   process::RealtimeRequest realtime;    // lock_memory, fifo_priority, cpu
+  // [fallback]: the LQR fallback acts on at most this ball-position error (m);
+  // a goal farther away is approached as if it were this far. Infinity: plain LQR.
+  double fallback_max_position_error_m = 0.5;
 
   double period_s() const { return 1.0 / rate_hz; }
 };
