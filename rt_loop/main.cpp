@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
     SpscRing<Record> ring(1024);
     Shared shared;
     log::info("ticking at ", config.rate_hz, " Hz on ", port_name, ", schedule from ", gains_name, ", mode ",
-              rt_loop::to_string(initial_mode), ", LQR fallback about (", goal.x(), ", ", goal.y(), ") m, position error clipped at ",
-              config.fallback_max_position_error_m, " m");
+              rt_loop::to_string(initial_mode), ", LQR fallback about (", goal.x(), ", ", goal.y(),
+              ") m, position error clipped at ", config.fallback_max_position_error_m, " m");
     std::thread rt([&] { rt_thread(config, loop, ring, shared); });
 
     msg::State state_msg;

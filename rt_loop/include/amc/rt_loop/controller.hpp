@@ -81,9 +81,9 @@ class RtController {
     fallback_box_.publish(staged_);
   }
   void set_fallback(const Gain& g) { set_fallback(FallbackLaw::fromAffine(g)); }
-  // Re-targeting: the fallback in force with another goal state, same gains
-  // and position limit (no Riccati solve; right for a position-invariant
-  // robot, see SaturatedLqr::set_goal).
+  // Re-targeting: the newest fallback (constructed or set) with another goal
+  // state, same gains and position limit (no Riccati solve; right for a
+  // position-invariant robot, see SaturatedLqr::set_goal).
   void set_fallback_goal(const State& x_goal) {
     staged_.set_goal(x_goal);
     fallback_box_.publish(staged_);
