@@ -111,7 +111,7 @@ void report(const char* what, double distance, const Run& r) {
 // peak tilt grows by ~0.17 rad per metre of distance (0.344 rad from 2 m);
 // it still stands from 4.5 m (0.79 rad) and falls from 4.75 m on. So 2 m does
 // not make it fall, it only takes it to the tilt bound; 5 m does.
-TEST_CASE("fallback closed loop: plain LQR leans 0.34 rad from 2 m and falls from 5 m; the clipped LQR gets there",
+TEST_CASE("fallback closed loop: plain LQR leans 0.34 rad from 2 m and falls from 5 m, the clipped LQR gets there",
           "[rt_loop][fallback][closed_loop]") {
   const Shipped s;
   const double limit = s.rt.fallback_max_position_error_m;

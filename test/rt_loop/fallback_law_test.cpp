@@ -109,7 +109,7 @@ TEST_CASE("fallback law: re-targeting changes only the goal", "[rt_loop][fallbac
   CHECK(r.eval(x2).isApprox(l.eval(x), 1e-14));
 }
 
-TEST_CASE("fallback law: bad construction is refused; fromAffine and affine() round-trip", "[rt_loop][fallback]") {
+TEST_CASE("fallback law: bad construction is refused, fromAffine and affine() round-trip", "[rt_loop][fallback]") {
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {kPx, kPx, 1.0}), std::invalid_argument);
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {kPx, 10, 1.0}), std::invalid_argument);
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {kPx, -1, 1.0}), std::invalid_argument);
@@ -122,7 +122,7 @@ TEST_CASE("fallback law: bad construction is refused; fromAffine and affine() ro
   CHECK_FALSE(a.has_position());
 }
 
-TEST_CASE("RtController: the LQR mode applies the clipped law; re-targeting from another thread without allocating",
+TEST_CASE("RtController: the LQR mode applies the clipped law, re-targeting from another thread without allocating",
           "[rt_loop][fallback]") {
   Controller c({0.1, 0.1}, law(2.0), Controller::Input::Constant(-1e3), Controller::Input::Constant(1e3));
   c.request_mode(Mode::lqr);

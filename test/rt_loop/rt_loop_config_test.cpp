@@ -46,7 +46,7 @@ TEST_CASE("rt_loop.toml: bad files are refused with their position") {
              Catch::Contains("fallback_unknown_key.toml:5:22: fallback.max_position_error: unknown key"));
 }
 
-TEST_CASE("rt_loop.toml: without [fallback] the default limit; inf turns the clipping off") {
+TEST_CASE("rt_loop.toml: without [fallback] the default limit, inf turns the clipping off") {
   const auto file = std::filesystem::temp_directory_path() / ("amc_rt_loop_fallback_" + std::to_string(getpid()) + ".toml");
   auto load = [&](const char* text) {
     std::ofstream(file) << text;
