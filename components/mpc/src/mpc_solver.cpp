@@ -37,6 +37,24 @@ optcon::LqrController<BallbotModel> goalLqr(const BallbotModel& model, const opt
   return lqr;
 }
 
+// diag = configured .* scales (empty scales: as configured); nullptr or why not.
+template <int N>
+const char* scaledWeights(const SettingsVector<N>& scales, const Eigen::Matrix<double, N, 1>& configured,
+                          bool positive, Eigen::Matrix<double, N, 1>& out, const char* wrong_dimension,
+                          const char* bad_value) {
+  if (scales.empty()) {
+    out = configured;
+    return nullptr;
+  }
+  if (!scales.hasDimension()) return wrong_dimension;
+  for (int i = 0; i < N; ++i) {
+    const double v = scales.values[i];
+    if (!std::isfinite(v) || v < 0.0 || (positive && v == 0.0)) return bad_value;
+  }
+  out = configured.cwiseProduct(scales.values);
+  return nullptr;
+}
+
 bool finiteSchedule(const BallbotSchedule& s) {
   for (int k = 0; k < s.steps(); ++k) {
     if (!s.gain(k).allFinite() || !s.state(k).allFinite()) return false;
@@ -69,7 +87,11 @@ MpcSolver::MpcSolver(const Model& model, const optcon::MpcConfig& config)
       predictor_(model, PredictorSettings{config.prediction.step_s},
                  fallback_gain_, Input::Constant(model.parameters().max_motor_torque)),
       warm_(static_cast<std::size_t>(solver_.capacity())),
-      tracker_(32) {
+      tracker_(32),
+      configured_q_(solver_.cost().runningStateWeight().diagonal()),
+      configured_h_(solver_.cost().terminalWeight().diagonal()),
+      configured_r_(solver_.cost().runningInputWeight().diagonal()),
+      configured_ilqg_(config.ilqg) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
   schedules_.reserve(3);
   for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
@@ -102,6 +124,108 @@ void MpcSolver::setHorizon(double horizon_s) {
     throw std::invalid_argument("MpcSolver::setHorizon: not a whole number of steps in [1, max_horizon]");
   }
   steps_ = static_cast<int>(n);
+}
+
+SettingsResult MpcSolver::apply(const MpcSettingsValues& s) {
+  using I = Model::Index;
+  SettingsResult r;
+  auto refuse = [&r](const char* why) {
+    r.error = why;
+    return r;
+  };
+  // Everything is checked and computed first, then committed: a refusal leaves all as it was.
+  if (!std::isfinite(s.horizon_s)) return refuse("horizon_s not finite");
+  const double n = std::round(s.horizon_s / stepLength());
+  if (n < 1.0) return refuse("horizon_s below one step");
+  if (n > solver_.capacity()) return refuse("horizon_s beyond max_horizon");
+
+  State goal = solver_.cost().goal();
+  if (!s.goal_state.empty()) {
+    if (!s.goal_state.hasDimension()) return refuse("goal_state has the wrong dimension");
+    if (!s.goal_state.values.allFinite()) return refuse("goal_state not finite");
+    goal = s.goal_state.values;
+  }
+
+  State q, h;
+  Input rw;
+  if (const char* e = scaledWeights(s.state_weight_scales, configured_q_, false, q,
+                                    "state_weight_scales has the wrong dimension",
+                                    "state_weight_scales must be finite and >= 0")) {
+    return refuse(e);
+  }
+  if (const char* e = scaledWeights(s.input_weight_scales, configured_r_, true, rw,
+                                    "input_weight_scales has the wrong dimension",
+                                    "input_weight_scales must be finite and > 0")) {
+    return refuse(e);
+  }
+  if (const char* e = scaledWeights(s.terminal_weight_scales, configured_h_, false, h,
+                                    "terminal_weight_scales has the wrong dimension",
+                                    "terminal_weight_scales must be finite and >= 0")) {
+    return refuse(e);
+  }
+
+  if (s.iterations > static_cast<std::uint32_t>(configured_ilqg_.max_iterations)) {
+    return refuse("iterations beyond the configured max_iterations");
+  }
+  optcon::IlqgSettings ilqg = configured_ilqg_;
+  if (s.iterations == 0) {
+    ilqg.mode = optcon::IterationMode::to_convergence;
+  } else {
+    ilqg.mode = optcon::IterationMode::fixed_iterations;
+    ilqg.iterations = static_cast<int>(s.iterations);
+  }
+
+  const Cost& cost = solver_.cost();
+  r.horizon_changed = static_cast<int>(n) != steps_;
+  r.goal_changed = goal != cost.goal();
+  r.weights_changed = q != cost.runningStateWeight().diagonal() || rw != cost.runningInputWeight().diagonal() ||
+                      h != cost.terminalWeight().diagonal();
+  const optcon::IlqgSettings& now = solver_.settings();
+  r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations;
+
+  // The initial policy. The LQR's gain depends on the weights and on where
+  // the model is linearized, and the ballbot's dynamics do not depend on the
+  // ball position (phi_x, phi_y): a goal elsewhere in the plane only moves
+  // x_eq. Any other change of the goal (yaw, tilt, rates) is a new
+  // linearization point and must be an equilibrium; solve for it.
+  State moved = goal - lqr_.x_eq;
+  moved(I::phi_x) = 0.0;
+  moved(I::phi_y) = 0.0;
+  const bool riccati = r.weights_changed || !(moved.array() == 0.0).all();
+  Cost next = cost;  // fixed-size: a copy on the stack
+  next.setRunningStateWeight(q.asDiagonal());
+  next.setRunningInputWeight(rw.asDiagonal());
+  next.setTerminalWeight(h.asDiagonal());
+  next.setGoal(goal);
+  optcon::LqrController<Model> lqr;
+  if (riccati) {
+    Eigen::Matrix<double, nx, nx> Q_lqr;
+    Eigen::Matrix<double, nu, nu> R_lqr;
+    optcon::lqrWeightsFromCost(next, stepLength(), Q_lqr, R_lqr);
+    lqr = optcon::discreteLqr(solver_.dynamics(), goal, Input::Zero(), Q_lqr, R_lqr);
+    if (!lqr.ok()) {
+      r.lqr_status = lqr.status;
+      return refuse(lqr.status == optcon::LqrStatus::not_an_equilibrium
+                        ? "goal_state is not an equilibrium (upright, at rest): no LQR to start from"
+                        : "no stabilizing LQR for these weights and goal");
+    }
+  }
+
+  // Commit.
+  steps_ = static_cast<int>(n);
+  solver_.cost() = next;
+  solver_.setSettings(ilqg);
+  if (riccati) {
+    lqr_ = lqr;
+    r.lqr_recomputed = true;
+  } else if (r.goal_changed) {
+    lqr_.x_eq = goal;
+    r.lqr_retargeted = true;
+  }
+  lqr_gain_ = lqr_.affineGain();
+  settings_version_ = s.version;
+  r.applied = true;
+  return r;
 }
 
 double MpcSolver::predictionDelay(double last_solve_s) const {

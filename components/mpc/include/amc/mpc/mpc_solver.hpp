@@ -25,6 +25,7 @@
 
 #include "amc/model/ballbot.hpp"
 #include "amc/model/rk4_discretization.hpp"
+#include "amc/mpc/mpc_settings.hpp"
 #include "amc/mpc/prediction_error.hpp"
 #include "amc/mpc/schedule.hpp"
 #include "amc/mpc/state_predictor.hpp"
@@ -37,6 +38,7 @@ namespace amc::mpc {
 
 using model::BallbotModel;
 using BallbotSchedule = Schedule<BallbotModel::nx, BallbotModel::nu>;
+using MpcSettingsValues = SettingsValues<BallbotModel::nx, BallbotModel::nu>;
 
 // The ballbot standing upright and at rest with its ball at world (X, Y) (m):
 // the ball centre is (r phi_y, -r phi_x), so phi_y = X / r, phi_x = -Y / r.
@@ -84,6 +86,21 @@ class MpcSolver {
   int steps() const { return steps_; }
   double stepLength() const { return solver_.dynamics().stepLength(); }
   double horizon() const { return steps_ * stepLength(); }
+  // The adaptation layer's settings, all or nothing, for the next solve:
+  // horizon (rounded to whole steps), goal, weight scales over the configured
+  // diagonals, iterations. Anything out of range, non-finite or of the wrong
+  // dimension, or a problem without a stabilizing LQR, is refused and nothing
+  // changes (settingsVersion() included). The initial LQR policy follows: a
+  // goal that moves only the ball position re-targets it (the ballbot is
+  // translation invariant in phi_x, phi_y, so the gain K is the same); new
+  // weights, or a goal that differs in any other coordinate, solve one
+  // Riccati equation, which is fixed-size and allocates nothing either (test
+  // "apply ... allocates nothing"), but takes longer than a plain apply: call
+  // it between solves. The predictor's RT-loop fallback is left alone: the
+  // RT loop keeps its own configured LQR whatever the MPC is told.
+  SettingsResult apply(const MpcSettingsValues& settings);
+  // The version of the settings in force; 0: as configured.
+  std::uint64_t settingsVersion() const { return settings_version_; }
   void setWarmStart(bool on) { warm_start_ = on; }
   bool warmStart() const { return warm_start_; }
 
@@ -145,6 +162,11 @@ class MpcSolver {
   PredictionErrorTracker<nx> tracker_;
   std::uint64_t seq_ = 0;
   SolveOutcome outcome_;
+  // What apply() scales and falls back to: the configuration's diagonals and iLQG settings.
+  State configured_q_, configured_h_;
+  Input configured_r_;
+  optcon::IlqgSettings configured_ilqg_;
+  std::uint64_t settings_version_ = 0;
 };
 
 }  // namespace amc::mpc

@@ -1,0 +1,379 @@
+// MpcSolver::apply: the adaptation layer's settings (horizon, goal, weight
+// scales, iterations) reach the next solve, refused ones change nothing, and
+// apply + solve allocate nothing.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "amc/model/rk4_discretization.hpp"
+#include "amc/mpc/mpc_solver.hpp"
+#include "mpc_test_support.hpp"
+
+using namespace amc::mpc;
+using namespace amc::mpc::test;
+using I = BallbotModel::Index;
+
+namespace {
+
+// The settings that keep everything as configured (shipped mpc.toml: 3 s, 4 iterations).
+MpcSettingsValues asConfigured(std::uint64_t version, const State& goal) {
+  MpcSettingsValues s;
+  s.version = version;
+  s.horizon_s = 3.0;
+  s.goal_state.assign(std::span<const double>(goal.data(), 10));
+  s.iterations = 4;
+  return s;
+}
+
+std::vector<double> constant(std::size_t n, double v) { return std::vector<double>(n, v); }
+
+// The ball's world position of a state.
+Eigen::Vector2d ball(const BallbotModel& m, const State& x) { return m.ballPosition(x); }
+
+}  // namespace
+
+TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's length", "[mpc][settings]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(0.0, 0.0);
+  REQUIRE(mpc.steps() == 150);
+  CHECK(mpc.settingsVersion() == 0);
+  REQUIRE(mpc.solve(tiltedState(), kT0, 0.005).success);
+  CHECK(mpc.schedule().steps() == 150);
+
+  MpcSettingsValues s = asConfigured(7, mpc.goal());
+  s.horizon_s = 2.0;
+  const SettingsResult r = mpc.apply(s);
+  INFO(r.error);
+  REQUIRE(r.applied);
+  CHECK(r.horizon_changed);
+  CHECK_FALSE(r.goal_changed);
+  CHECK_FALSE(r.weights_changed);
+  CHECK_FALSE(r.iterations_changed);
+  CHECK_FALSE(r.lqr_recomputed);
+  CHECK(mpc.settingsVersion() == 7);
+  CHECK(mpc.steps() == 100);
+  CHECK(mpc.horizon() == Approx(2.0));
+  CHECK(mpc.schedule().steps() == 150);  // the schedule in force was made before
+  REQUIRE(mpc.solve(tiltedState(), kT0 + 20 * kMs, 0.005).success);
+  CHECK(mpc.schedule().steps() == 100);
+  CHECK(mpc.nominalSteps() == 100);
+
+  // Rounded to whole steps of 20 ms; the whole of max_horizon (5 s) and a single step are allowed.
+  s.version = 8;
+  s.horizon_s = 1.005;
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.steps() == 50);
+  s.horizon_s = 5.0;
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.steps() == 250);
+  s.horizon_s = 0.02;
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.steps() == 1);
+  REQUIRE(mpc.solve(tiltedState(), kT0 + 40 * kMs, 0.005).success);
+  CHECK(mpc.schedule().steps() == 1);
+}
+
+TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal trajectory end up",
+          "[mpc][settings]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(0.0, 0.0);
+  const auto K_before = mpc.lqr().K;
+
+  const State goal = ballbotGoalState(m.parameters(), 0.5, -0.25);
+  MpcSettingsValues s = asConfigured(3, goal);
+  const SettingsResult r = mpc.apply(s);
+  INFO(r.error);
+  REQUIRE(r.applied);
+  CHECK(r.goal_changed);
+  CHECK(r.lqr_retargeted);
+  CHECK_FALSE(r.lqr_recomputed);
+  CHECK(mpc.goal() == goal);
+  CHECK(mpc.lqr().x_eq == goal);
+  CHECK(mpc.lqr().K == K_before);
+  // Translation invariance, the reason no Riccati solve is needed: the LQR
+  // solved about the new goal has the same gain.
+  {
+    Eigen::Matrix<double, 10, 10> Q;
+    Eigen::Matrix<double, 3, 3> R;
+    amc::optcon::lqrWeightsFromCost(mpc.solver().cost(), mpc.stepLength(), Q, R);
+    const auto fresh = amc::optcon::discreteLqr(mpc.solver().dynamics(), goal, Input::Zero(), Q, R);
+    REQUIRE(fresh.ok());
+    CHECK((fresh.K - K_before).cwiseAbs().maxCoeff() <= 1e-9 * K_before.cwiseAbs().maxCoeff());
+  }
+  // The initial policy holds the new goal: u = 0 there.
+  Eigen::Matrix<double, 11, 1> xa;
+  xa << 1.0, goal;
+  CHECK((mpc.initialPolicy() * xa).norm() < 1e-9);
+
+  // From rest at the origin: the nominal trajectory heads for the new goal,
+  // and the closed loop (the schedule applied to the model for 0.1 s, then
+  // a new solve from where it got) gets there.
+  const amc::model::Rk4Discretization<BallbotModel> plant(m, 0.01);
+  State x = State::Zero();
+  std::uint64_t t = kT0;
+  REQUIRE(mpc.solve(x, t, 0.0).success);
+  const Eigen::Vector2d first_end = ball(m, mpc.nominalState(mpc.nominalSteps()));
+  INFO("nominal end of the first solve " << first_end.transpose());
+  CHECK((first_end - Eigen::Vector2d(0.5, -0.25)).norm() < 0.1);
+  for (int solve = 0; solve < 50; ++solve) {
+    REQUIRE(mpc.solve(x, t, 0.0).success);
+    const BallbotSchedule& sched = mpc.schedule();
+    for (int tick = 0; tick < 10; ++tick) {
+      BallbotSchedule::Sample sample;
+      REQUIRE(sched.sample(t, sample) == amc::shm::ReadStatus::ok);
+      xa << 1.0, x;
+      const Input u = sample.K * xa;
+      State next;
+      plant.step(x, u, next);
+      x = next;
+      t += 10 * kMs;
+    }
+  }
+  INFO("after 5 s the ball is at " << ball(m, x).transpose());
+  CHECK((ball(m, x) - Eigen::Vector2d(0.5, -0.25)).norm() < 0.05);
+  CHECK(std::abs(x(I::theta_x)) < 0.05);
+  CHECK(std::abs(x(I::theta_y)) < 0.05);
+
+  // A goal beyond the ball position (yaw) is a new linearization point: a
+  // Riccati solve. One that is no equilibrium (moving) is refused.
+  State yawed = goal;
+  yawed(I::theta_z) = 0.3;
+  s = asConfigured(4, yawed);
+  const SettingsResult r2 = mpc.apply(s);
+  INFO(r2.error);
+  REQUIRE(r2.applied);
+  CHECK(r2.lqr_recomputed);
+  CHECK(mpc.lqr().x_eq == yawed);
+  State moving = goal;
+  moving(I::theta_x_rate) = 0.5;
+  s = asConfigured(5, moving);
+  const SettingsResult r3 = mpc.apply(s);
+  CHECK_FALSE(r3.applied);
+  CHECK(r3.lqr_status == amc::optcon::LqrStatus::not_an_equilibrium);
+  CHECK(std::string(r3.error).find("equilibrium") != std::string::npos);
+  CHECK(mpc.settingsVersion() == 4);
+  CHECK(mpc.goal() == yawed);
+}
+
+TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and change the cost", "[mpc][settings]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(1.0, 0.0);
+  const auto configured_Q = mpc.solver().cost().runningStateWeight();
+  const auto configured_R = mpc.solver().cost().runningInputWeight();
+  const auto configured_H = mpc.solver().cost().terminalWeight();
+  const auto K_configured = mpc.lqr().K;
+  const State x = tiltedState();
+  const double cost = mpc.solve(x, kT0, 0.0).result.cost;
+
+  // Every weight twice as large: the same problem, twice the cost, the same LQR gain.
+  MpcSettingsValues s = asConfigured(1, mpc.goal());
+  const std::vector<double> two10 = constant(10, 2.0), two3 = constant(3, 2.0);
+  s.state_weight_scales.assign(two10);
+  s.input_weight_scales.assign(two3);
+  s.terminal_weight_scales.assign(two10);
+  SettingsResult r = mpc.apply(s);
+  INFO(r.error);
+  REQUIRE(r.applied);
+  CHECK(r.weights_changed);
+  CHECK(r.lqr_recomputed);
+  CHECK(mpc.solver().cost().runningStateWeight() == 2.0 * configured_Q);
+  CHECK(mpc.solver().cost().runningInputWeight() == 2.0 * configured_R);
+  CHECK(mpc.solver().cost().terminalWeight() == 2.0 * configured_H);
+  CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() < 1e-8 * K_configured.cwiseAbs().maxCoeff());
+  const double doubled = mpc.solve(x, kT0, 0.0).result.cost;
+  CHECK(doubled == Approx(2.0 * cost).epsilon(1e-6));
+
+  // The body angles ten times, the torques five times as expensive: a
+  // different LQR, a different cost.
+  std::vector<double> tilt(10, 1.0);
+  tilt[I::theta_x] = tilt[I::theta_y] = 10.0;
+  s.state_weight_scales.assign(tilt);
+  s.input_weight_scales.assign(constant(3, 5.0));
+  s.terminal_weight_scales.clear();
+  r = mpc.apply(s);
+  REQUIRE(r.applied);
+  CHECK(r.lqr_recomputed);
+  CHECK(mpc.solver().cost().runningStateWeight()(I::theta_x, I::theta_x) == 10.0 * configured_Q(0, 0));
+  CHECK(mpc.solver().cost().runningInputWeight() == 5.0 * configured_R);
+  CHECK(mpc.solver().cost().terminalWeight() == configured_H);
+  CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() > 1e-3);
+  const double tilted_cost = mpc.solve(x, kT0, 0.0).result.cost;
+  CHECK(tilted_cost > cost * 1.1);
+
+  // Empty scales: back to the configured weights, gain and cost.
+  s.state_weight_scales.clear();
+  s.input_weight_scales.clear();
+  r = mpc.apply(s);
+  REQUIRE(r.applied);
+  CHECK(r.weights_changed);
+  CHECK(mpc.solver().cost().runningStateWeight() == configured_Q);
+  CHECK(mpc.solver().cost().terminalWeight() == configured_H);
+  CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() < 1e-12 * K_configured.cwiseAbs().maxCoeff());
+  CHECK(mpc.solve(x, kT0, 0.0).result.cost == Approx(cost).epsilon(1e-12));
+  // The same settings again: nothing to recompute.
+  r = mpc.apply(s);
+  REQUIRE(r.applied);
+  CHECK_FALSE(r.weights_changed);
+  CHECK_FALSE(r.lqr_recomputed);
+}
+
+TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(1.0, 0.0);
+  MpcSettingsValues s = asConfigured(1, mpc.goal());
+  s.iterations = 2;
+  REQUIRE(mpc.apply(s).iterations_changed);
+  CHECK(mpc.solve(tiltedState(), kT0, 0.0).result.iterations == 2);
+  s.iterations = 0;
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.solver().settings().mode == amc::optcon::IterationMode::to_convergence);
+  const SolveOutcome& o = mpc.solve(tiltedState(), kT0, 0.0);
+  CHECK(o.result.status == amc::optcon::IlqgStatus::converged);
+  CHECK(o.result.iterations > 2);
+  CHECK(o.result.iterations < 100);
+}
+
+TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][settings]") {
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(1.0, 0.0);
+  MpcSettingsValues good = asConfigured(5, mpc.goal());
+  good.horizon_s = 2.0;
+  REQUIRE(mpc.apply(good).applied);
+  const auto Q = mpc.solver().cost().runningStateWeight();
+  const auto K = mpc.lqr().K;
+  const State goal = mpc.goal();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  struct Bad {
+    const char* what;
+    MpcSettingsValues s;
+    const char* error_part;
+  };
+  std::vector<Bad> bad;
+  auto add = [&](const char* what, const char* error_part, auto change) {
+    MpcSettingsValues s = good;
+    s.version = 6;
+    s.state_weight_scales.assign(constant(10, 3.0));  // would change the weights if applied
+    change(s);
+    bad.push_back({what, s, error_part});
+  };
+  add("horizon NaN", "not finite", [&](MpcSettingsValues& s) { s.horizon_s = nan; });
+  add("horizon 0", "below one step", [](MpcSettingsValues& s) { s.horizon_s = 0.0; });
+  add("horizon negative", "below one step", [](MpcSettingsValues& s) { s.horizon_s = -1.0; });
+  add("horizon beyond max_horizon", "max_horizon", [](MpcSettingsValues& s) { s.horizon_s = 5.02; });
+  add("goal of 9", "goal_state has the wrong dimension", [](MpcSettingsValues& s) {
+    s.goal_state.assign(constant(9, 0.0));
+  });
+  add("goal of 11", "goal_state has the wrong dimension", [](MpcSettingsValues& s) {
+    s.goal_state.assign(constant(11, 0.0));
+  });
+  add("goal NaN", "goal_state not finite", [&](MpcSettingsValues& s) { s.goal_state.values(3) = nan; });
+  add("Q scales of 3", "state_weight_scales has the wrong dimension", [](MpcSettingsValues& s) {
+    s.state_weight_scales.assign(constant(3, 1.0));
+  });
+  add("Q scale negative", "state_weight_scales must be", [](MpcSettingsValues& s) {
+    s.state_weight_scales.values(2) = -1.0;
+  });
+  add("R scale 0", "input_weight_scales must be", [](MpcSettingsValues& s) {
+    s.input_weight_scales.assign(constant(3, 0.0));
+  });
+  add("R scales of 10", "input_weight_scales has the wrong dimension", [](MpcSettingsValues& s) {
+    s.input_weight_scales.assign(constant(10, 1.0));
+  });
+  add("H scale infinite", "terminal_weight_scales must be", [&](MpcSettingsValues& s) {
+    s.terminal_weight_scales.assign(constant(10, 1.0));
+    s.terminal_weight_scales.values(0) = inf;
+  });
+  add("iterations beyond max_iterations", "max_iterations", [](MpcSettingsValues& s) { s.iterations = 101; });
+  // Nothing weighs the ball position: no stabilizing LQR (the cost cannot say where to be).
+  add("no weight on the ball position", "no stabilizing LQR", [](MpcSettingsValues& s) {
+    s.state_weight_scales.assign(constant(10, 1.0));
+    s.terminal_weight_scales.assign(constant(10, 0.0));
+  });
+
+  for (const Bad& b : bad) {
+    INFO(b.what);
+    const SettingsResult r = mpc.apply(b.s);
+    INFO("error: " << r.error);
+    CHECK_FALSE(r.applied);
+    CHECK(std::string(r.error).find(b.error_part) != std::string::npos);
+    CHECK(mpc.settingsVersion() == 5);
+    CHECK(mpc.steps() == 100);
+    CHECK(mpc.goal() == goal);
+    CHECK(mpc.solver().cost().runningStateWeight() == Q);
+    CHECK(mpc.lqr().K == K);
+    CHECK(mpc.solver().settings().iterations == 4);
+    CHECK(mpc.solver().settings().mode == amc::optcon::IterationMode::fixed_iterations);
+  }
+}
+
+TEST_CASE("MpcSettings: apply and solve allocate nothing, a Riccati apply included", "[mpc][settings][allocation]") {
+  const long probe_before = amc::test::allocations();
+  int* volatile probe = new int(1);
+  delete probe;
+  REQUIRE(amc::test::allocations() == probe_before + 1);
+
+  const BallbotModel m;
+  MpcSolver mpc(m, shippedConfig());
+  mpc.setGoal(0.0, 0.0);
+  State x = tiltedState();
+  std::uint64_t t = kT0;
+  REQUIRE(mpc.solve(x, t, 0.005).success);  // the first
+
+  // The messages as the process would hold them, converted before counting.
+  std::vector<MpcSettingsValues> settings;
+  for (int i = 0; i < 6; ++i) {
+    MpcSettingsValues s = asConfigured(static_cast<std::uint64_t>(10 + i), ballbotGoalState(m.parameters(), 0.1 * i, 0.0));
+    s.horizon_s = 2.0 + 0.2 * i;
+    s.iterations = static_cast<std::uint32_t>(1 + i % 4);
+    if (i % 2 == 1) s.state_weight_scales.assign(constant(10, 1.0 + 0.5 * i));  // a Riccati solve
+    settings.push_back(s);
+  }
+  MpcSettingsValues refused = settings[0];
+  refused.horizon_s = 9.0;
+
+  const long before = amc::test::allocations();
+  int applied = 0, riccati = 0, ok = 0;
+  for (const MpcSettingsValues& s : settings) {
+    const SettingsResult r = mpc.apply(s);
+    applied += r.applied;
+    riccati += r.lqr_recomputed;
+    ok += mpc.solve(x, t, 0.005).success;
+    x = mpc.nominalState(1);
+    t += 20 * kMs;
+  }
+  const bool refused_ok = !mpc.apply(refused).applied;
+  const long allocations = amc::test::allocations() - before;
+  CHECK(applied == 6);
+  CHECK(riccati >= 3);
+  CHECK(ok == 6);
+  CHECK(refused_ok);
+  CHECK(allocations == 0);
+
+  // What an apply that solves a Riccati equation costs (median of 21).
+  std::vector<double> us;
+  MpcSettingsValues a = settings[1], b = settings[3];
+  for (int i = 0; i < 21; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const SettingsResult r = mpc.apply(i % 2 ? a : b);
+    const auto t1 = std::chrono::steady_clock::now();
+    REQUIRE(r.lqr_recomputed);
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  std::nth_element(us.begin(), us.begin() + 10, us.end());
+  std::printf("MpcSolver::apply with a Riccati solve: %.0f us median\n", us[10]);
+  CHECK(us[10] < 50'000.0);  // loose: a shared machine
+}
