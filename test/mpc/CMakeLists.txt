@@ -1,8 +1,10 @@
 # test_mpc: state prediction against a hand-rolled closed loop, the
 # prediction-error tracker, the MPC step (schedule, warm start, a simulated
-# plant with a real delay) and that a solve allocates nothing.
+# plant with a real delay), that a solve allocates nothing, MpcSettings
+# applied and refused, and the --inject specs.
 amc_add_test(NAME test_mpc
-  SOURCES test_state_predictor.cpp test_prediction_error.cpp test_mpc_solver.cpp
+  SOURCES test_state_predictor.cpp test_prediction_error.cpp test_mpc_solver.cpp test_mpc_settings.cpp
+          test_fault_injection.cpp
   LIBS amc_mpc amc_test_allocation_counter
   LABEL unit)
 

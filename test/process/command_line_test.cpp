@@ -71,3 +71,19 @@ TEST_CASE("command line: --help stops parsing and usage lists every option") {
   CHECK_THAT(u, Catch::Contains("robot parameters (required)"));
   CHECK_THAT(u, Catch::Contains("--help"));
 }
+
+TEST_CASE("command line: a repeated option keeps every value, in order") {
+  CommandLine cl("amc-x", "Does x.");
+  cl.option_repeated("--inject", "SPEC", "a fault").option("--config", "FILE", "the configuration", "x.toml");
+  parse(cl, {"--config", "a.toml"});
+  CHECK(cl.values("--inject").empty());
+  CHECK_FALSE(cl.given("--inject"));
+  CommandLine cl2("amc-x", "Does x.");
+  cl2.option_repeated("--inject", "SPEC", "a fault").option("--config", "FILE", "the configuration", "x.toml");
+  parse(cl2, {"--inject", "a@1", "--config", "b.toml", "--inject=b@2", "--inject", "c@3"});
+  CHECK(cl2.values("--inject") == std::vector<std::string>{"a@1", "b@2", "c@3"});
+  CHECK(cl2.given("--inject"));
+  CHECK(cl2.get("--config") == "b.toml");
+  CHECK_THROWS_AS(cl2.get("--inject"), std::logic_error);
+  CHECK(cl2.usage().find("[--inject SPEC]...") != std::string::npos);
+}

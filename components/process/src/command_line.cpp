@@ -13,7 +13,7 @@ CommandLine::CommandLine(std::string program, std::string summary)
 
 CommandLine& CommandLine::option(std::string name, std::string metavar, std::string help,
                                  std::optional<std::string> default_value) {
-  Entry e{std::move(name), std::move(metavar), std::move(help), 1, !default_value.has_value(), {}, false};
+  Entry e{std::move(name), std::move(metavar), std::move(help), 1, !default_value.has_value(), false, {}, false};
   if (default_value) e.values.push_back(*default_value);
   entries_.push_back(std::move(e));
   return *this;
@@ -24,13 +24,18 @@ CommandLine& CommandLine::option_n(std::string name, int count, std::string meta
   if (count < 1 || default_values.size() != static_cast<std::size_t>(count)) {
     throw std::logic_error("CommandLine::option_n: " + name + " needs count >= 1 and that many defaults");
   }
-  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), count, false,
+  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), count, false, false,
                            std::move(default_values), false});
   return *this;
 }
 
+CommandLine& CommandLine::option_repeated(std::string name, std::string metavar, std::string help) {
+  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), 1, false, true, {}, false});
+  return *this;
+}
+
 CommandLine& CommandLine::flag(std::string name, std::string help) {
-  entries_.push_back(Entry{std::move(name), "", std::move(help), 0, false, {}, false});
+  entries_.push_back(Entry{std::move(name), "", std::move(help), 0, false, false, {}, false});
   return *this;
 }
 
@@ -74,7 +79,7 @@ void CommandLine::parse_or_throw(int argc, const char* const* argv) {
       e->given = true;
       continue;
     }
-    e->values.clear();
+    if (!e->repeated) e->values.clear();  // the last one given counts
     if (has_inline) {
       if (e->count != 1) throw std::invalid_argument(e->name + " takes " + std::to_string(e->count) + " values");
       e->values.emplace_back(inline_value);
@@ -108,7 +113,9 @@ void CommandLine::parse(int argc, const char* const* argv) {
 
 const std::string& CommandLine::get(std::string_view name) const {
   const Entry& e = at(name);
-  if (e.count != 1) throw std::logic_error("CommandLine::get: " + e.name + " is not a single-value option");
+  if (e.count != 1 || e.repeated) {
+    throw std::logic_error("CommandLine::get: " + e.name + " is not a single-value option");
+  }
   return e.values.front();
 }
 
@@ -135,6 +142,7 @@ std::string CommandLine::usage() const {
     std::string part = e.name;
     if (e.count > 0) part += " " + e.metavar;  // option_n: the metavar names all values ("X Y")
     u += e.required ? " " + part : " [" + part + "]";
+    if (e.repeated) u += "...";
   }
   u += "\n" + summary_ + "\n\n";
   for (const Entry& e : entries_) {

@@ -23,6 +23,9 @@ class CommandLine {
   // "--name A B ...": exactly `count` values, e.g. --goal X Y.
   CommandLine& option_n(std::string name, int count, std::string metavar, std::string help,
                         std::vector<std::string> default_values);
+  // "--name VALUE", any number of times: values() has them all, in order
+  // (none when not given).
+  CommandLine& option_repeated(std::string name, std::string metavar, std::string help);
   CommandLine& flag(std::string name, std::string help);
   // Free text after the option list (exit status, examples).
   CommandLine& epilog(std::string text);
@@ -45,6 +48,7 @@ class CommandLine {
     std::string name, metavar, help;
     int count = 1;  // 0: a flag
     bool required = false;
+    bool repeated = false;
     std::vector<std::string> values;
     bool given = false;
   };

@@ -1,0 +1,70 @@
+// Faults amc-mpc can inject on purpose (--inject SPEC), to test that the RT
+// loop and the supervisor notice a misbehaving MPC. Off unless asked for.
+//
+//   nan-gains@T            from T s on, every published schedule has NaN gains (continuously:
+//                          a single bad schedule would be replaced by a good one 5 ms later)
+//   stall@T:DURATION       at T, the main loop stops for DURATION s: no solve, no shared-memory
+//                          heartbeat, no status, as if the process hung
+//   crash@T                at T, abort(): SIGABRT, no cleanup (the segment stays behind)
+//   slow-solve@T:FACTOR    from T s on, each solve takes FACTOR times as long (sleeps the rest
+//                          after the solve, before the schedule is published)
+//
+// T counts from the start of amc-mpc's loop. Several specs: repeat --inject
+// or separate them with commas. Parsing is separate from the process so the
+// error messages can be tested.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace amc::mpc {
+
+enum class FaultKind { nan_gains, stall, crash, slow_solve };
+
+const char* toString(FaultKind kind);
+
+struct Fault {
+  FaultKind kind = FaultKind::nan_gains;
+  double at_s = 0.0;        // T, seconds after the start
+  double duration_s = 0.0;  // stall
+  double factor = 1.0;      // slow-solve, >= 1
+
+  bool operator==(const Fault&) const = default;
+};
+
+// One or more comma-separated specs. Throws std::invalid_argument naming the
+// spec and what it needs, e.g. "stall@2: stall needs @T:DURATION".
+std::vector<Fault> parseFaults(std::string_view specs);
+// Every --inject value, in order.
+std::vector<Fault> parseFaults(const std::vector<std::string>& specs);
+// "stall@2:1.5", the spec that parses back into f.
+std::string describe(const Fault& f);
+
+// When each fault is active, at t seconds after the start. Plain state, no
+// clock; fired() tells the caller once per fault that it has just begun, so
+// it can log it loudly.
+class FaultSchedule {
+ public:
+  explicit FaultSchedule(std::vector<Fault> faults);
+
+  bool empty() const { return faults_.empty(); }
+  const std::vector<Fault>& faults() const { return faults_; }
+
+  // Faults whose time has come and that were not reported yet; marks them reported.
+  // Fills `out` (cleared first) with their indices.
+  void fired(double t, std::vector<int>& out);
+  bool nanGains(double t) const;
+  bool crash(double t) const;
+  // The end (in s after the start) of a stall that is due at t and has not
+  // run yet; marks it run. Negative when none.
+  double takeStall(double t);
+  // The product of the factors of the slow-solve faults active at t (1: none).
+  double slowFactor(double t) const;
+
+ private:
+  std::vector<Fault> faults_;
+  std::vector<bool> reported_, stalled_;
+};
+
+}  // namespace amc::mpc

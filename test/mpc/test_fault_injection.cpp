@@ -1,0 +1,84 @@
+// amc-mpc --inject: the specs parse into faults or fail with a message that
+// says what the spec needs; FaultSchedule says when each is active.
+#include <catch2/catch.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "amc/mpc/fault_injection.hpp"
+
+using namespace amc::mpc;
+
+namespace {
+
+std::string errorOf(const std::string& spec) {
+  try {
+    parseFaults(std::string_view(spec));
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("--inject specs parse into faults", "[mpc][inject]") {
+  CHECK(parseFaults(std::string_view("nan-gains@1")) == std::vector<Fault>{{FaultKind::nan_gains, 1.0, 0.0, 1.0}});
+  CHECK(parseFaults(std::string_view("stall@2:1.5")) == std::vector<Fault>{{FaultKind::stall, 2.0, 1.5, 1.0}});
+  CHECK(parseFaults(std::string_view("crash@0")) == std::vector<Fault>{{FaultKind::crash, 0.0, 0.0, 1.0}});
+  CHECK(parseFaults(std::string_view("slow-solve@0.5:3")) ==
+        std::vector<Fault>{{FaultKind::slow_solve, 0.5, 0.0, 3.0}});
+  const std::vector<Fault> several = parseFaults(std::vector<std::string>{"nan-gains@4,crash@6", "stall@1:2"});
+  REQUIRE(several.size() == 3);
+  CHECK(several[0].kind == FaultKind::nan_gains);
+  CHECK(several[1].kind == FaultKind::crash);
+  CHECK(several[1].at_s == 6.0);
+  CHECK(several[2].kind == FaultKind::stall);
+  CHECK(parseFaults(std::vector<std::string>{}).empty());
+  for (const Fault& f : several) CHECK(parseFaults(std::string_view(describe(f))) == std::vector<Fault>{f});
+  CHECK(describe(several[2]) == "stall@1:2");
+}
+
+TEST_CASE("--inject specs that are wrong say what they need", "[mpc][inject]") {
+  CHECK(errorOf("stall@2") == "stall@2: stall needs @T:DURATION");
+  CHECK(errorOf("stall") == "stall: stall needs @T:DURATION");
+  CHECK(errorOf("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR");
+  CHECK(errorOf("nan-gains") == "nan-gains: nan-gains needs @T");
+  CHECK(errorOf("crash@1:2") == "crash@1:2: crash needs @T, nothing after T");
+  CHECK(errorOf("nan-gains@soon") == "nan-gains@soon: T must be a number of seconds >= 0");
+  CHECK(errorOf("nan-gains@-1") == "nan-gains@-1: T must be a number of seconds >= 0");
+  CHECK(errorOf("nan-gains@inf") == "nan-gains@inf: T must be a number of seconds >= 0");
+  CHECK(errorOf("stall@1:0") == "stall@1:0: DURATION must be a number of seconds > 0");
+  CHECK(errorOf("slow-solve@1:0.5") == "slow-solve@1:0.5: FACTOR must be a number >= 1");
+  CHECK(errorOf("hang@1") ==
+        "hang@1: unknown injection 'hang' (known: nan-gains@T, stall@T:DURATION, crash@T, slow-solve@T:FACTOR)");
+  CHECK(errorOf("nan-gains@1,") == "empty injection in 'nan-gains@1,'");
+  CHECK(errorOf("") == "empty injection in ''");
+}
+
+TEST_CASE("FaultSchedule: when each fault is active, and each reported once", "[mpc][inject]") {
+  FaultSchedule s(parseFaults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:2,slow-solve@4:1.5,crash@5")));
+  std::vector<int> fired;
+  s.fired(0.5, fired);
+  CHECK(fired.empty());
+  CHECK_FALSE(s.nanGains(0.5));
+  CHECK(s.takeStall(0.5) < 0.0);
+  CHECK(s.slowFactor(0.5) == 1.0);
+
+  s.fired(1.0, fired);
+  CHECK(fired == std::vector<int>{0});
+  s.fired(1.1, fired);
+  CHECK(fired.empty());
+  CHECK(s.nanGains(1.0));
+  CHECK(s.nanGains(100.0));  // continuously
+
+  CHECK(s.takeStall(2.1) == Approx(2.5));
+  CHECK(s.takeStall(2.6) < 0.0);  // once
+  CHECK(s.slowFactor(3.5) == 2.0);
+  CHECK(s.slowFactor(4.5) == 3.0);
+  CHECK_FALSE(s.crash(4.9));
+  CHECK(s.crash(5.0));
+  s.fired(10.0, fired);
+  CHECK(fired == std::vector<int>{1, 2, 3, 4});
+}
