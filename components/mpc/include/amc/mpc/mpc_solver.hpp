@@ -9,10 +9,11 @@
 // time, the prediction horizon delta (predictionDelay() of the last solve's
 // measured duration) and the states it sees, and publishes the schedule it
 // gets (Schedule's layout is GainScheduleWriter::publish's). Everything is
-// sized at construction by max_horizon; solve() allocates nothing.
+// sized at construction by max_horizon; solve() and apply() allocate nothing.
 //
 //   MpcSolver mpc(model, config);
 //   mpc.setGoal(X, Y);
+//   SettingsResult r = mpc.apply(settings);   // between solves; r.error says why when refused
 //   const SolveOutcome& o = mpc.solve(x_m, t_m_ns, mpc.predictionDelay(last_solve_s));
 //   if (o.success) { writer.publish(mpc.schedule().meta(), mpc.schedule().gains(), mpc.schedule().states(), now);
 //                    mpc.published(now); }
