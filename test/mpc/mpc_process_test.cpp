@@ -200,7 +200,7 @@ TEST_CASE("amc-mpc turns states into gain schedules and statuses, and stops clea
   CHECK_FALSE(std::filesystem::exists(segment_file));
 }
 
-TEST_CASE("amc-mpc applies MpcSettings: the new horizon and version reach MpcStatus and the schedule; "
+TEST_CASE("amc-mpc applies MpcSettings: the new horizon and version reach MpcStatus and the schedule, "
           "refused settings keep them", "[mpc][process][settings]") {
   const TestSystem sys("mpcset" + std::to_string(getpid()), 160 + static_cast<int>(getpid() % 5));
   amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpcArgs());

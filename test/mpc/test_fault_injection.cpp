@@ -23,7 +23,7 @@ std::string errorOf(const std::string& spec) {
 
 }  // namespace
 
-TEST_CASE("--inject specs parse into faults", "[mpc][inject]") {
+TEST_CASE("inject specs parse into faults", "[mpc][inject]") {
   CHECK(parseFaults(std::string_view("nan-gains@1")) == std::vector<Fault>{{FaultKind::nan_gains, 1.0, 0.0, 1.0}});
   CHECK(parseFaults(std::string_view("stall@2:1.5")) == std::vector<Fault>{{FaultKind::stall, 2.0, 1.5, 1.0}});
   CHECK(parseFaults(std::string_view("crash@0")) == std::vector<Fault>{{FaultKind::crash, 0.0, 0.0, 1.0}});
@@ -40,7 +40,7 @@ TEST_CASE("--inject specs parse into faults", "[mpc][inject]") {
   CHECK(describe(several[2]) == "stall@1:2");
 }
 
-TEST_CASE("--inject specs that are wrong say what they need", "[mpc][inject]") {
+TEST_CASE("inject specs that are wrong say what they need", "[mpc][inject]") {
   CHECK(errorOf("stall@2") == "stall@2: stall needs @T:DURATION");
   CHECK(errorOf("stall") == "stall: stall needs @T:DURATION");
   CHECK(errorOf("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR");

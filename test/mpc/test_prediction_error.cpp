@@ -49,7 +49,7 @@ TEST_CASE("the measurement a prediction started from brackets the start when no 
   CHECK(e.error_without == Approx(V(0.5, 1.0).norm()).epsilon(1e-12));
 }
 
-TEST_CASE("a start exactly on a measurement uses it; delta = 0 resolves at once with zero errors",
+TEST_CASE("a start exactly on a measurement uses it, delta = 0 resolves at once with zero errors",
           "[mpc][prediction_error]") {
   Tracker tracker;
   tracker.feed(kT0, V(1.0, 2.0));
