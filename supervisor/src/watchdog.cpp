@@ -32,7 +32,6 @@ std::string format(const char* fmt, double a, double b) {
 
 void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
   last_status_ns_ = now_ns;
-  alive_ = true;
   std::string problem;
   if (!r.success) {
     problem = "solve ";
@@ -77,7 +76,6 @@ void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
 }
 
 void Watchdog::on_mpc_liveliness(std::uint64_t, bool alive) {
-  alive_ = alive;
   if (!alive) raise("MPC liveliness lost");
 }
 

@@ -65,11 +65,11 @@ TEST_CASE("a bad task file is refused at its position", "[supervisor][task][erro
   CHECK(parse(kHead + fixed).name == "t");
 
   // Beyond what the MPC was sized for.
-  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmax_s = 6\n" + fixed),
+  CHECK_THAT(refusal(std::string("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmax_s = 6\n") + fixed),
              Catch::Contains("t.toml:5:9: horizon.max_s: exceeds the MPC's max_horizon of 5 s"));
-  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 0.01\nmax_s = 3\n" + fixed),
+  CHECK_THAT(refusal(std::string("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 0.01\nmax_s = 3\n") + fixed),
              Catch::Contains("t.toml:5:9: horizon.min_s: must be at least one MPC step"));
-  CHECK_THAT(refusal("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 2\nmax_s = 1\n" + fixed),
+  CHECK_THAT(refusal(std::string("[task]\nname = \"t\"\n[horizon]\ngain_s_per_m = 2\nmin_s = 2\nmax_s = 1\n") + fixed),
              Catch::Contains("t.toml:6:9: horizon.max_s: must be at least min_s"));
   // Wrong shapes and kinds.
   CHECK_THAT(refusal(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [0]\n"), Catch::Contains("t.toml:9:14: goal.position_m"));

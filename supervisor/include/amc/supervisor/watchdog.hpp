@@ -77,7 +77,6 @@ class Watchdog {
   std::uint64_t faults_ = 0;
   int healthy_ = 0;
   bool operator_hold_ = false;  // an operator asked for lqr/hold: do not switch to the MPC by ourselves
-  bool alive_ = false;          // liveliness as DDS reports it
   std::uint64_t last_status_ns_ = 0;
   // The current run of rising costs.
   double last_cost_ = NAN, rise_from_ = NAN;
