@@ -9,7 +9,7 @@ using namespace amc::supervisor;
 namespace {
 Task station(double k, double t_min, double t_max) {
   Task t;
-  t.name = "s";
+  t.name = std::string("station");
   t.horizon = {k, t_min, t_max};
   t.goal_kind = Task::GoalKind::fixed;
   t.start_goal_m = {1.0, 0.0};
