@@ -26,7 +26,9 @@ add_library(amc_test_main STATIC test_main.cpp)
 target_link_libraries(amc_test_main PUBLIC Catch2::Catch2)
 # GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s <regex>
 # (used by Catch2's runner) when built with the sanitizers; not our code.
-set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+# -O0: Catch2's runner took 47 s to compile at -O2 and its speed does not
+# matter (the tests' own code keeps the build type's optimization).
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-Wno-maybe-uninitialized")
 target_compile_definitions(amc_test_main PUBLIC AMC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(amc_test_main PUBLIC support)   # helpers every test may use
 

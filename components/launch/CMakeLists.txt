@@ -8,5 +8,7 @@ add_library(amc_launch
 target_include_directories(amc_launch PUBLIC include)
 target_link_libraries(amc_launch PUBLIC amc_config amc_common PRIVATE amc_shm)
 
-add_executable(amc-launch main.cpp)
-target_link_libraries(amc-launch PRIVATE amc_launch)
+if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
+  add_executable(amc-launch main.cpp)
+  target_link_libraries(amc-launch PRIVATE amc_launch)
+endif()

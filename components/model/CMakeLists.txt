@@ -5,6 +5,7 @@
 add_library(amc_model
   src/ballbot.cpp
   src/cartpole.cpp
+  src/linear_analysis.cpp
   src/robot_file.cpp
 )
 add_library(amc::model ALIAS amc_model)
@@ -18,5 +19,7 @@ target_link_libraries(amc_model PUBLIC Eigen3::Eigen Boost::headers amc_config)
 
 # amc-model: evaluate f, A, B at a state, or linearize at the upright, from a
 # robot file (see tools/amc_model_main.cpp or amc-model --help).
-add_executable(amc-model tools/amc_model_main.cpp)
-target_link_libraries(amc-model PRIVATE amc_model)
+if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
+  add_executable(amc-model tools/amc_model_main.cpp)
+  target_link_libraries(amc-model PRIVATE amc_model)
+endif()

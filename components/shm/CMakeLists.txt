@@ -3,5 +3,7 @@ add_library(amc_shm src/segment.cpp src/gain_schedule.cpp src/hardware_port.cpp)
 target_include_directories(amc_shm PUBLIC include)
 target_link_libraries(amc_shm PUBLIC Eigen3::Eigen Boost::headers Threads::Threads rt)
 
-add_executable(amc-shm tools/amc_shm_main.cpp)
-target_link_libraries(amc-shm PRIVATE amc_shm)
+if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
+  add_executable(amc-shm tools/amc_shm_main.cpp)
+  target_link_libraries(amc-shm PRIVATE amc_shm)
+endif()

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 
 #include "amc/model/ballbot.hpp"
+#include "amc/model/linear_analysis.hpp"
 #include "amc/model/odeint_integrator.hpp"
 #include "model_test_support.hpp"
 
@@ -391,8 +391,8 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
   };
   const double lambda_x = planarLambda(p.body_inertia_x), lambda_y = planarLambda(p.body_inertia_y);
 
-  const Eigen::EigenSolver<BallbotModel::StateMatrix> eig(A);
-  const Eigen::Matrix<std::complex<double>, 10, 1> ev = eig.eigenvalues();
+  amc::model::Eigenvalues<10> ev;
+  REQUIRE(amc::model::eigenvalues<10>(A, ev));
   std::vector<double> unstable, stable;
   int zeros = 0;
   for (int i = 0; i < 10; ++i) {
@@ -416,8 +416,7 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
   // Controllability: rank of [B AB ... A^9 B] (columns normalized), threshold
   // well above rounding (~1e-14) and well below the smallest true singular value.
   const auto C = amc::model::test::controllabilityMatrix<10, 3>(A, B);
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 10, 30>> svd(C);
-  const auto sv = svd.singularValues();
+  const auto sv = amc::model::singularValues<10, 30>(C);
   const double ratio = sv(9) / sv(0);
   WARN("controllability: smallest/largest singular value " << ratio);
   REQUIRE(ratio > 1e-8);
@@ -433,6 +432,6 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
   planar_torques << 2, 0, -1, 1, -1, -1;
   const Eigen::Matrix<double, 10, 2> B_planar = B * planar_torques;
   const auto C_planar = amc::model::test::controllabilityMatrix<10, 2>(A, B_planar);
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 10, 20>> svd_planar(C_planar);
-  REQUIRE(svd_planar.singularValues()(9) / svd_planar.singularValues()(0) < 1e-12);
+  const auto sv_planar = amc::model::singularValues<10, 20>(C_planar);
+  REQUIRE(sv_planar(9) / sv_planar(0) < 1e-12);
 }

@@ -7,9 +7,9 @@
 #include <random>
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 
 #include "amc/model/cartpole.hpp"
+#include "amc/model/linear_analysis.hpp"
 #include "amc/model/odeint_integrator.hpp"
 #include "model_test_support.hpp"
 
@@ -110,11 +110,12 @@ TEST_CASE("cart-pole upright is unstable with +-sqrt(g (m_c + m_p) / (m_c l)) an
   model.jacobians(upright, Input::Zero(), xdot, A, B);
   REQUIRE(xdot.cwiseAbs().maxCoeff() < 1e-14);  // sin(pi) is 1.2e-16, not 0
   const double lambda = std::sqrt(p.gravity * (p.cart_mass + p.pole_mass) / (p.cart_mass * p.pole_length));
-  const Eigen::EigenSolver<CartPoleModel::StateMatrix> eig(A);
+  amc::model::Eigenvalues<4> ev;
+  REQUIRE(amc::model::eigenvalues<4>(A, ev));
   std::vector<double> re;
   for (int i = 0; i < 4; ++i) {
-    REQUIRE(std::abs(eig.eigenvalues()(i).imag()) < 1e-6);
-    re.push_back(eig.eigenvalues()(i).real());
+    REQUIRE(std::abs(ev(i).imag()) < 1e-6);
+    re.push_back(ev(i).real());
   }
   std::sort(re.begin(), re.end());
   REQUIRE(re[0] == Approx(-lambda).epsilon(1e-9));
@@ -122,10 +123,10 @@ TEST_CASE("cart-pole upright is unstable with +-sqrt(g (m_c + m_p) / (m_c l)) an
   REQUIRE(std::abs(re[2]) < 1e-6);
   REQUIRE(re[3] == Approx(lambda).epsilon(1e-9));
   const auto C = amc::model::test::controllabilityMatrix<4, 1>(A, B);
-  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(C);
-  REQUIRE(svd.singularValues()(3) / svd.singularValues()(0) > 1e-8);
+  const auto sv = amc::model::singularValues<4, 4>(C);
+  REQUIRE(sv(3) / sv(0) > 1e-8);
   // Hanging down the pendulum is stable: a purely imaginary pair +-i sqrt(g / l) (m_c -> cart coupling scales it).
   model.jacobians(State::Zero(), Input::Zero(), xdot, A, B);
-  const Eigen::EigenSolver<CartPoleModel::StateMatrix> eig_down(A);
-  for (int i = 0; i < 4; ++i) REQUIRE(std::abs(eig_down.eigenvalues()(i).real()) < 1e-6);
+  REQUIRE(amc::model::eigenvalues<4>(A, ev));
+  for (int i = 0; i < 4; ++i) REQUIRE(std::abs(ev(i).real()) < 1e-6);
 }

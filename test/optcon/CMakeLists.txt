@@ -4,7 +4,7 @@
 # whatever python3 is first on PATH.
 set(AMC_SCIPY_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with SciPy for test/optcon/solve_dare.py")
 amc_add_test(NAME test_optcon
-  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp test_no_allocation.cpp
+  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp optcon_test_support.cpp
   LIBS amc_optcon amc_test_allocation_counter
   LABEL unit)
 target_compile_definitions(test_optcon PRIVATE AMC_SCIPY_PYTHON="${AMC_SCIPY_PYTHON}")
@@ -16,7 +16,7 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
   amc_add_test(NAME test_optcon_ipopt
-    SOURCES test_ipopt.cpp
+    SOURCES test_ipopt.cpp optcon_test_support.cpp
     LIBS amc_optcon PkgConfig::IPOPT
     LABEL integration)
 endif()

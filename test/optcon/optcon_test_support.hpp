@@ -29,56 +29,22 @@ struct Problem {
   QuadraticCost<Model::nx, Model::nu> cost;
   LqrController<Model> lqr;
 
-  Problem(const Model& m, const QuadraticCost<Model::nx, Model::nu>& c, const State& x_eq)
-      : model(m), rk4(m, kStep), cost(c) {
-    Eigen::Matrix<double, Model::nx, Model::nx> Q;
-    Eigen::Matrix<double, Model::nu, Model::nu> R;
-    lqrWeightsFromCost(cost, kStep, Q, R);
-    lqr = discreteLqr(rk4, x_eq, Input::Zero(), Q, R);
-    if (!lqr.ok()) throw std::runtime_error(std::string("test problem: LQR failed: ") + toString(lqr.status));
-  }
+  // The LQR about x_eq at kStep with the cost's weights; throws if it fails.
+  // Defined in optcon_test_support.cpp for the two models: compiled once,
+  // not in every test file (the LQR's instantiation is heavy).
+  Problem(const Model& m, const QuadraticCost<Model::nx, Model::nu>& c, const State& x_eq);
 };
+extern template struct Problem<model::BallbotModel>;
+extern template struct Problem<model::CartPoleModel>;
 
 // The paper's problem: Rezero, paper cost, goal x_d; LQR at the goal.
-inline Problem<model::BallbotModel> ballbotProblem() {
-  const model::BallbotModel m;
-  const auto cost = paperBallbotCost(m.parameters().ball_radius);
-  return Problem<model::BallbotModel>(m, cost, cost.goal());
-}
+Problem<model::BallbotModel> ballbotProblem();
 
 // Pushed away from the goal (0.5 to 2 m) and tilted (up to 0.1 rad).
-inline std::array<model::BallbotModel::State, 3> ballbotInitialStates() {
-  using I = model::BallbotModel::Index;
-  const model::BallbotModel m;
-  const double r = m.parameters().ball_radius;
-  const auto goal = paperBallbotCost(r).goal();
-  std::array<model::BallbotModel::State, 3> x0s;
-  x0s.fill(goal);
-  x0s[0](I::phi_x) += 0.5 / r;
-  x0s[0](I::theta_x) = 0.1;
-  x0s[1](I::phi_x) -= 0.8 / r;
-  x0s[1](I::phi_y) += 0.8 / r;  // 1.13 m
-  x0s[1](I::theta_y) = -0.1;
-  x0s[1](I::theta_x_rate) = 0.2;
-  x0s[2](I::phi_y) -= 2.0 / r;
-  x0s[2](I::theta_x) = -0.05;
-  x0s[2](I::theta_y) = 0.08;
-  x0s[2](I::theta_z) = 0.1;
-  return x0s;
-}
+std::array<model::BallbotModel::State, 3> ballbotInitialStates();
 
 // Cart-pole balancing upright (th = pi) at the rail's origin.
-inline Problem<model::CartPoleModel> cartPoleProblem() {
-  QuadraticCost<4, 1> cost;
-  const Eigen::Vector4d upright(0.0, 0.0, M_PI, 0.0);
-  cost.setRunningStateWeight(Eigen::Vector4d(1.0, 0.1, 5.0, 0.1).asDiagonal());
-  cost.setRunningInputWeight(Eigen::Matrix<double, 1, 1>(0.1));
-  cost.setRunningReference(upright, Eigen::Matrix<double, 1, 1>::Zero());
-  cost.setTerminalWeight(Eigen::Vector4d(10.0, 1.0, 10.0, 1.0).asDiagonal());
-  cost.setTerminalScale(10.0);
-  cost.setGoal(upright);
-  return Problem<model::CartPoleModel>(model::CartPoleModel{}, cost, upright);
-}
+Problem<model::CartPoleModel> cartPoleProblem();
 
 inline model::CartPoleModel::State cartPoleInitialState() { return {0.5, 0.0, M_PI - 0.3, 0.0}; }
 

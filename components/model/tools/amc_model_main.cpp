@@ -26,11 +26,11 @@
 #include <vector>
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 
 #include "amc/config/error.hpp"
 #include "amc/model/ballbot.hpp"
 #include "amc/model/cartpole.hpp"
+#include "amc/model/linear_analysis.hpp"
 #include "amc/model/robot_file.hpp"
 
 namespace {
@@ -434,9 +434,9 @@ std::string run_linearize(const Model& model, const std::string& robot, const Op
   typename Model::InputMatrix B;
   model.jacobians(x, u, xdot, A, B);
 
-  const Eigen::EigenSolver<typename Model::StateMatrix> eigen(A, /*computeEigenvectors=*/false);
-  if (eigen.info() != Eigen::Success) throw EvaluationError("the eigenvalue iteration did not converge");
-  std::vector<std::complex<double>> lambda(eigen.eigenvalues().data(), eigen.eigenvalues().data() + nx);
+  amc::model::Eigenvalues<nx> eigen;
+  if (!amc::model::eigenvalues<nx>(A, eigen)) throw EvaluationError("the eigenvalue iteration did not converge");
+  std::vector<std::complex<double>> lambda(eigen.data(), eigen.data() + nx);
   std::sort(lambda.begin(), lambda.end(), [](const auto& a, const auto& b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
   });
@@ -452,8 +452,7 @@ std::string run_linearize(const Model& model, const std::string& robot, const Op
     const double norm = C.col(j).norm();
     if (norm > 0.0) C.col(j) /= norm;  // an exactly zero column stays zero and adds no rank
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, nx, nx * nu>> svd(C);
-  const auto& sigma = svd.singularValues();  // descending
+  const auto sigma = amc::model::singularValues<nx, nx * nu>(C);  // descending
   int rank = 0;
   for (Eigen::Index i = 0; i < sigma.size(); ++i) rank += sigma(i) > kRankTolerance * sigma(0) ? 1 : 0;
   const double ratio = sigma(0) > 0.0 ? sigma(sigma.size() - 1) / sigma(0) : 0.0;

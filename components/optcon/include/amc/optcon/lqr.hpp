@@ -17,9 +17,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "amc/model/linear_analysis.hpp"
 #include "amc/model/model.hpp"
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/optcon/cost.hpp"
@@ -103,7 +103,7 @@ DareSolution<NX, NU> solveDare(const Eigen::Matrix<double, NX, NX>& A, const Eig
     return out;
   }
   const MatX closed_loop = A - B * out.K;
-  out.closed_loop_spectral_radius = Eigen::EigenSolver<MatX>(closed_loop, false).eigenvalues().cwiseAbs().maxCoeff();
+  out.closed_loop_spectral_radius = model::spectralRadius<NX>(closed_loop);  // NaN (unstable) if it did not converge
   if (!(out.residual < options.tolerance)) {
     out.status = LqrStatus::residual_too_large;
   } else if (!(out.closed_loop_spectral_radius < 1.0)) {
