@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "amc/monitor/run_summary.hpp"
 
@@ -118,6 +119,22 @@ TEST_CASE("run summary: restarts from heartbeats, RT statistics, JSON with every
   CHECK_THAT(j, Catch::Contains("\"restarts\": 1,"));
   CHECK(j.front() == '{');
   CHECK(j.find("}\n") == j.size() - 2);
+}
+
+TEST_CASE("run summary: counts the applied inputs that carried a non-finite torque") {
+  RunSummary run({});
+  const double ok[3] = {0.1, -0.2, 0.3};
+  const double nan[3] = {0.1, std::nan(""), 0.3};
+  const double inf[3] = {0.0, 0.0, -std::numeric_limits<double>::infinity()};
+  run.on_applied_input(1 * s_ns, ControlMode::mpc, ok, 3);
+  run.on_applied_input(2 * s_ns, ControlMode::mpc, nan, 3);
+  run.on_applied_input(3 * s_ns, ControlMode::lqr, inf, 3);
+  run.on_applied_input(4 * s_ns, ControlMode::lqr, ok, 3);
+  run.on_applied_input(5 * s_ns, ControlMode::lqr);  // without torques: counted as an input, not as non-finite
+  const Summary s = run.summary(6 * s_ns);
+  CHECK(s.applied_inputs == 5);
+  CHECK(s.nonfinite_torques == 2);
+  CHECK_THAT(s.json(), Catch::Contains("\"nonfinite_torques\": 2\n"));
 }
 
 TEST_CASE("median") {

@@ -71,8 +71,15 @@ void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bo
   }
 }
 
-void RunSummary::on_applied_input(std::uint64_t stamp_ns, ControlMode mode) {
+void RunSummary::on_applied_input(std::uint64_t stamp_ns, ControlMode mode, const double* u, int nu) {
   start(stamp_ns);
+  ++inputs_;
+  for (int i = 0; i < nu; ++i) {
+    if (!std::isfinite(u[i])) {
+      ++nonfinite_inputs_;
+      break;
+    }
+  }
   // Time not under the MPC counts from the first MPC tick on: the start-up
   // before the first schedule is not a fallback.
   if (seen_mpc_ && mode_ != ControlMode::mpc && last_input_ns_ != 0 && stamp_ns > last_input_ns_) {
@@ -146,6 +153,8 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.mpc_failed_solves = failed_;
   s.rt_period_error_us_max = max_us_;
   s.rt_ticks = ticks_;
+  s.applied_inputs = inputs_;
+  s.nonfinite_torques = nonfinite_inputs_;
   return s;
 }
 
@@ -168,13 +177,16 @@ std::string Summary::json() const {
                 "  \"mpc_solves\": %llu,\n"
                 "  \"mpc_failed_solves\": %llu,\n"
                 "  \"rt_period_error_us_max\": %.1f,\n"
-                "  \"rt_ticks\": %llu\n"
+                "  \"rt_ticks\": %llu,\n"
+                "  \"applied_inputs\": %llu,\n"
+                "  \"nonfinite_torques\": %llu\n"
                 "}\n",
                 duration_s, falls, max_tilt_rad, final_goal_distance_m, mpc_rate_hz_median, mpc_solve_ms_median,
                 rt_period_error_us_p99, static_cast<unsigned long long>(rt_overruns), fallback_s,
                 prediction_error_median, prediction_error_without_median, restarts,
                 static_cast<unsigned long long>(mpc_solves), static_cast<unsigned long long>(mpc_failed_solves),
-                rt_period_error_us_max, static_cast<unsigned long long>(rt_ticks));
+                rt_period_error_us_max, static_cast<unsigned long long>(rt_ticks),
+                static_cast<unsigned long long>(applied_inputs), static_cast<unsigned long long>(nonfinite_torques));
   return buf;
 }
 

@@ -39,6 +39,8 @@ struct Summary {
   std::uint64_t mpc_failed_solves = 0;
   double rt_period_error_us_max = 0;
   std::uint64_t rt_ticks = 0;
+  std::uint64_t applied_inputs = 0;     // AppliedInput samples seen
+  std::uint64_t nonfinite_torques = 0;  // of them, how many carried a NaN or infinite torque
 
   std::string json() const;  // one object, the fields above by name
 };
@@ -63,7 +65,8 @@ class RunSummary {
   // only the newest) still count; a smaller seq than before is a restarted MPC.
   void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms, double horizon_s,
                      std::uint64_t prediction_for_seq, double prediction_error, double prediction_error_without);
-  void on_applied_input(std::uint64_t stamp_ns, ControlMode mode);
+  // u: the torques applied at that tick (nu of them); a non-finite one is counted.
+  void on_applied_input(std::uint64_t stamp_ns, ControlMode mode, const double* u = nullptr, int nu = 0);
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
   void on_component_status(const std::string& name, std::uint32_t pid);
 
@@ -95,6 +98,7 @@ class RunSummary {
   bool seen_mpc_ = false;
   std::uint64_t last_input_ns_ = 0;
   double fallback_s_ = 0;
+  std::uint64_t inputs_ = 0, nonfinite_inputs_ = 0;
   std::uint64_t ticks_ = 0, overruns_ = 0;
   double p99_us_ = 0, max_us_ = 0;
   // heartbeats
