@@ -44,6 +44,15 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <!-- A participant that (re)starts is found by the running ones only
+               at their next periodic announcement: with Fast DDS's 3 s the
+               restarted MPC waited 0.3 to 3.3 s for its first State, with
+               0.5 s it waits at most about 0.6 s. A dead participant is
+               forgotten after 5 s instead of 20. -->
+          <discovery_config>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
           <!-- Unicast-only discovery: announce on 127.0.0.1, ask 127.0.0.1.
                With no multicast locator given, none is created. -->
           <metatrafficUnicastLocatorList>
@@ -63,6 +72,13 @@
           <transport_id>amc_shm</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <!-- As amc_loopback: a restarted component is found within 0.5 s. -->
+          <discovery_config>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 
@@ -97,6 +113,10 @@
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- A reliable sample is acknowledged after the writer's next heartbeat:
+           with Fast DDS's 3 s period amc-ctl waited 3.7 s for a mode command's
+           acknowledgment; with 0.1 s, well under a second. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="stream">
       <qos>
@@ -117,6 +137,10 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <!-- A reliable sample is acknowledged after the writer's next heartbeat:
+           with Fast DDS's 3 s period amc-ctl waited 3.7 s for a mode command's
+           acknowledgment; with 0.1 s, well under a second. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="command">
       <qos>
