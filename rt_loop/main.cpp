@@ -181,6 +181,10 @@ int main(int argc, char** argv) {
     auto input_writer = participant.writer(amc::dds::topics::applied_input);
     auto status_writer = participant.writer(amc::dds::topics::rt_status);
     auto mode_reader = participant.sample_reader(amc::dds::topics::mode_command);
+    // The supervisor's settings carry the goal the MPC steers to: the
+    // fallback holds that goal, so a fault on the way to a new goal does not
+    // pull the robot back to the old one.
+    auto settings_reader = participant.sample_reader(amc::dds::topics::mpc_settings);
     process::StatusPublisher heartbeat(participant, "rt_loop");
 
     rt_loop::ReaderHandover<Reader> schedules;
@@ -200,6 +204,8 @@ int main(int argc, char** argv) {
     msg::RtLoopStatus status_msg;
     status_msg.period_error_histogram().resize(rt_loop::PeriodStatistics::kBins);
     msg::ModeCommand command;
+    msg::MpcSettings settings_msg;
+    Eigen::Vector2d fallback_goal = goal, logged_goal = goal;
     Record r;
     rt_loop::Mode last_mode = rt_loop::Mode::hold;
     rt_loop::Fallback last_fallback = rt_loop::Fallback::none;
@@ -243,6 +249,21 @@ int main(int argc, char** argv) {
         controller.request_mode(from_msg(command.mode()));
         log::info("mode ", rt_loop::to_string(from_msg(command.mode())), " requested by ", command.issuer().c_str(),
                   command.reason().size() == 0 ? "" : ": ", command.reason().c_str());
+      }
+      while (settings_reader.take(settings_msg)) {
+        const auto& g = settings_msg.goal_state();
+        if (g.size() != static_cast<std::size_t>(NX)) continue;  // the MPC refuses these too
+        Model::State x_goal;
+        for (int i = 0; i < NX; ++i) x_goal[i] = g[i];
+        const Eigen::Vector2d p = model.ballPosition(x_goal);
+        if (!p.allFinite() || (p - fallback_goal).norm() < 1e-4) continue;
+        controller.set_fallback_goal(rt_loop::ballbot_goal_state(model, p));  // no allocation, no Riccati solve
+        fallback_goal = p;
+        // A ramp moves the goal every few ms: log the moves of 5 cm and more.
+        if ((p - logged_goal).norm() >= 0.05) {
+          log::info("LQR fallback about (", p.x(), ", ", p.y(), ") m (settings version ", settings_msg.version(), ")");
+          logged_goal = p;
+        }
       }
       const double t = static_cast<double>(process::now_ns() - start_ns) * 1e-9;
       if (t >= next_reader_s) {
