@@ -36,7 +36,8 @@ TEST_CASE("the shipped tasks load", "[supervisor][task]") {
   CHECK(station.name == "station_keeping");
   CHECK(station.goal_kind == Task::GoalKind::fixed);
   CHECK(station.start_goal_m == Eigen::Vector2d(0, 0));
-  CHECK(station.horizon.min_s == 0.5);  // the paper's T_min
+  CHECK(station.horizon.min_s == 1.0);  // not the paper's 0.5 s: see the file
+  CHECK(HorizonLaw{}.min_s == 0.5);       // the default is the paper's T_min
   CHECK(station.iterations == 4);
 
   const Task profile = load_task(dir + "goal_profile.toml", limits);

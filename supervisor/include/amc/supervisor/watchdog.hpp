@@ -29,9 +29,10 @@ struct WatchdogSettings {
   double max_cost = 1e8;              // a (finite) cost above this is a fault
   // Diverging: the cost rose at every one of cost_growth_solves solves in a
   // row and by more than cost_growth_factor overall. A push makes the cost
-  // jump once and then fall as the robot recovers: not divergence.
+  // jump and then fall as the robot recovers: not divergence. (An 80 N push
+  // made it rise for 59 solves in a row, 0.3 s: hence 100, 0.5 s at 200 Hz.)
   double cost_growth_factor = 10.0;
-  int cost_growth_solves = 20;
+  int cost_growth_solves = 100;
   int healthy_solves_to_return = 20;  // consecutive healthy solves before MPC mode again (paper rate: ~0.1 s)
 };
 
