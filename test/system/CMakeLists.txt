@@ -7,14 +7,32 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 
-# MPC faults under the supervisor (fault_test.sh). The SIGSTOP case runs in
-# CI. The SIGKILL case (fault_test.sh ROOT BIN kill) is not registered yet:
-# the restarted MPC takes about 2 s to discover the RT loop's State over DDS,
-# so MPC mode comes back 2.3 s after the restart, past the 2 s the supervisor
-# issue asks for (issue 7 notes it).
+# Faults under the supervisor (fault_test.sh), one launched system each.
 if(NOT AMC_UNIT_TESTS_ONLY)
-  add_test(NAME "system: SIGSTOP of amc-mpc for 3 s: LQR within the staleness limit, MPC back after SIGCONT"
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin stop)
-  set_tests_properties("system: SIGSTOP of amc-mpc for 3 s: LQR within the staleness limit, MPC back after SIGCONT"
-                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+  foreach(case
+      "kill stop|SIGKILL and SIGSTOP of amc-mpc: LQR within the staleness limit, MPC back within 2 s"
+      "nan|NaN gains injected into amc-mpc: LQR, no non-finite torque applied"
+      "supervisor|SIGKILL of amc-supervisor: MPC mode holds, it is restarted, and a bad task file is refused with its position")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 faults)
+    list(GET parts 1 title)
+    separate_arguments(fault_args UNIX_COMMAND "${faults}")
+    add_test(NAME "system: ${title}"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${fault_args})
+    set_tests_properties("system: ${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+  endforeach()
+endif()
+
+# The supervisor's adaptation (adaptation_test.sh, checked by check_adaptation.py).
+if(NOT AMC_UNIT_TESTS_ONLY)
+  foreach(case
+      "horizon|experiment 1: the horizon follows clamp(k_T d, T_min, T_max) within one MPC cycle, LQR holds the live goal"
+      "profile|experiment 2: the goal follows the task's ramps and step, the ball follows the goal")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 mode)
+    list(GET parts 1 title)
+    add_test(NAME "system: ${title}"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/adaptation_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${mode})
+    set_tests_properties("system: ${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+  endforeach()
 endif()

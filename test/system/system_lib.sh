@@ -1,0 +1,128 @@
+# Shared by the system tests that run the whole system with the supervisor
+# (fault_test.sh, adaptation_test.sh). Source it after setting root, bin and
+# name; then call start_system [TASK_FILE [EXTRA_MPC_ARGS...]].
+#
+# start_system writes $tmp/system.toml: the shipped config/system.toml on a
+# robot name and DDS domain of its own (so it cannot meet another test),
+# without the scenario's pushes (the tests push), its supervisor running
+# TASK_FILE; starts amc-launch (log: $tmp/launch.log) and amc-monitor summary
+# (JSON: $tmp/summary.json, CSV samples: $tmp/csv/).
+
+tmp="$(mktemp -d "/tmp/amc_${name}.XXXXXX")"
+robot="${name}_$$"
+domain="${domain:-151}"
+launcher=""
+monitor=""
+cleanup() {
+  [ -z "$monitor" ] || kill -KILL "$monitor" 2>/dev/null || true
+  [ -z "$launcher" ] || kill -KILL "$launcher" 2>/dev/null || true
+  pkill -CONT -f "$tmp/system.toml" 2>/dev/null || true
+  pkill -KILL -f "$tmp/system.toml" 2>/dev/null || true
+  if [ -n "${AMC_TEST_KEEP:-}" ]; then echo "kept $tmp" >&2; else rm -rf "$tmp"; fi
+}
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  echo "--- launch log (last 60 lines) ---" >&2
+  tail -n 60 "$tmp/launch.log" >&2 || true
+  exit 1
+}
+now() { date -u +%s.%N; }
+
+start_system() {
+  local task="${1:-$root/config/tasks/station_keeping.toml}"
+  shift || true
+  sed -e "s/^robot = .*/robot = \"$robot\"/" \
+      -e "s/^domain_id = .*/domain_id = $domain/" \
+      -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
+      -e "s#, \"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
+      -e "s#\"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
+      -e "s#{config_dir}/tasks/station_keeping.toml#$task#" \
+      -e "s#{config_dir}#$root/config#g" \
+      "$root/config/system.toml" >"$tmp/system.toml"
+  grep -q scenario "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
+  if [ $# -gt 0 ]; then
+    # The MPC's args end its component's block: add the extra ones there.
+    python3 - "$tmp/system.toml" "$@" <<'PY'
+import sys
+p, extra = sys.argv[1], sys.argv[2:]
+s = open(p).read()
+block = s.index('name = "mpc"')
+end = s.index("]", s.index("args", block))
+open(p, "w").write(s[:end] + "".join(f', "{a}"' for a in extra) + s[end:])
+PY
+  fi
+  grep -qF "\"--task\", \"$task\"" "$tmp/system.toml" || fail "the supervisor's task was not set in the test's system.toml"
+  "$bin/amc-launch" --config "$tmp/system.toml" >"$tmp/launch.log" 2>&1 &
+  launcher=$!
+  "$bin/amc-monitor" summary --system "$tmp/system.toml" --robot "$root/config/robots/rezero.toml" \
+    --json "$tmp/summary.json" --csv "$tmp/csv" --quiet >"$tmp/monitor.log" 2>&1 &
+  monitor=$!
+}
+# Stops the monitor, then the launcher (which must exit 0).
+stop_system() {
+  kill -INT "$monitor"
+  wait "$monitor" || fail "amc-monitor failed: $(cat "$tmp/monitor.log")"
+  monitor=""
+  kill -INT "$launcher"
+  local status=0
+  wait "$launcher" || status=$?
+  launcher=""
+  [ "$status" -eq 0 ] || fail "amc-launch exited with status $status"
+  cat "$tmp/monitor.log"
+}
+ctl() { "$bin/amc-ctl" --system "$tmp/system.toml" "$@"; }
+mpc_pid() { pgrep -f "amc-mpc --system $tmp/system.toml" | head -n 1; }
+supervisor_pid() { pgrep -f "amc-supervisor --system $tmp/system.toml" | head -n 1; }
+# Waits until the launch log has a line matching $1 after line $2; prints its time (s since epoch).
+wait_line() {
+  local pattern="$1" after="$2" limit="$3" start
+  start=$(now)
+  while :; do
+    local line
+    line=$(tail -n +"$((after + 1))" "$tmp/launch.log" | grep -m1 -E "$pattern" || true)
+    if [ -n "$line" ]; then
+      date -u -d "$(echo "$line" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | head -n1)" +%s.%N
+      return 0
+    fi
+    if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) - float(sys.argv[2]) > float(sys.argv[3]) else 1)" \
+         "$(now)" "$start" "$limit"; then
+      return 1
+    fi
+    sleep 0.05
+  done
+}
+lines() { wc -l <"$tmp/launch.log"; }
+# The RT loop's own mode lines ("mode LQR: MPC silent", "mode MPC"), not the requests it logs.
+rt_modes() { grep -E "amc-rt-loop +(INFO|WARN) +mode (MPC|LQR|HOLD)" "$tmp/launch.log" | grep -v "requested by" || true; }
+stamp() { date -u -d "$(echo "$1" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | head -n1)" +%s.%N; }
+# Waits (up to 15 s) until the RT loop has been in MPC mode for 0.5 s: a fault then starts from MPC.
+wait_mpc_steady() {
+  local i last
+  for i in $(seq 300); do
+    last=$(rt_modes | tail -n 1)
+    if echo "$last" | grep -q "mode MPC" &&
+       python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) - float(sys.argv[2]) > 0.5 else 1)" "$(now)" "$(stamp "$last")"; then
+      return 0
+    fi
+    sleep 0.05
+  done
+  return 1
+}
+# Time of the RT loop's first switch to LQR at or after $1 (waits up to 5 s).
+rt_lqr_after() {
+  local t="$1" i line
+  for i in $(seq 100); do
+    while read -r line; do
+      [ -n "$line" ] || continue
+      if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) >= float(sys.argv[2]) else 1)" "$(stamp "$line")" "$t"; then
+        stamp "$line"
+        return 0
+      fi
+    done < <(rt_modes | grep "mode LQR")
+    sleep 0.05
+  done
+  return 1
+}
+ms() { python3 -c "import sys; print(round((float(sys.argv[1]) - float(sys.argv[2])) * 1000))" "$1" "$2"; }
+
