@@ -107,7 +107,7 @@ grep -qE "bad_task\.toml:5:[0-9]+: .*max_s" "$tmp/ctl.err" || fail "bad task: no
 ctl status --timeout 1.5 >"$tmp/status.out" || fail "amc-ctl status failed"
 grep -E "^supervisor " "$tmp/status.out" | grep -q "station_keeping" ||
   fail "bad task: the running task did not go on: $(cat "$tmp/status.out")"
-echo "bad task: refused with $(head -n 1 "$tmp/ctl.err"); station_keeping goes on"
+echo "bad task: amc-ctl exit 1, $(head -n 1 "$tmp/ctl.err")"
 fi
 # 4. NaN gains from 8 s after the MPC's start on.
 if has nan; then

@@ -5,7 +5,7 @@
 # start_system writes $tmp/system.toml: the shipped config/system.toml on a
 # robot name and DDS domain of its own (so it cannot meet another test),
 # without the scenario's pushes (the tests push), its supervisor running
-# TASK_FILE; starts amc-launch (log: $tmp/launch.log) and amc-monitor summary
+# TASK_FILE (default: the adaptive station_keeping.toml); starts amc-launch (log: $tmp/launch.log) and amc-monitor summary
 # (JSON: $tmp/summary.json, CSV samples: $tmp/csv/).
 
 tmp="$(mktemp -d "/tmp/amc_${name}.XXXXXX")"
@@ -37,7 +37,7 @@ start_system() {
       -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
       -e "s#, \"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
       -e "s#\"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
-      -e "s#{config_dir}/tasks/station_keeping.toml#$task#" \
+      -e "s#{config_dir}/tasks/[a-z_]*\.toml#$task#" \
       -e "s#{config_dir}#$root/config#g" \
       "$root/config/system.toml" >"$tmp/system.toml"
   grep -q scenario "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
