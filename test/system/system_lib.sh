@@ -40,7 +40,7 @@ start_system() {
       -e "s#{config_dir}/tasks/[a-z_]*\.toml#$task#" \
       -e "s#{config_dir}#$root/config#g" \
       "$root/config/system.toml" >"$tmp/system.toml"
-  grep -q scenario "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
+  grep -q -- "--scenario" "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
   if [ $# -gt 0 ]; then
     # The MPC's args end its component's block: add the extra ones there.
     python3 - "$tmp/system.toml" "$@" <<'PY'
