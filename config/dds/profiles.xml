@@ -129,7 +129,8 @@
     </data_reader>
 
     <!-- Settings, mode commands and tasks: reliable and transient-local, so a
-         component that starts (or restarts) late gets the one in force. -->
+         component that starts (or restarts) late gets the one in force; and
+         the supervisor's answers, so an amc-ctl matched late still gets its. -->
     <data_writer profile_name="command">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -26,7 +26,10 @@ inline constexpr TopicDef<MpcStatus> mpc_status{"mpc/status", "bulk"};
 inline constexpr TopicDef<GainSchedule> gain_schedule{"mpc/gain_schedule", "bulk"};
 inline constexpr TopicDef<ModeCommand> mode_command{"mode_command", "command"};
 inline constexpr TopicDef<TaskCommand> task_command{"supervisor/task_command", "command"};
-inline constexpr TopicDef<TaskResult> task_result{"supervisor/task_result", "stream"};
+// Transient-local like the commands: an amc-ctl whose reader the supervisor
+// matched only after answering still gets the answer (a volatile answer was
+// lost so once in the system tests).
+inline constexpr TopicDef<TaskResult> task_result{"supervisor/task_result", "command"};
 inline constexpr TopicDef<ComponentStatus> component_status{"status/component", "heartbeat"};
 inline constexpr TopicDef<RtLoopStatus> rt_status{"rt_loop/status", "stream"};
 }  // namespace topics

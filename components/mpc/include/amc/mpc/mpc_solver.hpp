@@ -97,8 +97,10 @@ class MpcSolver {
   // weights, or a goal that differs in any other coordinate, solve one
   // Riccati equation, which is fixed-size and allocates nothing either (test
   // "apply ... allocates nothing"), but takes longer than a plain apply: call
-  // it between solves. The predictor's RT-loop fallback is left alone: the
-  // RT loop keeps its own configured LQR whatever the MPC is told.
+  // it between solves. The predictor's model of the RT loop's fallback is
+  // left alone; the RT loop re-targets its own LQR to the settings' goal
+  // (amc-rt-loop reads MpcSettings too), which the predictor's model lags
+  // only while the RT loop is in LQR.
   SettingsResult apply(const MpcSettingsValues& settings);
   // The version of the settings in force; 0: as configured.
   std::uint64_t settingsVersion() const { return settings_version_; }
