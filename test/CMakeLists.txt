@@ -11,6 +11,11 @@ function(amc_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE amc_test_main ${T_LIBS})
+  if(AMC_SANITIZE)
+    # The sanitizer pass compiles the tests' own code at -O0 (the libraries
+    # keep -O1): test_ilqg took 73 s at -O1 under ASan, 34 s at -O0.
+    target_compile_options(${T_NAME} PRIVATE -O0)
+  endif()
   set(serial FALSE)
   if(T_SERIAL)
     set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm
