@@ -11,3 +11,4 @@ add_subdirectory(mpc)      # state prediction, the solve loop, prediction errors
 add_subdirectory(launch)   # amc-launch, the embedded default's process supervisor
 add_subdirectory(monitor)  # amc-monitor: watching the running system over DDS
 add_subdirectory(ctl)      # amc-ctl: the operator's commands (goal, task, push, mode, status)
+add_subdirectory(experiment)  # amc-experiment: the processes' classes on a simulated clock

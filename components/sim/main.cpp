@@ -43,6 +43,8 @@ std::string describe(const sim::PushEvent& p) {
   std::ostringstream out;
   if (p.kind == sim::PushEvent::Kind::body_rate) {
     out << "body_rate (" << p.x << ", " << p.y << ") rad/s";
+  } else if (p.kind == sim::PushEvent::Kind::place) {
+    out << "place at (" << p.x << ", " << p.y << ") m";
   } else {
     out << "force (" << p.x << ", " << p.y << ") N for " << p.duration_s << " s";
   }

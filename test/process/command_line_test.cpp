@@ -87,3 +87,30 @@ TEST_CASE("command line: a repeated option keeps every value, in order") {
   CHECK_THROWS_AS(cl2.get("--inject"), std::logic_error);
   CHECK(cl2.usage().find("[--inject SPEC]...") != std::string::npos);
 }
+
+TEST_CASE("command line: positional arguments fill in order, anywhere among the options") {
+  CommandLine cl("amc-y", "Does y.");
+  cl.positional("SCENARIO", "the scenario").option("--out", "DIR", "output", std::nullopt).flag("--quick", "fast");
+  std::vector<const char*> args{"amc-y", "--out", "o", "s.toml", "--quick"};
+  cl.parse_or_throw(static_cast<int>(args.size()), args.data());
+  CHECK(cl.get("SCENARIO") == "s.toml");
+  CHECK(cl.get("--out") == "o");
+  CHECK(cl.given("--quick"));
+  CHECK(cl.usage().starts_with("usage: amc-y SCENARIO --out DIR [--quick]\n"));
+
+  auto error = [](std::vector<const char*> a) -> std::string {
+    CommandLine c("amc-y", "Does y.");
+    c.positional("SCENARIO", "the scenario").option("--out", "DIR", "output", std::nullopt);
+    a.insert(a.begin(), "amc-y");
+    try {
+      c.parse_or_throw(static_cast<int>(a.size()), a.data());
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  CHECK(error({"--out", "o"}) == "missing required SCENARIO");
+  CHECK(error({"a.toml", "b.toml", "--out", "o"}) == "unexpected argument 'b.toml'");
+  CHECK(error({"--SCENARIO", "a.toml"}) == "unknown argument '--SCENARIO'");
+  CHECK_THROWS_AS(CommandLine("amc-z", "").positional("--x", ""), std::logic_error);
+}

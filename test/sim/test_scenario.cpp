@@ -105,7 +105,7 @@ TEST_CASE("bad scenario values are refused at their position with the key", "[si
   CHECK(error_in(kHeader + push + "time_s = -1\nkind = \"body_rate\"\nx = 0\ny = 0\n") ==
         "s.toml:6:10: push[0].time_s: must be in [0, 10), got -1");
   CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"shove\"\nx = 0\ny = 0\n") ==
-        "s.toml:7:8: push[0].kind: must be one of \"body_rate\", \"force\", got \"shove\"");
+        "s.toml:7:8: push[0].kind: must be one of \"body_rate\", \"force\", \"place\", got \"shove\"");
   CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"body_rate\"\nx = nan\ny = 0\n") ==
         "s.toml:8:5: push[0].x: must be a number, got nan");
   CHECK(error_in(kHeader + push + "time_s = 1\nkind = \"force\"\nx = 1\ny = inf\nduration_s = 1\n") ==

@@ -143,6 +143,27 @@ TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0
   CHECK(upright.state()(I::theta_z_rate) == 0.0);
 }
 
+TEST_CASE("place push: the ball set down at (x, y), upright and at rest, yaw kept", "[sim][simulator]") {
+  const BallbotModel model;
+  std::mt19937 rng(5);
+  const State x0 = amc::model::test::randomBallbotState(rng);
+  BallbotSimulator sim(model, noiseFree(), x0);
+  amc::sim::PushEvent p;
+  p.kind = amc::sim::PushEvent::Kind::place;
+  p.x = 2.0;
+  p.y = -1.5;
+  sim.push(p);
+  const State& x = sim.state();
+  CHECK((model.ballPosition(x) - Vector2d(2.0, -1.5)).norm() <= 1e-12);
+  CHECK(x(I::theta_z) == x0(I::theta_z));
+  for (int i : {I::theta_x, I::theta_x_rate, I::theta_y, I::theta_y_rate, I::theta_z_rate, I::phi_x_rate, I::phi_y_rate})
+    CHECK(x(i) == 0.0);
+  CHECK(sim.time_s() == 0.0);
+  // Set down at rest with no torque, it stays there.
+  for (int k = 0; k < 100; ++k) sim.step();
+  CHECK((model.ballPosition(sim.state()) - Vector2d(2.0, -1.5)).norm() <= 1e-9);
+}
+
 TEST_CASE("force push: a zero force is no push; the impulse is exact; energy grows by tau.omega + F.v_com",
           "[sim][simulator]") {
   const BallbotModel model;

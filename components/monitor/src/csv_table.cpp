@@ -18,21 +18,34 @@ std::runtime_error write_error(const std::string& path, int err) {
 
 CsvTable::CsvTable(const std::string& path, const char* time_column, std::initializer_list<const char*> columns)
     : path_(path), columns_(columns.size()) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (file_ == nullptr) throw write_error(path, errno);
-  std::fputs(time_column, file_);
-  for (const char* c : columns) {
-    std::fputc(',', file_);
-    std::fputs(c, file_);
-  }
+  open(time_column);
+  for (const char* c : columns) column(c);
   if (std::fputc('\n', file_) == EOF) failed_ = true;
+}
+
+CsvTable::CsvTable(const std::string& path, const char* time_column, const std::vector<std::string>& columns)
+    : path_(path), columns_(columns.size()) {
+  open(time_column);
+  for (const std::string& c : columns) column(c.c_str());
+  if (std::fputc('\n', file_) == EOF) failed_ = true;
+}
+
+void CsvTable::open(const char* time_column) {
+  file_ = std::fopen(path_.c_str(), "w");
+  if (file_ == nullptr) throw write_error(path_, errno);
+  std::fputs(time_column, file_);
+}
+
+void CsvTable::column(const char* name) {
+  std::fputc(',', file_);
+  std::fputs(name, file_);
 }
 
 CsvTable::~CsvTable() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void CsvTable::row(std::uint64_t time_ns, std::initializer_list<double> values) {
+void CsvTable::row(std::uint64_t time_ns, std::span<const double> values) {
   if (values.size() != columns_) {
     throw std::invalid_argument(path_ + ": a row of " + std::to_string(values.size()) + " values for " +
                                 std::to_string(columns_) + " columns");

@@ -13,7 +13,7 @@ CommandLine::CommandLine(std::string program, std::string summary)
 
 CommandLine& CommandLine::option(std::string name, std::string metavar, std::string help,
                                  std::optional<std::string> default_value) {
-  Entry e{std::move(name), std::move(metavar), std::move(help), 1, !default_value.has_value(), false, {}, false};
+  Entry e{std::move(name), std::move(metavar), std::move(help), 1, !default_value.has_value(), false, false, {}, false};
   if (default_value) e.values.push_back(*default_value);
   entries_.push_back(std::move(e));
   return *this;
@@ -24,18 +24,24 @@ CommandLine& CommandLine::option_n(std::string name, int count, std::string meta
   if (count < 1 || default_values.size() != static_cast<std::size_t>(count)) {
     throw std::logic_error("CommandLine::option_n: " + name + " needs count >= 1 and that many defaults");
   }
-  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), count, false, false,
+  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), count, false, false, false,
                            std::move(default_values), false});
   return *this;
 }
 
 CommandLine& CommandLine::option_repeated(std::string name, std::string metavar, std::string help) {
-  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), 1, false, true, {}, false});
+  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), 1, false, true, false, {}, false});
   return *this;
 }
 
 CommandLine& CommandLine::flag(std::string name, std::string help) {
-  entries_.push_back(Entry{std::move(name), "", std::move(help), 0, false, false, {}, false});
+  entries_.push_back(Entry{std::move(name), "", std::move(help), 0, false, false, false, {}, false});
+  return *this;
+}
+
+CommandLine& CommandLine::positional(std::string name, std::string help) {
+  if (name.starts_with("-")) throw std::logic_error("CommandLine::positional: " + name + " looks like an option");
+  entries_.push_back(Entry{std::move(name), "", std::move(help), 1, true, false, true, {}, false});
   return *this;
 }
 
@@ -72,8 +78,21 @@ void CommandLine::parse_or_throw(int argc, const char* const* argv) {
       arg = arg.substr(0, eq);
       has_inline = true;
     }
+    if (!arg.starts_with("-")) {
+      Entry* p = nullptr;
+      for (Entry& c : entries_) {
+        if (c.positional && !c.given) {
+          p = &c;
+          break;
+        }
+      }
+      if (!p) throw std::invalid_argument("unexpected argument '" + std::string(argv[i]) + "'");
+      p->values.assign(1, std::string(arg));
+      p->given = true;
+      continue;
+    }
     Entry* e = find(arg);
-    if (!e) throw std::invalid_argument("unknown argument '" + std::string(argv[i]) + "'");
+    if (!e || e->positional) throw std::invalid_argument("unknown argument '" + std::string(argv[i]) + "'");
     if (e->count == 0) {
       if (has_inline) throw std::invalid_argument(e->name + " takes no value");
       e->given = true;
@@ -94,7 +113,9 @@ void CommandLine::parse_or_throw(int argc, const char* const* argv) {
     e->given = true;
   }
   for (const Entry& e : entries_) {
-    if (e.required && !e.given) throw std::invalid_argument("missing required " + e.name + " " + e.metavar);
+    if (e.required && !e.given) {
+      throw std::invalid_argument("missing required " + e.name + (e.metavar.empty() ? "" : " " + e.metavar));
+    }
   }
 }
 
@@ -140,7 +161,7 @@ std::string CommandLine::usage() const {
   std::string u = "usage: " + program_;
   for (const Entry& e : entries_) {
     std::string part = e.name;
-    if (e.count > 0) part += " " + e.metavar;  // option_n: the metavar names all values ("X Y")
+    if (e.count > 0 && !e.positional) part += " " + e.metavar;  // option_n: the metavar names all values ("X Y")
     u += e.required ? " " + part : " [" + part + "]";
     if (e.repeated) u += "...";
   }

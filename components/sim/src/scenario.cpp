@@ -24,8 +24,8 @@ PushEvent read_push(TableReader& t, double scenario_duration_s) {
   PushEvent p;
   // A push at or after the end would never happen: refuse it rather than drop it silently.
   p.time_s = t.required<double>("time_s", config::in_range(0.0, scenario_duration_s, Bound::inclusive, Bound::exclusive));
-  const std::string kind = t.required<std::string>("kind", config::one_of({"body_rate", "force"}));
-  p.kind = kind == "force" ? PushEvent::Kind::force : PushEvent::Kind::body_rate;
+  const std::string kind = t.required<std::string>("kind", config::one_of({"body_rate", "force", "place"}));
+  p.kind = kind == "force" ? PushEvent::Kind::force : kind == "place" ? PushEvent::Kind::place : PushEvent::Kind::body_rate;
   p.x = t.required<double>("x", finite);
   p.y = t.required<double>("y", finite);
   if (p.kind == PushEvent::Kind::force) {
@@ -37,7 +37,7 @@ PushEvent read_push(TableReader& t, double scenario_duration_s) {
     }
     p.duration_s = *d;
   } else if (t.contains("duration_s")) {
-    t.fail("duration_s", "a body_rate push is instantaneous; only a force push has a duration");
+    t.fail("duration_s", std::string("a ") + kind + " push is instantaneous; only a force push has a duration");
   }
   return p;
 }
@@ -59,6 +59,14 @@ Scenario read_scenario(TableReader& root) {
   return s;
 }
 
-Scenario load_scenario(const std::filesystem::path& file) { return config::load_file(file, read_scenario); }
+Scenario load_scenario(const std::filesystem::path& file) {
+  return config::load_file(file, [](TableReader& root) {
+    Scenario s = read_scenario(root);
+    root.leave_to_others("experiment");
+    root.leave_to_others("sweep");
+    return s;
+  });
+}
+
 
 }  // namespace amc::sim

@@ -72,6 +72,14 @@ void BallbotSimulator::push(const PushEvent& p) {
     x_(I::theta_z_rate) += d(2);
     return;
   }
+  if (p.kind == PushEvent::Kind::place) {
+    // Lifted and set down: upright, at rest, facing as before; forces still acting go on.
+    const double yaw = x_(I::theta_z);
+    x_.setZero();
+    x_(I::theta_z) = yaw;
+    model_.setBallPosition(x_, v);
+    return;
+  }
   if (!(p.duration_s > 0.0) || !std::isfinite(p.duration_s))
     throw std::invalid_argument("push: a force push needs a finite duration_s > 0");
   if (n_forces_ == kMaxActiveForces) throw std::length_error("push: too many force pushes acting at once");

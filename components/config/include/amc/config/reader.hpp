@@ -140,6 +140,9 @@ class TableReader {
   // Whether the file has the key. Does not make the key known to finish(), so
   // a loader can branch on the file's shape and still refuse what it skips.
   bool contains(std::string_view key) const;
+  // A key another loader reads (a table of a larger file): known to
+  // finish(), its contents left unchecked here. Returns contains(key).
+  bool leave_to_others(std::string_view key) { return declare(key); }
 
   // Refuse a value for a reason only the loader knows (relations between
   // keys, files that must exist, ...): at the key's value, or at this table

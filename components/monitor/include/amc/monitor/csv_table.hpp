@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <initializer_list>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace amc::monitor {
 
@@ -15,6 +17,8 @@ class CsvTable {
   // Creates (truncates) path and writes the header line "time_column,columns...".
   // Throws std::runtime_error naming the path if the file cannot be written.
   CsvTable(const std::string& path, const char* time_column, std::initializer_list<const char*> columns);
+  // Columns made at run time (e.g. one per gain entry).
+  CsvTable(const std::string& path, const char* time_column, const std::vector<std::string>& columns);
   ~CsvTable();
   CsvTable(const CsvTable&) = delete;
   CsvTable& operator=(const CsvTable&) = delete;
@@ -22,7 +26,10 @@ class CsvTable {
   // One row; as many values as columns (checked, std::invalid_argument).
   // Values are written with 10 significant digits; NaN and infinities as
   // "nan", "inf", "-inf" (Python's float() reads them).
-  void row(std::uint64_t time_ns, std::initializer_list<double> values);
+  void row(std::uint64_t time_ns, std::initializer_list<double> values) {
+    row(time_ns, std::span<const double>(values.begin(), values.size()));
+  }
+  void row(std::uint64_t time_ns, std::span<const double> values);
   // Flushes; throws std::runtime_error naming the path if any write failed.
   void close();
 
@@ -30,6 +37,9 @@ class CsvTable {
   std::uint64_t rows() const { return rows_; }
 
  private:
+  void open(const char* time_column);
+  void column(const char* name);
+
   std::string path_;
   std::FILE* file_ = nullptr;
   std::size_t columns_ = 0;

@@ -69,6 +69,8 @@ class RunSummary {
   void on_applied_input(std::uint64_t stamp_ns, ControlMode mode, const double* u = nullptr, int nu = 0);
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
   void on_component_status(const std::string& name, std::uint32_t pid);
+  // The goal moved (a task's profile, a live goal): distances from now on are to it.
+  void set_goal(const Eigen::Vector2d& goal_m) { settings_.goal_m = goal_m; }
 
   // One line for the terminal: time, mode, MPC rate over the last second,
   // horizon, distance to goal, tilt.

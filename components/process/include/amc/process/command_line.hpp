@@ -27,6 +27,9 @@ class CommandLine {
   // (none when not given).
   CommandLine& option_repeated(std::string name, std::string metavar, std::string help);
   CommandLine& flag(std::string name, std::string help);
+  // A required value given without a name, in declaration order among the
+  // positionals ("amc-experiment SCENARIO"); get(name) reads it.
+  CommandLine& positional(std::string name, std::string help);
   // Free text after the option list (exit status, examples).
   CommandLine& epilog(std::string text);
 
@@ -49,6 +52,7 @@ class CommandLine {
     int count = 1;  // 0: a flag
     bool required = false;
     bool repeated = false;
+    bool positional = false;
     std::vector<std::string> values;
     bool given = false;
   };

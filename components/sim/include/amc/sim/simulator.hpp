@@ -67,7 +67,10 @@ class BallbotSimulator {
   //              (eulerRateChangeForWorldRate); angles, ball rates are unchanged;
   //   force:     a horizontal world force (x, y) N on the body CoM from now for
   //              duration_s. A step that the force covers in part gets the
-  //              force times the covered fraction, so the impulse is exact.
+  //              force times the covered fraction, so the impulse is exact;
+  //   place:     the ball moves to world (x, y) m and the robot stands upright
+  //              and at rest there, its yaw kept (carried and set down); force
+  //              pushes still acting go on acting.
   // Throws std::invalid_argument for non-finite values or a force duration
   // <= 0, std::length_error when kMaxActiveForces forces already act,
   // std::domain_error for a body-rate push at gimbal lock. Does not allocate.

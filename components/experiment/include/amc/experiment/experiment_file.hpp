@@ -1,0 +1,52 @@
+// An experiment file (config/scenarios/*.toml): a scenario -- duration, goal,
+// initial state, pushes: sim::Scenario's keys -- and what drives the robot:
+//
+//   [experiment]
+//   task = "../tasks/station_keeping.toml"  # relative to this file; a fixed-goal task's goal becomes goal_m
+//   controller = "mpc"                      # "mpc", "lqr" (the RT loop's clipped LQR) or "plain_lqr"
+//
+//   [sweep]                                 # optional: one run per distance and controller
+//   distances_m = [0.5, 1, 2, 3]            # goal at goal_m + (d, 0), the robot starting where initial_state puts it
+//   controllers = ["plain_lqr", "lqr", "mpc"]
+//
+// Every key is checked; a bad file is refused with file:line:column
+// (config::ConfigError), and so is a task file the MPC could not take.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "amc/sim/scenario.hpp"
+#include "amc/supervisor/task.hpp"
+
+namespace amc::experiment {
+
+// What applies the torques: the MPC's schedule through the RT loop (with the
+// RT loop's own fallbacks and the supervisor's watchdog), or the RT loop's
+// LQR fallback alone, with its ball-position error clipped as rt_loop.toml
+// says (lqr) or not clipped at all (plain_lqr: Rezero's original LQR).
+enum class Controller { mpc, lqr, plain_lqr };
+const char* to_string(Controller c);
+// "mpc", "lqr", "plain_lqr" (also "plain-lqr"); throws std::invalid_argument otherwise.
+Controller controller_from_string(const std::string& s);
+
+struct Sweep {
+  std::vector<double> distances_m;     // > 0, in the file's order
+  std::vector<Controller> controllers;
+  bool empty() const { return distances_m.empty(); }
+};
+
+struct ExperimentFile {
+  std::filesystem::path file;
+  sim::Scenario scenario;
+  std::filesystem::path task_file;  // resolved against the experiment file's folder
+  Controller controller = Controller::mpc;
+  Sweep sweep;
+};
+
+// Reads the experiment file; the task file is only named here (load it with
+// the MPC's limits: supervisor::load_task).
+ExperimentFile load_experiment_file(const std::filesystem::path& file);
+
+}  // namespace amc::experiment

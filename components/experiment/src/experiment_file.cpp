@@ -1,0 +1,49 @@
+#include "amc/experiment/experiment_file.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "amc/config/reader.hpp"
+
+namespace amc::experiment {
+
+const char* to_string(Controller c) {
+  switch (c) {
+    case Controller::mpc: return "mpc";
+    case Controller::lqr: return "lqr";
+    case Controller::plain_lqr: return "plain_lqr";
+  }
+  return "?";
+}
+
+Controller controller_from_string(const std::string& s) {
+  if (s == "mpc") return Controller::mpc;
+  if (s == "lqr") return Controller::lqr;
+  if (s == "plain_lqr" || s == "plain-lqr") return Controller::plain_lqr;
+  throw std::invalid_argument("controller '" + s + "' is not mpc, lqr or plain_lqr");
+}
+
+ExperimentFile load_experiment_file(const std::filesystem::path& file) {
+  return config::load_file(file, [&](config::TableReader& root) {
+    ExperimentFile e;
+    e.file = file;
+    e.scenario = sim::read_scenario(root);
+    config::TableReader x = root.table("experiment");
+    const std::string task = x.required<std::string>("task", config::non_empty());
+    e.task_file = x.resolve(task);
+    e.controller = controller_from_string(
+        x.optional<std::string>("controller", "mpc", config::one_of({"mpc", "lqr", "plain_lqr"})));
+    if (auto sweep = root.optional_table("sweep")) {
+      const auto positive = config::satisfies([](double v) { return std::isfinite(v) && v > 0.0; },
+                                              "must be a finite distance > 0");
+      e.sweep.distances_m = sweep->array<double>("distances_m", config::Length::at_least(1), positive);
+      for (const std::string& c : sweep->array<std::string>("controllers", config::Length::at_least(1),
+                                                            config::one_of({"mpc", "lqr", "plain_lqr"}))) {
+        e.sweep.controllers.push_back(controller_from_string(c));
+      }
+    }
+    return e;
+  });
+}
+
+}  // namespace amc::experiment

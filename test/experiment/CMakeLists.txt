@@ -1,0 +1,15 @@
+# The simulated-clock runner (amc_experiment): determinism, the delay model,
+# the far-setpoint contrast, experiment files. SERIAL: its runs create
+# shared-memory segments, which the segment tests count.
+amc_add_test(NAME test_experiment
+  SOURCES test_experiment.cpp
+  LIBS amc_experiment
+  SERIAL)
+
+# The far-setpoint comparison through amc-experiment (the paper's video claim).
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "experiment: far setpoints - plain LQR is lost beyond some distance, the adaptive MPC arrives from all"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/far_setpoint_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties("experiment: far setpoints - plain LQR is lost beyond some distance, the adaptive MPC arrives from all"
+                       PROPERTIES LABELS integration TIMEOUT 300)
+endif()
