@@ -19,7 +19,21 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(AMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AMC_UNIT_TESTS_ONLY "Build only the libraries and unit tests (the sanitizer pass)" OFF)
 
+option(AMC_NATIVE "Optimise for the CPU of the building machine (-march=native without AVX-512)" ON)
+
 add_compile_options(-Wall -Wextra)
+if(AMC_NATIVE)
+  # The build runs where the binaries run (deploy/amc builds in place). Eigen's
+  # fixed-size products use AVX2 and FMA then: the iLQG solve is ~20 % faster
+  # than with the x86-64 baseline (SSE2). Not AVX-512: GCC 12 warns
+  # (-Wmaybe-uninitialized) inside Eigen's AVX-512 kernels, and valgrind
+  # cannot run AVX-512 code.
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native -mno-avx512f" AMC_HAVE_MARCH_NATIVE)
+  if(AMC_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native -mno-avx512f)
+  endif()
+endif()
 if(AMC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

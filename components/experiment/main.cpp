@@ -85,14 +85,14 @@ std::string run_json(const std::string& name, const experiment::RunSetup& setup,
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "{\n  \"run\": %s,\n  \"scenario\": %s,\n  \"task\": %s,\n  \"controller\": \"%s\",\n"
-                "  \"delay\": \"%s\",\n  \"fixed_delay_ms\": %.3f,\n  \"state_latency_ms\": %.3f,\n"
+                "  \"delay\": \"%s\",\n  \"fixed_delay_ms\": %.3f,\n  \"state_latency_ms\": %.3f,\n  \"mpc_threads\": %d,\n"
                 "  \"simulated_s\": %.3f,\n  \"wall_s\": %.3f,\n  \"speed_factor\": %.2f,\n  \"fell\": %s,\n"
                 "  \"settle_s\": %.3f,\n  \"final_goal_m\": [%.4f, %.4f],\n  \"mpc_compute_ms_median\": %.4f,\n"
                 "  \"mpc_solve_wall_ms_median\": %.4f,\n  \"settings_refused\": %llu,\n  \"mode_requests\": %llu,\n  \"summary\": ",
                 json_string(name).c_str(), json_string(setup.scenario.name).c_str(),
                 json_string(setup.task.name).c_str(), experiment::to_string(o.controller),
                 o.delay == experiment::DelayModel::fixed ? "fixed" : "measured", o.fixed_delay_s * 1e3,
-                o.state_latency_s * 1e3, r.simulated_s, r.wall_s, r.speed_factor, r.fell ? "true" : "false",
+                o.state_latency_s * 1e3, setup.mpc.ilqg.threads, r.simulated_s, r.wall_s, r.speed_factor, r.fell ? "true" : "false",
                 r.settle_s, r.final_goal_m.x(), r.final_goal_m.y(), r.compute_s_median * 1e3, r.solve_wall_s_median * 1e3,
                 static_cast<unsigned long long>(r.settings_refused), static_cast<unsigned long long>(r.mode_requests));
   std::string summary = r.summary.json();
@@ -133,6 +133,8 @@ int main(int argc, char** argv) {
       .option("--config-dir", "DIR", "sim.toml, rt_loop.toml, mpc.toml, supervisor.toml", "config")
       .option("--robot", "FILE", "robot parameters", "config/robots/rezero.toml")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
+      .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
+              "2")
       .epilog("A [sweep] in the file runs every (controller, distance) pair into DIR/<controller>_<d>m/ and writes\n"
               "DIR/comparison.csv; --controller then picks one controller of the sweep.\n"
               "exit status: 0 when every run finished (a fallen robot is a result, not an error), 1 when a run\n"
@@ -166,6 +168,10 @@ int main(int argc, char** argv) {
     const double every = cl.number("--paths-every");
     if (every < 1 || every != std::floor(every)) throw std::invalid_argument("--paths-every: a whole number >= 1");
     path_every = static_cast<int>(every);
+    const double threads = cl.number("--threads");
+    if (threads < 1 || threads > 64 || threads != std::floor(threads))
+      throw std::invalid_argument("--threads: a whole number in [1, 64]");
+    setup.mpc.ilqg.threads = static_cast<int>(threads);
     experiment::ExperimentRunner check(setup, options);  // the options' ranges
   } catch (const std::exception& e) {
     std::fprintf(stderr, "amc-experiment: %s\n", e.what());

@@ -51,11 +51,13 @@ struct Options {
   int repeats = 8;     // timed solves per initial state and horizon
   unsigned seed = 1;   // of the initial states
   bool json = false;
+  int threads = 1;     // of the linearization (IlqgSettings::threads)
 };
 
 void usage(std::FILE* out) {
   std::fprintf(out,
                "usage: amc-bench [--json] [--horizons 0.5,1,2,3,4,5] [--states N] [--repeats N] [--seed N]\n"
+               "                 [--threads N]\n"
                "  iLQG speed test of Neunert et al. (Sec. V-C, V-F): ballbot, paper cost, 4 iterations,\n"
                "  0.02 s RK4 steps, LQR initialization, seeded initial states 0.5-2 m from the goal.\n"
                "  --json       print {\"rows\":[...],\"kernels_ns\":{...}} instead of a table\n"
@@ -63,6 +65,7 @@ void usage(std::FILE* out) {
                "  --states     number of initial states (default 16)\n"
                "  --repeats    timed solves per state and horizon (default 8)\n"
                "  --seed       seed of the initial states (default 1)\n"
+               "  --threads    threads of the linearization (default 1; the result is the same)\n"
                "  Pin to one core for stable figures: taskset -c 1 amc-bench\n");
 }
 
@@ -83,12 +86,13 @@ bool parseOptions(int argc, char** argv, Options& o) {
       std::exit(0);
     } else if (arg == "--json") {
       o.json = true;
-    } else if (arg == "--states" || arg == "--repeats" || arg == "--seed") {
+    } else if (arg == "--states" || arg == "--repeats" || arg == "--seed" || arg == "--threads") {
       const char* v = value();
       int n = 0;
       if (!v || !parseInt(v, n)) return false;
       if (arg == "--states") o.states = n;
       else if (arg == "--repeats") o.repeats = n;
+      else if (arg == "--threads") o.threads = std::min(n, 64);
       else o.seed = static_cast<unsigned>(n);
     } else if (arg == "--horizons") {
       const char* v = value();
@@ -253,6 +257,7 @@ int main(int argc, char** argv) {
   int capacity = 0;
   for (double h : o.horizons) capacity = std::max(capacity, static_cast<int>(std::lround(h / dt)));
   amc::optcon::IlqgSettings settings;  // fixed_iterations, 4
+  settings.threads = o.threads;
   Solver solver(rk4, cost, capacity, settings);
 
   const Kernels kernels = timeKernels(solver, x0s.front(), lqr_policy);
@@ -307,11 +312,11 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& w = rows[i];
       std::printf(
-          "%s{\"horizon_s\":%g,\"steps\":%d,\"iterations\":%d,\"threads\":1,\"solve_ms_median\":%.4f,"
+          "%s{\"horizon_s\":%g,\"steps\":%d,\"iterations\":%d,\"threads\":%d,\"solve_ms_median\":%.4f,"
           "\"solve_ms_p90\":%.4f,\"rate_hz\":%.1f,\"floor_ratio\":%.3f,\"not_finished\":%d,"
           "\"fractions\":{\"dynamics_derivatives\":%.4f,\"backward_pass\":%.4f,\"forward_pass\":%.4f,"
           "\"cost\":%.4f,\"rest\":%.4f}}",
-          i ? "," : "", w.horizon_s, w.steps, w.iterations, w.median_ms, w.p90_ms, w.rate_hz, w.floor_ratio,
+          i ? "," : "", w.horizon_s, w.steps, w.iterations, settings.threads, w.median_ms, w.p90_ms, w.rate_hz, w.floor_ratio,
           w.not_finished, w.dynamics, w.backward, w.forward, w.cost, w.rest);
     }
     std::printf("],\"kernels_ns\":{\"rk4_step_with_jacobians\":%.1f,\"backward_step\":%.1f,\"forward_step\":%.1f},"
@@ -322,8 +327,9 @@ int main(int argc, char** argv) {
   }
 
   std::printf("amc-bench: iLQG on the ballbot, paper cost, %d iterations, dt %.2f s, RK4, LQR init;\n"
-              "%d initial states (seed %u) x %d solves per horizon; 1 thread; load average %s\n\n",
-              settings.iterations, dt, o.states, o.seed, o.repeats, loadAverage().c_str());
+              "%d initial states (seed %u) x %d solves per horizon; %d thread%s; load average %s\n\n",
+              settings.iterations, dt, o.states, o.seed, o.repeats, settings.threads, settings.threads == 1 ? "" : "s",
+              loadAverage().c_str());
   std::printf("| horizon (s) | steps | median (ms) | p90 (ms) | rate (Hz) | dyn+deriv | backward | forward+LS |"
               " cost  | rest  | floor_ratio |\n");
   std::printf("|-------------|-------|-------------|----------|-----------|-----------|----------|------------|"

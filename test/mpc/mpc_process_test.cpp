@@ -161,7 +161,8 @@ TEST_CASE("amc-mpc turns states into gain schedules and statuses, and stops clea
         REQUIRE(status.success());
         CHECK(status.solve_seq() > last_seq);
         last_seq = status.solve_seq();
-        CHECK(status.iterations() == 4);
+        CHECK(status.iterations() >= 1);  // 4, fewer once converged
+        CHECK(status.iterations() <= 4);
         CHECK(status.steps() == 150);
         CHECK(status.horizon_s() == Approx(3.0));
         CHECK(status.step_s() == 0.02);

@@ -91,22 +91,41 @@ TEST_CASE("the LQR initial guess is far from optimal, so the optimality check ca
   CHECK(r.initial_cost == Approx(solver.trajectoryCost(x.data(), u.data(), 150)).epsilon(1e-13));
 }
 
-TEST_CASE("fixed-iteration mode runs exactly its iterations and the cost never increases", "[optcon][ilqg]") {
+TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged; the cost never increases",
+          "[optcon][ilqg]") {
   const auto p = test::ballbotProblem();
   IlqgSettings s;
   BallbotIlqg solver(p.rk4, p.cost, 150, s);
   const auto x0 = test::ballbotInitialStates()[1];
   double previous = INFINITY;
-  for (int iterations = 1; iterations <= 6; ++iterations) {
+  int converged_after = 0;
+  for (int iterations = 1; iterations <= 12; ++iterations) {
     s.iterations = iterations;
     solver.setSettings(s);
     const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
-    CHECK(r.status == IlqgStatus::iterations_done);
-    CHECK(r.iterations == iterations);
+    INFO(iterations << " iterations: " << toString(r.status) << " after " << r.iterations);
+    if (r.status == IlqgStatus::converged) {
+      if (converged_after == 0) converged_after = r.iterations;
+      CHECK(r.iterations == converged_after);  // the same point each time: the test looks at the same numbers
+      CHECK(r.expected_reduction <= s.tolerance * std::max(1.0, r.cost));
+    } else {
+      REQUIRE(r.status == IlqgStatus::iterations_done);
+      CHECK(r.iterations == iterations);
+      CHECK(converged_after == 0);
+    }
     CHECK(r.cost <= previous);
     CHECK(policyRolloutMismatch(solver) < 1e-12);
     previous = r.cost;
   }
+  // From 0.5-2 m away the paper's 4 do not converge yet; 12 do.
+  CHECK(converged_after > 4);
+  CHECK(converged_after <= 12);
+  // At the goal there is nothing to improve: one iteration finds that out.
+  s.iterations = 4;
+  solver.setSettings(s);
+  const IlqgResult& at_goal = solver.solve(p.cost.goal(), 150, p.lqr.affineGain());
+  CHECK(at_goal.status == IlqgStatus::converged);
+  CHECK(at_goal.iterations == 1);
   // The paper's 4 iterations come within 1e-6 of the converged cost (paper V-C: converges in <= 3).
   s.iterations = 4;
   solver.setSettings(s);
@@ -211,6 +230,9 @@ TEST_CASE("bad solver settings are refused", "[optcon][ilqg]") {
   s = IlqgSettings{};
   s.line_search_factor = 1.0;
   CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  s = IlqgSettings{};
+  s.threads = 0;
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
   CHECK_NOTHROW(validate(IlqgSettings{}));
 }
 
@@ -228,6 +250,31 @@ TEST_CASE("profiling fills the phase times of a solve", "[optcon][ilqg]") {
   s.profile = false;
   solver.setSettings(s);
   CHECK(solver.solve(test::ballbotInitialStates()[0], 50, p.lqr.affineGain()).times.total == 0.0);
+}
+
+TEST_CASE("the linearization's threads change nothing in the result, to the bit", "[optcon][ilqg]") {
+  const auto p = test::ballbotProblem();
+  IlqgSettings one, three;
+  three.threads = 3;
+  BallbotIlqg a(p.rk4, p.cost, 150, one), b(p.rk4, p.cost, 150, three);
+  for (const int steps : {150, 25, 5}) {  // 5 steps: fewer than two per thread, the caller alone
+    for (const auto& x0 : test::ballbotInitialStates()) {
+      INFO(steps << " steps");
+      const IlqgResult& ra = a.solve(x0, steps, p.lqr.affineGain());
+      const IlqgResult& rb = b.solve(x0, steps, p.lqr.affineGain());
+      REQUIRE(ra.cost == rb.cost);
+      REQUIRE(ra.iterations == rb.iterations);
+      for (int k = 0; k < steps; ++k) {
+        REQUIRE(a.policy(k) == b.policy(k));
+        REQUIRE(a.state(k + 1) == b.state(k + 1));
+      }
+    }
+  }
+  // A new thread count between solves: a new team, the same answer.
+  three.threads = 2;
+  b.setSettings(three);
+  const auto& x0 = test::ballbotInitialStates()[1];
+  CHECK(a.solve(x0, 100, p.lqr.affineGain()).cost == b.solve(x0, 100, p.lqr.affineGain()).cost);
 }
 
 TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
@@ -248,13 +295,17 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
   amc::model::BallbotModel::State goal = p.cost.goal();
   goal(6) += 4.0;
 
+  // Fixed iterations: all of them, or fewer once converged.
+  auto ran = [](const IlqgResult& r) {
+    return r.status == IlqgStatus::iterations_done || r.status == IlqgStatus::converged;
+  };
   const long before = amc::test::allocations();
   int statuses_ok = 0;
-  statuses_ok += solver.solve(x0s[0], config.steps(), lqr).status == IlqgStatus::iterations_done;
-  statuses_ok += solver.solve(x0s[1], 25, lqr).status == IlqgStatus::iterations_done;  // shorter horizon
+  statuses_ok += ran(solver.solve(x0s[0], config.steps(), lqr));
+  statuses_ok += ran(solver.solve(x0s[1], 25, lqr));  // shorter horizon
   solver.cost().setGoal(goal);
   solver.cost().setRunningInputWeight(2.0 * p.cost.runningInputWeight());
-  statuses_ok += solver.solve(x0s[2], config.capacity(), lqr).status == IlqgStatus::iterations_done;
+  statuses_ok += ran(solver.solve(x0s[2], config.capacity(), lqr));
   applyCostConfig(config.cost, solver.cost());  // back to the file's weights and goal
   solver.setSettings(converge);
   statuses_ok += solver.solve(x0s[2], 100, lqr).status == IlqgStatus::converged;
@@ -264,4 +315,15 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
 
   CHECK(statuses_ok == 5);
   CHECK(allocations == 0);
+
+  // With helper threads (created before counting): neither they nor the caller allocate.
+  IlqgSettings threaded = config.ilqg;
+  threaded.threads = 3;
+  Ilqg<amc::model::BallbotModel, BallbotCost> team_solver(p.rk4, p.cost, config.capacity(), threaded);
+  team_solver.solve(x0s[0], config.steps(), lqr);  // the helpers have started (thread start-up allocates)
+  const long before_team = amc::test::allocations();
+  int team_ok = 0;
+  for (const auto& x0 : x0s) team_ok += team_solver.solve(x0, config.steps(), lqr).iterations >= 1;
+  CHECK(team_ok == static_cast<int>(x0s.size()));
+  CHECK(amc::test::allocations() - before_team == 0);
 }

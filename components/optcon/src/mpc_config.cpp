@@ -39,6 +39,7 @@ IlqgSettings read_ilqg(TableReader& r) {
   s.min_reduction_ratio = r.optional<double>("min_reduction_ratio", s.min_reduction_ratio,
                                              in_range(0.0, 1.0, config::Bound::inclusive, config::Bound::exclusive));
   s.profile = r.optional<bool>("profile", s.profile);
+  s.threads = r.optional<int>("threads", s.threads, in_range(1, 64));
   return s;
 }
 

@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -41,11 +42,12 @@
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/optcon/cost.hpp"
 #include "amc/optcon/policy.hpp"
+#include "amc/optcon/step_team.hpp"
 
 namespace amc::optcon {
 
 enum class IterationMode {
-  fixed_iterations,  // exactly `iterations` iterations: a fixed computation time (paper: 4)
+  fixed_iterations,  // `iterations` iterations (paper: 4), fewer once the convergence test holds
   to_convergence,    // until the convergence test holds, at most `max_iterations`
 };
 
@@ -53,7 +55,7 @@ struct IlqgSettings {
   IterationMode mode = IterationMode::fixed_iterations;
   int iterations = 4;        // fixed_iterations mode
   int max_iterations = 100;  // to_convergence mode
-  // to_convergence: converged when the reduction the quadratic model predicts
+  // Converged (either mode) when the reduction the quadratic model predicts
   // for a full step is at most tolerance * max(1, |J|).
   double tolerance = 1e-12;
 
@@ -73,6 +75,10 @@ struct IlqgSettings {
 
   // Time the phases of each solve (a few steady_clock reads per iteration).
   bool profile = false;
+
+  // Threads of the linearization (StepTeam): the same result for any number,
+  // only sooner. 1: the caller's thread alone.
+  int threads = 1;
 };
 
 // Throws std::invalid_argument naming the first bad field.
@@ -80,7 +86,7 @@ inline void validate(const IlqgSettings& settings);
 
 enum class IlqgStatus {
   iterations_done,          // fixed_iterations: all iterations ran
-  converged,                // to_convergence: the convergence test holds
+  converged,                // the convergence test holds (fixed_iterations: before the last iteration)
   iteration_limit,          // to_convergence: max_iterations ran without converging
   regularization_limit,     // mu exceeded mu_max; the last accepted trajectory is returned
   initial_rollout_diverged  // the initial policy's rollout is not finite; policy = initial policy
@@ -160,6 +166,7 @@ class Ilqg {
     u_.resize(n);
     u_trial_.resize(n);
     policy_.resize(n);
+    makeTeam();
   }
 
   // --- the description; changes take effect at the next solve -------------
@@ -168,9 +175,12 @@ class Ilqg {
   const Dynamics& dynamics() const { return dynamics_; }
   void setDynamics(const Dynamics& dynamics) { dynamics_ = dynamics; }
   const IlqgSettings& settings() const { return settings_; }
+  // A new thread count starts a new team (threads, allocation): between solves.
   void setSettings(const IlqgSettings& settings) {
     validate(settings);
+    const bool new_team = settings.threads != settings_.threads;
     settings_ = settings;
+    if (new_team) makeTeam();
   }
   int capacity() const { return capacity_; }
 
@@ -265,7 +275,10 @@ class Ilqg {
         break;
       }
       result_.expected_reduction = -(dV1 + dV2);
-      if (to_convergence && result_.expected_reduction <= settings_.tolerance * std::max(1.0, std::abs(J))) {
+      // Converged, in either mode: no step can lower the cost by more than
+      // rounding, so the iterations left would only burn time (a line search
+      // of rejected trials each, at the goal).
+      if (result_.expected_reduction <= settings_.tolerance * std::max(1.0, std::abs(J))) {
         result_.status = IlqgStatus::converged;
         break;
       }
@@ -401,13 +414,23 @@ class Ilqg {
     return J + cost_.terminal(x_[static_cast<std::size_t>(steps_)]);
   }
 
+  void makeTeam() {
+    team_ = std::make_unique<StepTeam>(settings_.threads);
+    rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
+  }
+
+  // The steps are independent: each member of the team takes a chunk, with its own workspace.
   void linearize() {
-    State x_next;
-    for (int k = 0; k < steps_; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      StepData& s = steps_data_[i];
-      dynamics_.stepWithJacobians(x_[i], u_[i], x_next, s.A, s.B, rk4_ws_);
-    }
+    auto chunk = [this](int begin, int end, int member) {
+      model::Rk4Workspace<Model>& ws = rk4_ws_[static_cast<std::size_t>(member)];
+      State x_next;
+      for (int k = begin; k < end; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        StepData& s = steps_data_[i];
+        dynamics_.stepWithJacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
+      }
+    };
+    team_->run(steps_, chunk);
   }
 
   void expandCost() {
@@ -460,7 +483,8 @@ class Ilqg {
   std::vector<Input> u_, u_trial_;
   std::vector<Gain> policy_;
   TerminalCostDerivatives<nx> terminal_;
-  model::Rk4Workspace<Model> rk4_ws_;
+  std::vector<model::Rk4Workspace<Model>> rk4_ws_;  // one per member of the team
+  std::unique_ptr<StepTeam> team_;
   BackwardWorkspace bws_;
   IlqgResult result_;
 };
@@ -477,6 +501,7 @@ inline void validate(const IlqgSettings& s) {
   if (s.line_search_steps < 1) fail("line_search_steps must be at least 1");
   if (!(s.line_search_factor > 0.0 && s.line_search_factor < 1.0)) fail("line_search_factor must be in (0, 1)");
   if (!(s.min_reduction_ratio >= 0.0 && s.min_reduction_ratio < 1.0)) fail("min_reduction_ratio must be in [0, 1)");
+  if (s.threads < 1 || s.threads > 64) fail("threads must be in [1, 64]");
 }
 
 inline const char* toString(IlqgStatus status) {

@@ -27,6 +27,9 @@
 
 namespace amc::optcon {
 
+// How far inside the unit circle the closed loop's eigenvalues must be.
+inline constexpr double kUnitCircleMargin = 1e-9;
+
 struct DareOptions {
   int max_iterations = 60;    // doubling steps; each squares the convergence factor
   double tolerance = 1e-10;   // accepted relative residual, see DareSolution::residual
@@ -57,7 +60,7 @@ struct DareSolution {
   Eigen::Matrix<double, NU, NX> K;  // u = -K x
   // max_ij |Q + A^T P A - A^T P B K - P|_ij / max(1, max_ij |P_ij|)
   double residual = 0.0;
-  double closed_loop_spectral_radius = 0.0;  // of A - B K
+  double closed_loop_spectral_radius = 0.0;  // of A - B K; stable below 1 - kUnitCircleMargin
   int iterations = 0;
   LqrStatus status = LqrStatus::not_converged;
 };
@@ -106,7 +109,9 @@ DareSolution<NX, NU> solveDare(const Eigen::Matrix<double, NX, NX>& A, const Eig
   out.closed_loop_spectral_radius = model::spectralRadius<NX>(closed_loop);  // NaN (unstable) if it did not converge
   if (!(out.residual < options.tolerance)) {
     out.status = LqrStatus::residual_too_large;
-  } else if (!(out.closed_loop_spectral_radius < 1.0)) {
+  } else if (!(out.closed_loop_spectral_radius < 1.0 - kUnitCircleMargin)) {
+    // A mode no weight reaches (an unweighted integrator) sits at exactly 1
+    // and rounds to either side of it: not stable.
     out.status = LqrStatus::unstable_closed_loop;
   } else {
     out.status = LqrStatus::ok;
