@@ -235,10 +235,15 @@ int main(int argc, char** argv) {
               r.fallback != rt_loop::Fallback::none) {
             ++fallbacks;
           }
+          // When the tick made the switch: this thread may log it later (a
+          // DDS write to a stopped peer can hold it up for a second).
+          const std::string at = log::utc_stamp(
+              std::chrono::system_clock::now() -
+              std::chrono::nanoseconds(static_cast<std::int64_t>(process::now_ns() - r.now_ns)));
           if (r.fallback == rt_loop::Fallback::none) {
-            log::info("mode ", rt_loop::to_string(r.mode));
+            log::info("mode ", rt_loop::to_string(r.mode), " (tick at ", at, ")");
           } else {
-            log::warn("mode ", rt_loop::to_string(r.mode), ": ", rt_loop::to_string(r.fallback));
+            log::warn("mode ", rt_loop::to_string(r.mode), ": ", rt_loop::to_string(r.fallback), " (tick at ", at, ")");
           }
           last_mode = r.mode;
           last_fallback = r.fallback;

@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
       Run& run = runs[i];
       run.options.segment_prefix = prefix + "_" + std::to_string(i);
       experiment::ExperimentRunner runner(run.setup, run.options);
-      experiment::CsvRecorder recorder(run.dir, run.setup.robot.ball_radius, path_every);
+      experiment::CsvRecorder recorder(run.dir, experiment::Model(run.setup.robot), path_every);
       ProgressBar bar(run.name, run.setup.scenario.duration_s);
       const experiment::RunResult r = runner.run(recorder, [&](double t) { bar.update(t); });
       bar.done();

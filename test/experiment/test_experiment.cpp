@@ -49,6 +49,15 @@ amc::sim::Scenario short_return(double duration_s) {
   return sc;
 }
 
+// From rest at (0, 0) to a goal (x, 0), the far-setpoint task.
+RunSetup far_setup(double goal_x_m, double duration_s) {
+  RunSetup setup = shipped_setup("config/tasks/far_setpoint.toml");
+  setup.scenario.name = "far";
+  setup.scenario.duration_s = duration_s;
+  setup.scenario.goal_m = {goal_x_m, 0.0};
+  return setup;
+}
+
 std::string unique_prefix(const char* what) {
   return "/amc_test_experiment_" + std::to_string(getpid()) + "_" + what;
 }
@@ -95,7 +104,7 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
   TempDir a("det_a"), b("det_b");
   for (const fs::path* dir : {&a.path, &b.path}) {
     options.segment_prefix = unique_prefix(dir == &a.path ? "a" : "b");
-    CsvRecorder recorder(*dir, setup.robot.ball_radius, 5);
+    CsvRecorder recorder(*dir, Model(setup.robot), 5);
     const RunResult r = ExperimentRunner(setup, options).run(recorder);
     recorder.close();
     REQUIRE_FALSE(r.fell);
@@ -161,11 +170,8 @@ TEST_CASE("experiment runner: a schedule reaches the RT loop only after its comp
   CHECK(r.summary.mpc_rate_hz_median == Approx(1.0 / 0.007).margin(1.5));
 }
 
-TEST_CASE("experiment runner: the MPC returns the robot; plain LQR leans with the distance", "[experiment]") {
-  RunSetup setup = shipped_setup("config/tasks/far_setpoint.toml");
-  setup.scenario.name = "far";
-  setup.scenario.duration_s = 4.0;
-  setup.scenario.goal_m = {1.0, 0.0};
+TEST_CASE("experiment runner: the MPC returns the robot, plain LQR leans with the distance", "[experiment]") {
+  const RunSetup setup = far_setup(1.0, 4.0);
   RunOptions options;
   options.segment_prefix = unique_prefix("far");
   RunObserver none;
@@ -188,10 +194,7 @@ TEST_CASE("experiment runner: the MPC returns the robot; plain LQR leans with th
 }
 
 TEST_CASE("experiment runner: a fall ends the run", "[experiment]") {
-  RunSetup setup = shipped_setup("config/tasks/far_setpoint.toml");
-  setup.scenario.name = "too_far";
-  setup.scenario.duration_s = 10.0;
-  setup.scenario.goal_m = {6.0, 0.0};
+  const RunSetup setup = far_setup(6.0, 10.0);
   RunOptions options;
   options.controller = Controller::plain_lqr;
   options.segment_prefix = unique_prefix("fall");
@@ -205,7 +208,7 @@ TEST_CASE("experiment runner: a fall ends the run", "[experiment]") {
   CHECK(timeline.ticks.back().tilt <= setup.sim.fall_tilt_rad);  // the last tick before the fall
 }
 
-TEST_CASE("experiment files: the shipped ones load; bad ones are refused at their position", "[experiment]") {
+TEST_CASE("experiment files: the shipped ones load, bad ones are refused at their position", "[experiment]") {
   const ExperimentFile e1 = load_experiment_file("config/scenarios/experiment1.toml");
   CHECK(e1.scenario.duration_s == 60.0);
   CHECK(e1.controller == Controller::mpc);

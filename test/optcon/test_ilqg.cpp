@@ -91,7 +91,7 @@ TEST_CASE("the LQR initial guess is far from optimal, so the optimality check ca
   CHECK(r.initial_cost == Approx(solver.trajectoryCost(x.data(), u.data(), 150)).epsilon(1e-13));
 }
 
-TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged; the cost never increases",
+TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged, and the cost never increases",
           "[optcon][ilqg]") {
   const auto p = test::ballbotProblem();
   IlqgSettings s;

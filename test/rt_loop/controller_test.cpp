@@ -50,7 +50,7 @@ Controller::State state() {
 
 }  // namespace
 
-TEST_CASE("a fresh schedule is applied as u = K [1; x]", "[rt_loop]") {
+TEST_CASE("a fresh schedule is applied as u = K (1, x)", "[rt_loop]") {
   Controller c = make();
   const auto t = c.tick(kNow, state(), ReadStatus::ok, mpc_step(), 1'000'000);
   CHECK(t.mode == Mode::mpc);

@@ -164,7 +164,7 @@ TEST_CASE("place push: the ball set down at (x, y), upright and at rest, yaw kep
   CHECK((model.ballPosition(sim.state()) - Vector2d(2.0, -1.5)).norm() <= 1e-9);
 }
 
-TEST_CASE("force push: a zero force is no push; the impulse is exact; energy grows by tau.omega + F.v_com",
+TEST_CASE("force push: a zero force is no push, the impulse is exact, energy grows by tau.omega + F.v_com",
           "[sim][simulator]") {
   const BallbotModel model;
   std::mt19937 rng(24);

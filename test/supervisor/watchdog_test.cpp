@@ -50,7 +50,7 @@ TEST_CASE("watchdog: the MPC takes charge after enough healthy solves", "[superv
   CHECK(w.fault().empty());
 }
 
-TEST_CASE("watchdog: each fault asks for LQR with its reason; hysteresis on the way back", "[supervisor][watchdog]") {
+TEST_CASE("watchdog: each fault asks for LQR with its reason, with hysteresis on the way back", "[supervisor][watchdog]") {
   WatchdogSettings s;
   s.healthy_solves_to_return = 10;
   s.solve_budget_ms = 20;

@@ -95,7 +95,9 @@ wait_line() {
 lines() { wc -l <"$tmp/launch.log"; }
 # The RT loop's own mode lines ("mode LQR: MPC silent", "mode MPC"), not the requests it logs.
 rt_modes() { grep -E "amc-rt-loop +(INFO|WARN) +mode (MPC|LQR|HOLD)" "$tmp/launch.log" | grep -v "requested by" || true; }
-stamp() { date -u -d "$(echo "$1" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | head -n1)" +%s.%N; }
+# The time a line speaks of: its last stamp (the RT loop's mode lines end with
+# the tick's own, "(tick at ...)"; the line's first one is when it was logged).
+stamp() { date -u -d "$(echo "$1" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | tail -n1)" +%s.%N; }
 # Waits (up to 15 s) until the RT loop has been in MPC mode for 0.5 s: a fault then starts from MPC.
 wait_mpc_steady() {
   local i last

@@ -45,23 +45,27 @@ std::string_view to_string(Level l) {
   return "?";
 }
 
-void write_line(Level l, std::string_view message) {
+std::string utc_stamp(std::chrono::system_clock::time_point t) {
   using namespace std::chrono;
-  const auto now = system_clock::now();
-  const std::time_t secs = system_clock::to_time_t(now);
-  const auto millis = duration_cast<milliseconds>(now.time_since_epoch()).count() % 1000;
+  const std::time_t secs = system_clock::to_time_t(time_point_cast<seconds>(t));
+  const auto millis = duration_cast<milliseconds>(t.time_since_epoch()).count() % 1000;
   std::tm utc{};
   gmtime_r(&secs, &utc);
   char stamp[64];
   std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", utc.tm_year + 1900, utc.tm_mon + 1,
                 utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec, static_cast<int>(millis));
+  return stamp;
+}
+
+void write_line(Level l, std::string_view message) {
+  const std::string stamp = utc_stamp(std::chrono::system_clock::now());
   std::string component;
   {
     std::lock_guard lock(g_name_mutex);
     component = g_component;
   }
   char prefix[160];
-  const int n = std::snprintf(prefix, sizeof prefix, "%s %-14s %-5s ", stamp, component.c_str(),
+  const int n = std::snprintf(prefix, sizeof prefix, "%s %-14s %-5s ", stamp.c_str(), component.c_str(),
                               std::string(to_string(l)).c_str());
   std::string line(prefix, n > 0 ? static_cast<size_t>(n) : 0);
   line.append(message);

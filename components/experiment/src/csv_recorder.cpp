@@ -50,8 +50,8 @@ double seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
 }  // namespace
 
-CsvRecorder::CsvRecorder(const std::filesystem::path& dir, double ball_radius_m, int path_every)
-    : r_(ball_radius_m),
+CsvRecorder::CsvRecorder(const std::filesystem::path& dir, const Model& model, int path_every)
+    : model_(model),
       path_every_(path_every < 1 ? 1 : path_every),
       state_(path(dir, "state.csv"), "stamp_ns",
              {"ball_x_m", "ball_y_m", "tilt_rad", "theta_x", "theta_x_rate", "theta_y", "theta_y_rate", "theta_z",
@@ -70,8 +70,8 @@ CsvRecorder::CsvRecorder(const std::filesystem::path& dir, double ball_radius_m,
       modes_(path(dir, "mode_requests.csv"), "stamp_ns", {"mode"}) {}
 
 void CsvRecorder::on_tick(std::uint64_t t_ns, const Model::State& x, const TickRecord& r) {
-  state_.row(t_ns, {r_ * x[8], -r_ * x[6], Model::tilt(x), x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8],
-                    x[9]});
+  const Eigen::Vector2d ball = model_.ballPosition(x);
+  state_.row(t_ns, {ball.x(), ball.y(), Model::tilt(x), x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]});
   input_.row(t_ns, {static_cast<double>(r.mode), static_cast<double>(r.schedule_id), r.saturated ? 1.0 : 0.0, r.u[0],
                     r.u[1], r.u[2], static_cast<double>(r.fallback), r.schedule_age_s});
 }
@@ -106,8 +106,9 @@ void CsvRecorder::on_solve(const SolveRecord& s, const mpc::MpcSolver& solver) {
   const std::uint64_t step_ns = static_cast<std::uint64_t>(solver.stepLength() * 1e9 + 0.5);
   for (int k = 0; k <= solver.nominalSteps(); ++k) {
     const Model::State& x = solver.nominalState(k);
+    const Eigen::Vector2d ball = model_.ballPosition(x);
     paths_.row(s.start_ns + static_cast<std::uint64_t>(k) * step_ns,
-               {static_cast<double>(s.seq), static_cast<double>(k), r_ * x[8], -r_ * x[6], Model::tilt(x)});
+               {static_cast<double>(s.seq), static_cast<double>(k), ball.x(), ball.y(), Model::tilt(x)});
   }
 }
 

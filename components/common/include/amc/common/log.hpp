@@ -8,6 +8,7 @@
 // non-RT thread, which logs them).
 #pragma once
 
+#include <chrono>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -29,6 +30,9 @@ std::string_view to_string(Level level);
 
 // Writes one finished line (a newline is added).
 void write_line(Level level, std::string_view message);
+
+// "2026-12-15T06:24:12.627Z": the form every line starts with (UTC, ms).
+std::string utc_stamp(std::chrono::system_clock::time_point t);
 
 template <class... Args>
 void message(Level l, const Args&... args) {

@@ -26,7 +26,7 @@ namespace amc::experiment {
 class CsvRecorder : public RunObserver {
  public:
   // Creates dir if needed; throws std::runtime_error when a file cannot be written.
-  CsvRecorder(const std::filesystem::path& dir, double ball_radius_m, int path_every);
+  CsvRecorder(const std::filesystem::path& dir, const Model& model, int path_every);
 
   void on_tick(std::uint64_t t_ns, const Model::State& x, const TickRecord& r) override;
   void on_push(std::uint64_t t_ns, const sim::PushEvent& p) override;
@@ -38,7 +38,7 @@ class CsvRecorder : public RunObserver {
   void close();
 
  private:
-  double r_;
+  Model model_;  // for the ball position of a state
   int path_every_;
   monitor::CsvTable state_, input_, settings_, status_, gains_, paths_, pushes_, modes_;
 };

@@ -63,8 +63,9 @@ enum class DelayModel { fixed, measured };
 struct RunOptions {
   Controller controller = Controller::mpc;
   DelayModel delay = DelayModel::fixed;
-  // The MPC's computation time under DelayModel::fixed: about the median
-  // solve at the 3 s horizon on this machine (amc-bench: 2.7 ms).
+  // The MPC's computation time under DelayModel::fixed: a 3 s-horizon solve
+  // with its hand-over, rounded up (amc-bench: 1.9 ms; amc-mpc's status
+  // counts the publish too).
   double fixed_delay_s = 0.003;
   // From the RT tick to the MPC and the supervisor having the state: half of
   // amc-rt-loop's 2 ms publishing poll, DDS over shared memory on top.
