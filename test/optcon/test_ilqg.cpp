@@ -273,7 +273,7 @@ TEST_CASE("the linearization's threads change nothing in the result, to the bit"
   // A new thread count between solves: a new team, the same answer.
   three.threads = 2;
   b.setSettings(three);
-  const auto& x0 = test::ballbotInitialStates()[1];
+  const auto x0 = test::ballbotInitialStates()[1];
   CHECK(a.solve(x0, 100, p.lqr.affineGain()).cost == b.solve(x0, 100, p.lqr.affineGain()).cost);
 }
 

@@ -348,8 +348,9 @@ RunResult ExperimentRunner::run(RunObserver& observer, const std::function<void(
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.speed_factor = result.wall_s > 0 ? result.simulated_s / result.wall_s : 0.0;
   result.fell = sim.fallen() || !sim.state().allFinite();
-  result.settle_s = result.fell ? -1.0 : (ever_outside ? last_far_s + rt.period_s() : 0.0);
-  if (result.fell || (ever_outside && last_far_s + rt.period_s() > result.simulated_s - 1e-9)) result.settle_s = -1.0;
+  // Settled from the tick after the last one outside, unless that was the run's last.
+  const double settled_from = ever_outside ? last_far_s + rt.period_s() : 0.0;
+  result.settle_s = !result.fell && settled_from < result.simulated_s - 1e-9 ? settled_from : -1.0;
   result.compute_s_median = median_of(compute_s);
   result.solve_wall_s_median = median_of(wall_s);
   result.final_goal_m = adaptation.settings().goal_m;
