@@ -25,6 +25,7 @@
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
+#include "amc/process/service_notifier.hpp"
 #include "amc/process/realtime.hpp"
 #include "amc/rt_loop/ballbot_fallback.hpp"
 #include "amc/rt_loop/feedback_loop.hpp"
@@ -215,14 +216,23 @@ int main(int argc, char** argv) {
     double next_status_s = 0, next_reader_s = 0;
     const std::uint64_t start_ns = process::now_ns();
     heartbeat.set_health(msg::HEALTH_OK, "ticking");
+    // READY=1 once the RT thread's first tick with a state came through;
+    // WATCHDOG=1 only while its ticks keep coming (a stalled RT thread, or
+    // this thread stuck, lets the watchdog expire).
+    process::ServiceNotifier service;
+    const std::uint64_t tick_silence_ns =
+        static_cast<std::uint64_t>(std::llround((4.0 / config.rate_hz + 0.02) * 1e9));
+    std::uint64_t last_tick_seen_ns = 0;
 
     while (!ShutdownSignal::wait_for(std::chrono::milliseconds(2))) {
       while (ring.pop(r)) {
         ++ticks_seen;
+        last_tick_seen_ns = process::now_ns();
         if (r.state_stamp_ns != 0) {
           for (int i = 0; i < NX; ++i) state_msg.x()[i] = r.x[i];
           state_msg.stamp_ns(r.state_stamp_ns);
           state_writer.write(state_msg);
+          if (!service.is_ready()) service.ready("ticking at " + std::to_string(std::lround(config.rate_hz)) + " Hz");
         }
         for (int i = 0; i < NU; ++i) input_msg.u()[i] = r.u[i];
         input_msg.stamp_ns(r.now_ns);
@@ -306,8 +316,11 @@ int main(int argc, char** argv) {
         heartbeat.set_counter("fallbacks", static_cast<double>(fallbacks));
         heartbeat.set_counter("dropped_records", static_cast<double>(dropped));
       }
-      heartbeat.maybe_publish(process::now_ns());
+      const std::uint64_t pass_ns = process::now_ns();
+      heartbeat.maybe_publish(pass_ns);
+      if (pass_ns - last_tick_seen_ns < tick_silence_ns) service.watchdog(pass_ns);
     }
+    service.stopping();
     shared.stop.store(true);
     rt.join();
     // Leave the motors off, not at the last torque.

@@ -25,6 +25,7 @@
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
+#include "amc/process/service_notifier.hpp"
 #include "amc/process/realtime.hpp"
 #include "amc/supervisor/adaptation.hpp"
 #include "amc/supervisor/supervisor_config.hpp"
@@ -169,6 +170,7 @@ int main(int argc, char** argv) {
       result_writer.write(result);
     };
 
+    process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
     while (!ShutdownSignal::requested()) {
       const std::uint64_t now = process::now_ns();
 
@@ -207,6 +209,7 @@ int main(int argc, char** argv) {
         for (int i = 0; i < Model::nx; ++i) x[i] = state.x()[static_cast<std::size_t>(i)];
         if (x.allFinite()) {
           if (task_start_ns == 0) task_start_ns = state.stamp_ns();
+          if (!service.is_ready()) service.ready("task " + task.name);
           const double t_task = static_cast<double>(static_cast<std::int64_t>(state.stamp_ns() - task_start_ns)) * 1e-9;
           if (adaptation.update(t_task, model.ballPosition(x))) publish_settings(adaptation.settings());
         }
@@ -260,8 +263,10 @@ int main(int argc, char** argv) {
       heartbeat.set_counter("faults", static_cast<double>(watchdog.faults()));
       heartbeat.set_counter("mode_commands", static_cast<double>(mode_commands));
       heartbeat.maybe_publish(now);
+      service.watchdog(now);
       process::sleep_until(now + kLoopNs);
     }
+    service.stopping();
     log::info("stopping: ", settings_published, " settings published, ", watchdog.faults(), " MPC faults, ",
               mode_commands, " mode commands");
     heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");

@@ -4,7 +4,9 @@ add_library(amc_launch
   src/launcher.cpp
   src/plan.cpp
   src/child_processes.cpp
-  src/segment_cleanup.cpp)
+  src/segment_cleanup.cpp
+  src/notify_socket.cpp
+  src/units.cpp)
 target_include_directories(amc_launch PUBLIC include)
 target_link_libraries(amc_launch PUBLIC amc_config amc_common PRIVATE amc_shm)
 

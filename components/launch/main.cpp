@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,8 +26,10 @@
 #include "amc/config/system_config.hpp"
 #include "amc/launch/child_processes.hpp"
 #include "amc/launch/launcher.hpp"
+#include "amc/launch/notify_socket.hpp"
 #include "amc/launch/plan.hpp"
 #include "amc/launch/segment_cleanup.hpp"
+#include "amc/launch/units.hpp"
 
 namespace {
 
@@ -37,15 +40,23 @@ constexpr int exit_usage = 2;  // bad arguments, a refused configuration, nothin
 void usage(FILE* out) {
   std::fputs(
       "usage: amc-launch [--config FILE] [--bin-dir DIR] [--dry-run]\n"
+      "       amc-launch [--config FILE] [--bin-dir DIR] --units DIR --unit-templates DIR --unit-config-dir PATH\n"
       "Starts the components listed in FILE's [[launch.component]] entries in order, prefixes\n"
       "their output lines with [name], restarts those that fail (restart, restart_delay_s,\n"
       "start_limit_burst, start_limit_interval_s) and on SIGINT, SIGTERM or SIGHUP stops them in\n"
       "reverse order: SIGTERM, then SIGKILL after stop_timeout_s. A second signal kills at once.\n"
       "Then it removes the robot's shared-memory segments whose writers are gone.\n"
+      "Like systemd it hands each child NOTIFY_SOCKET (and WATCHDOG_USEC with watchdog_s): a\n"
+      "type = \"notify\" component is up at its READY=1, and one whose WATCHDOG=1 is late is\n"
+      "aborted (SIGABRT, SIGKILL after stop_timeout_s) and restarted by its policy.\n"
       "\n"
       "  --config FILE  the system configuration (default: config/system.toml in the current directory)\n"
       "  --bin-dir DIR  where relative executables are found (default: the directory of amc-launch)\n"
       "  --dry-run      print what would start, in order, and exit\n"
+      "  --units DIR    write the systemd units of FILE's components into DIR and exit: <executable>@.service\n"
+      "                 per component (instanced by robot) and amc.target, from the templates in\n"
+      "                 --unit-templates (deploy/systemd) with the settings of FILE; ExecStart= runs the\n"
+      "                 executables in --bin-dir with {config_dir} = --unit-config-dir (e.g. /etc/amc/%i)\n"
       "  --help         this text\n"
       "\n"
       "exit status: 0 after a requested stop or when every component ended cleanly;\n"
@@ -93,9 +104,18 @@ void print_plan(const std::string& config_file, const std::string& robot, const 
                             ? "at most " + std::to_string(c.start_limit_burst) + " starts in " +
                                   seconds_text(c.start_limit_interval)
                             : "no start limit";
-    std::printf("   restart %s after %s, %s; the next starts %s after it\n",
-                std::string(policy_text(c.restart)).c_str(), seconds_text(c.restart_delay).c_str(),
-                limit.c_str(), seconds_text(c.start_delay).c_str());
+    const std::string ready = c.notify ? "at its READY=1 (within " + seconds_text(c.start_timeout) + ")"
+                                       : seconds_text(c.start_delay) + " after it";
+    std::printf("   restart %s after %s, %s; the next starts %s\n", std::string(policy_text(c.restart)).c_str(),
+                seconds_text(c.restart_delay).c_str(), limit.c_str(), ready.c_str());
+    if (c.watchdog > Duration::zero() || !c.cpu_affinity.empty()) {
+      std::string cpus;
+      for (const int cpu : c.cpu_affinity) cpus.append(cpus.empty() ? "" : " ").append(std::to_string(cpu));
+      std::printf("   %s%s%s\n",
+                  c.watchdog > Duration::zero() ? ("watchdog " + seconds_text(c.watchdog)).c_str() : "",
+                  c.watchdog > Duration::zero() && !cpus.empty() ? ", " : "",
+                  cpus.empty() ? "" : ("on CPUs " + cpus).c_str());
+    }
   }
   std::printf("stop: reverse order, SIGTERM, SIGKILL after %s\n", seconds_text(plan.stop_timeout).c_str());
 }
@@ -118,6 +138,39 @@ void reap(ChildProcesses& children, Launcher& launcher) {
   }
 }
 
+int write_units(const amc::config::SystemConfig& config, const std::filesystem::path& dir,
+                const std::filesystem::path& templates, const std::string& config_dir,
+                const std::filesystem::path& bin_dir) {
+  if (dir.empty() || templates.empty() || config_dir.empty()) {
+    amc::log::error("--units, --unit-templates and --unit-config-dir go together");
+    return exit_usage;
+  }
+  if (config.launch.components.empty()) {
+    amc::log::error("no [[launch.component]] entries: no units to write");
+    return exit_usage;
+  }
+  std::vector<UnitFile> units;
+  try {
+    units = make_units(config, {templates, bin_dir, config_dir});
+  } catch (const std::exception& e) {
+    amc::log::error(e.what());
+    return exit_usage;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  for (const UnitFile& u : units) {
+    const std::filesystem::path file = dir / u.name;
+    std::FILE* out = std::fopen(file.c_str(), "w");
+    const bool ok = out != nullptr && std::fwrite(u.text.data(), 1, u.text.size(), out) == u.text.size();
+    if ((out != nullptr && std::fclose(out) != 0) || !ok) {
+      amc::log::error(file.string(), ": cannot write: ", std::strerror(errno));
+      return 1;
+    }
+    std::printf("%s\n", file.c_str());
+  }
+  return 0;
+}
+
 void report_cleanup(const std::string& robot) {
   const SegmentCleanup cleanup = remove_stale_segments(robot);
   for (const std::string& name : cleanup.removed) amc::log::info("removed stale shared-memory segment ", name);
@@ -135,6 +188,8 @@ int main(int argc, char** argv) {
   std::string config_file = "config/system.toml";
   std::filesystem::path bin_dir;
   bool dry_run = false;
+  std::filesystem::path units_dir, unit_templates;
+  std::string unit_config_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -147,9 +202,16 @@ int main(int argc, char** argv) {
       config_file = argv[++i];
     } else if (arg == "--bin-dir" && i + 1 < argc) {
       bin_dir = argv[++i];
+    } else if (arg == "--units" && i + 1 < argc) {
+      units_dir = argv[++i];
+    } else if (arg == "--unit-templates" && i + 1 < argc) {
+      unit_templates = argv[++i];
+    } else if (arg == "--unit-config-dir" && i + 1 < argc) {
+      unit_config_dir = argv[++i];
     } else {
-      std::fprintf(stderr, "amc-launch: %s '%s'\n",
-                   arg == "--config" || arg == "--bin-dir" ? "missing value for" : "unknown argument", argv[i]);
+      const bool takes_value = arg == "--config" || arg == "--bin-dir" || arg == "--units" ||
+                               arg == "--unit-templates" || arg == "--unit-config-dir";
+      std::fprintf(stderr, "amc-launch: %s '%s'\n", takes_value ? "missing value for" : "unknown argument", argv[i]);
       usage(stderr);
       return exit_usage;
     }
@@ -165,6 +227,9 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   amc::log::set_level(config.log.level);
+  if (!units_dir.empty() || !unit_templates.empty() || !unit_config_dir.empty()) {
+    return write_units(config, units_dir, unit_templates, unit_config_dir, bin_dir);
+  }
   const LaunchPlan plan = make_plan(config.launch, bin_dir, config_file);
   if (plan.components.empty()) {
     amc::log::error(config_file, ": no [[launch.component]] entries: nothing to launch");
@@ -197,7 +262,15 @@ int main(int argc, char** argv) {
   ::signal(SIGPIPE, SIG_IGN);
   ::signal(SIGCHLD, SIG_DFL);
 
-  ChildProcesses children;
+  // Every child reports READY=1 / WATCHDOG=1 here, as to systemd.
+  std::unique_ptr<NotifySocket> notify;
+  try {
+    notify = std::make_unique<NotifySocket>();
+  } catch (const std::exception& e) {
+    amc::log::error(e.what());
+    return exit_usage;
+  }
+  ChildProcesses children(STDOUT_FILENO, STDERR_FILENO, notify->address());
   Launcher launcher(plan, children);
   launcher.start(Clock::now());
 
@@ -205,14 +278,23 @@ int main(int argc, char** argv) {
   while (!launcher.done()) {
     fds.clear();
     fds.push_back(pollfd{sigfd, POLLIN, 0});
+    fds.push_back(pollfd{notify->fd(), POLLIN, 0});
     children.append_poll_fds(fds);
     const int n = ::poll(fds.data(), fds.size(), poll_timeout_ms(launcher.next_deadline(), Clock::now()));
     if (n < 0 && errno != EINTR) {
       amc::log::error("poll: ", std::strerror(errno), "; stopping");
       launcher.request_stop(Clock::now());
     }
-    for (std::size_t i = 1; i < fds.size(); ++i) {
+    for (std::size_t i = 2; i < fds.size(); ++i) {
       if (fds[i].revents != 0) children.read_from(fds[i].fd);
+    }
+    if (fds[1].revents & POLLIN) {
+      NotifySocket::Message m;
+      while (notify->receive(m)) {
+        if (!launcher.on_notify(m.pid, m.text, Clock::now())) {
+          amc::log::debug("notify message from pid ", m.pid, ", none of the components: ignored");
+        }
+      }
     }
     if (fds[0].revents & POLLIN) {
       signalfd_siginfo info{};

@@ -35,6 +35,7 @@
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
+#include "amc/process/service_notifier.hpp"
 #include "amc/process/realtime.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
@@ -170,6 +171,7 @@ int main(int argc, char** argv) {
     auto settings_reader = participant.latest_reader(amc::dds::topics::mpc_settings);
     process::StatusPublisher heartbeat(participant, "mpc");
     heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
+    process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
 
     log::info("solving for ball at (", goal_x, ", ", goal_y, ") m: horizon ", mpc.horizon(), " s in ", mpc.steps(),
               " steps, ", config.ilqg.iterations, " iLQG iterations, prediction ",
@@ -256,6 +258,8 @@ int main(int argc, char** argv) {
           Model::State x;
           for (int i = 0; i < NX; ++i) x[i] = state.x()[static_cast<std::size_t>(i)];
           mpc.feedState(state.stamp_ns(), x);
+          // Participant up, segment mapped, a state to solve from: ready.
+          service.ready("solving");
           if (state.stamp_ns() > last_solved_stamp) {
             x_new = x;
             new_stamp = state.stamp_ns();
@@ -329,8 +333,10 @@ int main(int argc, char** argv) {
         next_log_ns = now + kLogPeriodNs;
       }
       heartbeat.maybe_publish(now);
+      service.watchdog(now);  // a stall (or a hang in a solve) stops it
       if (!solving) process::sleep_until(now + kPollNs);  // after a solve, look again at once
     }
+    service.stopping();
     log::info("stopping after ", solves, " solves (", failures, " failed)");
     heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
     heartbeat.maybe_publish(process::now_ns(), true);

@@ -1,5 +1,8 @@
 # What the process shells share: command line with --help, DDS settings and
-# the ComponentStatus heartbeat, absolute-deadline sleeps and RT scheduling.
-add_library(amc_process src/command_line.cpp src/realtime.cpp src/node.cpp)
+# the ComponentStatus heartbeat, absolute-deadline sleeps and RT scheduling,
+# the systemd notify protocol (libsystemd's sd_notify).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(amc_process src/command_line.cpp src/realtime.cpp src/node.cpp src/service_notifier.cpp)
 target_include_directories(amc_process PUBLIC include)
-target_link_libraries(amc_process PUBLIC amc_dds amc_config amc_common)
+target_link_libraries(amc_process PUBLIC amc_dds amc_config amc_common PRIVATE PkgConfig::LIBSYSTEMD)

@@ -25,6 +25,7 @@
 #include "amc/model/robot_file.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
+#include "amc/process/service_notifier.hpp"
 #include "amc/process/realtime.hpp"
 #include "amc/shm/hardware_port.hpp"
 #include "amc/sim/scenario.hpp"
@@ -149,6 +150,9 @@ int main(int argc, char** argv) {
       log::info(what.str());
     }
     heartbeat.set_health(msg::HEALTH_OK, scenario.name.empty() ? "running" : "running " + scenario.name);
+    // The port exists and holds the first state, the participant is up: the RT loop may start.
+    process::ServiceNotifier service;
+    service.ready(scenario.name.empty() ? "simulating" : "simulating " + scenario.name);
 
     std::size_t next_push = 0;
     std::uint64_t catch_up_steps = 0, skips = 0, skipped_steps = 0, pushes = 0;
@@ -222,7 +226,9 @@ int main(int argc, char** argv) {
         heartbeat.set_counter("tilt_rad", sim.tilt_rad());
         heartbeat.maybe_publish(valid_ns);
       }
+      service.watchdog(now);
     }
+    service.stopping();
     log::info("stopped at t = ", sim.time_s(), " s after ", sim.steps(), " steps: ", catch_up_steps,
               " made up late, ", skipped_steps, " skipped (", skips, " times), ", pushes, " pushes, ",
               sim.fallen() ? "fallen" : "upright", "; signal ", ShutdownSignal::signal_number());

@@ -137,6 +137,10 @@ TEST_CASE("a [launch] table loads every key exactly, and defaults for the rest",
   CHECK(sim.start_limit_burst == 3);
   CHECK(sim.start_limit_interval_s == 0.0);
   CHECK(sim.start_delay_s == 1.0);
+  CHECK(sim.type == ServiceType::notify);
+  CHECK(sim.start_timeout_s == 20.0);
+  CHECK(sim.watchdog_s == 1.5);
+  CHECK(sim.cpu_affinity == std::vector<int>{2, 3});
   const LaunchComponentConfig& rt = c.launch.components[1];
   CHECK(rt.name == "rt_loop");
   // Kept as written: amc-launch resolves it against its bin dir, not this file's directory.
@@ -147,6 +151,10 @@ TEST_CASE("a [launch] table loads every key exactly, and defaults for the rest",
   CHECK(rt.start_limit_burst == 5);
   CHECK(rt.start_limit_interval_s == 10.0);
   CHECK(rt.start_delay_s == 0.0);
+  CHECK(rt.type == ServiceType::simple);
+  CHECK(rt.start_timeout_s == 10.0);
+  CHECK(rt.watchdog_s == 0.0);
+  CHECK(rt.cpu_affinity.empty());
 }
 
 TEST_CASE("an empty [launch] table takes the defaults", "[config][system][launch]") {
@@ -202,6 +210,14 @@ TEST_CASE("[launch] values outside their ranges and character sets are refused",
         "s.toml:8:17: launch.component[0].start_delay_s: must be in [0, 3600], got 3600.5");
   CHECK(error(entry + "start_limit_interval_s = -inf\n") ==
         "s.toml:8:26: launch.component[0].start_limit_interval_s: must be in [0, 86400], got -inf");
+  CHECK(error(entry + "type = 'forking'\n") ==
+        "s.toml:8:8: launch.component[0].type: must be one of \"simple\", \"notify\", got \"forking\"");
+  CHECK(error(entry + "watchdog_s = 0.0005\n") ==
+        "s.toml:8:14: launch.component[0].watchdog_s: must be 0 (no watchdog) or at least 0.001 s");
+  CHECK(error(entry + "start_timeout_s = 0\n") ==
+        "s.toml:8:19: launch.component[0].start_timeout_s: must be in (0, 3600], got 0");
+  CHECK(error(entry + "cpu_affinity = [0, 1024]\n") ==
+        "s.toml:8:20: launch.component[0].cpu_affinity[1]: must be in [0, 1023], got 1024");
   CHECK(error(entry + "start_limit_burst = 1.5\n") ==
         "s.toml:8:21: launch.component[0].start_limit_burst: expected an integer, got a floating-point number");
   CHECK(error("[[launch.component]]\nname = ''\nexecutable = 'x'\n") ==

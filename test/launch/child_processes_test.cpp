@@ -165,3 +165,43 @@ TEST_CASE("drain() relays a finished child's last output without waiting", "[lau
   CHECK(out.text() == "[brief] last words\n[brief] tail\n");
   CHECK(children.open_pipes() == 0);  // both pipes were at their end
 }
+
+TEST_CASE("a child gets NOTIFY_SOCKET, and WATCHDOG_USEC with its own pid only when it has a watchdog",
+          "[launch][process]") {
+  ::setenv("WATCHDOG_USEC", "7", 1);  // the launcher's own (from a manager above it) is not passed on
+  Capture out, err;
+  ChildProcesses children(out.fd, err.fd, "@amc-launch/test/0");
+  const char* script = "echo \"socket=${NOTIFY_SOCKET-unset} usec=${WATCHDOG_USEC-unset} pid=${WATCHDOG_PID-unset} self=$$\"";
+  const ProcessSpawner::Result plain = children.spawn(shell("plain", script));
+  ComponentSpec watched = shell("watched", script);
+  watched.watchdog = std::chrono::milliseconds(1500);
+  const ProcessSpawner::Result w = children.spawn(watched);
+  ::unsetenv("WATCHDOG_USEC");
+  REQUIRE(plain.pid > 0);
+  REQUIRE(w.pid > 0);
+  relay_to_end(children);
+  wait_for(plain.pid);
+  wait_for(w.pid);
+  const std::string text = out.text();
+  CHECK(text.find("[plain] socket=@amc-launch/test/0 usec=unset pid=unset self=" + std::to_string(plain.pid) + "\n") !=
+        std::string::npos);
+  CHECK(text.find("[watched] socket=@amc-launch/test/0 usec=1500000 pid=" + std::to_string(w.pid) +
+                  " self=" + std::to_string(w.pid) + "\n") != std::string::npos);
+}
+
+TEST_CASE("a child runs on the CPUs of its cpu_affinity", "[launch][process]") {
+  Capture out, err;
+  ChildProcesses children(out.fd, err.fd);
+  ComponentSpec s = shell("pinned", "grep Cpus_allowed_list /proc/self/status");
+  s.cpu_affinity = {0};
+  const ProcessSpawner::Result r = children.spawn(s);
+  REQUIRE(r.pid > 0);
+  relay_to_end(children);
+  wait_for(r.pid);
+  CHECK(out.text().find("Cpus_allowed_list:\t0\n") != std::string::npos);
+
+  s.cpu_affinity = {1023};  // no such CPU here: the spawn says why
+  const ProcessSpawner::Result bad = children.spawn(s);
+  CHECK(bad.pid <= 0);
+  CHECK(bad.error.find("cannot set its CPU affinity") != std::string::npos);
+}

@@ -8,6 +8,8 @@
 //                      signal leaves it behind with this (then dead) process as writer
 //   --exit-after S     exit after S seconds (default: run until a signal ends it)
 //   --exit-code N      the exit status then (default 0)
+//   --ready-after S    send READY=1 (sd_notify) S seconds after the start
+//   --watchdog-for S   send WATCHDOG=1 (as the watchdog asks) for S seconds after READY=1, then hang silently
 // Prints "ready pid=<pid>" on stdout once set up.
 #include <fcntl.h>
 #include <signal.h>
@@ -21,10 +23,12 @@
 #include <string>
 #include <thread>
 
+#include "amc/process/realtime.hpp"
+#include "amc/process/service_notifier.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
 int main(int argc, char** argv) {
-  double exit_after = -1;
+  double exit_after = -1, ready_after = -1, watchdog_for = -1;
   int exit_code = 0;
   std::string partial;
   std::unique_ptr<amc::shm::GainScheduleWriter> gains;
@@ -56,6 +60,10 @@ int main(int argc, char** argv) {
                                                             amc::shm::Permissions{}, false);
     } else if (arg == "--exit-after") {
       exit_after = std::atof(argv[++i]);
+    } else if (arg == "--ready-after") {
+      ready_after = std::atof(argv[++i]);
+    } else if (arg == "--watchdog-for") {
+      watchdog_for = std::atof(argv[++i]);
     } else if (arg == "--exit-code") {
       exit_code = std::atoi(argv[++i]);
     } else {
@@ -66,8 +74,19 @@ int main(int argc, char** argv) {
   // Stdout is a pipe: flush so the launcher sees the lines now, not at exit.
   std::printf("ready pid=%d\n%s", static_cast<int>(::getpid()), partial.c_str());
   std::fflush(stdout);
+  amc::process::ServiceNotifier service;
+  const std::uint64_t start_ns = amc::process::now_ns();
+  std::uint64_t ready_ns = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(exit_after);
   while (exit_after < 0 || std::chrono::steady_clock::now() < until) {
+    const std::uint64_t now = amc::process::now_ns();
+    if (ready_after >= 0 && !service.is_ready() && now - start_ns >= static_cast<std::uint64_t>(ready_after * 1e9)) {
+      service.ready("test child up");
+      ready_ns = now;
+    }
+    if (service.is_ready() && (watchdog_for < 0 || now - ready_ns < static_cast<std::uint64_t>(watchdog_for * 1e9))) {
+      service.watchdog(now);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::fflush(stdout);

@@ -256,6 +256,60 @@ executable = "test_launch_child"
   for (const int pid : {pids["crasher"][1], pids["steady"][0]}) CHECK(::kill(pid, 0) == -1);
 }
 
+TEST_CASE("amc-launch starts the next component at READY=1 and restarts one whose watchdog expires",
+          "[launch][process]") {
+  TempDir dir;
+  const fs::path config = write_config(dir, unique_robot("launchnotify"), R"(
+[[launch.component]]
+name = "slow"
+executable = "test_launch_child"
+args = ["--ready-after", "0.8"]
+type = "notify"
+
+[[launch.component]]
+name = "hanging"
+executable = "test_launch_child"
+args = ["--ready-after", "0", "--watchdog-for", "1"]
+type = "notify"
+watchdog_s = 0.5
+restart_delay_s = 0.1
+)");
+  Launch launch(dir, {"--config", config.string()});
+  REQUIRE(launch.wait_for(false, {"slow (pid", ") ready after"}));
+  REQUIRE(launch.wait_for(false, {"hanging (pid", "watchdog expired (no WATCHDOG=1 for 0.5 s)"}));
+  REQUIRE(launch.wait_for(true, {"[hanging] ready pid="}));
+  // The restarted one is started again; wait for its second start.
+  const auto deadline = std::chrono::steady_clock::now() + patience;
+  while (launch.started()["hanging"].size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(50ms);
+  }
+  auto pids = launch.started();
+  REQUIRE(pids["hanging"].size() >= 2);
+  REQUIRE(pids["slow"].size() == 1);
+  const std::string err = launch.err();
+  // "hanging" started only once "slow" said READY=1, 0.8 s after its start.
+  const std::size_t slow_ready = err.find("slow (pid " + std::to_string(pids["slow"][0]) + ") ready after");
+  const std::size_t hanging_start = err.find("started hanging (pid");
+  REQUIRE(slow_ready != std::string::npos);
+  REQUIRE(hanging_start != std::string::npos);
+  CHECK(slow_ready < hanging_start);
+  const std::smatch m = [&] {
+    std::smatch r;
+    static const std::regex ready(R"(slow \(pid \d+\) ready after ([0-9.]+) s)");
+    std::regex_search(err, r, ready);
+    return r;
+  }();
+  REQUIRE(m.size() == 2);
+  CHECK(std::stod(m[1].str()) >= 0.8);
+  CHECK(has(err, "hanging (pid " + std::to_string(pids["hanging"][0]) + ") failed: signal 6 (SIGABRT)"));
+  CHECK(has(err, "restarting hanging in 0.1 s (restart = on-failure)"));
+  CHECK(::kill(pids["slow"][0], 0) == 0);  // the other keeps running
+
+  REQUIRE(::kill(launch.pid, SIGTERM) == 0);
+  const std::optional<int> status = launch.wait_exit(stop_bound + 1s);
+  REQUIRE(status.has_value());
+}
+
 TEST_CASE("the children die with a launcher that is killed outright", "[launch][process]") {
   TempDir dir;
   const fs::path config = write_config(dir, unique_robot("launchkill"), R"(

@@ -340,3 +340,131 @@ TEST_CASE("command lines quote what a shell would split", "[launch][launcher]") 
   s.args = {"--rate", "200", "two words", "", "it's", "a=b,c"};
   CHECK(command_line(s) == "/opt/amc/bin/x --rate 200 'two words' '' 'it'\\''s' a=b,c");
 }
+
+TEST_CASE("a notify component is ready at its READY=1, not before, and holds the next one", "[launch][launcher]") {
+  auto a = spec("a");
+  a.notify = true;
+  a.start_delay = 1s;  // ignored: notify waits for READY=1 alone
+  Fixture f({a, spec("b")});
+  f.launcher.start(t0);
+  CHECK(f.launcher.next_deadline() == t0 + 10s);  // the start timeout
+  f.launcher.advance(t0 + 5s);
+  CHECK(f.spawner.spawned == std::vector<std::string>{"a"});
+  CHECK(f.state("a") == State::starting);
+
+  CHECK_FALSE(f.launcher.on_notify(f.pid("a") + 1000, "READY=1", t0 + 5s));  // a stranger is ignored
+  REQUIRE(f.launcher.on_notify(f.pid("a"), "STATUS=ticking\nWATCHDOG=1", t0 + 5s));
+  f.launcher.advance(t0 + 5s);
+  CHECK(f.state("a") == State::starting);  // STATUS and WATCHDOG are not READY
+  CHECK(f.launcher.component("a").status == "ticking");
+
+  REQUIRE(f.launcher.on_notify(f.pid("a"), "READY=1\nSTATUS=solving", t0 + 6s));
+  f.launcher.advance(t0 + 6s);
+  CHECK(f.state("a") == State::running);
+  CHECK(f.launcher.component("a").status == "solving");
+  CHECK(f.spawner.spawned == std::vector<std::string>{"a", "b"});
+  CHECK(f.spawner.signals.empty());
+}
+
+TEST_CASE("no READY=1 within start_timeout: SIGABRT, SIGKILL, a failed start that is restarted", "[launch][launcher]") {
+  auto a = spec("a");
+  a.notify = true;
+  a.start_timeout = 3s;
+  Fixture f({a, spec("b")}, 2s);
+  f.launcher.start(t0);
+  const int first = f.pid("a");
+  f.launcher.advance(t0 + 2999ms);
+  CHECK(f.spawner.signals.empty());
+  f.launcher.advance(t0 + 3s);
+  REQUIRE(f.spawner.signals == std::vector<std::pair<int, int>>{{first, SIGABRT}});
+  CHECK(f.state("a") == State::aborting);
+  CHECK(f.launcher.next_deadline() == t0 + 5s);
+  f.launcher.advance(t0 + 5s);  // it ignored SIGABRT
+  CHECK(f.spawner.signals.back() == std::pair<int, int>{first, SIGKILL});
+  REQUIRE(f.launcher.on_exit(first, ExitStatus::killed(SIGKILL), t0 + 5100ms));
+  CHECK(f.state("a") == State::restart_wait);
+  CHECK(f.launcher.component("a").watchdog_expiries == 1);
+  f.launcher.advance(t0 + 5600ms);
+  CHECK(f.spawner.spawned == std::vector<std::string>{"a", "a"});  // b still waits for a's READY=1
+}
+
+TEST_CASE("a late WATCHDOG=1 aborts the component, which then counts as failed and restarts", "[launch][launcher]") {
+  auto mpc = spec("mpc");
+  mpc.notify = true;
+  mpc.watchdog = 1s;
+  Fixture f({mpc});
+  f.launcher.start(t0);
+  const int first = f.pid("mpc");
+  // The watchdog runs from READY=1: a slow start is the start timeout's business.
+  f.launcher.advance(t0 + 4s);
+  CHECK(f.spawner.signals.empty());
+  REQUIRE(f.launcher.on_notify(first, "READY=1", t0 + 4s));
+  f.launcher.advance(t0 + 4s);
+  CHECK(f.launcher.next_deadline() == t0 + 5s);
+  for (int i = 1; i <= 5; ++i) {  // WATCHDOG=1 every 0.5 s keeps it alive
+    f.launcher.on_notify(first, "WATCHDOG=1", t0 + 4s + i * 500ms);
+    f.launcher.advance(t0 + 4s + i * 500ms);
+  }
+  CHECK(f.spawner.signals.empty());
+  CHECK(f.launcher.next_deadline() == t0 + 7500ms);
+  f.launcher.advance(t0 + 7499ms);
+  CHECK(f.spawner.signals.empty());
+  f.launcher.advance(t0 + 7500ms);
+  REQUIRE(f.spawner.signals == std::vector<std::pair<int, int>>{{first, SIGABRT}});
+
+  SECTION("dies of SIGABRT") {
+    REQUIRE(f.launcher.on_exit(first, ExitStatus::killed(SIGABRT), t0 + 7600ms));
+  }
+  SECTION("even a clean exit after SIGABRT is a failure") {
+    REQUIRE(f.launcher.on_exit(first, ExitStatus::exited(0), t0 + 7600ms));
+  }
+  CHECK(f.state("mpc") == State::restart_wait);
+  f.launcher.advance(t0 + 8100ms);
+  CHECK(f.spawner.spawned.size() == 2);
+  const int second = f.pid("mpc");
+  // The new process's watchdog waits for its own READY=1.
+  f.launcher.advance(t0 + 9500ms);
+  CHECK(f.spawner.signals.size() == 1);
+  CHECK_FALSE(f.launcher.on_notify(first, "WATCHDOG=1", t0 + 9500ms));  // the old pid is nobody now
+  f.launcher.on_notify(second, "READY=1", t0 + 9500ms);
+  f.launcher.advance(t0 + 10499ms);
+  CHECK(f.spawner.signals.size() == 1);
+  f.launcher.advance(t0 + 10500ms);
+  CHECK(f.spawner.signals.back() == std::pair<int, int>{second, SIGABRT});
+}
+
+TEST_CASE("a simple component's watchdog runs from its start, and WATCHDOG=trigger fires it", "[launch][launcher]") {
+  auto sim = spec("sim");
+  sim.watchdog = 2s;
+  Fixture f({sim});
+  f.launcher.start(t0);
+  CHECK(f.launcher.next_deadline() == t0 + 2s);
+
+  SECTION("silent") {
+    f.launcher.advance(t0 + 2s);
+  }
+  SECTION("trigger") {
+    f.launcher.advance(t0 + 1s);
+    CHECK(f.spawner.signals.empty());
+    f.launcher.on_notify(f.pid("sim"), "WATCHDOG=trigger", t0 + 1s);
+    f.launcher.advance(t0 + 1s);
+  }
+  CHECK(f.spawner.signals == std::vector<std::pair<int, int>>{{f.pid("sim"), SIGABRT}});
+}
+
+TEST_CASE("a stop request waits for a component being aborted, then stops the rest", "[launch][launcher]") {
+  auto a = spec("a");
+  auto b = spec("b");
+  b.watchdog = 1s;
+  Fixture f({a, b}, 2s);
+  f.launcher.start(t0);
+  f.launcher.advance(t0 + 1s);
+  REQUIRE(f.state("b") == State::aborting);
+  f.launcher.request_stop(t0 + 1500ms);
+  CHECK(f.spawner.signals.size() == 1);  // a waits: b goes first, and is on its way out
+  f.launcher.advance(t0 + 3s);           // b's SIGKILL after the stop timeout
+  CHECK(f.spawner.signals.back() == std::pair<int, int>{f.pid("b"), SIGKILL});
+  f.launcher.on_exit(f.pid("b"), ExitStatus::killed(SIGKILL), t0 + 3100ms);
+  CHECK(f.state("b") == State::stopped);
+  CHECK(f.spawner.signals.back() == std::pair<int, int>{f.pid("a"), SIGTERM});
+}

@@ -57,6 +57,15 @@ LaunchComponentConfig read_launch_component(TableReader& entry) {
   c.start_limit_interval_s =
       entry.optional<double>("start_limit_interval_s", 10.0, in_range(0.0, max_interval_s));
   c.start_delay_s = entry.optional<double>("start_delay_s", 0.0, in_range(0.0, max_delay_s));
+  c.type = entry.optional<std::string>("type", "simple", one_of({"simple", "notify"})) == "notify"
+               ? ServiceType::notify
+               : ServiceType::simple;
+  c.start_timeout_s = entry.optional<double>("start_timeout_s", 10.0,
+                                             in_range(0.0, max_delay_s, Bound::exclusive, Bound::inclusive));
+  // systemd counts WatchdogSec= in microseconds; below a millisecond is a typo.
+  c.watchdog_s = entry.optional<double>("watchdog_s", 0.0, in_range(0.0, max_delay_s));
+  if (c.watchdog_s > 0 && c.watchdog_s < 0.001) entry.fail("watchdog_s", "must be 0 (no watchdog) or at least 0.001 s");
+  c.cpu_affinity = entry.optional_array<int>("cpu_affinity", {}, Length::any(), in_range(0, 1023));
   return c;
 }
 

@@ -1,12 +1,15 @@
 #include "amc/launch/child_processes.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 
 #include <cerrno>
 #include <cstring>
+
+extern char** environ;
 
 namespace amc::launch {
 
@@ -28,10 +31,35 @@ void close_quietly(int fd) {
   if (fd >= 0) ::close(fd);
 }
 
+// What the child reports through the status pipe when it cannot exec.
+struct ChildFailure {
+  enum Stage : int { stdio, affinity, exec } stage;
+  int error;
+};
+
+[[noreturn]] void child_failed(int status_fd, ChildFailure::Stage stage) {
+  const ChildFailure f{stage, errno};
+  write_all(status_fd, reinterpret_cast<const char*>(&f), sizeof f);
+  ::_exit(127);
+}
+
+// "WATCHDOG_PID=<pid>" into a buffer prepared before fork(): no allocation.
+void write_pid(char* digits_at, pid_t pid) {
+  char reversed[24];
+  int n = 0;
+  do {
+    reversed[n++] = static_cast<char>('0' + pid % 10);
+    pid /= 10;
+  } while (pid > 0);
+  while (n > 0) *digits_at++ = reversed[--n];
+  *digits_at = '\0';
+}
+
 // Only async-signal-safe calls from here to exec: the child of fork() of a
 // process that may have other threads must not allocate or take locks.
 [[noreturn]] void exec_child(pid_t parent, int devnull, int out, int err, int status_fd, const char* path,
-                             char* const argv[]) {
+                             char* const argv[], char* const envp[], char* watchdog_pid_digits,
+                             const cpu_set_t* affinity) {
   ::setpgid(0, 0);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   // The launcher may have died between fork() and prctl(): then no signal comes.
@@ -46,19 +74,21 @@ void close_quietly(int fd) {
   sigemptyset(&dfl.sa_mask);
   for (const int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGCHLD}) ::sigaction(sig, &dfl, nullptr);
   if (::dup2(devnull, STDIN_FILENO) < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(err, STDERR_FILENO) < 0) {
-    const int e = errno;
-    write_all(status_fd, reinterpret_cast<const char*>(&e), sizeof e);
-    ::_exit(127);
+    child_failed(status_fd, ChildFailure::stdio);
   }
-  ::execv(path, argv);
-  const int e = errno;
-  write_all(status_fd, reinterpret_cast<const char*>(&e), sizeof e);
-  ::_exit(127);
+  // The watchdog is this process's (sd_watchdog_enabled checks WATCHDOG_PID).
+  if (watchdog_pid_digits != nullptr) write_pid(watchdog_pid_digits, ::getpid());
+  if (affinity != nullptr && ::sched_setaffinity(0, sizeof *affinity, affinity) != 0) {
+    child_failed(status_fd, ChildFailure::affinity);
+  }
+  ::execve(path, argv, envp);
+  child_failed(status_fd, ChildFailure::exec);
 }
 
 }  // namespace
 
-ChildProcesses::ChildProcesses(int out_fd, int err_fd) : out_fd_(out_fd), err_fd_(err_fd) {}
+ChildProcesses::ChildProcesses(int out_fd, int err_fd, std::string notify_socket)
+    : out_fd_(out_fd), err_fd_(err_fd), notify_socket_(std::move(notify_socket)) {}
 
 ChildProcesses::~ChildProcesses() {
   for (const Stream& s : streams_) ::close(s.fd);
@@ -76,6 +106,36 @@ ProcessSpawner::Result ChildProcesses::spawn(const ComponentSpec& spec) {
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
 
+  // The launcher's environment without a service manager's variables of its
+  // own (amc-launch under systemd), then this child's.
+  std::vector<std::string> env;
+  for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
+    const std::string_view var(*e);
+    if (var.starts_with("NOTIFY_SOCKET=") || var.starts_with("WATCHDOG_USEC=") || var.starts_with("WATCHDOG_PID=")) {
+      continue;
+    }
+    env.emplace_back(var);
+  }
+  std::size_t watchdog_pid_index = std::string::npos;  // none unless a watchdog is set
+  if (!notify_socket_.empty()) {
+    env.push_back("NOTIFY_SOCKET=" + notify_socket_);
+    if (spec.watchdog > Duration::zero()) {
+      const auto usec = std::chrono::duration_cast<std::chrono::microseconds>(spec.watchdog).count();
+      env.push_back("WATCHDOG_USEC=" + std::to_string(usec));
+      watchdog_pid_index = env.size();
+      env.push_back("WATCHDOG_PID=" + std::string(24, '0'));  // the child writes its pid here
+    }
+  }
+  std::vector<char*> envp;
+  envp.reserve(env.size() + 1);
+  for (std::string& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  char* watchdog_pid_digits =
+      watchdog_pid_index < env.size() ? env[watchdog_pid_index].data() + std::strlen("WATCHDOG_PID=") : nullptr;
+  cpu_set_t affinity;
+  CPU_ZERO(&affinity);
+  for (const int cpu : spec.cpu_affinity) CPU_SET(cpu, &affinity);
+
   int out[2] = {-1, -1}, err[2] = {-1, -1}, status[2] = {-1, -1};
   const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   auto close_all = [&] {
@@ -90,7 +150,10 @@ ProcessSpawner::Result ChildProcesses::spawn(const ComponentSpec& spec) {
 
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid == 0) exec_child(parent, devnull, out[1], err[1], status[1], path.c_str(), argv.data());
+  if (pid == 0) {
+    exec_child(parent, devnull, out[1], err[1], status[1], path.c_str(), argv.data(), envp.data(),
+               watchdog_pid_digits, spec.cpu_affinity.empty() ? nullptr : &affinity);
+  }
   if (pid < 0) {
     const std::string reason = std::strerror(errno);
     close_all();
@@ -104,17 +167,24 @@ ProcessSpawner::Result ChildProcesses::spawn(const ComponentSpec& spec) {
     *fd = -1;
   }
 
-  // The status pipe closes on a successful exec (O_CLOEXEC) or carries errno.
-  int exec_errno = 0;
+  // The status pipe closes on a successful exec (O_CLOEXEC) or says what failed.
+  ChildFailure failure{};
   ssize_t n = 0;
   do {
-    n = ::read(status[0], &exec_errno, sizeof exec_errno);
+    n = ::read(status[0], &failure, sizeof failure);
   } while (n < 0 && errno == EINTR);
-  if (n == static_cast<ssize_t>(sizeof exec_errno)) {
+  if (n == static_cast<ssize_t>(sizeof failure)) {
     while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
     }
     close_all();
-    return {-1, "cannot execute " + path + ": " + std::strerror(exec_errno)};
+    switch (failure.stage) {
+      case ChildFailure::affinity:
+        return {-1, "cannot set its CPU affinity (cpu_affinity): " + std::string(std::strerror(failure.error))};
+      case ChildFailure::stdio:
+        return {-1, "cannot connect its standard streams: " + std::string(std::strerror(failure.error))};
+      case ChildFailure::exec: break;
+    }
+    return {-1, "cannot execute " + path + ": " + std::strerror(failure.error)};
   }
   ::close(status[0]);
   ::close(devnull);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -15,6 +16,12 @@ namespace amc::launch {
 namespace {
 
 double seconds(Duration d) { return std::chrono::duration<double>(d).count(); }
+
+std::string seconds_text(Duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", seconds(d));
+  return buf;
+}
 
 std::string_view policy_name(config::RestartPolicy p) {
   switch (p) {
@@ -74,6 +81,7 @@ std::string_view to_string(Launcher::State state) {
     case Launcher::State::starting: return "starting";
     case Launcher::State::running: return "running";
     case Launcher::State::restart_wait: return "restart_wait";
+    case Launcher::State::aborting: return "aborting";
     case Launcher::State::stopping: return "stopping";
     case Launcher::State::killing: return "killing";
     case Launcher::State::exited: return "exited";
@@ -94,12 +102,13 @@ Launcher::Launcher(LaunchPlan plan, ProcessSpawner& spawner)
 }
 
 bool Launcher::alive(const Component& c) const {
-  return c.state == State::starting || c.state == State::running || c.state == State::stopping ||
-         c.state == State::killing;
+  return c.state == State::starting || c.state == State::running || c.state == State::aborting ||
+         c.state == State::stopping || c.state == State::killing;
 }
 
 bool Launcher::ready(const Component& c, TimePoint now) const {
-  return c.state == State::starting && now - c.started_at >= c.spec.start_delay;
+  if (c.state != State::starting) return false;
+  return c.spec.notify ? c.ready_sent : now - c.started_at >= c.spec.start_delay;
 }
 
 void Launcher::start(TimePoint now) {
@@ -137,6 +146,11 @@ void Launcher::try_start(Component& c, TimePoint now) {
   c.pid = result.pid;
   c.state = State::starting;
   c.started_at = now;
+  c.ready_sent = false;
+  c.status.clear();
+  // "simple": the watchdog runs from the start; "notify": from READY=1.
+  c.watchdog_armed = c.spec.watchdog > Duration::zero() && !c.spec.notify;
+  c.watchdog_at = now + c.spec.watchdog;
   amc::log::info("started ", spec.name, " (pid ", c.pid, "): ", command_line(spec));
 }
 
@@ -165,22 +179,66 @@ bool Launcher::on_exit(int pid, ExitStatus status, TimePoint now) {
                                [&](const Component& c) { return alive(c) && c.pid == pid; });
   if (it == components_.end()) return false;
   Component& c = *it;
+  // SIGABRT for a watchdog is a failure whatever the process made of it.
+  const bool forced = c.state == State::aborting || (c.state == State::killing && !stop_requested_);
   c.pid = -1;
   c.last_exit = status;
+  c.watchdog_armed = false;
   if (stop_requested_) {
     c.state = State::stopped;
     amc::log::info(c.spec.name, " (pid ", pid, ") stopped: ", status.describe());
     stop_next(now);
     return true;
   }
-  if (status.clean()) {
+  if (status.clean() && !forced) {
     amc::log::info(c.spec.name, " (pid ", pid, ") ended: ", status.describe());
   } else {
     amc::log::warn(c.spec.name, " (pid ", pid, ") failed: ", status.describe());
   }
-  ended(c, now, !status.clean());
+  ended(c, now, forced || !status.clean());
   advance(now);
   return true;
+}
+
+bool Launcher::on_notify(int pid, std::string_view message, TimePoint now) {
+  const auto it = std::find_if(components_.begin(), components_.end(), [&](const Component& c) {
+    return c.pid == pid && (c.state == State::starting || c.state == State::running);
+  });
+  if (it == components_.end()) return false;
+  Component& c = *it;
+  while (!message.empty()) {
+    const std::size_t end = message.find('\n');
+    const std::string_view line = message.substr(0, end);
+    message = end == std::string_view::npos ? std::string_view() : message.substr(end + 1);
+    if (line.starts_with("STATUS=")) {
+      c.status = std::string(line.substr(7));
+    } else if (line == "READY=1" && c.state == State::starting && !c.ready_sent) {
+      c.ready_sent = true;
+      if (c.spec.watchdog > Duration::zero()) {
+        c.watchdog_armed = true;
+        c.watchdog_at = now + c.spec.watchdog;
+      }
+      amc::log::info(c.spec.name, " (pid ", pid, ") ready after ", seconds(now - c.started_at), " s");
+    } else if (line == "WATCHDOG=1" && c.watchdog_armed) {
+      c.watchdog_at = now + c.spec.watchdog;
+    } else if (line == "WATCHDOG=trigger" && c.spec.watchdog > Duration::zero()) {
+      c.watchdog_armed = true;
+      c.watchdog_at = now;  // the process asks for its own watchdog action
+    } else if (line == "STOPPING=1") {
+      amc::log::debug(c.spec.name, " (pid ", pid, ") is stopping");
+    }
+  }
+  // READY=1 may let the start sequence go on; the caller's advance() does it.
+  return true;
+}
+
+void Launcher::abort(Component& c, TimePoint now, const std::string& why) {
+  ++c.watchdog_expiries;
+  amc::log::error(c.spec.name, " (pid ", c.pid, "): ", why, ": SIGABRT, SIGKILL after ", seconds(stop_timeout_), " s");
+  spawner_.signal(c.pid, SIGABRT);
+  c.state = State::aborting;
+  c.watchdog_armed = false;
+  c.kill_at = now + stop_timeout_;
 }
 
 void Launcher::request_stop(TimePoint now) {
@@ -206,7 +264,7 @@ void Launcher::request_stop(TimePoint now) {
 void Launcher::stop_next(TimePoint now) {
   // One at a time, so a component never outlives one started after it.
   for (const Component& c : components_) {
-    if (c.state == State::stopping || c.state == State::killing) return;
+    if (c.state == State::stopping || c.state == State::killing || c.state == State::aborting) return;
   }
   for (auto it = components_.rbegin(); it != components_.rend(); ++it) {
     Component& c = *it;
@@ -223,6 +281,13 @@ void Launcher::stop_next(TimePoint now) {
 
 void Launcher::advance(TimePoint now) {
   if (!started_) return;
+  for (Component& c : components_) {
+    if (c.state == State::aborting && now >= c.kill_at) {
+      amc::log::warn(c.spec.name, " (pid ", c.pid, ") still there ", seconds(stop_timeout_), " s after SIGABRT: SIGKILL");
+      spawner_.signal(c.pid, SIGKILL);
+      c.state = State::killing;
+    }
+  }
   if (stop_requested_) {
     for (Component& c : components_) {
       if (c.state == State::stopping && now >= c.kill_at) {
@@ -235,6 +300,14 @@ void Launcher::advance(TimePoint now) {
     return;
   }
   for (Component& c : components_) {
+    if ((c.state == State::starting || c.state == State::running) && c.watchdog_armed && now >= c.watchdog_at) {
+      abort(c, now, "watchdog expired (no WATCHDOG=1 for " + seconds_text(c.spec.watchdog) + ")");
+      continue;
+    }
+    if (c.state == State::starting && c.spec.notify && !c.ready_sent && now - c.started_at >= c.spec.start_timeout) {
+      abort(c, now, "no READY=1 within start_timeout_s = " + seconds_text(c.spec.start_timeout));
+      continue;
+    }
     if (c.state == State::restart_wait && now >= c.restart_at) try_start(c, now);
     if (ready(c, now)) c.state = State::running;
   }
@@ -265,7 +338,14 @@ std::optional<TimePoint> Launcher::next_deadline() const {
   for (const Component& c : components_) {
     switch (c.state) {
       case State::restart_wait: consider(c.restart_at); break;
-      case State::starting: consider(c.started_at + c.spec.start_delay); break;
+      case State::starting:
+        consider(c.started_at + (c.spec.notify ? c.spec.start_timeout : c.spec.start_delay));
+        if (c.watchdog_armed) consider(c.watchdog_at);
+        break;
+      case State::running:
+        if (c.watchdog_armed) consider(c.watchdog_at);
+        break;
+      case State::aborting:
       case State::stopping: consider(c.kill_at); break;
       default: break;
     }

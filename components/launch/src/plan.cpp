@@ -43,6 +43,10 @@ LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::
     spec.start_delay = from_seconds(c.start_delay_s);
     spec.start_limit_burst = c.start_limit_burst;
     spec.start_limit_interval = from_seconds(c.start_limit_interval_s);
+    spec.notify = c.type == config::ServiceType::notify;
+    spec.start_timeout = from_seconds(c.start_timeout_s);
+    spec.watchdog = from_seconds(c.watchdog_s);
+    spec.cpu_affinity = c.cpu_affinity;
     plan.components.push_back(std::move(spec));
   }
   return plan;

@@ -32,6 +32,10 @@ struct LogConfig {
 // SIGHUP, SIGINT, SIGTERM and SIGPIPE (systemd's clean signals).
 enum class RestartPolicy { no, on_failure, always };
 
+// When a started component counts as up, systemd's Type=: "simple" once it
+// has run start_delay_s, "notify" once it sent READY=1 (sd_notify).
+enum class ServiceType { simple, notify };
+
 // One [[launch.component]] entry: a process amc-launch starts, in file order.
 struct LaunchComponentConfig {
   std::string name;  // [a-z0-9_-]+, at most 63 bytes, unique; the output prefix "[name] "
@@ -51,6 +55,15 @@ struct LaunchComponentConfig {
   // The next component starts this long after this one started (and only if it
   // is then still running or has ended for good).
   double start_delay_s = 0;
+  // systemd's Type=, TimeoutStartSec= (notify: no READY=1 within it is a
+  // failed start), WatchdogSec= (0: none; else a WATCHDOG=1 is due within it,
+  // or the process gets SIGABRT, then SIGKILL, and counts as failed) and
+  // CPUAffinity= (empty: every CPU). The same keys fill the systemd units
+  // (amc-launch --units), so the two ways to run AMC share one setting each.
+  ServiceType type = ServiceType::simple;
+  double start_timeout_s = 10;
+  double watchdog_s = 0;
+  std::vector<int> cpu_affinity;
 
   bool operator==(const LaunchComponentConfig&) const = default;
 };

@@ -55,7 +55,9 @@ class ChildProcesses final : public ProcessSpawner {
  public:
   // Lines from a child's stdout go to out_fd, from its stderr to err_fd, each
   // as "[name] line" in one write(2) so they never interleave.
-  explicit ChildProcesses(int out_fd = STDOUT_FILENO, int err_fd = STDERR_FILENO);
+  // With a notify_socket, every child gets NOTIFY_SOCKET (and WATCHDOG_USEC,
+  // WATCHDOG_PID when its spec has a watchdog), as systemd hands them out.
+  explicit ChildProcesses(int out_fd = STDOUT_FILENO, int err_fd = STDERR_FILENO, std::string notify_socket = {});
   // Closes the pipes. Stops no process: that is the Launcher's job, and each
   // child dies with the launcher anyway (PR_SET_PDEATHSIG).
   ~ChildProcesses() override;
@@ -65,7 +67,8 @@ class ChildProcesses final : public ProcessSpawner {
   // The child runs the executable with stdin on /dev/null, stdout and stderr
   // on pipes to this relay, in a new process group (so a terminal's Ctrl-C
   // reaches only the launcher, which then stops the children in order), with
-  // SIGKILL as its parent-death signal and default signal dispositions.
+  // SIGKILL as its parent-death signal and default signal dispositions, on
+  // the spec's CPUs (cpu_affinity) when it names some.
   // An exec failure is reported here as an error, not as a child exit.
   Result spawn(const ComponentSpec& spec) override;
   // To the child's process group while it leads one, else to the child.
@@ -97,6 +100,7 @@ class ChildProcesses final : public ProcessSpawner {
 
   int out_fd_;
   int err_fd_;
+  std::string notify_socket_;
   std::vector<Stream> streams_;
 };
 

@@ -22,10 +22,14 @@
 //   running (systemd fails just that unit). For AMC that keeps the RT loop
 //   and its LQR fallback holding the robot when the MPC crash-loops; the
 //   exit code then reports the failure when the launcher ends.
-// - start order: the next component starts once the current one is ready.
-//   Ready is "still running start_delay after its start" (or ended for good);
-//   the readiness check is one function, so a notify protocol (READY=1) can
-//   replace it per component.
+// - start order: the next component starts once the current one is ready
+//   (or ended for good). Ready is, as systemd's Type=: "simple", still running
+//   start_delay after its start; "notify", it sent READY=1 (sd_notify) — no
+//   READY=1 within start_timeout is a failed start.
+// - watchdog (WatchdogSec=): a component with one must send WATCHDOG=1 at
+//   least every `watchdog`, counted from READY=1 (from its start for
+//   "simple"); when one is late it gets SIGABRT, then SIGKILL after
+//   stop_timeout, and its end counts as a failure (restarted by its policy).
 // - stop: components are stopped one at a time, last started first: SIGTERM,
 //   then SIGKILL after stop_timeout, then the next. A second stop request
 //   sends SIGKILL to everything still alive at once.
@@ -37,6 +41,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "amc/config/system_config.hpp"
@@ -57,6 +62,10 @@ struct ComponentSpec {
   Duration start_delay{};
   int start_limit_burst = 5;
   Duration start_limit_interval = std::chrono::seconds(10);  // zero: no limit
+  bool notify = false;                                     // ready at READY=1, not after start_delay
+  Duration start_timeout = std::chrono::seconds(10);       // notify: READY=1 due within this
+  Duration watchdog{};                                     // zero: no watchdog
+  std::vector<int> cpu_affinity;                           // empty: every CPU
 };
 
 struct LaunchPlan {
@@ -99,6 +108,7 @@ class Launcher {
     starting,        // running, not yet ready (start_delay not over)
     running,         // running and ready
     restart_wait,    // ended, starts again at restart_at
+    aborting,        // its watchdog or start timeout expired: SIGABRT sent, SIGKILL at kill_at
     stopping,        // SIGTERM sent, SIGKILL at kill_at
     killing,         // SIGKILL sent, waiting for it to be reaped
     exited,          // ended and not restarted by its policy
@@ -115,6 +125,11 @@ class Launcher {
     TimePoint started_at{};
     TimePoint restart_at{};
     TimePoint kill_at{};
+    TimePoint watchdog_at{};             // a WATCHDOG=1 is due before this (when armed)
+    bool watchdog_armed = false;
+    bool ready_sent = false;             // READY=1 from the current process
+    int watchdog_expiries = 0;           // its watchdog or start timeout expired (over all its processes)
+    std::string status;                  // its last STATUS=
     std::optional<ExitStatus> last_exit;
     bool failed = false;                 // ended for good in failure: gave up or restart = "no"
   };
@@ -125,6 +140,10 @@ class Launcher {
   void start(TimePoint now);
   // A process ended. False when the pid is none of the components' (nothing changes).
   bool on_exit(int pid, ExitStatus status, TimePoint now);
+  // A notify message (sd_notify's "READY=1\nSTATUS=..." lines) from a process.
+  // False when the pid is none of the running components' (it is ignored, as
+  // systemd's NotifyAccess=main ignores other senders).
+  bool on_notify(int pid, std::string_view message, TimePoint now);
   // SIGINT/SIGTERM: stop everything in reverse order. A second call kills what is left.
   void request_stop(TimePoint now);
   // Does what is due at `now`: next start, restarts, SIGKILL after the stop timeout.
@@ -148,6 +167,7 @@ class Launcher {
   bool ready(const Component& c, TimePoint now) const;
   void try_start(Component& c, TimePoint now);
   void ended(Component& c, TimePoint now, bool failure);
+  void abort(Component& c, TimePoint now, const std::string& why);
   void advance_sequence(TimePoint now);
   void stop_next(TimePoint now);
 

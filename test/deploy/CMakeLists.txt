@@ -1,0 +1,7 @@
+# Deployment: the systemd units deploy/amc install-units writes.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "deploy: install-units into a temporary root, systemd-analyze verify silent on every unit"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/units_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties("deploy: install-units into a temporary root, systemd-analyze verify silent on every unit"
+                       PROPERTIES LABELS integration TIMEOUT 60)
+endif()

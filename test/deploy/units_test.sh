@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# deploy/amc install-units into a temporary root, then systemd-analyze verify
+# on every unit (any output fails: a warning counts), the security exposure of
+# each service (printed; above 2.0 fails), and the installed configuration
+# accepted by amc-launch.
+# Usage: units_test.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+root="$1"
+build="$2"
+tmp="$(mktemp -d /tmp/amc_units_test.XXXXXX)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$root/deploy/amc" install-units --root "$tmp/root" --build-dir "$build" 2>"$tmp/install.log" ||
+  { cat "$tmp/install.log" >&2; fail "install-units failed"; }
+unitdir="$tmp/root/etc/systemd/system"
+robot="$(/usr/bin/python3 -c 'import sys, tomllib; print(tomllib.load(open(sys.argv[1], "rb"))["robot"])' \
+  "$root/config/system.toml")"
+units=()
+for f in "$unitdir"/*@.service; do units+=("$(basename "${f%@.service}")@$robot.service"); done
+[ ${#units[@]} -eq 4 ] || fail "expected 4 services, found: ${units[*]}"
+[ -f "$unitdir/amc.target" ] || fail "no amc.target"
+
+# ExecStart= must name the installed executables, which must run.
+for f in "$unitdir"/*@.service; do
+  exe="$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$f")"
+  [ -x "$exe" ] || fail "$(basename "$f"): ExecStart= names $exe, not an executable"
+  case "$exe" in "$tmp/root/opt/amc/bin/"*) ;; *) fail "$(basename "$f"): $exe is not under the install root" ;; esac
+done
+
+verify() { SYSTEMD_UNIT_PATH="$unitdir:" systemd-analyze verify "$@" 2>&1; }
+# The check can fail: a unit with an unknown key makes verify speak.
+cp "$unitdir/amc-mpc@.service" "$tmp/amc-mpc@.service.good"
+sed -i 's/^\[Service\]/[Service]\nNoSuchKey=1/' "$unitdir/amc-mpc@.service"
+[ -n "$(verify "amc-mpc@$robot.service")" ] || fail "systemd-analyze verify ignores the unit files (SYSTEMD_UNIT_PATH)"
+cp "$tmp/amc-mpc@.service.good" "$unitdir/amc-mpc@.service"
+
+for u in "${units[@]}" amc.target; do
+  out="$(verify "$u")" || fail "systemd-analyze verify $u failed: $out"
+  [ -z "$out" ] || fail "systemd-analyze verify $u is not silent: $out"
+  echo "verify $u: clean"
+done
+
+for u in "${units[@]}"; do
+  line="$(SYSTEMD_UNIT_PATH="$unitdir:" systemd-analyze security --offline=true --no-pager "$u" 2>&1 | tail -n 1)"
+  echo "security: $line"
+  score="$(sed -n 's/.*: \([0-9.]*\) [A-Z]*.*/\1/p' <<<"$line")"
+  [ -n "$score" ] || fail "no exposure score for $u: $line"
+  awk -v s="$score" 'BEGIN { exit !(s <= 2.0) }' || fail "$u: exposure $score above 2.0"
+done
+
+"$tmp/root/opt/amc/bin/amc-launch" --config "$tmp/root/etc/amc/$robot/system.toml" --dry-run >"$tmp/plan.txt" ||
+  fail "amc-launch refuses the installed configuration: $(cat "$tmp/plan.txt")"
+grep -q "$tmp/root/opt/amc/bin/amc-mpc --system $tmp/root/etc/amc/$robot/system.toml" "$tmp/plan.txt" ||
+  fail "the installed plan does not run the installed executables: $(cat "$tmp/plan.txt")"
+echo "PASS"
