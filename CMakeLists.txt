@@ -19,6 +19,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(AMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AMC_UNIT_TESTS_ONLY "Build only the libraries and unit tests (the sanitizer pass)" OFF)
 
+option(AMC_REQUIRE_INTEROP "Fail the configuration when Cyclone DDS, which the interop test needs, is missing" OFF)
+
 option(AMC_NATIVE "Optimise for the CPU of the building machine (-march=native without AVX-512)" ON)
 
 add_compile_options(-Wall -Wextra)
