@@ -131,10 +131,11 @@ fdds::Topic* Participant::find_or_create_topic(const std::string& full_name, fdd
   if (auto it = topics_.find(full_name); it != topics_.end()) return it->second;
   const std::string type_name = type.get_type_name();
   // No XTypes TypeInformation (PID 0x75) in our endpoints' discovery data:
-  // Fast DDS 2.9 writes it in its pre-XTypes-1.3 layout, which Cyclone DDS
-  // 0.10 refuses as invalid, dropping the whole endpoint, so a Cyclone reader
-  // never matched (test/interop). The TypeObject (PID 0x72) is still sent and
-  // the samples are unchanged; Fast DDS peers match on name and TypeObject.
+  // Cyclone DDS 0.10 refuses Fast DDS 2.9's encoding of it as invalid and
+  // drops the whole endpoint, so a Cyclone reader never matched (test/interop;
+  // Cyclone logs "pid 75 (TYPE_INFORMATION) invalid"). The TypeObject (PID
+  // 0x72) is still sent, the samples are unchanged, and Fast DDS peers match
+  // as before (every DDS test here runs between them).
   type->auto_fill_type_information(false);
   if (!participant_->find_type(type_name).empty() || type.register_type(participant_) == ReturnCode_t::RETCODE_OK) {
     fdds::Topic* t = participant_->create_topic(full_name, type_name, fdds::TOPIC_QOS_DEFAULT);
