@@ -1,10 +1,17 @@
-# amc_monitor: what watching the system computes (RunSummary: the demo's status
-# lines and summary); amc-monitor is the DDS shell around it.
-add_library(amc_monitor src/run_summary.cpp src/csv_table.cpp)
+# amc_monitor: what watching the system computes, without DDS (RunSummary:
+# the demo's status lines and summary; the rate statistics of hz; the JSON
+# of every message; the record file; the discovery listing; the status
+# dashboard). amc_monitor_dds: the DDS side of the tools (typed taps and
+# players per topic, the discovery listener). amc-monitor is the shell.
+add_library(amc_monitor src/run_summary.cpp src/csv_table.cpp src/rate_stats.cpp src/json.cpp src/record_file.cpp
+            src/topic_graph.cpp src/dashboard.cpp)
 target_include_directories(amc_monitor PUBLIC include)
-target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen)
+target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl)
+
+add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp)
+target_link_libraries(amc_monitor_dds PUBLIC amc_monitor amc_dds)
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-monitor main.cpp)
-  target_link_libraries(amc-monitor PRIVATE amc_monitor amc_process amc_model)
+  target_link_libraries(amc-monitor PRIVATE amc_monitor amc_monitor_dds amc_process amc_model)
 endif()

@@ -1,0 +1,104 @@
+#include "amc/monitor/topic_graph.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "amc/monitor/json.hpp"
+
+namespace amc::monitor {
+
+void TopicGraph::participant_found(const std::string& guid_prefix, const std::string& name) {
+  participants_[guid_prefix] = name;
+}
+
+void TopicGraph::participant_lost(const std::string& guid_prefix) {
+  participants_.erase(guid_prefix);
+  std::erase_if(endpoints_, [&](const auto& e) { return e.second.participant == guid_prefix; });
+}
+
+void TopicGraph::endpoint_found(const std::string& guid, const std::string& guid_prefix, const std::string& topic,
+                                const std::string& type, bool writer) {
+  endpoints_[guid] = Endpoint{guid_prefix, topic, type, writer};
+}
+
+void TopicGraph::endpoint_lost(const std::string& guid) { endpoints_.erase(guid); }
+
+std::vector<TopicGraph::Participant> TopicGraph::participants() const {
+  std::vector<Participant> out;
+  for (const auto& [prefix, name] : participants_) out.push_back({name, prefix});
+  std::sort(out.begin(), out.end(), [](const Participant& a, const Participant& b) {
+    return a.name != b.name ? a.name < b.name : a.guid_prefix < b.guid_prefix;
+  });
+  return out;
+}
+
+std::vector<TopicGraph::Topic> TopicGraph::topics() const {
+  std::map<std::string, Topic> by_name;
+  for (const auto& [guid, e] : endpoints_) {
+    Topic& t = by_name[e.topic];
+    t.name = e.topic;
+    t.types.insert(e.type);
+    ++(e.writer ? t.writers : t.readers);
+  }
+  std::vector<Topic> out;
+  for (auto& [name, t] : by_name) out.push_back(std::move(t));
+  return out;
+}
+
+namespace {
+std::string joined(const std::set<std::string>& types) {
+  std::string s;
+  for (const std::string& t : types) {
+    if (!s.empty()) s += " | ";
+    s += t;
+  }
+  return s;
+}
+}  // namespace
+
+std::string TopicGraph::text() const {
+  std::string out;
+  const auto ps = participants();
+  out += "participants (" + std::to_string(ps.size()) + "):\n";
+  for (const auto& p : ps) out += "  " + (p.name.empty() ? std::string("(unnamed)") : p.name) + "  " + p.guid_prefix + "\n";
+  const auto ts = topics();
+  std::size_t width = 5;
+  for (const auto& t : ts) width = std::max(width, t.name.size());
+  out += "topics (" + std::to_string(ts.size()) + "):\n";
+  char buf[64];
+  for (const auto& t : ts) {
+    std::string line = "  " + t.name;
+    line.append(width - t.name.size() + 2, ' ');
+    std::snprintf(buf, sizeof buf, "%3zu writer%s %3zu reader%s  ", t.writers, t.writers == 1 ? " " : "s", t.readers,
+                  t.readers == 1 ? " " : "s");
+    line += buf;
+    line += joined(t.types);
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::string TopicGraph::json() const {
+  std::string out;
+  JsonWriter w(out);
+  w.begin_object();
+  w.key("participants").begin_array();
+  for (const auto& p : participants()) {
+    w.begin_object().key("name").value(p.name).key("guid_prefix").value(p.guid_prefix).end_object();
+  }
+  w.end_array();
+  w.key("topics").begin_array();
+  for (const auto& t : topics()) {
+    w.begin_object().key("name").value(t.name).key("types").begin_array();
+    for (const auto& ty : t.types) w.value(ty);
+    w.end_array();
+    w.key("writers").value(static_cast<std::uint64_t>(t.writers));
+    w.key("readers").value(static_cast<std::uint64_t>(t.readers));
+    w.end_object();
+  }
+  w.end_array();
+  w.end_object();
+  return out;
+}
+
+}  // namespace amc::monitor

@@ -1,0 +1,216 @@
+// The JSON writers: exact text for the header, escaping and non-finite
+// numbers; every message type parses back (a strict parser of the test's
+// own) with its fields by name and value.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "amc/monitor/json.hpp"
+#include "mini_json.hpp"
+
+using namespace amc::monitor;
+using amc::test::Json;
+using amc::test::JsonParser;
+
+namespace {
+template <class M>
+void header(M& m) {
+  m.robot("rezero");
+  m.stamp_ns(18446744073709551615ull);  // the largest stamp, exact as an integer
+  m.seq(7);
+}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+TEST_CASE("json: State exactly, with the header nested and non-finite numbers as null") {
+  amc::msg::State s;
+  header(s);
+  s.x({0.1, -2.5e-300, kNaN, kInf, -kInf, 0, 1e21});
+  CHECK(to_json(s) ==
+        R"({"header":{"robot":"rezero","stamp_ns":18446744073709551615,"seq":7},"x":[0.1,-2.5e-300,null,null,null,0,1e+21]})");
+  const Json j = JsonParser::parse(to_json(s));
+  CHECK(j["x"].arr()[0].num() == 0.1);  // shortest round-trip text
+  CHECK(j["x"].arr()[2].is_null());
+}
+
+TEST_CASE("json: strings are escaped (quotes, backslash, control characters), UTF-8 passes through") {
+  amc::msg::ModeCommand m;
+  header(m);
+  m.mode(amc::msg::MODE_LQR);
+  m.issuer("a \"quoted\" \\ issuer");
+  m.reason(std::string("line1\nline2\ttab\r\x01\x1f\x7f end \xc3\xa9"));
+  CHECK(to_json(m) ==
+        "{\"header\":{\"robot\":\"rezero\",\"stamp_ns\":18446744073709551615,\"seq\":7},\"mode\":\"MODE_LQR\","
+        "\"issuer\":\"a \\\"quoted\\\" \\\\ issuer\",\"reason\":\"line1\\nline2\\ttab\\r\\u0001\\u001f\\u007f end "
+        "\xc3\xa9\"}");
+  const Json j = JsonParser::parse(to_json(m));
+  CHECK(j["issuer"].str() == "a \"quoted\" \\ issuer");
+  CHECK(j["reason"].str() == std::string("line1\nline2\ttab\r\x01\x1f\x7f end \xc3\xa9"));
+  CHECK(json_string("\b\f/") == "\"\\b\\f/\"");
+}
+
+TEST_CASE("json: every message type parses back with its fields") {
+  SECTION("AppliedInput") {
+    amc::msg::AppliedInput m;
+    header(m);
+    m.u({1, 2, 3});
+    m.mode(amc::msg::MODE_HOLD);
+    m.schedule_seq(99);
+    m.saturated(true);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["header"]["robot"].str() == "rezero");
+    CHECK(j["header"]["seq"].num() == 7);
+    CHECK(j["u"].arr().size() == 3);
+    CHECK(j["mode"].str() == "MODE_HOLD");
+    CHECK(j["schedule_seq"].num() == 99);
+    CHECK(j["saturated"].boolean());
+    CHECK(j.obj().size() == 5);
+  }
+  SECTION("Push") {
+    amc::msg::Push m;
+    header(m);
+    m.kind(amc::msg::PUSH_FORCE);
+    m.x(1.5);
+    m.y(kNaN);
+    m.duration_s(0.2);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["kind"].str() == "PUSH_FORCE");
+    CHECK(j["x"].num() == 1.5);
+    CHECK(j["y"].is_null());
+    CHECK(j["duration_s"].num() == 0.2);
+    CHECK(j.obj().size() == 5);
+  }
+  SECTION("MpcSettings") {
+    amc::msg::MpcSettings m;
+    header(m);
+    m.version(3);
+    m.horizon_s(2.5);
+    m.goal_state(std::vector<double>(10, 0.5));
+    m.input_weight_scales({2, 2, 2});
+    m.iterations(4);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["version"].num() == 3);
+    CHECK(j["goal_state"].arr().size() == 10);
+    CHECK(j["state_weight_scales"].arr().empty());
+    CHECK(j["input_weight_scales"].arr()[1].num() == 2);
+    CHECK(j["terminal_weight_scales"].arr().empty());
+    CHECK(j["iterations"].num() == 4);
+    CHECK(j.obj().size() == 8);
+  }
+  SECTION("MpcStatus") {
+    amc::msg::MpcStatus m;
+    header(m);
+    m.solve_seq(12);
+    m.success(false);
+    m.message("iLQG: \"diverged\"");
+    m.solve_time_ms(1.9);
+    m.cost(kInf);
+    m.start_state({1, 2});
+    m.predicted_trajectory({1, 2, 3, 4});
+    m.prediction_error(kNaN);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["solve_seq"].num() == 12);
+    CHECK_FALSE(j["success"].boolean());
+    CHECK(j["message"].str() == "iLQG: \"diverged\"");
+    CHECK(j["cost"].is_null());
+    CHECK(j["predicted_trajectory"].arr().size() == 4);
+    CHECK(j["prediction_error"].is_null());
+    CHECK(j.obj().size() == 18);
+  }
+  SECTION("GainSchedule") {
+    amc::msg::GainSchedule m;
+    header(m);
+    m.nx(10);
+    m.nu(3);
+    m.steps(2);
+    m.gains(std::vector<double>(66, -1));
+    m.nominal_states(std::vector<double>(20, 0));
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["nx"].num() == 10);
+    CHECK(j["nu"].num() == 3);
+    CHECK(j["gains"].arr().size() == 66);
+    CHECK(j["nominal_states"].arr().size() == 20);
+    CHECK(j.obj().size() == 9);
+  }
+  SECTION("TaskCommand and TaskResult") {
+    amc::msg::TaskCommand c;
+    header(c);
+    c.request_id(5);
+    c.kind(amc::msg::TASK_SET_GOAL);
+    c.task_file("/tmp/a b\\c.toml");
+    c.goal_x(1);
+    c.goal_y(-1);
+    const Json jc = JsonParser::parse(to_json(c));
+    CHECK(jc["kind"].str() == "TASK_SET_GOAL");
+    CHECK(jc["task_file"].str() == "/tmp/a b\\c.toml");
+    CHECK(jc.obj().size() == 6);
+    amc::msg::TaskResult r;
+    header(r);
+    r.request_id(5);
+    r.accepted(false);
+    r.task_name("station_keeping");
+    r.message("task.toml:3:1: goal: \"x\" is not a number");
+    const Json jr = JsonParser::parse(to_json(r));
+    CHECK(jr["message"].str() == "task.toml:3:1: goal: \"x\" is not a number");
+    CHECK(jr.obj().size() == 5);
+  }
+  SECTION("ComponentStatus with counters") {
+    amc::msg::ComponentStatus m;
+    header(m);
+    m.name("mpc");
+    m.pid(4242);
+    m.health(amc::msg::HEALTH_DEGRADED);
+    m.heartbeat(17);
+    m.detail("slow");
+    amc::msg::Counter c1;
+    c1.name("solves");
+    c1.value(100);
+    amc::msg::Counter c2;
+    c2.name("nan");
+    c2.value(kNaN);
+    m.counters({c1, c2});
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["health"].str() == "HEALTH_DEGRADED");
+    CHECK(j["counters"].arr().size() == 2);
+    CHECK(j["counters"].arr()[0]["name"].str() == "solves");
+    CHECK(j["counters"].arr()[1]["value"].is_null());
+    CHECK(j.obj().size() == 7);
+  }
+  SECTION("RtLoopStatus") {
+    amc::msg::RtLoopStatus m;
+    header(m);
+    m.rate_hz(200);
+    m.ticks(1000);
+    m.period_error_histogram({1, 2, 3});
+    m.mode(amc::msg::MODE_MPC);
+    m.schedule_age_s(-1);
+    m.writer_alive(true);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["mode"].str() == "MODE_MPC");
+    CHECK(j["period_error_histogram"].arr()[2].num() == 3);
+    CHECK(j["schedule_age_s"].num() == -1);
+    CHECK(j.obj().size() == 13);
+  }
+}
+
+TEST_CASE("json: an enum value outside the IDL's is named UNKNOWN, not a number") {
+  CHECK(std::string(enum_name(static_cast<amc::msg::ControlMode>(9))) == "UNKNOWN");
+  CHECK(std::string(enum_name(amc::msg::HEALTH_STOPPING)) == "HEALTH_STOPPING");
+}
+
+TEST_CASE("json: the indented form is the same JSON") {
+  amc::msg::ComponentStatus m;
+  header(m);
+  m.name("a, {b}: [c]");
+  amc::msg::Counter c;
+  c.name("x");
+  c.value(1);
+  m.counters({c});
+  const std::string compact = to_json(m);
+  const std::string pretty = pretty_json(compact);
+  CHECK(pretty.find('\n') != std::string::npos);
+  CHECK(JsonParser::parse(pretty) == JsonParser::parse(compact));
+  CHECK(pretty.find("\"name\": \"a, {b}: [c]\"") != std::string::npos);  // strings untouched
+}
