@@ -2,3 +2,11 @@ amc_add_test(NAME test_monitor
              SOURCES run_summary_test.cpp csv_table_test.cpp rate_stats_test.cpp json_test.cpp record_file_test.cpp
                      topic_graph_test.cpp
              LIBS amc_monitor)
+
+# The topic tools against the whole system under amc-launch (monitor_cli_test.sh).
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "monitor: list, hz, echo, status, record and play against the running system"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/monitor_cli_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties("monitor: list, hz, echo, status, record and play against the running system"
+                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+endif()

@@ -104,7 +104,12 @@ class TypedPlayer final : public Player {
     // Reliable topics: keep every sample until acknowledged (a burst of
     // recorded samples is not thinned by the profile's keep-last depth).
     reliable_ = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
-    if (reliable_) qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    // And heartbeats every 0.1 s (the bulk profile keeps Fast DDS's 3 s),
+    // so the acknowledgments play waits for at its end come at once.
+    if (reliable_) {
+      qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+      qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000u);
+    }
     writer_ = publisher_->create_datawriter(topic, qos);
     if (!writer_) throw dds::DdsError("could not create a DDS writer on '" + topic->get_name() + "'");
     name_ = topic->get_name();
