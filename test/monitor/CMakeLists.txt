@@ -10,3 +10,6 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   set_tests_properties("monitor: list, hz, echo, status, record and play against the running system"
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 endif()
+
+# amc-monitor's DDS side in one process (domains 115-117).
+amc_add_test(NAME test_monitor_dds SOURCES monitor_dds_test.cpp LIBS amc_monitor_dds)
