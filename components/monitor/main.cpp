@@ -476,6 +476,7 @@ std::vector<const monitor::TopicEntry*> topics_from(const std::string& list, con
     if (t == nullptr) return {};
     if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
   }
+  if (out.empty()) std::fprintf(stderr, "amc-monitor: --topics names no topic\n");
   return out;
 }
 
@@ -624,7 +625,12 @@ int run_play(int argc, const char* const* argv) {
       if (!first_ns) first_ns = r.time_ns;
       const double offset = static_cast<double>(r.time_ns >= *first_ns ? r.time_ns - *first_ns : 0) / rate;
       last_deadline = base_ns + static_cast<std::uint64_t>(offset);
-      process::sleep_until(last_deadline);
+      // Absolute deadlines, in steps of at most 100 ms so SIGINT ends a sparse recording's wait.
+      for (std::uint64_t now = process::now_ns(); now < last_deadline && !ShutdownSignal::requested();
+           now = process::now_ns()) {
+        process::sleep_until(std::min<std::uint64_t>(last_deadline, now + 100'000'000ull));
+      }
+      if (ShutdownSignal::requested()) break;
       if (players.at(r.topic)->write(r.payload)) ++written;
       else ++refused;
     }
