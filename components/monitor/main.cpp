@@ -644,8 +644,8 @@ int run_play(int argc, const char* const* argv) {
       log::warn(name, ": not every sample was acknowledged within 2 s");
     }
   }
-  std::fprintf(stderr, "played %llu samples of %llu on %zu topics%s\n", static_cast<unsigned long long>(written),
-               static_cast<unsigned long long>(total), players.size(),
+  std::fprintf(stderr, "played %llu samples on %zu topics (the file holds %llu)%s\n",
+               static_cast<unsigned long long>(written), players.size(), static_cast<unsigned long long>(total),
                refused ? (", " + std::to_string(refused) + " refused by DDS").c_str() : "");
   return status != 0 ? status : (refused ? 1 : 0);
 }

@@ -69,7 +69,9 @@ TEST_CASE("status dashboard: fallbacks are MPC to LQR changes, MPC rate from the
   std::uint64_t seq = 0;
   for (int i = 0; i < 300; ++i) d.on_mpc_status(t + i * 10'000'000ull, seq += 2, i % 2 ? 2.0 : 1.0, 3.0, true);
   const std::uint64_t now = t + 299 * 10'000'000ull;  // 150 statuses of 1 ms, 150 of 2 ms
-  CHECK(d.mpc_rate_hz(now) == Approx(200));
+  CHECK_FALSE(d.mpc_rate_hz(t + 500'000'000ull));  // half a second of statuses: no rate yet
+  REQUIRE(d.mpc_rate_hz(now));
+  CHECK(*d.mpc_rate_hz(now) == Approx(200));
   CHECK(d.median_solve_ms(now) == Approx(1.5));
   d.on_component(now, "mpc", 100, "HEALTH_OK", "", 3);
   d.on_component(now, "mpc", 101, "HEALTH_STARTING", "restarted \"x\"", 1);
@@ -80,6 +82,7 @@ TEST_CASE("status dashboard: fallbacks are MPC to LQR changes, MPC rate from the
   CHECK(text.find("mode: LQR") != std::string::npos);
   CHECK(text.find("fallbacks (MPC -> LQR): 2") != std::string::npos);
   CHECK(text.find("horizon 3.00 s") != std::string::npos);
+  CHECK(text.find("MPC: 0 Hz") != std::string::npos);  // 2 s after the last status: none within the last second
   CHECK(text.find("overruns 2 in 1000 ticks") != std::string::npos);
   CHECK(Dashboard().render(0).find("(none seen on status/component yet)") != std::string::npos);
 }

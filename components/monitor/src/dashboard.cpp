@@ -1,6 +1,7 @@
 #include "amc/monitor/dashboard.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -56,11 +57,10 @@ void Dashboard::on_rt_status(std::uint64_t, double rate_hz, std::uint64_t ticks,
   have_rt_ = true;
 }
 
-double Dashboard::mpc_rate_hz(std::uint64_t now_ns) const {
-  if (solves_.empty()) return 0;
+std::optional<double> Dashboard::mpc_rate_hz(std::uint64_t now_ns) const {
+  if (solves_.empty()) return std::nullopt;
   const std::uint64_t since = now_ns > second_ns ? now_ns - second_ns : 0;
-  // Solves counted by `since`: the last entry at or before it (none: all in the window are new,
-  // counted from the first entry's own total minus what it brought).
+  // Solves counted by `since`: the last entry at or before it.
   std::uint64_t before = 0;
   bool found = false;
   for (const auto& [t, n] : solves_) {
@@ -68,7 +68,7 @@ double Dashboard::mpc_rate_hz(std::uint64_t now_ns) const {
     before = n;
     found = true;
   }
-  if (!found) return 0;  // less than a second of statuses: no rate yet
+  if (!found) return std::nullopt;  // less than a second of statuses: no rate yet
   std::uint64_t by_now = before;
   for (const auto& [t, n] : solves_) {
     if (t <= now_ns) by_now = n;
@@ -108,8 +108,10 @@ std::string Dashboard::render(std::uint64_t now_ns) const {
     out += buf;
   }
   if (have_mpc_) {
-    std::snprintf(buf, sizeof buf, "MPC: %.0f Hz   solve %.2f ms median (5 s)   horizon %.2f s   %llu solves, %llu failed\n",
-                  mpc_rate_hz(now_ns), median_solve_ms(now_ns), horizon_s_,
+    const auto rate = mpc_rate_hz(now_ns);
+    const std::string rate_text = rate ? std::to_string(static_cast<long long>(std::llround(*rate))) : std::string("-");
+    std::snprintf(buf, sizeof buf, "MPC: %s Hz   solve %.2f ms median (5 s)   horizon %.2f s   %llu solves, %llu failed\n",
+                  rate_text.c_str(), median_solve_ms(now_ns), horizon_s_,
                   static_cast<unsigned long long>(total_solves_), static_cast<unsigned long long>(failed_solves_));
   } else {
     std::snprintf(buf, sizeof buf, "MPC: - (no mpc/status yet)\n");

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -26,8 +27,9 @@ class Dashboard {
                     double p99_us, double max_us, std::uint64_t rt_fallbacks);
 
   // Solves in the last second before now_ns (from the MPC's own solve count,
-  // so statuses the keep-last-1 topic replaced still count).
-  double mpc_rate_hz(std::uint64_t now_ns) const;
+  // so statuses the keep-last-1 topic replaced still count); empty until
+  // statuses span a second.
+  std::optional<double> mpc_rate_hz(std::uint64_t now_ns) const;
   // Median solve time of the statuses of the last 5 s; 0 when none.
   double median_solve_ms(std::uint64_t now_ns) const;
   int fallbacks() const { return fallbacks_; }
