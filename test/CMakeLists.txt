@@ -11,11 +11,7 @@ function(amc_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE amc_test_main ${T_LIBS})
-  if(AMC_SANITIZE)
-    # The sanitizer pass compiles the tests' own code at -O0 (the libraries
-    # keep -O1): test_ilqg took 73 s at -O1 under ASan, 34 s at -O0.
-    target_compile_options(${T_NAME} PRIVATE -O0)
-  endif()
+  target_compile_options(${T_NAME} PRIVATE ${AMC_TEST_OPTIMIZATION})
   set(serial FALSE)
   if(T_SERIAL)
     set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm
@@ -25,6 +21,16 @@ function(amc_add_test)
     PROPERTIES LABELS ${T_LABEL} RUN_SERIAL ${serial}
     TEST_PREFIX "${T_NAME}: ")
 endfunction()
+
+# The tests' own code is compiled for the compile time, not for speed (the
+# libraries under test keep the build type's optimization): -O0 in the
+# sanitizer pass (test_ilqg took 73 s at -O1 under ASan, 34 s at -O0), -O1
+# in the others (the Eigen-heavy test files took 10-45 s each at -O3).
+if(AMC_SANITIZE)
+  set(AMC_TEST_OPTIMIZATION -O0)
+else()
+  set(AMC_TEST_OPTIMIZATION -O1)
+endif()
 
 # Catch2's main, compiled once.
 add_library(amc_test_main STATIC test_main.cpp)

@@ -78,21 +78,6 @@ void ensure_standard_fds() {
   }
 }
 
-std::string seconds_text(Duration d) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g s", std::chrono::duration<double>(d).count());
-  return buf;
-}
-
-std::string_view policy_text(amc::config::RestartPolicy p) {
-  switch (p) {
-    case amc::config::RestartPolicy::no: return "no";
-    case amc::config::RestartPolicy::on_failure: return "on-failure";
-    case amc::config::RestartPolicy::always: return "always";
-  }
-  return "?";
-}
-
 void print_plan(const std::string& config_file, const std::string& robot, const std::filesystem::path& bin_dir,
                 const LaunchPlan& plan) {
   std::printf("amc-launch dry run: %s, robot %s, bin dir %s\n", config_file.c_str(), robot.c_str(),
@@ -106,7 +91,7 @@ void print_plan(const std::string& config_file, const std::string& robot, const 
                             : "no start limit";
     const std::string ready = c.notify ? "at its READY=1 (within " + seconds_text(c.start_timeout) + ")"
                                        : seconds_text(c.start_delay) + " after it";
-    std::printf("   restart %s after %s, %s; the next starts %s\n", std::string(policy_text(c.restart)).c_str(),
+    std::printf("   restart %s after %s, %s; the next starts %s\n", std::string(amc::config::to_string(c.restart)).c_str(),
                 seconds_text(c.restart_delay).c_str(), limit.c_str(), ready.c_str());
     if (c.watchdog > Duration::zero() || !c.cpu_affinity.empty()) {
       std::string cpus;

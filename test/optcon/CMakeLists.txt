@@ -3,9 +3,14 @@
 # solve_dare.py run by the system interpreter (Debian's python3-scipy), not by
 # whatever python3 is first on PATH.
 set(AMC_SCIPY_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with SciPy for test/optcon/solve_dare.py")
+# The problems both test executables solve, compiled once (30 s of Eigen).
+add_library(amc_optcon_test_support STATIC optcon_test_support.cpp)
+target_link_libraries(amc_optcon_test_support PUBLIC amc_optcon)
+target_include_directories(amc_optcon_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(amc_optcon_test_support PRIVATE ${AMC_TEST_OPTIMIZATION})
 amc_add_test(NAME test_optcon
-  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp optcon_test_support.cpp
-  LIBS amc_optcon amc_test_allocation_counter
+  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp
+  LIBS amc_optcon amc_optcon_test_support amc_test_allocation_counter
   LABEL unit)
 target_compile_definitions(test_optcon PRIVATE AMC_SCIPY_PYTHON="${AMC_SCIPY_PYTHON}")
 
@@ -16,7 +21,7 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
   amc_add_test(NAME test_optcon_ipopt
-    SOURCES test_ipopt.cpp optcon_test_support.cpp
-    LIBS amc_optcon PkgConfig::IPOPT
+    SOURCES test_ipopt.cpp
+    LIBS amc_optcon amc_optcon_test_support PkgConfig::IPOPT
     LABEL integration)
 endif()

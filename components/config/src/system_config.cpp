@@ -88,6 +88,15 @@ LaunchConfig read_launch(TableReader& launch) {
 
 }  // namespace
 
+std::string_view to_string(RestartPolicy policy) {
+  switch (policy) {
+    case RestartPolicy::no: return "no";
+    case RestartPolicy::on_failure: return "on-failure";
+    case RestartPolicy::always: return "always";
+  }
+  return "no";
+}
+
 SystemConfig read_system_config(TableReader& root) {
   SystemConfig config;
   // non_empty() first: the character check passes an empty string.

@@ -17,20 +17,6 @@ namespace {
 
 double seconds(Duration d) { return std::chrono::duration<double>(d).count(); }
 
-std::string seconds_text(Duration d) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g s", seconds(d));
-  return buf;
-}
-
-std::string_view policy_name(config::RestartPolicy p) {
-  switch (p) {
-    case config::RestartPolicy::no: return "no";
-    case config::RestartPolicy::on_failure: return "on-failure";
-    case config::RestartPolicy::always: return "always";
-  }
-  return "?";
-}
 
 bool is_shell_safe(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
@@ -67,6 +53,12 @@ std::string ExitStatus::describe() const {
   std::string text = "signal " + std::to_string(value);
   if (const char* abbrev = sigabbrev_np(value)) text.append(" (SIG").append(abbrev).append(")");
   return text;
+}
+
+std::string seconds_text(Duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", std::chrono::duration<double>(d).count());
+  return buf;
 }
 
 std::string command_line(const ComponentSpec& spec) {
@@ -162,15 +154,15 @@ void Launcher::ended(Component& c, TimePoint now, bool failure) {
     c.state = State::restart_wait;
     c.restart_at = now + spec.restart_delay;
     amc::log::info("restarting ", spec.name, " in ", seconds(spec.restart_delay), " s (restart = ",
-                   policy_name(spec.restart), ")");
+                   config::to_string(spec.restart), ")");
     return;
   }
   c.state = State::exited;
   c.failed = failure;
   if (failure) {
-    amc::log::error(spec.name, " failed and is not restarted (restart = ", policy_name(spec.restart), ")");
+    amc::log::error(spec.name, " failed and is not restarted (restart = ", config::to_string(spec.restart), ")");
   } else {
-    amc::log::info(spec.name, " ended cleanly and is not restarted (restart = ", policy_name(spec.restart), ")");
+    amc::log::info(spec.name, " ended cleanly and is not restarted (restart = ", config::to_string(spec.restart), ")");
   }
 }
 

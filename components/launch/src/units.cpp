@@ -42,15 +42,6 @@ std::string seconds(double s) {
   return buf;
 }
 
-std::string_view restart_name(config::RestartPolicy p) {
-  switch (p) {
-    case config::RestartPolicy::no: return "no";
-    case config::RestartPolicy::on_failure: return "on-failure";
-    case config::RestartPolicy::always: return "always";
-  }
-  return "no";
-}
-
 std::string unit_base(const config::LaunchComponentConfig& c) {
   return c.executable.filename().string() + "@";
 }
@@ -140,7 +131,7 @@ std::vector<UnitFile> make_units(const config::SystemConfig& system, const UnitS
     fill(text, "TimeoutStartSec", seconds(c.start_timeout_s));
     fill(text, "TimeoutStopSec", seconds(system.launch.stop_timeout_s));
     fill(text, "WatchdogSec", seconds(c.watchdog_s));
-    fill(text, "Restart", std::string(restart_name(c.restart)));
+    fill(text, "Restart", std::string(config::to_string(c.restart)));
     fill(text, "RestartSec", seconds(c.restart_delay_s));
     fill(text, "StartLimitBurst", std::to_string(c.start_limit_burst));
     fill(text, "StartLimitIntervalSec", seconds(c.start_limit_interval_s));

@@ -31,6 +31,8 @@ struct LogConfig {
 // A failure is a non-zero exit status or death by a signal other than
 // SIGHUP, SIGINT, SIGTERM and SIGPIPE (systemd's clean signals).
 enum class RestartPolicy { no, on_failure, always };
+// "no", "on-failure", "always": as system.toml and systemd's Restart= spell it.
+std::string_view to_string(RestartPolicy policy);
 
 // When a started component counts as up, systemd's Type=: "simple" once it
 // has run start_delay_s, "notify" once it sent READY=1 (sd_notify).

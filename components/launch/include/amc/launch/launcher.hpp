@@ -185,4 +185,7 @@ std::string_view to_string(Launcher::State state);
 // logs and --dry-run; nothing runs it through a shell.
 std::string command_line(const ComponentSpec& spec);
 
+// "0.5 s", "10 s": a duration for the log.
+std::string seconds_text(Duration d);
+
 }  // namespace amc::launch
