@@ -1,8 +1,8 @@
-# amc_add_test(NAME <target> SOURCES ... LIBS ... [LABEL unit|integration] [SERIAL])
+# amc_add_test(NAME <target> SOURCES ... LIBS ... [LABEL unit|integration] [SERIAL] [NO_UNITY])
 # One Catch2 executable per area; every TEST_CASE becomes its own ctest test.
 # Tests labelled "unit" also run in the ASan/UBSan pass.
 function(amc_add_test)
-  cmake_parse_arguments(T "SERIAL" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL;NO_UNITY" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL unit)
   endif()
@@ -12,6 +12,13 @@ function(amc_add_test)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE amc_test_main ${T_LIBS})
   target_compile_options(${T_NAME} PRIVATE ${AMC_TEST_OPTIMIZATION})
+  # One translation unit per test executable: its files instantiate the same
+  # Eigen and solver templates, which then compile once (test_mpc: 77 s of
+  # CPU in five files, 36 s as one). NO_UNITY for files whose file-local
+  # names collide.
+  if(NOT T_NO_UNITY)
+    set_target_properties(${T_NAME} PROPERTIES UNITY_BUILD ON)
+  endif()
   set(serial FALSE)
   if(T_SERIAL)
     set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm

@@ -8,7 +8,9 @@
 # and recent on this host's CLOCK_MONOTONIC; 10 finite state values each (the
 # ballbot), angles and rates of a robot that stands; Cyclone's sockets on
 # 127.0.0.1 or unicast ports only, no multicast group joined; and the Fast DDS
-# side unharmed by the foreign participant (monitor and launcher end cleanly).
+# side unharmed by the foreign participant (monitor and launcher end cleanly);
+# and amc-monitor list, run meanwhile, shows the foreign participant and its
+# reader on amc/state (so the monitor watches any vendor's endpoints too).
 # Arguments: ROOT BIN_DIR.
 set -euo pipefail
 root="$1"
@@ -21,7 +23,8 @@ domain=160
 igmp_before="$(cat /proc/net/igmp)"
 start_system
 # The RT loop publishes State once it runs; the echo waits for it (20 s at most).
-"$bin/amc-cyclone-echo" "$domain" amc/state "$robot" 20 20 >"$tmp/echo.out" 2>"$tmp/echo.err" &
+# 400 samples (2 s): long enough for amc-monitor list to see it; the first 20 are checked.
+"$bin/amc-cyclone-echo" "$domain" amc/state "$robot" 400 20 >"$tmp/echo.out" 2>"$tmp/echo.err" &
 echo_pid=$!
 # Cyclone's sockets, while it runs (they exist from the domain's creation on).
 sockets=""
@@ -33,9 +36,13 @@ done
 sleep 0.2   # all of them, not the first few
 sockets="$(ss -uanp 2>/dev/null | grep "pid=$echo_pid," || echo "$sockets")"
 igmp_during="$(cat /proc/net/igmp)"
+# Once Cyclone receives (its reader matched), what discovery shows.
+for _ in $(seq 200); do [ -s "$tmp/echo.out" ] && break; sleep 0.05; done
+"$bin/amc-monitor" list --system "$tmp/system.toml" --wait 1 --json >"$tmp/list.json" 2>"$tmp/list.err" ||
+  fail "amc-monitor list failed: $(cat "$tmp/list.err")"
 echo_status=0
 wait "$echo_pid" || echo_status=$?
-cat "$tmp/echo.out"
+head -n 3 "$tmp/echo.out"
 [ "$echo_status" -eq 0 ] || fail "amc-cyclone-echo exited with status $echo_status: $(cat "$tmp/echo.err")"
 
 echo "--- Cyclone's UDP sockets ---"
@@ -47,9 +54,22 @@ bad=$(echo "$sockets" | awk '{ print $4 }' | grep -vE '^(127\.0\.0\.1|0\.0\.0\.0
 [ "$igmp_before" = "$igmp_during" ] || fail "multicast group memberships changed while amc-cyclone-echo ran:
 $igmp_during"
 
+/usr/bin/python3 - "$tmp/list.json" <<'PY' || fail "amc-monitor list does not show the Cyclone participant and its reader"
+import json, sys
+g = json.load(open(sys.argv[1]))
+names = [p["name"] for p in g["participants"]]
+state = [t for t in g["topics"] if t["name"] == "amc/state"]
+print(f"amc-monitor list: participants {names}; amc/state {state}")
+# AMC's participants are named amc-<component>; Cyclone's is not.
+foreign = [n for n in names if not n.startswith("amc-")]
+assert foreign, "no foreign participant"
+# The RT loop writes; the MPC, the supervisor and Cyclone's echo read.
+assert state and state[0]["writers"] == 1 and state[0]["readers"] == 3, "amc/state: 1 writer, 3 readers expected"
+PY
+
 python3 - "$tmp/echo.out" "$robot" <<'PY' || fail "the samples Cyclone received are not the RT loop's State"
 import math, sys, time
-lines = open(sys.argv[1]).read().split("\n")[:-1]
+lines = open(sys.argv[1]).read().split("\n")[:20]
 robot = sys.argv[2]
 problems = []
 samples = []

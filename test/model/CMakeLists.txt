@@ -1,6 +1,7 @@
 amc_add_test(NAME test_model
   SOURCES test_ballbot.cpp test_ballbot_geometry.cpp test_cartpole.cpp test_rk4.cpp test_no_allocation.cpp test_parameter_files.cpp
-  LIBS amc_model amc_test_allocation_counter)
+  LIBS amc_model amc_test_allocation_counter
+  NO_UNITY)
 
 # The amc-model tool run as a process; it checks the tool's numbers against
 # the library, so it needs the executable's path and the executable built first.

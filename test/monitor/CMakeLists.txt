@@ -1,7 +1,8 @@
 amc_add_test(NAME test_monitor
              SOURCES run_summary_test.cpp csv_table_test.cpp rate_stats_test.cpp json_test.cpp record_file_test.cpp
                      topic_graph_test.cpp
-             LIBS amc_monitor)
+             LIBS amc_monitor
+  NO_UNITY)
 
 # The topic tools against the whole system under amc-launch (monitor_cli_test.sh).
 if(NOT AMC_UNIT_TESTS_ONLY)

@@ -1,3 +1,4 @@
 amc_add_test(NAME test_supervisor
   SOURCES task_test.cpp adaptation_test.cpp watchdog_test.cpp
-  LIBS amc_supervisor)
+  LIBS amc_supervisor
+  NO_UNITY)

@@ -1,15 +1,16 @@
 #include "amc/model/linear_analysis.hpp"
 
-namespace amc::model {
+namespace amc::model::detail {
 
-template bool eigenvalues<2>(const Eigen::Matrix<double, 2, 2>&, Eigenvalues<2>&);
-template bool eigenvalues<4>(const Eigen::Matrix<double, 4, 4>&, Eigenvalues<4>&);
-template bool eigenvalues<10>(const Eigen::Matrix<double, 10, 10>&, Eigenvalues<10>&);
-template double spectralRadius<2>(const Eigen::Matrix<double, 2, 2>&);
-template double spectralRadius<4>(const Eigen::Matrix<double, 4, 4>&);
-template double spectralRadius<10>(const Eigen::Matrix<double, 10, 10>&);
-template Eigen::Matrix<double, 4, 1> singularValues<4, 4>(const Eigen::Matrix<double, 4, 4>&);
-template Eigen::Matrix<double, 10, 1> singularValues<10, 20>(const Eigen::Matrix<double, 10, 20>&);
-template Eigen::Matrix<double, 10, 1> singularValues<10, 30>(const Eigen::Matrix<double, 10, 30>&);
+bool small_eigenvalues(const SmallSquare& A, SmallEigenvalues& lambda) {
+  const Eigen::EigenSolver<SmallSquare> solver(A, /*computeEigenvectors=*/false);
+  if (solver.info() != Eigen::Success) return false;
+  lambda = solver.eigenvalues();
+  return true;
+}
 
-}  // namespace amc::model
+SmallSingularValues small_singular_values(const SmallMatrix& A) {
+  return Eigen::JacobiSVD<SmallMatrix>(A).singularValues();
+}
+
+}  // namespace amc::model::detail

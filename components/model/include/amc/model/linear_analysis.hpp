@@ -4,12 +4,13 @@
 // models and controllers analyse (linearizations, closed loops,
 // controllability matrices).
 //
-// Why a header of its own: Eigen's EigenSolver and JacobiSVD take some 20 s
-// of compile time for every translation unit and size that instantiates
-// them. The sizes of the shipped models (cart-pole 4, ballbot 10 states) are
-// instantiated once, in linear_analysis.cpp, and declared extern here; any
-// other size still works, instantiated where it is used. None of these
-// allocates (fixed sizes throughout).
+// Why a header and a source file of their own: Eigen's EigenSolver and
+// JacobiSVD take some 20 s of compile time for every translation unit and
+// matrix type that instantiates them. Every matrix up to 10 x 10 (eigen-
+// values) and 10 x 30 (singular values) goes through one instantiation each,
+// in linear_analysis.cpp, on matrices of dynamic size with those maxima:
+// allocated on the stack, so none of these allocates. Larger sizes still
+// work, instantiated where they are used.
 
 #include <algorithm>
 #include <complex>
@@ -24,13 +25,32 @@ namespace amc::model {
 template <int N>
 using Eigenvalues = Eigen::Matrix<std::complex<double>, N, 1>;
 
+namespace detail {
+inline constexpr int kMaxSquare = 10;                 // eigenvalues of up to 10 x 10
+inline constexpr int kMaxRows = 10, kMaxCols = 30;    // singular values of up to 10 x 30
+using SmallSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSquare, kMaxSquare>;
+using SmallEigenvalues = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, 1, 0, kMaxSquare, 1>;
+using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, kMaxCols>;
+using SmallSingularValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, std::min(kMaxRows, kMaxCols), 1>;
+// In linear_analysis.cpp: the one EigenSolver and the one JacobiSVD.
+bool small_eigenvalues(const SmallSquare& A, SmallEigenvalues& lambda);
+SmallSingularValues small_singular_values(const SmallMatrix& A);
+}  // namespace detail
+
 // The eigenvalues of A, in Eigen's order; false if the QR iteration did not converge.
 template <int N>
 bool eigenvalues(const Eigen::Matrix<double, N, N>& A, Eigenvalues<N>& lambda) {
-  const Eigen::EigenSolver<Eigen::Matrix<double, N, N>> solver(A, /*computeEigenvectors=*/false);
-  if (solver.info() != Eigen::Success) return false;
-  lambda = solver.eigenvalues();
-  return true;
+  if constexpr (N <= detail::kMaxSquare) {
+    detail::SmallEigenvalues small;
+    if (!detail::small_eigenvalues(A, small)) return false;
+    lambda = small;
+    return true;
+  } else {
+    const Eigen::EigenSolver<Eigen::Matrix<double, N, N>> solver(A, /*computeEigenvectors=*/false);
+    if (solver.info() != Eigen::Success) return false;
+    lambda = solver.eigenvalues();
+    return true;
+  }
 }
 
 // max |lambda_i(A)|; NaN if the eigenvalue iteration did not converge.
@@ -44,19 +64,11 @@ double spectralRadius(const Eigen::Matrix<double, N, N>& A) {
 // The singular values of A, descending.
 template <int R, int C>
 Eigen::Matrix<double, std::min(R, C), 1> singularValues(const Eigen::Matrix<double, R, C>& A) {
-  return Eigen::JacobiSVD<Eigen::Matrix<double, R, C>>(A).singularValues();
+  if constexpr (R <= detail::kMaxRows && C <= detail::kMaxCols) {
+    return detail::small_singular_values(A);
+  } else {
+    return Eigen::JacobiSVD<Eigen::Matrix<double, R, C>>(A).singularValues();
+  }
 }
-
-// Instantiated in linear_analysis.cpp: 2 (the LQR tests), the cart-pole's and the ballbot's
-// state sizes, and their controllability matrices [B AB ... A^(n-1) B].
-extern template bool eigenvalues<2>(const Eigen::Matrix<double, 2, 2>&, Eigenvalues<2>&);
-extern template bool eigenvalues<4>(const Eigen::Matrix<double, 4, 4>&, Eigenvalues<4>&);
-extern template bool eigenvalues<10>(const Eigen::Matrix<double, 10, 10>&, Eigenvalues<10>&);
-extern template double spectralRadius<2>(const Eigen::Matrix<double, 2, 2>&);
-extern template double spectralRadius<4>(const Eigen::Matrix<double, 4, 4>&);
-extern template double spectralRadius<10>(const Eigen::Matrix<double, 10, 10>&);
-extern template Eigen::Matrix<double, 4, 1> singularValues<4, 4>(const Eigen::Matrix<double, 4, 4>&);
-extern template Eigen::Matrix<double, 10, 1> singularValues<10, 20>(const Eigen::Matrix<double, 10, 20>&);
-extern template Eigen::Matrix<double, 10, 1> singularValues<10, 30>(const Eigen::Matrix<double, 10, 30>&);
 
 }  // namespace amc::model
