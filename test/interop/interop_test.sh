@@ -23,8 +23,8 @@ domain=160
 igmp_before="$(cat /proc/net/igmp)"
 start_system
 # The RT loop publishes State once it runs; the echo waits for it (20 s at most).
-# 400 samples (2 s): long enough for amc-monitor list to see it; the first 20 are checked.
-"$bin/amc-cyclone-echo" "$domain" amc/state "$robot" 400 20 >"$tmp/echo.out" 2>"$tmp/echo.err" &
+# 1600 samples (8 s): long enough for amc-monitor list to see it; the first 20 are checked.
+"$bin/amc-cyclone-echo" "$domain" amc/state "$robot" 1600 30 >"$tmp/echo.out" 2>"$tmp/echo.err" &
 echo_pid=$!
 # Cyclone's sockets, while it runs (they exist from the domain's creation on).
 sockets=""
@@ -36,10 +36,15 @@ done
 sleep 0.2   # all of them, not the first few
 sockets="$(ss -uanp 2>/dev/null | grep "pid=$echo_pid," || echo "$sockets")"
 igmp_during="$(cat /proc/net/igmp)"
-# Once Cyclone receives (its reader matched), what discovery shows.
+# Once Cyclone receives (its reader matched), what discovery shows: a new
+# participant learns Cyclone's endpoints a moment after Cyclone itself, so
+# the listing is taken again (up to 3 times, 2 s each) until its reader is in.
 for _ in $(seq 200); do [ -s "$tmp/echo.out" ] && break; sleep 0.05; done
-"$bin/amc-monitor" list --system "$tmp/system.toml" --wait 1 --json >"$tmp/list.json" 2>"$tmp/list.err" ||
-  fail "amc-monitor list failed: $(cat "$tmp/list.err")"
+for _ in 1 2 3; do
+  "$bin/amc-monitor" list --system "$tmp/system.toml" --wait 2 --json >"$tmp/list.json" 2>"$tmp/list.err" ||
+    fail "amc-monitor list failed: $(cat "$tmp/list.err")"
+  grep -q '"readers": *3' "$tmp/list.json" && break
+done
 echo_status=0
 wait "$echo_pid" || echo_status=$?
 head -n 3 "$tmp/echo.out"
