@@ -225,9 +225,9 @@ int main(int argc, char** argv) {
     std::uint64_t last_tick_seen_ns = 0;
 
     while (!ShutdownSignal::wait_for(std::chrono::milliseconds(2))) {
+      const std::uint64_t ticks_before = ticks_seen;
       while (ring.pop(r)) {
         ++ticks_seen;
-        last_tick_seen_ns = process::now_ns();
         if (r.state_stamp_ns != 0) {
           for (int i = 0; i < NX; ++i) state_msg.x()[i] = r.x[i];
           state_msg.stamp_ns(r.state_stamp_ns);
@@ -317,6 +317,7 @@ int main(int argc, char** argv) {
         heartbeat.set_counter("dropped_records", static_cast<double>(dropped));
       }
       const std::uint64_t pass_ns = process::now_ns();
+      if (ticks_seen != ticks_before) last_tick_seen_ns = pass_ns;
       heartbeat.maybe_publish(pass_ns);
       if (pass_ns - last_tick_seen_ns < tick_silence_ns) service.watchdog(pass_ns);
     }

@@ -14,12 +14,13 @@ Duration from_seconds(double s) {
   // The loader bounds every duration to a day, so the conversion cannot overflow.
   return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
 }
-void replace_all(std::string& s, std::string_view what, const std::string& with) {
+}  // namespace
+
+void replace_all(std::string& s, std::string_view what, std::string_view with) {
   for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) {
     s.replace(at, what.size(), with);
   }
 }
-}  // namespace
 
 LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir,
                      const std::filesystem::path& system_file) {

@@ -1,5 +1,7 @@
 #include "amc/launch/units.hpp"
 
+#include "amc/launch/plan.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -15,12 +17,6 @@ std::string read_file(const std::filesystem::path& file) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-void replace_all(std::string& s, std::string_view what, std::string_view with) {
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) {
-    s.replace(at, what.size(), with);
-  }
 }
 
 // Without its comment lines: the included file's comments explain the file, not the unit.

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "amc/config/system_config.hpp"
@@ -27,6 +28,9 @@ LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::
 // ("sim: /opt/amc/bin/amc-sim: no such file"); empty when every executable
 // is a regular file this user may execute.
 std::vector<std::string> check_executables(const LaunchPlan& plan);
+
+// Every `what` in s replaced by `with` (for {system}, {config_dir}, @Key@).
+void replace_all(std::string& s, std::string_view what, std::string_view with);
 
 // The directory holding the running executable (/proc/self/exe).
 std::filesystem::path own_directory();
