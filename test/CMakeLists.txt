@@ -54,6 +54,21 @@ target_include_directories(amc_test_main PUBLIC support)   # helpers every test 
 add_library(amc_test_allocation_counter STATIC support/allocation_counter.cpp)
 target_include_directories(amc_test_allocation_counter PUBLIC support)
 
+# The scripted tests (system, monitor, interop, experiment, deploy) run with a
+# slow python3 first on PATH, as on a machine whose python3 is a version
+# manager's shim (~0.6 s a start): what they time must not depend on it. They
+# call Debian's /usr/bin/python3 for what needs Python, never one per log line.
+# Each of those folders calls amc_slow_python_first() after its add_test()s.
+set(AMC_SLOW_PYTHON_DIR ${CMAKE_BINARY_DIR}/test/slow_python)
+file(WRITE ${AMC_SLOW_PYTHON_DIR}/python3 "#!/bin/sh\n# A slow interpreter first on PATH (see test/CMakeLists.txt).\nsleep 0.6\nexec /usr/bin/python3 \"$@\"\n")
+file(CHMOD ${AMC_SLOW_PYTHON_DIR}/python3 PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+function(amc_slow_python_first)
+  get_property(scripted DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS scripted)
+    set_property(TEST "${t}" APPEND PROPERTY ENVIRONMENT "PATH=${AMC_SLOW_PYTHON_DIR}:$ENV{PATH}")
+  endforeach()
+endfunction()
+
 add_subdirectory(common)
 add_subdirectory(config)
 add_subdirectory(idl)
@@ -75,3 +90,4 @@ add_subdirectory(interop)
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_subdirectory(bench)
 endif()
+

@@ -5,3 +5,5 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   set_tests_properties("deploy: install-units into a temporary root, systemd-analyze verify silent on every unit"
                        PROPERTIES LABELS integration TIMEOUT 60)
 endif()
+
+amc_slow_python_first()  # test/CMakeLists.txt

@@ -13,3 +13,5 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   set_tests_properties("experiment: far setpoints - plain LQR is lost beyond some distance, the adaptive MPC arrives from all"
                        PROPERTIES LABELS integration TIMEOUT 300)
 endif()
+
+amc_slow_python_first()  # test/CMakeLists.txt

@@ -10,7 +10,7 @@ out="$(mktemp -d /tmp/amc_far_setpoint.XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 "$bin/amc-experiment" "$root/config/scenarios/far_setpoint.toml" --out "$out" --config-dir "$root/config" \
   --robot "$root/config/robots/rezero.toml"
-python3 - "$out/comparison.csv" <<'PY'
+/usr/bin/python3 - "$out/comparison.csv" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 def of(c): return sorted((r for r in rows if r["controller"] == c), key=lambda r: float(r["distance_m"]))

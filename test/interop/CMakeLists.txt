@@ -37,3 +37,5 @@ set(title "interop: a Cyclone DDS subscriber receives State from the running sys
 add_test(NAME "${title}"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties("${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 90)
+
+amc_slow_python_first()  # test/CMakeLists.txt

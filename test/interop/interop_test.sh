@@ -72,7 +72,7 @@ assert foreign, "no foreign participant"
 assert state and state[0]["writers"] == 1 and state[0]["readers"] == 3, "amc/state: 1 writer, 3 readers expected"
 PY
 
-python3 - "$tmp/echo.out" "$robot" <<'PY' || fail "the samples Cyclone received are not the RT loop's State"
+/usr/bin/python3 - "$tmp/echo.out" "$robot" <<'PY' || fail "the samples Cyclone received are not the RT loop's State"
 import math, sys, time
 lines = open(sys.argv[1]).read().split("\n")[:20]
 robot = sys.argv[2]

@@ -14,3 +14,5 @@ endif()
 
 # amc-monitor's DDS side in one process (domains 115-117).
 amc_add_test(NAME test_monitor_dds SOURCES monitor_dds_test.cpp LIBS amc_monitor_dds)
+
+amc_slow_python_first()  # test/CMakeLists.txt

@@ -45,3 +45,13 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   set_tests_properties("system: READY=1 and WATCHDOG=1 from sim, RT loop and MPC, no WATCHDOG=1 while the MPC's loop stalls"
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 60)
 endif()
+
+# A system test that fails leaves no processes and no /dev/shm segments behind.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "system: a failing system test removes its processes and its robot's segments"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cleanup_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties("system: a failing system test removes its processes and its robot's segments"
+                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 60)
+endif()
+
+amc_slow_python_first()  # test/CMakeLists.txt

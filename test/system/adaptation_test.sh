@@ -52,7 +52,7 @@ fi
 stop_system
 
 /usr/bin/python3 "$(dirname "$0")/check_adaptation.py" "$mode" "$tmp/csv" "$task" || fail "adaptation out of bounds"
-python3 - "$tmp/summary.json" <<'PY' || fail "out of bounds"
+"$py" - "$tmp/summary.json" <<'PY' || fail "out of bounds"
 import json, sys
 s = json.load(open(sys.argv[1]))
 problems = []

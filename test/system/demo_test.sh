@@ -14,8 +14,12 @@ tmp="$(mktemp -d /tmp/amc_demo_test.XXXXXX)"
 robot="demo_test_$$"
 domain=150
 launcher=""
+# Also after a failure: SIGKILL leaves the launcher's children and the
+# robot's segments, which this removes.
 cleanup() {
   [ -z "$launcher" ] || kill -KILL "$launcher" 2>/dev/null || true
+  pkill -KILL -f "$tmp/system.toml" 2>/dev/null || true
+  rm -f /dev/shm/amc_"$robot"_* 2>/dev/null || true
   rm -rf "$tmp"
 }
 trap cleanup EXIT
@@ -53,7 +57,7 @@ left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) || true)
 [ -z "$left" ] || fail "left in /dev/shm: $left"
 
 cat "$tmp/summary.json"
-python3 - "$tmp/summary.json" "$duration" <<'PY' || fail "summary out of bounds"
+/usr/bin/python3 - "$tmp/summary.json" "$duration" <<'PY' || fail "summary out of bounds"
 import json, sys
 s = json.load(open(sys.argv[1]))
 duration = float(sys.argv[2])

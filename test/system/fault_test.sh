@@ -124,7 +124,7 @@ stop_system
 # Staleness limit (rt_loop.toml writer_timeout_s / max_schedule_age_s: 0.1 s)
 # + one 5 ms tick + the RT loop's 2 ms log drain; 30 ms for reading the clock
 # around kill and the log's millisecond stamps on a loaded machine.
-python3 - "$tmp/summary.json" "$kill_lqr_ms" "$kill_back_ms" "$stop_lqr_ms" "$stop_back_ms" "$nan_lqr_ms" <<'PY' || fail "out of bounds"
+"$py" - "$tmp/summary.json" "$kill_lqr_ms" "$kill_back_ms" "$stop_lqr_ms" "$stop_back_ms" "$nan_lqr_ms" <<'PY' || fail "out of bounds"
 import json, sys
 s = json.load(open(sys.argv[1]))
 kill_lqr, kill_back, stop_lqr, stop_back, nan_lqr = map(float, sys.argv[2:7])

@@ -10,6 +10,7 @@ and an injected 3 s stall of the MPC's loop (--inject stall@3:3). Checks:
 - STOPPING=1 on SIGTERM.
 Usage: notify_test.py SOURCE_DIR BIN_DIR
 """
+import glob
 import os
 import re
 import signal
@@ -105,6 +106,9 @@ finally:
         except subprocess.TimeoutExpired:
             processes[name].kill()
     pump(0.2)
+    # What a killed component could not remove itself.
+    for leftover in glob.glob(f"/dev/shm/amc_{robot}_*"):
+        os.unlink(leftover)
 
 for name, received in messages.items():
     texts = [m for _, m in received]

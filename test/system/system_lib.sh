@@ -7,17 +7,26 @@
 # without the scenario's pushes (the tests push), its supervisor running
 # TASK_FILE (default: the adaptive station_keeping.toml); starts amc-launch (log: $tmp/launch.log) and amc-monitor summary
 # (JSON: $tmp/summary.json, CSV samples: $tmp/csv/).
+#
+# Times are integer nanoseconds since the epoch (now, stamp, wait_line) and
+# are compared in the shell: no interpreter starts per log line, so the tests
+# do not depend on which python3 is first on PATH or how long it takes to
+# start. The few checks written in Python run $py, Debian's interpreter.
 
 tmp="$(mktemp -d "/tmp/amc_${name}.XXXXXX")"
 robot="${name}_$$"
 domain="${domain:-151}"
 launcher=""
 monitor=""
+py=/usr/bin/python3
+# Removes what the run made, also when it failed: the processes (SIGKILL, so
+# their own cleanup does not run), hence the robot's segments too.
 cleanup() {
   [ -z "$monitor" ] || kill -KILL "$monitor" 2>/dev/null || true
   [ -z "$launcher" ] || kill -KILL "$launcher" 2>/dev/null || true
   pkill -CONT -f "$tmp/system.toml" 2>/dev/null || true
   pkill -KILL -f "$tmp/system.toml" 2>/dev/null || true
+  rm -f /dev/shm/amc_"$robot"_* 2>/dev/null || true
   if [ -n "${AMC_TEST_KEEP:-}" ]; then echo "kept $tmp" >&2; else rm -rf "$tmp"; fi
 }
 trap cleanup EXIT
@@ -27,7 +36,7 @@ fail() {
   tail -n 60 "$tmp/launch.log" >&2 || true
   exit 1
 }
-now() { date -u +%s.%N; }
+now() { date -u +%s%N; }
 
 start_system() {
   local task="${1:-$root/config/tasks/station_keeping.toml}"
@@ -43,7 +52,7 @@ start_system() {
   grep -q -- "--scenario" "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
   if [ $# -gt 0 ]; then
     # The MPC's args end its component's block: add the extra ones there.
-    python3 - "$tmp/system.toml" "$@" <<'PY'
+    "$py" - "$tmp/system.toml" "$@" <<'PY'
 import sys
 p, extra = sys.argv[1], sys.argv[2:]
 s = open(p).read()
@@ -74,21 +83,19 @@ stop_system() {
 ctl() { "$bin/amc-ctl" --system "$tmp/system.toml" "$@"; }
 mpc_pid() { pgrep -f "amc-mpc --system $tmp/system.toml" | head -n 1; }
 supervisor_pid() { pgrep -f "amc-supervisor --system $tmp/system.toml" | head -n 1; }
-# Waits until the launch log has a line matching $1 after line $2; prints its time (s since epoch).
+# Waits up to $3 s until the launch log has a line matching $1 after line $2; prints its time (ns since the epoch).
 wait_line() {
-  local pattern="$1" after="$2" limit="$3" start
+  local pattern="$1" after="$2" limit_ns start
+  limit_ns=$(seconds_ns "$3")
   start=$(now)
   while :; do
     local line
     line=$(tail -n +"$((after + 1))" "$tmp/launch.log" | grep -m1 -E "$pattern" || true)
     if [ -n "$line" ]; then
-      date -u -d "$(echo "$line" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | head -n1)" +%s.%N
+      date -u -d "$(echo "$line" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | head -n1)" +%s%N
       return 0
     fi
-    if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) - float(sys.argv[2]) > float(sys.argv[3]) else 1)" \
-         "$(now)" "$start" "$limit"; then
-      return 1
-    fi
+    (( $(now) - start <= limit_ns )) || return 1
     sleep 0.05
   done
 }
@@ -97,14 +104,20 @@ lines() { wc -l <"$tmp/launch.log"; }
 rt_modes() { grep -E "amc-rt-loop +(INFO|WARN) +mode (MPC|LQR|HOLD)" "$tmp/launch.log" | grep -v "requested by" || true; }
 # The time a line speaks of: its last stamp (the RT loop's mode lines end with
 # the tick's own, "(tick at ...)"; the line's first one is when it was logged).
-stamp() { date -u -d "$(echo "$1" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | tail -n1)" +%s.%N; }
+stamp() { date -u -d "$(echo "$1" | grep -oE '[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:.]+Z' | tail -n1)" +%s%N; }
+# Seconds (a decimal like 0.5 or 20) as integer nanoseconds.
+seconds_ns() {
+  local whole="${1%%.*}" frac=""
+  [[ "$1" == *.* ]] && frac="${1#*.}"
+  frac="${frac}000000000"
+  echo $(( 10#${whole:-0} * 1000000000 + 10#${frac:0:9} ))
+}
 # Waits (up to 15 s) until the RT loop has been in MPC mode for 0.5 s: a fault then starts from MPC.
 wait_mpc_steady() {
   local i last
   for i in $(seq 300); do
     last=$(rt_modes | tail -n 1)
-    if echo "$last" | grep -q "mode MPC" &&
-       python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) - float(sys.argv[2]) > 0.5 else 1)" "$(now)" "$(stamp "$last")"; then
+    if echo "$last" | grep -q "mode MPC" && (( $(now) - $(stamp "$last") > 500000000 )); then
       return 0
     fi
     sleep 0.05
@@ -117,8 +130,10 @@ rt_lqr_after() {
   for i in $(seq 100); do
     while read -r line; do
       [ -n "$line" ] || continue
-      if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) >= float(sys.argv[2]) else 1)" "$(stamp "$line")" "$t"; then
-        stamp "$line"
+      local at
+      at=$(stamp "$line")
+      if (( at >= t )); then
+        echo "$at"
         return 0
       fi
     done < <(rt_modes | grep "mode LQR")
@@ -126,5 +141,6 @@ rt_lqr_after() {
   done
   return 1
 }
-ms() { python3 -c "import sys; print(round((float(sys.argv[1]) - float(sys.argv[2])) * 1000))" "$1" "$2"; }
+# Milliseconds from $2 to $1 (ns stamps), rounded to the nearest.
+ms() { local d=$(( $1 - $2 )); if (( d >= 0 )); then echo $(( (d + 500000) / 1000000 )); else echo $(( -((-d + 500000) / 1000000) )); fi; }
 
