@@ -1,8 +1,11 @@
 # What the process shells share: command line with --help, DDS settings and
-# the ComponentStatus heartbeat, absolute-deadline sleeps and RT scheduling,
-# the systemd notify protocol (libsystemd's sd_notify).
+# the ComponentStatus heartbeat, the systemd notify protocol (libsystemd's
+# sd_notify); and, without DDS, absolute-deadline sleeps and RT scheduling
+# (amc_realtime: the RT loop's library needs them, not DDS).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
-add_library(amc_process src/command_line.cpp src/realtime.cpp src/node.cpp src/service_notifier.cpp)
+add_library(amc_realtime src/realtime.cpp)
+target_include_directories(amc_realtime PUBLIC include)
+add_library(amc_process src/command_line.cpp src/node.cpp src/service_notifier.cpp)
 target_include_directories(amc_process PUBLIC include)
-target_link_libraries(amc_process PUBLIC amc_dds amc_config amc_common PRIVATE PkgConfig::LIBSYSTEMD)
+target_link_libraries(amc_process PUBLIC amc_realtime amc_dds amc_config amc_common PRIVATE PkgConfig::LIBSYSTEMD)

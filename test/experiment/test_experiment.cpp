@@ -82,7 +82,7 @@ struct Timeline : RunObserver {
   struct Tick {
     std::uint64_t t_ns;
     std::uint64_t schedule_id;
-    amc::rt_loop::Mode mode;
+    amc::control::Mode mode;
     double tilt;
   };
   std::vector<Tick> ticks;
@@ -156,7 +156,7 @@ TEST_CASE("experiment runner: a schedule reaches the RT loop only after its comp
   // Every tick applies a schedule that was published by then, and the newest one.
   int mpc_ticks = 0;
   for (const Timeline::Tick& t : timeline.ticks) {
-    if (t.mode != amc::rt_loop::Mode::mpc) continue;
+    if (t.mode != amc::control::Mode::mpc) continue;
     ++mpc_ticks;
     const SolveRecord& s = timeline.solves.at(t.schedule_id);
     INFO("tick at " << t.t_ns << " ns on schedule " << t.schedule_id);

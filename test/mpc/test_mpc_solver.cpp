@@ -11,7 +11,7 @@
 #include "allocation_counter.hpp"
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/mpc/mpc_solver.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "mpc_test_support.hpp"
 
@@ -168,7 +168,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
   amc::shm::GainScheduleWriter writer(name, {10, 3, static_cast<std::uint32_t>(mpc.schedule().capacity())});
   amc::shm::GainScheduleReader<10, 3> reader(name, amc::shm::Interpolation::linear);
   const Input u_max = Input::Constant(m.parameters().max_motor_torque);
-  amc::rt_loop::RtController<10, 3> rt({}, mpc.fallbackGain(), -u_max, u_max);
+  amc::control::RtController<10, 3> rt({}, mpc.fallbackGain(), -u_max, u_max);
 
   const amc::model::Rk4Discretization<BallbotModel> plant_step(m, 0.001);
   std::mt19937 rng(11);
@@ -241,7 +241,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
       amc::shm::ScheduleSample<10, 3> sample;
       const auto status = reader.read(t, sample);
       const auto tick = rt.tick(t, x, status, sample, reader.heartbeat_age_ns(t));
-      if (tick.mode == amc::rt_loop::Mode::mpc) ++mpc_ticks;
+      if (tick.mode == amc::control::Mode::mpc) ++mpc_ticks;
       // One result per published schedule, taken as they come (amc-mpc puts one into each MpcStatus).
       PredictionError e;
       while (mpc.takePredictionError(e)) {

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "allocation_counter.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 
 using namespace amc::rt_loop;
 using Controller = RtController<10, 3>;

@@ -14,13 +14,13 @@
 
 #include "amc/model/robot_file.hpp"
 #include "amc/rt_loop/ballbot_fallback.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 #include "amc/rt_loop/rt_loop_config.hpp"
 #include "amc/sim/simulator.hpp"
 
 using namespace amc;
 using Model = model::BallbotModel;
-using Controller = rt_loop::RtController<Model::nx, Model::nu>;
+using Controller = control::RtController<Model::nx, Model::nu>;
 
 namespace {
 
@@ -58,7 +58,7 @@ Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_err
       rt_loop::ballbot_lqr_fallback(model, s.mpc, goal_m, s.rt.period_s(), max_position_error_m);
   const Model::Input limit = Model::Input::Constant(s.robot.max_motor_torque);
   Controller c(s.rt.controller, law, -limit, limit);
-  c.request_mode(rt_loop::Mode::lqr);
+  c.request_mode(control::Mode::lqr);
   sim::SimConfig sc;  // input noise zero by default
   sc.fall_tilt_rad = kFallTilt;
   sim::BallbotSimulator sim(model, sc, Model::State::Zero());

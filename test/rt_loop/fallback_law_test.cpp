@@ -9,7 +9,7 @@
 #include "allocation_counter.hpp"
 #include "amc/model/robot_file.hpp"
 #include "amc/rt_loop/ballbot_fallback.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 
 using namespace amc::rt_loop;
 using Law = SaturatedLqr<10, 3>;

@@ -21,7 +21,7 @@ namespace {
 constexpr int NX = Model::nx, NU = Model::nu;
 using Reader = shm::GainScheduleReader<NX, NU>;
 using Loop = rt_loop::FeedbackLoop<NX, NU>;
-using RtController = rt_loop::RtController<NX, NU>;
+using RtController = control::RtController<NX, NU>;
 
 // Simulated CLOCK_MONOTONIC at the scenario's start: stamps of 0 mean "none"
 // to the port and the schedule, so the clock starts well after 0.
@@ -31,22 +31,22 @@ constexpr std::uint64_t kProgressEveryNs = 100'000'000;
 
 std::uint64_t to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
 
-monitor::ControlMode to_monitor(rt_loop::Mode m) {
+monitor::ControlMode to_monitor(control::Mode m) {
   switch (m) {
-    case rt_loop::Mode::mpc: return monitor::ControlMode::mpc;
-    case rt_loop::Mode::lqr: return monitor::ControlMode::lqr;
-    case rt_loop::Mode::hold: return monitor::ControlMode::hold;
+    case control::Mode::mpc: return monitor::ControlMode::mpc;
+    case control::Mode::lqr: return monitor::ControlMode::lqr;
+    case control::Mode::hold: return monitor::ControlMode::hold;
   }
   return monitor::ControlMode::unknown;
 }
 
-rt_loop::Mode to_rt(supervisor::RequestedMode m) {
+control::Mode to_rt(supervisor::RequestedMode m) {
   switch (m) {
-    case supervisor::RequestedMode::mpc: return rt_loop::Mode::mpc;
-    case supervisor::RequestedMode::lqr: return rt_loop::Mode::lqr;
-    case supervisor::RequestedMode::hold: return rt_loop::Mode::hold;
+    case supervisor::RequestedMode::mpc: return control::Mode::mpc;
+    case supervisor::RequestedMode::lqr: return control::Mode::lqr;
+    case supervisor::RequestedMode::hold: return control::Mode::hold;
   }
-  return rt_loop::Mode::lqr;
+  return control::Mode::lqr;
 }
 
 // A state on its way from the RT loop to the MPC and the supervisor.
@@ -108,7 +108,7 @@ RunResult ExperimentRunner::run(RunObserver& observer, const std::function<void(
   const Model::Input limit = Model::Input::Constant(setup_.robot.max_motor_torque);
   RtController controller(rt.controller, rt_loop::ballbot_lqr_fallback(model, setup_.mpc, goal0, rt.period_s(), clip_m),
                         -limit, limit);
-  controller.request_mode(use_mpc ? rt_loop::Mode::mpc : rt_loop::Mode::lqr);
+  controller.request_mode(use_mpc ? control::Mode::mpc : control::Mode::lqr);
   const std::string port_name = options_.segment_prefix + "_port";
   const std::string gains_name = options_.segment_prefix + "_gains";
   shm::HardwarePort<NX, NU> robot_port(port_name, shm::HardwarePortBase::Side::robot);

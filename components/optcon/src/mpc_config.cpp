@@ -90,6 +90,9 @@ MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
       mpc.fail("max_horizon", "must be a whole number of steps of step_length, at most 1e7 steps");
     }
     c.warm_start = mpc.optional<bool>("warm_start", c.warm_start);
+    const std::string initial =
+        mpc.optional<std::string>("initial_policy", "lqr", config::one_of({"lqr", "zero"}));
+    c.initial_policy = initial == "zero" ? InitialPolicy::zero : InitialPolicy::lqr;
   }
   {
     TableReader ilqg = root.table("ilqg");

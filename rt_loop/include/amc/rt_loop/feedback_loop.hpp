@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 #include "amc/rt_loop/reader_handover.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
@@ -23,8 +23,8 @@ struct TickRecord {
   std::uint64_t state_stamp_ns = 0;  // when the sensor state was valid (0: none)
   double x[NX] = {};
   double u[NU] = {};
-  Mode mode = Mode::hold;
-  Fallback fallback = Fallback::none;
+  control::Mode mode = control::Mode::hold;
+  control::Fallback fallback = control::Fallback::none;
   bool saturated = false;
   std::uint64_t schedule_id = 0;
   double schedule_age_s = -1;
@@ -33,7 +33,7 @@ struct TickRecord {
 template <int NX, int NU>
 class FeedbackLoop {
  public:
-  using Controller = RtController<NX, NU>;
+  using Controller = control::RtController<NX, NU>;
   using Port = shm::HardwarePort<NX, NU>;
   using Reader = shm::GainScheduleReader<NX, NU>;
   using Record = TickRecord<NX, NU>;

@@ -10,7 +10,10 @@
 
 #include <atomic>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include "amc/shm/gain_schedule.hpp"
 
 namespace amc::rt_loop {
 
@@ -48,5 +51,30 @@ class ReaderHandover {
   std::unique_ptr<Reader> newest_;
   std::vector<std::unique_ptr<Reader>> retired_;
 };
+
+// Non-RT thread, every few tens of ms: opens the MPC's schedule segment
+// `name` when none is in use, or when the writer of the one in use is gone
+// and a live writer's segment is there (the MPC restarted). Returns a line
+// to log when something changed, "" otherwise.
+template <class Reader>
+std::string follow_schedule_writer(ReaderHandover<Reader>& handover, const std::string& name,
+                                   shm::Interpolation interpolation) {
+  handover.collect();
+  Reader* current = handover.newest();
+  if (current && current->writer_alive()) return {};
+  try {
+    auto fresh = std::make_unique<Reader>(name, interpolation);
+    const shm::ProcessId w = fresh->view().writer();
+    if (!w.alive()) return {};  // what a dead writer left: nothing to follow
+    if (current) {
+      const shm::ProcessId old = current->view().writer();
+      if (old.pid == w.pid && old.start_ticks == w.start_ticks) return {};
+    }
+    handover.offer(std::move(fresh));
+    return "following the gain schedule " + name + " of pid " + std::to_string(w.pid);
+  } catch (const shm::ShmError&) {
+    return {};  // not there (yet): the MPC has not started
+  }
+}
 
 }  // namespace amc::rt_loop

@@ -7,14 +7,14 @@
 
 #include "amc/config/reader.hpp"
 #include "amc/process/realtime.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
 namespace amc::rt_loop {
 
 struct RtLoopConfig {
   double rate_hz = 200;                 // tick rate: 200 Hz as on Rezero, at most 1 kHz
-  ControllerSettings controller;        // max_schedule_age_s, writer_timeout_s
+  control::ControllerSettings controller;        // max_schedule_age_s, writer_timeout_s
   shm::Interpolation interpolation = shm::Interpolation::linear;
   double sensor_timeout_s = 0.02;       // a state older than this: hold (zero torque)
   double status_rate_hz = 2;            // RtLoopStatus and ComponentStatus

@@ -1,4 +1,5 @@
-// The MPC step of the paper (Neunert et al., Sec. III): from a measured state,
+// The MPC step of the paper (Neunert et al., Sec. III) for any robot
+// (robots::Robot): from a measured state,
 // predict the state at the time the new schedule will apply (Sec. III-C),
 // solve the finite-horizon problem there with iLQG (4 iterations, RK4,
 // initialized from the time-constant LQR about the goal, Sec. III-E/F), and
@@ -11,8 +12,8 @@
 // gets (Schedule's layout is GainScheduleWriter::publish's). Everything is
 // sized at construction by max_horizon; solve() and apply() allocate nothing.
 //
-//   MpcSolver mpc(model, config);
-//   mpc.setGoal(X, Y);
+//   MpcSolver<BallbotRobot> mpc(robot, config);
+//   mpc.setGoal(p);                            // a task point (robots::TaskPoint)
 //   SettingsResult r = mpc.apply(settings);   // between solves; r.error says why when refused
 //   const SolveOutcome& o = mpc.solve(x_m, t_m_ns, mpc.predictionDelay(last_solve_s));
 //   if (o.success) { writer.publish(mpc.schedule().meta(), mpc.schedule().gains(), mpc.schedule().states(), now);
@@ -21,10 +22,13 @@
 //   PredictionError e; if (mpc.takePredictionError(e)) ...
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
-#include "amc/model/ballbot.hpp"
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/mpc/mpc_settings.hpp"
 #include "amc/mpc/prediction_error.hpp"
@@ -34,18 +38,12 @@
 #include "amc/optcon/ilqg.hpp"
 #include "amc/optcon/lqr.hpp"
 #include "amc/optcon/mpc_config.hpp"
+#include "amc/robots/robot.hpp"
 
 namespace amc::mpc {
 
-using model::BallbotModel;
-using BallbotSchedule = Schedule<BallbotModel::nx, BallbotModel::nu>;
-using MpcSettingsValues = SettingsValues<BallbotModel::nx, BallbotModel::nu>;
-
-// The ballbot standing upright and at rest with its ball at world (X, Y) (m):
-// the ball centre is (r phi_y, -r phi_x), so phi_y = X / r, phi_x = -Y / r.
-BallbotModel::State ballbotGoalState(const model::BallbotParameters& parameters, double x_m, double y_m);
-
-struct SolveOutcome {
+template <int NX>
+struct SolveOutcomeOf {
   std::uint64_t seq = 0;         // solves so far, this one included; the schedule's id when it made one
   bool success = false;          // a finite schedule was made; schedule() now holds it
   const char* message = "";      // why it failed, or what was off ("regularization limit"); "" when all went well
@@ -53,31 +51,36 @@ struct SolveOutcome {
   std::uint64_t measured_ns = 0; // t_m
   std::uint64_t start_ns = 0;    // t_m + delta: when the schedule's first step applies
   double delta_s = 0.0;          // the prediction horizon used
-  BallbotModel::State x_measured;
-  BallbotModel::State x_predicted;  // the state the solve started from
+  Eigen::Matrix<double, NX, 1> x_measured;
+  Eigen::Matrix<double, NX, 1> x_predicted;  // the state the solve started from
   PredictionStats prediction;
 };
 
+template <robots::Robot R>
 class MpcSolver {
  public:
-  using Model = BallbotModel;
+  using Robot = R;
+  using Model = typename R::Model;
   static constexpr int nx = Model::nx;
   static constexpr int nu = Model::nu;
-  using State = Model::State;
-  using Input = Model::Input;
+  using State = typename Model::State;
+  using Input = typename Model::Input;
   using Gain = optcon::AffineGain<nx, nu>;
   using Cost = optcon::QuadraticCost<nx, nu>;
   using Solver = optcon::Ilqg<Model, Cost>;
+  using ScheduleType = Schedule<nx, nu>;
+  using Settings = SettingsValues<nx, nu>;
+  using SolveOutcome = SolveOutcomeOf<nx>;
 
   // The cost, goal and settings from the configuration (mpc.toml). Throws
   // std::runtime_error when no stabilizing LQR exists for them.
-  MpcSolver(const Model& model, const optcon::MpcConfig& config);
+  MpcSolver(const R& robot, const optcon::MpcConfig& config);
   MpcSolver(const MpcSolver&) = delete;
   MpcSolver& operator=(const MpcSolver&) = delete;
 
   // --- the problem ---------------------------------------------------------
-  // Goal: ball at world (X, Y) m, upright, at rest (terminal cost's x_d).
-  void setGoal(double x_m, double y_m);
+  // Goal: the robot's goal state at task point p (terminal cost's x_d).
+  void setGoal(const robots::TaskPoint& p) { setGoalState(robot_.goal_state(p)); }
   // Any goal state; the initial LQR policy and the fallback follow it.
   // Not allocation-free (it solves two Riccati equations): between solves.
   void setGoalState(const State& goal);
@@ -92,16 +95,16 @@ class MpcSolver {
   // diagonals, iterations. Anything out of range, non-finite or of the wrong
   // dimension, or a problem without a stabilizing LQR, is refused and nothing
   // changes (settingsVersion() included). The initial LQR policy follows: a
-  // goal that moves only the ball position re-targets it (the ballbot is
-  // translation invariant in phi_x, phi_y, so the gain K is the same); new
-  // weights, or a goal that differs in any other coordinate, solve one
+  // goal that moves only the robot's position coordinates re-targets it (the
+  // dynamics do not depend on them, robot.hpp, so the gain K is the same);
+  // new weights, or a goal that differs in any other coordinate, solve one
   // Riccati equation, which is fixed-size and allocates nothing either (test
   // "apply ... allocates nothing"), but takes longer than a plain apply: call
   // it between solves. The predictor's model of the RT loop's fallback is
   // left alone; the RT loop re-targets its own LQR to the settings' goal
   // (amc-rt-loop reads MpcSettings too), which the predictor's model lags
   // only while the RT loop is in LQR.
-  SettingsResult apply(const MpcSettingsValues& settings);
+  SettingsResult apply(const Settings& settings);
   // The version of the settings in force; 0: as configured.
   std::uint64_t settingsVersion() const { return settings_version_; }
   void setWarmStart(bool on) { warm_start_ = on; }
@@ -114,9 +117,10 @@ class MpcSolver {
   bool predictionEnabled() const { return prediction_.enabled; }
   void setPredictionEnabled(bool on) { prediction_.enabled = on; }
 
-  // The time-constant LQR about the goal at the MPC's step: the initial policy.
+  // The time-constant LQR about the goal at the MPC's step: the initial policy
+  // (with initial_policy = "lqr") and what pads a warm start.
   const optcon::LqrController<Model>& lqr() const { return lqr_; }
-  const Gain& initialPolicy() const { return lqr_gain_; }
+  const Gain& initialPolicy() const { return initial_policy_ == optcon::InitialPolicy::zero ? zero_gain_ : lqr_gain_; }
   // The RT loop's LQR fallback the predictor assumes outside a schedule. By
   // default the LQR about the goal designed for the RT loop's period
   // (prediction.step_s) with the same weights; an RT loop configured
@@ -134,12 +138,13 @@ class MpcSolver {
   void published(std::uint64_t publish_ns);
 
   // The schedule of the last successful solve (empty before one).
-  const BallbotSchedule& schedule() const { return schedules_[current_]; }
+  const ScheduleType& schedule() const { return schedules_[current_]; }
   // Its nominal trajectory: steps() + 1 states (the noiseless rollout of the policy).
   const State& nominalState(int k) const { return solver_.state(k); }
   int nominalSteps() const { return solver_.steps(); }
   const Solver& solver() const { return solver_; }
   const StatePredictor<Model>& predictor() const { return predictor_; }
+  const R& robot() const { return robot_; }
 
   // --- prediction quality --------------------------------------------------
   void feedState(std::uint64_t stamp_ns, const State& x) { tracker_.feed(stamp_ns, x); }
@@ -149,16 +154,18 @@ class MpcSolver {
  private:
   void buildWarmStart(std::uint64_t start_ns);
 
-  Model model_;
+  R robot_;
   optcon::PredictionConfig prediction_;
   Solver solver_;
   int steps_;
   bool warm_start_;
+  optcon::InitialPolicy initial_policy_;
   optcon::LqrController<Model> lqr_;
   Gain lqr_gain_;
+  Gain zero_gain_ = Gain::Zero();
   Gain fallback_gain_;
   StatePredictor<Model> predictor_;
-  std::vector<BallbotSchedule> schedules_;  // three: in force, the one before, the one being made
+  std::vector<ScheduleType> schedules_;  // three: in force, the one before, the one being made
   int current_ = 0, previous_ = 1, spare_ = 2;
   std::uint64_t current_from_ns_ = 0;
   std::vector<Gain> warm_;
@@ -171,5 +178,327 @@ class MpcSolver {
   optcon::IlqgSettings configured_ilqg_;
   std::uint64_t settings_version_ = 0;
 };
+
+// ---------------------------------------------------------------------------
+
+namespace detail {
+
+template <int NX, int NU>
+optcon::QuadraticCost<NX, NU> configuredCost(const optcon::MpcConfig& config) {
+  optcon::QuadraticCost<NX, NU> cost;
+  optcon::applyCostConfig(config.cost, cost);
+  return cost;
+}
+
+inline int checkedSteps(const optcon::MpcConfig& config, int (optcon::MpcConfig::*count)() const, const char* what) {
+  const int n = (config.*count)();
+  if (n < 1) throw std::invalid_argument(std::string("MpcSolver: ") + what + " is not a whole number of steps");
+  return n;
+}
+
+// The LQR about `goal` (an equilibrium under u_eq) for steps of dt, with the
+// weights iLQG's cost implies.
+template <class Model, class Cost>
+optcon::LqrController<Model> goalLqr(const Model& model, const Cost& cost, const typename Model::State& goal,
+                                     const typename Model::Input& u_eq, double dt) {
+  Eigen::Matrix<double, Model::nx, Model::nx> Q;
+  Eigen::Matrix<double, Model::nu, Model::nu> R;
+  optcon::lqrWeightsFromCost(cost, dt, Q, R);
+  auto lqr = optcon::discreteLqr(model::Rk4Discretization<Model>(model, dt), goal, u_eq, Q, R);
+  if (!lqr.ok()) {
+    throw std::runtime_error(std::string("MpcSolver: no LQR about the goal for steps of ") + std::to_string(dt) +
+                             " s: " + optcon::toString(lqr.status));
+  }
+  return lqr;
+}
+
+// diag = configured .* scales (empty scales: as configured); nullptr or why not.
+template <int N>
+const char* scaledWeights(const SettingsVector<N>& scales, const Eigen::Matrix<double, N, 1>& configured,
+                          bool positive, Eigen::Matrix<double, N, 1>& out, const char* wrong_dimension,
+                          const char* bad_value) {
+  if (scales.empty()) {
+    out = configured;
+    return nullptr;
+  }
+  if (!scales.hasDimension()) return wrong_dimension;
+  for (int i = 0; i < N; ++i) {
+    const double v = scales.values[i];
+    if (!std::isfinite(v) || v < 0.0 || (positive && v == 0.0)) return bad_value;
+  }
+  out = configured.cwiseProduct(scales.values);
+  return nullptr;
+}
+
+template <int NX, int NU>
+bool finiteSchedule(const Schedule<NX, NU>& s) {
+  for (int k = 0; k < s.steps(); ++k) {
+    if (!s.gain(k).allFinite() || !s.state(k).allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace detail
+
+template <robots::Robot R>
+MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
+    : robot_(robot),
+      prediction_(config.prediction),
+      solver_(model::Rk4Discretization<Model>(robot.model(), config.step_length), detail::configuredCost<nx, nu>(config),
+              detail::checkedSteps(config, &optcon::MpcConfig::capacity, "max_horizon"), config.ilqg),
+      steps_(detail::checkedSteps(config, &optcon::MpcConfig::steps, "horizon")),
+      warm_start_(config.warm_start),
+      initial_policy_(config.initial_policy),
+      lqr_(detail::goalLqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
+                           config.step_length)),
+      lqr_gain_(lqr_.affineGain()),
+      fallback_gain_(detail::goalLqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
+                                     config.prediction.step_s)
+                         .affineGain()),
+      predictor_(robot.model(), PredictorSettings{config.prediction.step_s}, fallback_gain_, robot.input_upper()),
+      warm_(static_cast<std::size_t>(solver_.capacity())),
+      tracker_(32),
+      configured_q_(solver_.cost().runningStateWeight().diagonal()),
+      configured_h_(solver_.cost().terminalWeight().diagonal()),
+      configured_r_(solver_.cost().runningInputWeight().diagonal()),
+      configured_ilqg_(config.ilqg) {
+  if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
+  if (!(robot.input_lower().array() == -robot.input_upper().array()).all()) {
+    throw std::invalid_argument("MpcSolver: the state prediction needs symmetric input limits");
+  }
+  schedules_.reserve(3);
+  for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
+  outcome_.x_measured.setZero();
+  outcome_.x_predicted.setZero();
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::setGoalState(const State& goal) {
+  if (!goal.allFinite()) throw std::invalid_argument("MpcSolver::setGoalState: goal not finite");
+  // Both LQRs first, so a failure leaves the solver as it was.
+  auto lqr = detail::goalLqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), stepLength());
+  const Gain fallback =
+      detail::goalLqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), predictor_.settings().step_s)
+          .affineGain();
+  solver_.cost().setGoal(goal);
+  lqr_ = std::move(lqr);
+  lqr_gain_ = lqr_.affineGain();
+  setFallbackGain(fallback);
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::setFallbackGain(const Gain& fallback) {
+  fallback_gain_ = fallback;
+  predictor_.setFallback(fallback);
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::setHorizon(double horizon_s) {
+  const double n = std::round(horizon_s / stepLength());
+  if (!(std::abs(n * stepLength() - horizon_s) <= 1e-9 * std::max(1.0, horizon_s)) || n < 1 ||
+      n > solver_.capacity()) {
+    throw std::invalid_argument("MpcSolver::setHorizon: not a whole number of steps in [1, max_horizon]");
+  }
+  steps_ = static_cast<int>(n);
+}
+
+template <robots::Robot R>
+SettingsResult MpcSolver<R>::apply(const Settings& s) {
+  SettingsResult r;
+  auto refuse = [&r](const char* why) {
+    r.error = why;
+    return r;
+  };
+  // Everything is checked and computed first, then committed: a refusal leaves all as it was.
+  if (!std::isfinite(s.horizon_s)) return refuse("horizon_s not finite");
+  const double n = std::round(s.horizon_s / stepLength());
+  if (n < 1.0) return refuse("horizon_s below one step");
+  if (n > solver_.capacity()) return refuse("horizon_s beyond max_horizon");
+
+  State goal = solver_.cost().goal();
+  if (!s.goal_state.empty()) {
+    if (!s.goal_state.hasDimension()) return refuse("goal_state has the wrong dimension");
+    if (!s.goal_state.values.allFinite()) return refuse("goal_state not finite");
+    goal = s.goal_state.values;
+  }
+
+  State q, h;
+  Input rw;
+  if (const char* e = detail::scaledWeights(s.state_weight_scales, configured_q_, false, q,
+                                    "state_weight_scales has the wrong dimension",
+                                    "state_weight_scales must be finite and >= 0")) {
+    return refuse(e);
+  }
+  if (const char* e = detail::scaledWeights(s.input_weight_scales, configured_r_, true, rw,
+                                    "input_weight_scales has the wrong dimension",
+                                    "input_weight_scales must be finite and > 0")) {
+    return refuse(e);
+  }
+  if (const char* e = detail::scaledWeights(s.terminal_weight_scales, configured_h_, false, h,
+                                    "terminal_weight_scales has the wrong dimension",
+                                    "terminal_weight_scales must be finite and >= 0")) {
+    return refuse(e);
+  }
+
+  if (s.iterations > static_cast<std::uint32_t>(configured_ilqg_.max_iterations)) {
+    return refuse("iterations beyond the configured max_iterations");
+  }
+  optcon::IlqgSettings ilqg = configured_ilqg_;
+  if (s.iterations == 0) {
+    ilqg.mode = optcon::IterationMode::to_convergence;
+  } else {
+    ilqg.mode = optcon::IterationMode::fixed_iterations;
+    ilqg.iterations = static_cast<int>(s.iterations);
+  }
+
+  const Cost& cost = solver_.cost();
+  r.horizon_changed = static_cast<int>(n) != steps_;
+  r.goal_changed = goal != cost.goal();
+  r.weights_changed = q != cost.runningStateWeight().diagonal() || rw != cost.runningInputWeight().diagonal() ||
+                      h != cost.terminalWeight().diagonal();
+  const optcon::IlqgSettings& now = solver_.settings();
+  r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations;
+
+  // The initial policy. The LQR's gain depends on the weights and on where
+  // the model is linearized, and the dynamics do not depend on the robot's
+  // position coordinates: a goal elsewhere only moves x_eq. Any other change
+  // of the goal (yaw, tilt, rates) is a new linearization point and must be
+  // an equilibrium; solve for it.
+  State moved = goal - lqr_.x_eq;
+  const robots::PositionCoordinates position = robot_.position();
+  for (int k = 0; k < position.count; ++k) moved(position.index[static_cast<std::size_t>(k)]) = 0.0;
+  const bool riccati = r.weights_changed || !(moved.array() == 0.0).all();
+  Cost next = cost;  // fixed-size: a copy on the stack
+  next.setRunningStateWeight(q.asDiagonal());
+  next.setRunningInputWeight(rw.asDiagonal());
+  next.setTerminalWeight(h.asDiagonal());
+  next.setGoal(goal);
+  optcon::LqrController<Model> lqr;
+  if (riccati) {
+    Eigen::Matrix<double, nx, nx> Q_lqr;
+    Eigen::Matrix<double, nu, nu> R_lqr;
+    optcon::lqrWeightsFromCost(next, stepLength(), Q_lqr, R_lqr);
+    lqr = optcon::discreteLqr(solver_.dynamics(), goal, robot_.equilibrium_input(), Q_lqr, R_lqr);
+    if (!lqr.ok()) {
+      r.lqr_status = lqr.status;
+      return refuse(lqr.status == optcon::LqrStatus::not_an_equilibrium
+                        ? "goal_state is not an equilibrium: no LQR to start from"
+                        : "no stabilizing LQR for these weights and goal");
+    }
+  }
+
+  // Commit.
+  steps_ = static_cast<int>(n);
+  solver_.cost() = next;
+  solver_.setSettings(ilqg);
+  if (riccati) {
+    lqr_ = lqr;
+    r.lqr_recomputed = true;
+  } else if (r.goal_changed) {
+    lqr_.x_eq = goal;
+    r.lqr_retargeted = true;
+  }
+  lqr_gain_ = lqr_.affineGain();
+  settings_version_ = s.version;
+  r.applied = true;
+  return r;
+}
+
+template <robots::Robot R>
+double MpcSolver<R>::predictionDelay(double last_solve_s) const {
+  if (!prediction_.enabled) return 0.0;
+  return prediction_.fixed_delay_s + (last_solve_s > 0.0 && std::isfinite(last_solve_s) ? last_solve_s : 0.0);
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::published(std::uint64_t publish_ns) {
+  if (!schedules_[current_].empty()) current_from_ns_ = publish_ns;
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::buildWarmStart(std::uint64_t start_ns) {
+  // The schedule in force, sampled where the new steps lie (as the RT loop
+  // would interpolate it), then the LQR beyond its end.
+  const ScheduleType& in_force = schedules_[current_];
+  const auto dt_ns = stepLength() * 1e9;
+  typename ScheduleType::Sample sample;
+  for (int k = 0; k < steps_; ++k) {
+    const std::uint64_t t = start_ns + static_cast<std::uint64_t>(std::llround(k * dt_ns));
+    Gain& g = warm_[static_cast<std::size_t>(k)];
+    if (in_force.sample(t, sample) == shm::ReadStatus::ok) {
+      g = sample.K;
+    } else {
+      g = lqr_gain_;
+    }
+  }
+}
+
+template <robots::Robot R>
+const typename MpcSolver<R>::SolveOutcome& MpcSolver<R>::solve(const State& x_m, std::uint64_t t_m_ns, double delta_s) {
+  outcome_.seq = ++seq_;
+  outcome_.success = false;
+  outcome_.message = "";
+  outcome_.result = optcon::IlqgResult{};
+  outcome_.measured_ns = t_m_ns;
+  outcome_.delta_s = delta_s > 0.0 ? delta_s : 0.0;
+  outcome_.start_ns = t_m_ns + static_cast<std::uint64_t>(std::llround(outcome_.delta_s * 1e9));
+  outcome_.x_measured = x_m;
+  if (!x_m.allFinite()) {
+    outcome_.message = "measured state not finite";
+    outcome_.x_predicted = x_m;
+    outcome_.prediction = PredictionStats{};
+    return outcome_;
+  }
+
+  const ScheduleType& cur = schedules_[current_];
+  const ScheduleType& prev = schedules_[previous_];
+  SchedulesInForce<nx, nu> in_force;
+  in_force.current = cur.empty() ? nullptr : &cur;
+  in_force.current_from_ns = current_from_ns_;
+  in_force.previous = prev.empty() ? nullptr : &prev;
+  outcome_.x_predicted = predictor_.predict(x_m, t_m_ns, outcome_.delta_s, in_force);
+  outcome_.prediction = predictor_.stats();
+  if (!outcome_.x_predicted.allFinite()) {
+    outcome_.message = "predicted state not finite";
+    return outcome_;
+  }
+
+  const bool warm = warm_start_ && !cur.empty();
+  if (warm) buildWarmStart(outcome_.start_ns);
+  outcome_.result = warm ? solver_.solve(outcome_.x_predicted, steps_, warm_.data())
+                         : solver_.solve(outcome_.x_predicted, steps_, initialPolicy());
+  const optcon::IlqgStatus status = outcome_.result.status;
+  if (status == optcon::IlqgStatus::initial_rollout_diverged) {
+    outcome_.message = "initial rollout diverged";
+    return outcome_;
+  }
+  if (!std::isfinite(outcome_.result.cost)) {
+    outcome_.message = "cost not finite";
+    return outcome_;
+  }
+
+  ScheduleType& next = schedules_[spare_];
+  next.reset(outcome_.seq, outcome_.start_ns, stepLength(), steps_);
+  for (int k = 0; k < steps_; ++k) {
+    next.gain(k) = solver_.policy(k);
+    next.state(k) = solver_.state(k);
+  }
+  if (!detail::finiteSchedule(next)) {
+    outcome_.message = "schedule not finite";
+    return outcome_;
+  }
+  // The new schedule is in force; the one before stays for the time until it is published.
+  const int old_previous = previous_;
+  previous_ = current_;
+  current_ = spare_;
+  spare_ = old_previous;
+  current_from_ns_ = 0;
+  outcome_.success = true;
+  if (status == optcon::IlqgStatus::regularization_limit || status == optcon::IlqgStatus::iteration_limit) {
+    outcome_.message = optcon::toString(status);
+  }
+  tracker_.expect(outcome_.seq, outcome_.start_ns, t_m_ns, outcome_.x_predicted, x_m);
+  return outcome_;
+}
 
 }  // namespace amc::mpc

@@ -9,7 +9,7 @@
 // RT loop's period with the input held per step, u = K(t_i) [1; x(t_i)] from
 // the schedule in force at t_i (sampled as GainScheduleReader with linear
 // interpolation samples it, step 0 before the start), computed by the RT
-// loop's own control-law class (rt_loop::RtController: the same fallback and
+// loop's own control-law class (control::RtController: the same fallback and
 // saturation rules). The last step is shortened to land exactly on
 // t_m + delta; delta = 0 returns x_m unchanged.
 //
@@ -25,15 +25,15 @@
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/mpc/schedule.hpp"
 #include "amc/optcon/policy.hpp"
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 
 namespace amc::mpc {
 
 struct PredictorSettings {
   double step_s = 0.005;  // the RT loop's period: the input is held over steps of this length
   // The RT loop treats a schedule that started longer ago than this as stale
-  // and falls back to LQR (rt_loop::ControllerSettings::max_schedule_age_s).
-  double max_schedule_age_s = rt_loop::ControllerSettings{}.max_schedule_age_s;
+  // and falls back to LQR (control::ControllerSettings::max_schedule_age_s).
+  double max_schedule_age_s = control::ControllerSettings{}.max_schedule_age_s;
 };
 
 // What the RT loop had over the prediction interval: `current`, the schedule
@@ -69,7 +69,7 @@ class StatePredictor {
       : model_(model),
         settings_(checked(settings)),
         full_step_(model, settings.step_s),
-        rt_(rt_loop::ControllerSettings{settings.max_schedule_age_s, kNeverSilent}, fallback, -u_max, u_max) {
+        rt_(control::ControllerSettings{settings.max_schedule_age_s, kNeverSilent}, fallback, -u_max, u_max) {
     if (!(u_max.array() >= 0.0).all()) throw std::invalid_argument("StatePredictor: input limits must be >= 0");
   }
   StatePredictor(const StatePredictor&) = delete;
@@ -126,7 +126,7 @@ class StatePredictor {
     const shm::ReadStatus status = s ? s->sample(t, sample_) : shm::ReadStatus::no_schedule;
     const auto tick = rt_.tick(t, x_, status, sample_, 0);
     u = tick.u;
-    if (tick.mode == rt_loop::Mode::mpc) ++stats_.schedule_ticks;
+    if (tick.mode == control::Mode::mpc) ++stats_.schedule_ticks;
     else ++stats_.fallback_ticks;
     if (tick.saturated) ++stats_.saturated_ticks;
   }
@@ -134,7 +134,7 @@ class StatePredictor {
   Model model_;
   PredictorSettings settings_;
   model::Rk4Discretization<Model> full_step_;
-  rt_loop::RtController<nx, nu> rt_;
+  control::RtController<nx, nu> rt_;
   typename Schedule<nx, nu>::Sample sample_;
   State x_, x_next_;
   Input u_;

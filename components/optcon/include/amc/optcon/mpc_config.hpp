@@ -41,11 +41,19 @@ struct PredictionConfig {
   bool operator==(const PredictionConfig&) const = default;
 };
 
+// What a solve starts from when there is no schedule to warm-start from
+// (the first solve, or every solve without warm_start).
+enum class InitialPolicy {
+  lqr,   // the time-constant LQR about the goal (the paper's; a robot near its goal)
+  zero,  // no input, no feedback: a robot far from its goal's linear region (a cart-pole hanging down)
+};
+
 struct MpcConfig {
   double step_length = 0.02;  // s
   double horizon = 3.0;       // s, a whole number of steps
   double max_horizon = 5.0;   // s, >= horizon; sizes the solver
-  bool warm_start = false;    // initialize a solve from the previous policy, shifted (else the LQR)
+  bool warm_start = false;    // initialize a solve from the previous policy, shifted (else initial_policy)
+  InitialPolicy initial_policy = InitialPolicy::lqr;
   IlqgSettings ilqg;
   PredictionConfig prediction;
   CostConfig cost;

@@ -4,15 +4,41 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "amc/common/log.hpp"
+#include "amc/config/error.hpp"
 #include "amc/config/system_config.hpp"
+#include "amc/process/command_line.hpp"
 #include "amc/dds/participant.hpp"
 
 namespace amc::process {
 
 dds::Settings dds_settings(const config::SystemConfig& system);
+
+// Runs a component's body and turns what it throws into the exit status
+// every AMC process has: a refused configuration or argument
+// (config::ConfigError, std::invalid_argument) is logged and exits 2
+// (exit_usage), anything else that stops it 1. The body returns the status
+// of a normal end.
+template <class Body>
+int run_component(Body&& body) {
+  try {
+    return body();
+  } catch (const config::ConfigError& e) {
+    log::error(e.what());
+    return exit_usage;
+  } catch (const std::invalid_argument& e) {
+    log::error(e.what());
+    return exit_usage;
+  } catch (const std::exception& e) {
+    log::error(e.what());
+    return 1;
+  }
+}
 
 // "/amc_<robot>_<kind>", the names amc-launch cleans up (kind: gains, port).
 std::string segment_name(const config::SystemConfig& system, std::string_view kind);

@@ -1,15 +1,6 @@
-#include "amc/rt_loop/controller.hpp"
+#include "amc/control/controller.hpp"
 
-namespace amc::rt_loop {
-
-const char* to_string(Mode m) {
-  switch (m) {
-    case Mode::mpc: return "MPC";
-    case Mode::lqr: return "LQR";
-    case Mode::hold: return "HOLD";
-  }
-  return "?";
-}
+namespace amc::control {
 
 const char* to_string(Fallback f) {
   switch (f) {
@@ -26,4 +17,4 @@ const char* to_string(Fallback f) {
   return "?";
 }
 
-}  // namespace amc::rt_loop
+}  // namespace amc::control

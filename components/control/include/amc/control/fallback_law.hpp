@@ -1,5 +1,5 @@
 // The RT loop's LQR fallback law with a bounded position error:
-//   u = u_g + K e,  e = x - x_g, with the planar-position part of e clipped
+//   u = u_g + K e,  e = x - x_g, with the position part of e clipped
 // to a maximum norm (direction kept).
 //
 // Why: plain LQR about a goal far away asks for a lean proportional to the
@@ -11,17 +11,19 @@
 //
 // A value type: copying it is a new law, so the RT loop takes a new one
 // through LatestValue. eval() is noexcept and allocates nothing. It knows
-// nothing of the robot; which two state coordinates are the planar position
-// (and in which units the limit is) is the caller's (rt_loop/ballbot_fallback.hpp).
+// nothing of the robot; which state coordinates are the position (and in
+// which units the limit is) is the caller's (lqr_fallback.hpp, from the
+// robot description).
 #pragma once
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-namespace amc::rt_loop {
+namespace amc::control {
 
 template <int NX, int NU>
 class SaturatedLqr {
@@ -31,23 +33,32 @@ class SaturatedLqr {
   using Feedback = Eigen::Matrix<double, NU, NX>;  // K in u = u_g + K (x - x_g)
   using Gain = Eigen::Matrix<double, NU, NX + 1>;  // the affine form u = G [1; x]
 
-  // The planar position: state coordinates i, j, and the largest norm of
-  // (e_i, e_j) the law acts on, in the state's units. Infinity: no clipping.
+  // The position: up to three state coordinates (index, -1 for none) and
+  // the largest norm of their error the law acts on, in the state's units.
+  // Infinity: no clipping.
   struct Position {
-    int i = -1, j = -1;  // -1: no position (no clipping)
+    std::array<int, 3> index{-1, -1, -1};
     double max_norm = std::numeric_limits<double>::infinity();
+    int count() const { return (index[0] >= 0) + (index[1] >= 0) + (index[2] >= 0); }
   };
 
   // The zero law (u = 0); LatestValue needs a default.
   SaturatedLqr() : K_(Feedback::Zero()), x_g_(State::Zero()), u_g_(Input::Zero()) {}
 
-  // Throws std::invalid_argument for indices out of range or equal, or a
-  // limit that is not > 0 (infinity is allowed: the plain LQR).
+  // Throws std::invalid_argument for indices out of range, repeated or not
+  // leading (a -1 before a coordinate), or a limit that is not > 0 (infinity
+  // is allowed: the plain LQR).
   SaturatedLqr(const Feedback& K, const State& x_goal, const Input& u_goal, const Position& position = {})
       : K_(K), x_g_(x_goal), u_g_(u_goal), position_(position) {
-    const bool none = position.i < 0 && position.j < 0;
-    if (!none && (position.i < 0 || position.j < 0 || position.i >= NX || position.j >= NX || position.i == position.j)) {
-      throw std::invalid_argument("SaturatedLqr: position indices must be two different state coordinates");
+    const int n = position.count();
+    for (int a = 0; a < 3; ++a) {
+      const int i = position.index[static_cast<std::size_t>(a)];
+      const bool valid = a < n ? (i >= 0 && i < NX) : i == -1;
+      bool repeated = false;
+      for (int b = 0; b < a; ++b) repeated = repeated || (i >= 0 && position.index[static_cast<std::size_t>(b)] == i);
+      if (!valid || repeated) {
+        throw std::invalid_argument("SaturatedLqr: position indices must be up to three different state coordinates");
+      }
     }
     if (!(position.max_norm > 0.0)) throw std::invalid_argument("SaturatedLqr: max position error must be > 0");
   }
@@ -85,7 +96,7 @@ class SaturatedLqr {
   const State& goal() const noexcept { return x_g_; }
   const Input& feedforward() const noexcept { return u_g_; }
   const Position& position() const noexcept { return position_; }
-  bool has_position() const noexcept { return position_.i >= 0; }
+  bool has_position() const noexcept { return position_.index[0] >= 0; }
 
   // The unclipped law in affine form: u = (u_g - K x_g) + K x.
   Gain affine() const noexcept {
@@ -99,14 +110,17 @@ class SaturatedLqr {
  private:
   bool clip(State& e) const noexcept {
     if (!has_position()) return false;
-    double& a = e(position_.i);
-    double& b = e(position_.j);
-    const double n = std::hypot(a, b);
+    double n2 = 0.0;
+    for (const int i : position_.index) {
+      if (i >= 0) n2 += e(i) * e(i);
+    }
+    const double n = std::sqrt(n2);
     // NaN fails the comparison and stays NaN: the caller sees a non-finite torque.
     if (n > position_.max_norm) {
       const double s = position_.max_norm / n;
-      a *= s;
-      b *= s;
+      for (const int i : position_.index) {
+        if (i >= 0) e(i) *= s;
+      }
       return true;
     }
     return false;
@@ -118,4 +132,4 @@ class SaturatedLqr {
   Position position_;
 };
 
-}  // namespace amc::rt_loop
+}  // namespace amc::control

@@ -1,7 +1,8 @@
 // What the RT loop computes at every tick, as a plain class: no clock, no
 // transport, no allocation, no lock, no exception. The process shell
 // (amc-rt-loop) reads the state and the schedule step, calls tick(), writes
-// the torques.
+// the torques; the MPC's state prediction runs the same law to know what the
+// RT loop will apply meanwhile.
 //
 // At each tick: u = K_k [1; x] from the MPC's gain schedule (paper eq. 2) when
 // that schedule is usable, else the LQR fallback (SaturatedLqr: u = u_g +
@@ -16,13 +17,15 @@
 #include <cmath>
 #include <cstdint>
 
+#include "amc/common/control_mode.hpp"
 #include "amc/common/latest_value.hpp"
-#include "amc/rt_loop/fallback_law.hpp"
+#include "amc/control/fallback_law.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
-namespace amc::rt_loop {
+namespace amc::control {
 
-enum class Mode : std::uint8_t { mpc, lqr, hold };
+using Mode = ControlMode;  // amc/common/control_mode.hpp
+using amc::to_string;
 
 // Why the controller in force is not the one requested (none: it is).
 enum class Fallback : std::uint8_t {
@@ -37,7 +40,6 @@ enum class Fallback : std::uint8_t {
   state_stale         // no sensor reading, or none recent enough: zero torque
 };
 
-const char* to_string(Mode m);
 const char* to_string(Fallback f);
 
 struct ControllerSettings {
@@ -169,4 +171,4 @@ class RtController {
   std::uint64_t fallbacks_ = 0;
 };
 
-}  // namespace amc::rt_loop
+}  // namespace amc::control

@@ -1,0 +1,185 @@
+// The MPC component as a node: MpcSolver with what surrounds it in the
+// running system, between messages and the solver, and nothing of a
+// transport or a clock. amc-mpc drives it over DDS and shared memory on the
+// wall clock; amc-experiment drives the same node in process on a simulated
+// clock, so the two cannot drift apart.
+//
+//   node.on_settings(msg)         newest MpcSettings: applied before the next solve
+//   node.on_state(msg)            every measured state (prediction errors; the newest is solved from)
+//   if (node.ready()) {
+//     const auto& o = node.solve();               // settings, prediction, iLQG
+//     if (o.success) writer.publish(node.schedule() ...);   // the caller's hand-over
+//     node.finish(published_ns, compute_s, status_msg);     // status of that solve
+//   }
+//   node.report(now_ns, line)     once a second: a log line and the health
+//
+// Everything is sized at construction; on_state, solve and finish allocate
+// nothing (the status message's trajectory is reserved for max_horizon).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "amc/common/statistics.hpp"
+#include "amc/dds/convert.hpp"
+#include "amc/dds/types.hpp"
+#include "amc/mpc/mpc_solver.hpp"
+#include "amc/optcon/mpc_config.hpp"
+#include "amc/robots/robot.hpp"
+
+namespace amc::mpc {
+
+template <robots::Robot R>
+class MpcNode {
+ public:
+  using Solver = MpcSolver<R>;
+  using State = typename Solver::State;
+  using SolveOutcome = typename Solver::SolveOutcome;
+  static constexpr int nx = Solver::nx;
+  static constexpr int nu = Solver::nu;
+
+  MpcNode(const R& robot, const optcon::MpcConfig& config, const robots::TaskPoint& goal)
+      : solver_(robot, config) {
+    solver_.setGoal(goal);
+    status_trajectory_capacity_ = static_cast<std::size_t>((solver_.schedule().capacity() + 1) * nx);
+    window_ms_.reserve(4096);
+  }
+
+  Solver& solver() { return solver_; }
+  const Solver& solver() const { return solver_; }
+  const typename Solver::ScheduleType& schedule() const { return solver_.schedule(); }
+
+  // --- inputs --------------------------------------------------------------
+  // Applied at once (between solves); the result says what changed or why not.
+  SettingsResult on_settings(const msg::MpcSettings& m) {
+    settings_.version = m.version();
+    settings_.horizon_s = m.horizon_s();
+    settings_.goal_state.assign(std::span<const double>(m.goal_state()));
+    settings_.state_weight_scales.assign(std::span<const double>(m.state_weight_scales()));
+    settings_.input_weight_scales.assign(std::span<const double>(m.input_weight_scales()));
+    settings_.terminal_weight_scales.assign(std::span<const double>(m.terminal_weight_scales()));
+    settings_.iterations = m.iterations();
+    return solver_.apply(settings_);
+  }
+  const typename Solver::Settings& last_settings() const { return settings_; }
+
+  // A measured state: false (ignored) when it has another dimension.
+  bool on_state(const msg::State& m) {
+    State x;
+    if (!dds::from_message(m, x)) {
+      ++bad_states_;
+      return false;
+    }
+    solver_.feedState(m.stamp_ns(), x);
+    if (m.stamp_ns() > last_solved_stamp_) {
+      x_new_ = x;
+      new_stamp_ = m.stamp_ns();
+      have_new_ = true;
+    }
+    return true;
+  }
+  std::uint64_t bad_states() const { return bad_states_; }
+
+  // --- one solve -----------------------------------------------------------
+  // A state newer than the last one solved is there.
+  bool ready() const { return have_new_; }
+  // Predicts the newest state over delta (the fixed delay plus the last
+  // solve's computation time) and solves from there.
+  const SolveOutcome& solve() {
+    have_new_ = false;
+    last_solved_stamp_ = new_stamp_;
+    return solver_.solve(x_new_, new_stamp_, solver_.predictionDelay(last_compute_s_));
+  }
+  // The solve's schedule reached the RT loop at published_ns (when it
+  // succeeded) after compute_s of computation and hand-over, the delay the
+  // next prediction assumes. Fills the solve's status message.
+  void finish(std::uint64_t published_ns, double compute_s, msg::MpcStatus& status) {
+    const SolveOutcome& o = solver_.outcome();
+    if (o.success) solver_.published(published_ns);
+    last_compute_s_ = compute_s;
+    ++solves_;
+    if (!o.success) ++failures_;
+    if (window_ms_.size() < window_ms_.capacity()) window_ms_.push_back(compute_s * 1e3);
+    ++window_solves_;
+    window_iterations_ += static_cast<std::uint64_t>(o.result.iterations);
+    fill_status(o, compute_s * 1e3, status);
+  }
+  double last_compute_s() const { return last_compute_s_; }
+  std::uint64_t solves() const { return solves_; }
+  std::uint64_t failures() const { return failures_; }
+
+  // --- once a second -------------------------------------------------------
+  struct Report {
+    double rate_hz = 0;          // solves per second over the window
+    double solve_ms_median = 0;  // computation time
+    double iterations_mean = 0;
+    bool solving = false;        // any solve in the window
+  };
+  // The window since the last report (window_s long); starts the next one.
+  Report report(double window_s) {
+    Report r;
+    r.solving = window_solves_ > 0;
+    r.rate_hz = window_s > 0 ? static_cast<double>(window_solves_) / window_s : 0.0;
+    r.solve_ms_median = median_in_place(window_ms_);
+    r.iterations_mean = r.solving ? static_cast<double>(window_iterations_) / static_cast<double>(window_solves_) : 0;
+    window_ms_.clear();
+    window_solves_ = window_iterations_ = 0;
+    return r;
+  }
+
+ private:
+  void fill_status(const SolveOutcome& o, double solve_ms, msg::MpcStatus& s) {
+    s.stamp_ns(0);  // the writer stamps it
+    s.solve_seq(o.seq);
+    s.settings_version(solver_.settingsVersion());  // 0: as configured
+    s.success(o.success);
+    s.message(o.message);
+    s.solve_time_ms(solve_ms);
+    s.iterations(static_cast<std::uint32_t>(o.result.iterations));
+    s.cost(o.result.cost);
+    s.horizon_s(solver_.horizon());
+    s.step_s(solver_.stepLength());
+    s.steps(static_cast<std::uint32_t>(solver_.steps()));
+    s.measured_stamp_ns(o.measured_ns);
+    s.predicted_delay_s(o.delta_s);
+    s.start_state().resize(nx);
+    for (int i = 0; i < nx; ++i) s.start_state()[static_cast<std::size_t>(i)] = o.x_predicted[i];
+    auto& trajectory = s.predicted_trajectory();
+    if (trajectory.capacity() < status_trajectory_capacity_) trajectory.reserve(status_trajectory_capacity_);
+    if (o.success) {
+      const int states = solver_.nominalSteps() + 1;
+      trajectory.resize(static_cast<std::size_t>(states * nx));
+      for (int k = 0; k < states; ++k) {
+        const State& x = solver_.nominalState(k);
+        for (int i = 0; i < nx; ++i) trajectory[static_cast<std::size_t>(k * nx + i)] = x[i];
+      }
+    } else {
+      trajectory.clear();
+    }
+    PredictionError e;
+    if (solver_.takePredictionError(e)) {
+      s.prediction_for_seq(e.seq);
+      s.prediction_error(e.error);
+      s.prediction_error_without(e.error_without);
+    } else {
+      s.prediction_for_seq(0);
+      s.prediction_error(0.0);
+      s.prediction_error_without(0.0);
+    }
+  }
+
+  Solver solver_;
+  typename Solver::Settings settings_;
+  State x_new_ = State::Zero();
+  std::uint64_t new_stamp_ = 0, last_solved_stamp_ = 0;
+  bool have_new_ = false;
+  double last_compute_s_ = 0.0;
+  std::uint64_t solves_ = 0, failures_ = 0, bad_states_ = 0;
+  std::size_t status_trajectory_capacity_ = 0;
+  std::vector<double> window_ms_;
+  std::uint64_t window_solves_ = 0, window_iterations_ = 0;
+};
+
+}  // namespace amc::mpc

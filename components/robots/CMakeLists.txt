@@ -1,0 +1,9 @@
+# amc_robots: the robot descriptions (robot.hpp's Robot concept): for each
+# robot its model, task space, goal state, tilt, limits and pushes; and the
+# registry that picks one by its robot file. Everything robot-specific lives
+# here and in the models of components/model; the sim, RT loop, MPC,
+# supervisor and monitor are written against the concept.
+add_library(amc_robots src/ballbot_robot.cpp src/registry.cpp src/task_point.cpp)
+add_library(amc::robots ALIAS amc_robots)
+target_include_directories(amc_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(amc_robots PUBLIC amc_model Eigen3::Eigen)

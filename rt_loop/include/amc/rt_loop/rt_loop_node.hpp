@@ -1,0 +1,172 @@
+// The RT loop as a node, for any robot: the control law (RtController with
+// the robot's LQR fallback and input limits) and one tick's I/O
+// (FeedbackLoop: hardware port, gain schedule), and, on the non-RT side, the
+// translations between what the ticks did and the messages: State,
+// AppliedInput, RtLoopStatus out; ModeCommand and MpcSettings (the goal the
+// fallback holds) in. No transport, no clock: amc-rt-loop ticks it on an RT
+// thread and publishes over DDS; amc-experiment ticks it on a simulated clock.
+//
+// tick() is the RT path (noexcept, no allocation, no lock); everything else
+// runs on one non-RT thread.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include "amc/common/control_mode.hpp"
+#include "amc/control/controller.hpp"
+#include "amc/control/lqr_fallback.hpp"
+#include "amc/dds/convert.hpp"
+#include "amc/dds/types.hpp"
+#include "amc/optcon/mpc_config.hpp"
+#include "amc/robots/robot.hpp"
+#include "amc/rt_loop/feedback_loop.hpp"
+#include "amc/rt_loop/period_statistics.hpp"
+#include "amc/rt_loop/reader_handover.hpp"
+#include "amc/rt_loop/rt_loop_config.hpp"
+
+namespace amc::rt_loop {
+
+template <robots::Robot R>
+class RtLoopNode {
+ public:
+  static constexpr int nx = R::Model::nx;
+  static constexpr int nu = R::Model::nu;
+  using Controller = control::RtController<nx, nu>;
+  using Loop = FeedbackLoop<nx, nu>;
+  using Record = TickRecord<nx, nu>;
+  using Reader = shm::GainScheduleReader<nx, nu>;
+  using Port = shm::HardwarePort<nx, nu>;
+  using State = typename R::Model::State;
+
+  // A change of the mode in force (or of why), for the log.
+  struct ModeChange {
+    ControlMode mode;
+    control::Fallback fallback;
+    std::uint64_t tick_ns;
+  };
+
+  // The LQR about the goal at the tick period with the MPC cost's weights
+  // (paper Sec. III-E), its position error clipped at config's fallback
+  // limit (infinity: the plain LQR). Throws std::runtime_error when there is no LQR.
+  RtLoopNode(const R& robot, const RtLoopConfig& config, const optcon::MpcConfig& mpc, const robots::TaskPoint& goal,
+             Port& port, ReaderHandover<Reader>& schedules)
+      : robot_(robot),
+        config_(config),
+        controller_(config.controller,
+                    control::lqr_fallback(robot, mpc, goal, config.period_s(), config.fallback_max_position_error_m),
+                    robot.input_lower(), robot.input_upper()),
+        loop_(controller_, port, schedules, config.sensor_timeout_s),
+        schedules_(schedules),
+        fallback_goal_(robot.goal_state(goal)) {}
+
+  // --- the RT path -----------------------------------------------------------
+  Record tick(std::uint64_t now_ns) noexcept { return loop_.tick(now_ns); }
+  std::uint64_t ticks() const noexcept { return loop_.ticks(); }
+
+  // --- the non-RT side -------------------------------------------------------
+  void request_mode(ControlMode m) { controller_.request_mode(m); }
+  // A ModeCommand: the mode it asks for, now requested; nothing (ignored) for
+  // a mode this build does not know.
+  std::optional<ControlMode> on_mode_command(const msg::ModeCommand& m) {
+    const std::optional<ControlMode> mode = dds::from_message(m.mode());
+    if (mode) controller_.request_mode(*mode);
+    return mode;
+  }
+  // The supervisor's settings carry the goal the MPC steers to: the fallback
+  // holds that goal, so a fault on the way to a new goal does not pull the
+  // robot back to the old one. Re-targeting only (the position coordinates
+  // move; no allocation, no Riccati solve). Returns the new goal's task
+  // position when it moved by logged_move_m or more since the last one told
+  // (a ramp moves the goal every few ms).
+  std::optional<robots::TaskPoint> on_settings(const msg::MpcSettings& m, double logged_move_m = 0.05) {
+    const auto& g = m.goal_state();
+    if (g.size() != static_cast<std::size_t>(nx)) return std::nullopt;  // the MPC refuses these too
+    State x_goal;
+    for (int i = 0; i < nx; ++i) x_goal[i] = g[static_cast<std::size_t>(i)];
+    if (!x_goal.allFinite() || (x_goal - fallback_goal_).norm() < 1e-6) return std::nullopt;
+    controller_.set_fallback_goal(x_goal);
+    fallback_goal_ = x_goal;
+    const robots::TaskPoint p = robot_.task_position(x_goal);
+    if (logged_goal_.size() == p.size() && (p - logged_goal_).norm() < logged_move_m) return std::nullopt;
+    logged_goal_ = p;
+    return p;
+  }
+  robots::TaskPoint fallback_goal() const { return robot_.task_position(fallback_goal_); }
+
+  // What a tick did, as messages: the measured state (when the tick had one:
+  // returns true) and the applied input. Counts fallbacks; a mode change
+  // comes back in `change`.
+  bool on_record(const Record& r, msg::State& state, msg::AppliedInput& input, std::optional<ModeChange>& change) {
+    change.reset();
+    bool has_state = false;
+    if (r.state_stamp_ns != 0) {
+      state.x().resize(nx);
+      for (int i = 0; i < nx; ++i) state.x()[static_cast<std::size_t>(i)] = r.x[i];
+      state.stamp_ns(r.state_stamp_ns);
+      has_state = true;
+    }
+    input.u().resize(nu);
+    for (int i = 0; i < nu; ++i) input.u()[static_cast<std::size_t>(i)] = r.u[i];
+    input.stamp_ns(r.now_ns);
+    input.mode(dds::to_message(r.mode));
+    input.schedule_seq(r.schedule_id);
+    input.saturated(r.saturated);
+    if (!have_record_ || r.mode != last_mode_ || r.fallback != last_fallback_) {
+      if (have_record_ && last_mode_ == ControlMode::mpc && r.mode != ControlMode::mpc &&
+          r.fallback != control::Fallback::none) {
+        ++fallbacks_;
+      }
+      change = ModeChange{r.mode, r.fallback, r.now_ns};
+      last_mode_ = r.mode;
+      last_fallback_ = r.fallback;
+      have_record_ = true;
+    }
+    last_schedule_age_s_ = r.schedule_age_s;
+    return has_state;
+  }
+  std::uint64_t fallbacks() const { return fallbacks_; }
+  ControlMode mode() const { return last_mode_; }
+  control::Fallback fallback() const { return last_fallback_; }
+
+  // The tick statistics as an RtLoopStatus.
+  void fill_status(const PeriodStatistics& s, msg::RtLoopStatus& m) {
+    m.rate_hz(config_.rate_hz);
+    m.ticks(s.ticks());
+    m.overruns(s.overruns());
+    m.period_error_us_p50(s.quantile_us(0.5));
+    m.period_error_us_p99(s.quantile_us(0.99));
+    m.period_error_us_max(s.max_us());
+    m.histogram_bin_us(s.bin_us());
+    m.period_error_histogram().resize(PeriodStatistics::kBins);
+    for (int b = 0; b < PeriodStatistics::kBins; ++b) {
+      m.period_error_histogram()[static_cast<std::size_t>(b)] = s.histogram()[static_cast<std::size_t>(b)];
+    }
+    m.mode(dds::to_message(last_mode_));
+    m.schedule_age_s(last_schedule_age_s_);
+    m.fallbacks(fallbacks_);
+    Reader* reader = schedules_.newest();
+    m.writer_alive(reader != nullptr && reader->writer_alive());
+  }
+
+  const R& robot() const { return robot_; }
+  const RtLoopConfig& config() const { return config_; }
+  Controller& controller() { return controller_; }
+
+ private:
+  R robot_;
+  RtLoopConfig config_;
+  Controller controller_;
+  Loop loop_;
+  ReaderHandover<Reader>& schedules_;
+  State fallback_goal_;
+  robots::TaskPoint logged_goal_;
+  bool have_record_ = false;
+  ControlMode last_mode_ = ControlMode::hold;
+  control::Fallback last_fallback_ = control::Fallback::none;
+  double last_schedule_age_s_ = -1;
+  std::uint64_t fallbacks_ = 0;
+};
+
+}  // namespace amc::rt_loop
