@@ -47,6 +47,7 @@ find_package(tinyxml2 REQUIRED)   # comes with libfastrtps-dev; used to locate e
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # JSON the monitor and amc-experiment write
 find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
 

@@ -16,6 +16,7 @@
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/experiment/runner.hpp"
 #include "amc/model/robot_file.hpp"
+#include "amc/monitor/json.hpp"
 #include "amc/process/command_line.hpp"
 
 namespace {
@@ -70,39 +71,28 @@ void write_text(const fs::path& file, const std::string& text) {
   if (std::fclose(f) != 0 || !ok) throw std::runtime_error(file.string() + ": cannot write");
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string run_json(const std::string& name, const experiment::RunSetup& setup, const experiment::RunOptions& o,
-                     const experiment::RunResult& r) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "{\n  \"run\": %s,\n  \"scenario\": %s,\n  \"task\": %s,\n  \"controller\": \"%s\",\n"
-                "  \"delay\": \"%s\",\n  \"fixed_delay_ms\": %.3f,\n  \"state_latency_ms\": %.3f,\n  \"mpc_threads\": %d,\n"
-                "  \"simulated_s\": %.3f,\n  \"wall_s\": %.3f,\n  \"speed_factor\": %.2f,\n  \"fell\": %s,\n"
-                "  \"settle_s\": %.3f,\n  \"final_goal_m\": [%.4f, %.4f],\n  \"mpc_compute_ms_median\": %.4f,\n"
-                "  \"mpc_solve_wall_ms_median\": %.4f,\n  \"settings_refused\": %llu,\n  \"mode_requests\": %llu,\n  \"summary\": ",
-                json_string(name).c_str(), json_string(setup.scenario.name).c_str(),
-                json_string(setup.task.name).c_str(), experiment::to_string(o.controller),
-                o.delay == experiment::DelayModel::fixed ? "fixed" : "measured", o.fixed_delay_s * 1e3,
-                o.state_latency_s * 1e3, setup.mpc.ilqg.threads, r.simulated_s, r.wall_s, r.speed_factor, r.fell ? "true" : "false",
-                r.settle_s, r.final_goal_m.x(), r.final_goal_m.y(), r.compute_s_median * 1e3, r.solve_wall_s_median * 1e3,
-                static_cast<unsigned long long>(r.settings_refused), static_cast<unsigned long long>(r.mode_requests));
-  std::string summary = r.summary.json();
-  while (!summary.empty() && summary.back() == '\n') summary.pop_back();
-  std::string indented;
-  for (const char c : summary) {
-    indented += c;
-    if (c == '\n') indented += "  ";
-  }
-  return std::string(buf) + indented + "\n}\n";
+monitor::Json run_json(const std::string& name, const experiment::RunSetup& setup, const experiment::RunOptions& o,
+                       const experiment::RunResult& r) {
+  using monitor::rounded;
+  return {{"run", name},
+          {"scenario", setup.scenario.name},
+          {"task", setup.task.name},
+          {"controller", experiment::to_string(o.controller)},
+          {"delay", o.delay == experiment::DelayModel::fixed ? "fixed" : "measured"},
+          {"fixed_delay_ms", rounded(o.fixed_delay_s * 1e3, "%.3f")},
+          {"state_latency_ms", rounded(o.state_latency_s * 1e3, "%.3f")},
+          {"mpc_threads", setup.mpc.ilqg.threads},
+          {"simulated_s", rounded(r.simulated_s, "%.3f")},
+          {"wall_s", rounded(r.wall_s, "%.3f")},
+          {"speed_factor", rounded(r.speed_factor, "%.2f")},
+          {"fell", r.fell},
+          {"settle_s", rounded(r.settle_s, "%.3f")},
+          {"final_goal_m", {rounded(r.final_goal_m.x(), "%.4f"), rounded(r.final_goal_m.y(), "%.4f")}},
+          {"mpc_compute_ms_median", rounded(r.compute_s_median * 1e3, "%.4f")},
+          {"mpc_solve_wall_ms_median", rounded(r.solve_wall_s_median * 1e3, "%.4f")},
+          {"settings_refused", r.settings_refused},
+          {"mode_requests", r.mode_requests},
+          {"summary", r.summary.json_value()}};
 }
 
 std::string describe(const std::string& name, const experiment::RunResult& r) {
@@ -209,7 +199,7 @@ int main(int argc, char** argv) {
   try {
     fs::create_directories(out);
     std::string comparison = "controller,distance_m,fell,max_tilt_rad,final_goal_distance_m,settle_s,fallback_s\n";
-    std::string all = "[\n";
+    monitor::Json all = monitor::Json::array();
     for (std::size_t i = 0; i < runs.size(); ++i) {
       Run& run = runs[i];
       run.options.segment_prefix = prefix + "_" + std::to_string(i);
@@ -219,8 +209,8 @@ int main(int argc, char** argv) {
       const experiment::RunResult r = runner.run(recorder, [&](double t) { bar.update(t); });
       bar.done();
       recorder.close();
-      const std::string json = run_json(run.name, run.setup, run.options, r);
-      write_text(run.dir / "summary.json", json);
+      all.push_back(run_json(run.name, run.setup, run.options, r));
+      write_text(run.dir / "summary.json", monitor::dump_indented(all.back()) + "\n");
       std::printf("%s\n", describe(run.name, r).c_str());
       std::fflush(stdout);
       char row[256];
@@ -228,13 +218,10 @@ int main(int argc, char** argv) {
                     run.distance_m, r.fell ? 1 : 0, r.summary.max_tilt_rad, r.summary.final_goal_distance_m,
                     r.settle_s, r.summary.fallback_s);
       comparison += row;
-      if (i > 0) all.append(",\n");
-      all.append(json, 0, json.size() - 1);  // without its newline
     }
     if (!file.sweep.empty()) {
       write_text(out / "comparison.csv", comparison);
-      all.append("\n]\n");
-      write_text(out / "summary.json", all);
+      write_text(out / "summary.json", monitor::dump_indented(all) + "\n");
       std::printf("comparison: %s\n", (out / "comparison.csv").c_str());
     }
     std::printf("wrote %s\n", out.c_str());

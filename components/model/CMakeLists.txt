@@ -21,5 +21,5 @@ target_link_libraries(amc_model PUBLIC Eigen3::Eigen Boost::headers amc_config)
 # robot file (see tools/amc_model_main.cpp or amc-model --help).
 if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
   add_executable(amc-model tools/amc_model_main.cpp)
-  target_link_libraries(amc-model PRIVATE amc_model)
+  target_link_libraries(amc-model PRIVATE amc_model nlohmann_json::nlohmann_json)
 endif()

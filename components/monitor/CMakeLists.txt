@@ -6,7 +6,8 @@
 add_library(amc_monitor src/run_summary.cpp src/csv_table.cpp src/rate_stats.cpp src/json.cpp src/record_file.cpp
             src/topic_graph.cpp src/dashboard.cpp)
 target_include_directories(amc_monitor PUBLIC include)
-target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl)
+# nlohmann_json PUBLIC: json.hpp and run_summary.hpp name its types.
+target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl nlohmann_json::nlohmann_json)
 
 add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp)
 target_link_libraries(amc_monitor_dds PUBLIC amc_monitor amc_dds)

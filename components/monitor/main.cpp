@@ -376,11 +376,11 @@ int run_echo(int argc, const char* const* argv) {
   std::uint64_t printed = 0;
   monitor::TapOptions options;
   options.json = true;
+  options.json_indented = !one_line;
   auto tap = topic->make_tap(participant, options, [&](const monitor::TapSample& s) {
     std::lock_guard lock(mutex);
     if (count != 0 && printed >= count) return;
-    if (one_line) std::printf("%s\n", s.json->c_str());
-    else std::printf("%s\n---\n", monitor::pretty_json(*s.json).c_str());
+    std::printf(one_line ? "%s\n" : "%s\n---\n", s.json->c_str());
     std::fflush(stdout);
     if (++printed == count) ShutdownSignal::request();
   });

@@ -78,7 +78,7 @@ Run amcModel(const std::vector<std::string>& args) {
 }
 
 // --- A minimal JSON reader for the tool's fixed shapes: objects, arrays and
-// numbers (strtod, which reads %.17g back exactly). Anything else fails.
+// numbers (strtod, which reads the tool's shortest round-trip text back exactly). Anything else fails.
 struct Json {
   enum class Kind { number, array, object } kind = Kind::number;
   double number = 0.0;

@@ -1,6 +1,6 @@
-// The JSON writers: exact text for the header, escaping and non-finite
-// numbers; every message type parses back (a strict parser of the test's
-// own) with its fields by name and value.
+// The JSON of the messages: exact text for the header, escaping and
+// non-finite numbers; every message type parses back (a strict parser of the
+// test's own) with its fields by name and value; the indented form.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,7 +9,12 @@
 #include "amc/monitor/json.hpp"
 #include "mini_json.hpp"
 
-using namespace amc::monitor;
+using amc::monitor::dump;
+using amc::monitor::dump_indented;
+using amc::monitor::enum_name;
+using amc::monitor::json_of;
+using amc::monitor::rounded;
+using amc::monitor::to_json;
 using amc::test::Json;
 using amc::test::JsonParser;
 
@@ -29,26 +34,34 @@ TEST_CASE("json: State exactly, with the header nested and non-finite numbers as
   header(s);
   s.x({0.1, -2.5e-300, kNaN, kInf, -kInf, 0, 1e21});
   CHECK(to_json(s) ==
-        R"({"header":{"robot":"rezero","stamp_ns":18446744073709551615,"seq":7},"x":[0.1,-2.5e-300,null,null,null,0,1e+21]})");
+        R"({"header":{"robot":"rezero","stamp_ns":18446744073709551615,"seq":7},"x":[0.1,-2.5e-300,null,null,null,0.0,1e+21]})");
   const Json j = JsonParser::parse(to_json(s));
   CHECK(j["x"].arr()[0].num() == 0.1);  // shortest round-trip text
   CHECK(j["x"].arr()[2].is_null());
 }
 
 TEST_CASE("json: strings are escaped (quotes, backslash, control characters), UTF-8 passes through") {
+  // DEL (0x7f) is no control character to RFC 8259: it passes through like any other byte.
   amc::msg::ModeCommand m;
   header(m);
   m.mode(amc::msg::MODE_LQR);
   m.issuer("a \"quoted\" \\ issuer");
-  m.reason(std::string("line1\nline2\ttab\r\x01\x1f\x7f end \xc3\xa9"));
+  m.reason(std::string("line1\nline2\ttab\r\x01\x1f\x7f\b\f/ end \xc3\xa9"));
   CHECK(to_json(m) ==
         "{\"header\":{\"robot\":\"rezero\",\"stamp_ns\":18446744073709551615,\"seq\":7},\"mode\":\"MODE_LQR\","
-        "\"issuer\":\"a \\\"quoted\\\" \\\\ issuer\",\"reason\":\"line1\\nline2\\ttab\\r\\u0001\\u001f\\u007f end "
+        "\"issuer\":\"a \\\"quoted\\\" \\\\ issuer\",\"reason\":\"line1\\nline2\\ttab\\r\\u0001\\u001f\x7f\\b\\f/ end "
         "\xc3\xa9\"}");
   const Json j = JsonParser::parse(to_json(m));
   CHECK(j["issuer"].str() == "a \"quoted\" \\ issuer");
-  CHECK(j["reason"].str() == std::string("line1\nline2\ttab\r\x01\x1f\x7f end \xc3\xa9"));
-  CHECK(json_string("\b\f/") == "\"\\b\\f/\"");
+  CHECK(j["reason"].str() == std::string("line1\nline2\ttab\r\x01\x1f\x7f\b\f/ end \xc3\xa9"));
+}
+
+TEST_CASE("json: a byte that is not UTF-8 becomes U+FFFD, the sample is still written") {
+  amc::msg::TaskResult r;
+  header(r);
+  r.message(std::string("bad \xff byte, cut \xc3"));
+  const Json j = JsonParser::parse(to_json(r));
+  CHECK(j["message"].str() == "bad \xef\xbf\xbd byte, cut \xef\xbf\xbd");
 }
 
 TEST_CASE("json: every message type parses back with its fields") {
@@ -200,7 +213,7 @@ TEST_CASE("json: an enum value outside the IDL's is named UNKNOWN, not a number"
   CHECK(std::string(enum_name(amc::msg::HEALTH_STOPPING)) == "HEALTH_STOPPING");
 }
 
-TEST_CASE("json: the indented form is the same JSON") {
+TEST_CASE("json: the indented form is the same JSON, arrays of plain values on one line") {
   amc::msg::ComponentStatus m;
   header(m);
   m.name("a, {b}: [c]");
@@ -209,8 +222,30 @@ TEST_CASE("json: the indented form is the same JSON") {
   c.value(1);
   m.counters({c});
   const std::string compact = to_json(m);
-  const std::string pretty = pretty_json(compact);
+  const std::string pretty = dump_indented(json_of(m));
   CHECK(pretty.find('\n') != std::string::npos);
   CHECK(JsonParser::parse(pretty) == JsonParser::parse(compact));
   CHECK(pretty.find("\"name\": \"a, {b}: [c]\"") != std::string::npos);  // strings untouched
+
+  amc::msg::State s;
+  header(s);
+  s.x({1, 0.5});
+  CHECK(dump_indented(json_of(s)) ==
+        "{\n"
+        "  \"header\": {\n"
+        "    \"robot\": \"rezero\",\n"
+        "    \"stamp_ns\": 18446744073709551615,\n"
+        "    \"seq\": 7\n"
+        "  },\n"
+        "  \"x\": [1.0, 0.5]\n"
+        "}");
+  CHECK(dump_indented(amc::monitor::Json::parse(R"({"a":[],"b":{},"c":[[1,2],{"d":null}]})")) ==
+        "{\n  \"a\": [],\n  \"b\": {},\n  \"c\": [\n    [1, 2],\n    {\n      \"d\": null\n    }\n  ]\n}");
+}
+
+TEST_CASE("json: rounded is the number printf writes") {
+  CHECK(dump(rounded(0.1234567, "%.3f")) == "0.123");
+  CHECK(dump(rounded(2.0, "%.4f")) == "2.0");
+  CHECK(dump(rounded(1.23456789e-7, "%.6g")) == "1.23457e-07");
+  CHECK(dump(rounded(kNaN, "%.3f")) == "null");
 }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 
 #include "amc/config/error.hpp"
 #include "amc/model/ballbot.hpp"
@@ -177,7 +178,7 @@ std::string eval_help() {
   h += "                  ballbot    (3): " + signal_list<BallbotModel>(false) + "  (motor torques, N m)\n";
   h += "                  cart-pole  (1): " + signal_list<CartPoleModel>(false) + "  (force on the cart, N)\n";
   h += "  --json        print exactly {\"xdot\":[...],\"A\":[[...],...],\"B\":[[...],...]}\n"
-       "                (row-major, A is nx x nx, B is nx x nu, numbers in %.17g)\n"
+       "                (row-major, A is nx x nx, B is nx x nu, numbers exact)\n"
        "\n"
        "Numbers are decimal or exponent notation and finite; spaces around items are\n"
        "ignored. Options may also be written --x=LIST.\n";
@@ -192,7 +193,7 @@ const char* const kLinearizeHelp =
     "\n"
     "  --robot FILE  robot parameter file ([ballbot] or [cartpole])\n"
     "  --json        print {\"x\",\"u\",\"xdot\",\"A\",\"B\",\"eigenvalues\":[[re,im],...],\n"
-    "                \"controllability_rank\",\"rank_tolerance\",\"singular_value_ratio\"} (%.17g)\n"
+    "                \"controllability_rank\",\"rank_tolerance\",\"singular_value_ratio\"} (numbers exact)\n"
     "\n"
     "The rank counts singular values above 1e-10 times the largest, with every column\n"
     "scaled to unit norm first (the powers of A grow like |lambda|^k; scaling keeps the rank).\n";
@@ -297,27 +298,21 @@ Vector parse_vector(const std::string& option, const std::string& text, const ch
 // Output. Everything goes into one string that is written at the end, so an
 // error never leaves half a report on stdout.
 
-// %.17g reads back to the same double (17 significant digits suffice for binary64).
-void json_number(std::string& out, double v) { out += format("%.17g", v); }
+// nlohmann writes a double as the shortest text that reads back to it.
+using Json = nlohmann::ordered_json;
 
 template <class Derived>
-void json_vector(std::string& out, const Eigen::MatrixBase<Derived>& v) {
-  out += '[';
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (i > 0) out += ',';
-    json_number(out, v(i));
-  }
-  out += ']';
+Json json_vector(const Eigen::MatrixBase<Derived>& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
 }
 
 template <class Derived>
-void json_matrix(std::string& out, const Eigen::MatrixBase<Derived>& m) {
-  out += '[';
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    if (i > 0) out += ',';
-    json_vector(out, m.row(i));
-  }
-  out += ']';
+Json json_matrix(const Eigen::MatrixBase<Derived>& m) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) a.push_back(json_vector(m.row(i)));
+  return a;
 }
 
 template <class Derived>
@@ -405,14 +400,7 @@ std::string run_eval(const Model& model, const std::string& robot, const Options
     require_finite(xdot, "xdot");
     require_finite(A, "A");
     require_finite(B, "B");
-    out += "{\"xdot\":";
-    json_vector(out, xdot);
-    out += ",\"A\":";
-    json_matrix(out, A);
-    out += ",\"B\":";
-    json_matrix(out, B);
-    out += "}\n";
-    return out;
+    return Json{{"xdot", json_vector(xdot)}, {"A", json_matrix(A)}, {"B", json_matrix(B)}}.dump() + "\n";
   }
   out += format("%s model from %s: nx = %d, nu = %d, continuous time xdot = f(x, u)\n\n", D::model,
                 robot.c_str(), Model::nx, Model::nu);
@@ -462,31 +450,19 @@ std::string run_linearize(const Model& model, const std::string& robot, const Op
     require_finite(xdot, "xdot");
     require_finite(A, "A");
     require_finite(B, "B");
-    out += "{\"x\":";
-    json_vector(out, x);
-    out += ",\"u\":";
-    json_vector(out, u);
-    out += ",\"xdot\":";
-    json_vector(out, xdot);
-    out += ",\"A\":";
-    json_matrix(out, A);
-    out += ",\"B\":";
-    json_matrix(out, B);
-    out += ",\"eigenvalues\":[";
-    for (std::size_t i = 0; i < lambda.size(); ++i) {
-      if (i > 0) out += ',';
-      out += '[';
-      json_number(out, lambda[i].real());
-      out += ',';
-      json_number(out, lambda[i].imag());
-      out += ']';
-    }
-    out += format("],\"controllability_rank\":%d,\"rank_tolerance\":", rank);
-    json_number(out, kRankTolerance);
-    out += ",\"singular_value_ratio\":";
-    json_number(out, ratio);
-    out += "}\n";
-    return out;
+    Json eigenvalues = Json::array();
+    for (const std::complex<double>& l : lambda) eigenvalues.push_back({l.real(), l.imag()});
+    return Json{{"x", json_vector(x)},
+                {"u", json_vector(u)},
+                {"xdot", json_vector(xdot)},
+                {"A", json_matrix(A)},
+                {"B", json_matrix(B)},
+                {"eigenvalues", std::move(eigenvalues)},
+                {"controllability_rank", rank},
+                {"rank_tolerance", kRankTolerance},
+                {"singular_value_ratio", ratio}}
+               .dump() +
+           "\n";
   }
   out += format("%s model from %s: linearization at the upright equilibrium\n", D::model, robot.c_str());
   out += format("  %s\n", D::upright_text);

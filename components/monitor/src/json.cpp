@@ -1,179 +1,57 @@
 #include "amc/monitor/json.hpp"
 
-#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace amc::monitor {
 
+std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
 namespace {
-template <class S>  // std::string or the generated fixed_string
-std::string_view view(const S& s) {
-  return std::string_view(s.c_str(), s.size());
-}
-
-void escape_into(std::string& out, std::string_view s) {
-  out += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          static const char hex[] = "0123456789abcdef";
-          out += "\\u00";
-          out += hex[c >> 4];
-          out += hex[c & 0xf];
-        } else {
-          out += ch;  // UTF-8 bytes pass through unchanged
-        }
-    }
-  }
-  out += '"';
-}
-}  // namespace
-
-void JsonWriter::separate() {
-  if (after_key_) {
-    after_key_ = false;
+void indent_into(std::string& out, const Json& j, std::size_t depth) {
+  if (!j.is_structured() || j.empty()) {
+    out += dump(j);
     return;
   }
-  if (!first_.back()) out_ += ',';
-  first_.back() = false;
-}
-
-JsonWriter& JsonWriter::begin_object() {
-  separate();
-  out_ += '{';
-  first_.push_back(true);
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_object() {
-  out_ += '}';
-  first_.pop_back();
-  return *this;
-}
-
-JsonWriter& JsonWriter::begin_array() {
-  separate();
-  out_ += '[';
-  first_.push_back(true);
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_array() {
-  out_ += ']';
-  first_.pop_back();
-  return *this;
-}
-
-JsonWriter& JsonWriter::key(std::string_view k) {
-  separate();
-  escape_into(out_, k);
-  out_ += ':';
-  after_key_ = true;
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(std::string_view s) {
-  separate();
-  escape_into(out_, s);
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(double v) {
-  separate();
-  if (!std::isfinite(v)) {
-    out_ += "null";
-    return *this;
+  // Members on lines of their own, unless it is an array of plain values.
+  const bool broken = j.is_object() || j.front().is_structured();
+  out += j.is_object() ? '{' : '[';
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (it != j.begin()) out += broken ? "," : ", ";
+    if (broken) {
+      out += '\n';
+      out.append(2 * (depth + 1), ' ');
+    }
+    if (j.is_object()) out += dump(it.key()) + ": ";
+    indent_into(out, it.value(), depth + 1);
   }
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out_.append(buf, r.ptr);
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(std::uint64_t v) {
-  separate();
-  out_ += std::to_string(v);
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(std::int64_t v) {
-  separate();
-  out_ += std::to_string(v);
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(bool v) {
-  separate();
-  out_ += v ? "true" : "false";
-  return *this;
-}
-
-JsonWriter& JsonWriter::null() {
-  separate();
-  out_ += "null";
-  return *this;
-}
-
-std::string pretty_json(std::string_view in) {
-  std::string out;
-  std::vector<bool> broken;  // per open container: members on lines of their own
-  auto newline = [&] {
+  if (broken) {
     out += '\n';
-    out.append(2 * broken.size(), ' ');
-  };
-  bool in_string = false;
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    const char c = in[i];
-    if (in_string) {
-      out += c;
-      if (c == '\\' && i + 1 < in.size()) out += in[++i];
-      else if (c == '"') in_string = false;
-      continue;
-    }
-    switch (c) {
-      case '"': in_string = true; out += c; break;
-      case '{':
-      case '[': {
-        const bool empty = i + 1 < in.size() && (in[i + 1] == '}' || in[i + 1] == ']');
-        const bool brk = !empty && (c == '{' || in[i + 1] == '{' || in[i + 1] == '[');
-        out += c;
-        broken.push_back(brk);
-        if (brk) newline();
-        break;
-      }
-      case '}':
-      case ']': {
-        const bool brk = !broken.empty() && broken.back();
-        if (!broken.empty()) broken.pop_back();
-        if (brk) newline();
-        out += c;
-        break;
-      }
-      case ',':
-        out += ',';
-        if (!broken.empty() && broken.back()) newline();
-        else out += ' ';
-        break;
-      case ':': out += ": "; break;
-      default: out += c;
-    }
+    out.append(2 * depth, ' ');
   }
+  out += j.is_object() ? '}' : ']';
+}
+
+template <class S>  // std::string or the generated fixed_string
+std::string str(const S& s) {
+  return std::string(s.c_str(), s.size());
+}
+
+Json header(const msg::MessageHeader& h) { return json_of(h); }
+}  // namespace
+
+std::string dump_indented(const Json& j) {
+  std::string out;
+  indent_into(out, j, 0);
   return out;
 }
 
-std::string json_string(std::string_view s) {
-  std::string out;
-  escape_into(out, s);
-  return out;
+double rounded(double v, const char* format) {
+  if (!std::isfinite(v)) return v;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return std::strtod(buf, nullptr);
 }
 
 const char* enum_name(msg::ControlMode m) {
@@ -212,156 +90,124 @@ const char* enum_name(msg::TaskCommandKind k) {
   return "UNKNOWN";
 }
 
-void write_json(JsonWriter& w, const msg::MessageHeader& h) {
-  w.begin_object();
-  w.key("robot").value(view(h.robot()));
-  w.key("stamp_ns").value(h.stamp_ns());
-  w.key("seq").value(h.seq());
-  w.end_object();
+Json json_of(const msg::MessageHeader& h) {
+  return {{"robot", str(h.robot())}, {"stamp_ns", h.stamp_ns()}, {"seq", h.seq()}};
 }
 
-namespace {
-// Opens the message's object with its header; the caller adds its own fields and closes it.
-void begin_message(JsonWriter& w, const msg::MessageHeader& h) {
-  w.begin_object();
-  w.key("header");
-  write_json(w, h);
-}
-}  // namespace
+Json json_of(const msg::Counter& c) { return {{"name", str(c.name())}, {"value", c.value()}}; }
 
-void write_json(JsonWriter& w, const msg::Counter& c) {
-  w.begin_object();
-  w.key("name").value(view(c.name()));
-  w.key("value").value(c.value());
-  w.end_object();
+Json json_of(const msg::State& m) { return {{"header", header(m)}, {"x", m.x()}}; }
+
+Json json_of(const msg::AppliedInput& m) {
+  return {{"header", header(m)},
+          {"u", m.u()},
+          {"mode", enum_name(m.mode())},
+          {"schedule_seq", m.schedule_seq()},
+          {"saturated", m.saturated()}};
 }
 
-void write_json(JsonWriter& w, const msg::State& m) {
-  begin_message(w, m);
-  w.key("x").array(m.x());
-  w.end_object();
+Json json_of(const msg::Push& m) {
+  return {{"header", header(m)},
+          {"kind", enum_name(m.kind())},
+          {"x", m.x()},
+          {"y", m.y()},
+          {"duration_s", m.duration_s()}};
 }
 
-void write_json(JsonWriter& w, const msg::AppliedInput& m) {
-  begin_message(w, m);
-  w.key("u").array(m.u());
-  w.key("mode").value(enum_name(m.mode()));
-  w.key("schedule_seq").value(m.schedule_seq());
-  w.key("saturated").value(m.saturated());
-  w.end_object();
+Json json_of(const msg::MpcSettings& m) {
+  return {{"header", header(m)},
+          {"version", m.version()},
+          {"horizon_s", m.horizon_s()},
+          {"goal_state", m.goal_state()},
+          {"state_weight_scales", m.state_weight_scales()},
+          {"input_weight_scales", m.input_weight_scales()},
+          {"terminal_weight_scales", m.terminal_weight_scales()},
+          {"iterations", m.iterations()}};
 }
 
-void write_json(JsonWriter& w, const msg::Push& m) {
-  begin_message(w, m);
-  w.key("kind").value(enum_name(m.kind()));
-  w.key("x").value(m.x());
-  w.key("y").value(m.y());
-  w.key("duration_s").value(m.duration_s());
-  w.end_object();
+Json json_of(const msg::MpcStatus& m) {
+  return {{"header", header(m)},
+          {"solve_seq", m.solve_seq()},
+          {"settings_version", m.settings_version()},
+          {"success", m.success()},
+          {"message", str(m.message())},
+          {"solve_time_ms", m.solve_time_ms()},
+          {"iterations", m.iterations()},
+          {"cost", m.cost()},
+          {"horizon_s", m.horizon_s()},
+          {"step_s", m.step_s()},
+          {"steps", m.steps()},
+          {"measured_stamp_ns", m.measured_stamp_ns()},
+          {"predicted_delay_s", m.predicted_delay_s()},
+          {"start_state", m.start_state()},
+          {"predicted_trajectory", m.predicted_trajectory()},
+          {"prediction_for_seq", m.prediction_for_seq()},
+          {"prediction_error", m.prediction_error()},
+          {"prediction_error_without", m.prediction_error_without()}};
 }
 
-void write_json(JsonWriter& w, const msg::MpcSettings& m) {
-  begin_message(w, m);
-  w.key("version").value(m.version());
-  w.key("horizon_s").value(m.horizon_s());
-  w.key("goal_state").array(m.goal_state());
-  w.key("state_weight_scales").array(m.state_weight_scales());
-  w.key("input_weight_scales").array(m.input_weight_scales());
-  w.key("terminal_weight_scales").array(m.terminal_weight_scales());
-  w.key("iterations").value(m.iterations());
-  w.end_object();
+Json json_of(const msg::GainSchedule& m) {
+  return {{"header", header(m)},
+          {"solve_seq", m.solve_seq()},
+          {"nx", m.nx()},
+          {"nu", m.nu()},
+          {"start_ns", m.start_ns()},
+          {"step_s", m.step_s()},
+          {"steps", m.steps()},
+          {"gains", m.gains()},
+          {"nominal_states", m.nominal_states()}};
 }
 
-void write_json(JsonWriter& w, const msg::MpcStatus& m) {
-  begin_message(w, m);
-  w.key("solve_seq").value(m.solve_seq());
-  w.key("settings_version").value(m.settings_version());
-  w.key("success").value(m.success());
-  w.key("message").value(view(m.message()));
-  w.key("solve_time_ms").value(m.solve_time_ms());
-  w.key("iterations").value(m.iterations());
-  w.key("cost").value(m.cost());
-  w.key("horizon_s").value(m.horizon_s());
-  w.key("step_s").value(m.step_s());
-  w.key("steps").value(m.steps());
-  w.key("measured_stamp_ns").value(m.measured_stamp_ns());
-  w.key("predicted_delay_s").value(m.predicted_delay_s());
-  w.key("start_state").array(m.start_state());
-  w.key("predicted_trajectory").array(m.predicted_trajectory());
-  w.key("prediction_for_seq").value(m.prediction_for_seq());
-  w.key("prediction_error").value(m.prediction_error());
-  w.key("prediction_error_without").value(m.prediction_error_without());
-  w.end_object();
+Json json_of(const msg::ModeCommand& m) {
+  return {{"header", header(m)},
+          {"mode", enum_name(m.mode())},
+          {"issuer", str(m.issuer())},
+          {"reason", str(m.reason())}};
 }
 
-void write_json(JsonWriter& w, const msg::GainSchedule& m) {
-  begin_message(w, m);
-  w.key("solve_seq").value(m.solve_seq());
-  w.key("nx").value(m.nx());
-  w.key("nu").value(m.nu());
-  w.key("start_ns").value(m.start_ns());
-  w.key("step_s").value(m.step_s());
-  w.key("steps").value(m.steps());
-  w.key("gains").array(m.gains());
-  w.key("nominal_states").array(m.nominal_states());
-  w.end_object();
+Json json_of(const msg::TaskCommand& m) {
+  return {{"header", header(m)},
+          {"request_id", m.request_id()},
+          {"kind", enum_name(m.kind())},
+          {"task_file", str(m.task_file())},
+          {"goal_x", m.goal_x()},
+          {"goal_y", m.goal_y()}};
 }
 
-void write_json(JsonWriter& w, const msg::ModeCommand& m) {
-  begin_message(w, m);
-  w.key("mode").value(enum_name(m.mode()));
-  w.key("issuer").value(view(m.issuer()));
-  w.key("reason").value(view(m.reason()));
-  w.end_object();
+Json json_of(const msg::TaskResult& m) {
+  return {{"header", header(m)},
+          {"request_id", m.request_id()},
+          {"accepted", m.accepted()},
+          {"task_name", str(m.task_name())},
+          {"message", str(m.message())}};
 }
 
-void write_json(JsonWriter& w, const msg::TaskCommand& m) {
-  begin_message(w, m);
-  w.key("request_id").value(m.request_id());
-  w.key("kind").value(enum_name(m.kind()));
-  w.key("task_file").value(view(m.task_file()));
-  w.key("goal_x").value(m.goal_x());
-  w.key("goal_y").value(m.goal_y());
-  w.end_object();
+Json json_of(const msg::ComponentStatus& m) {
+  Json counters = Json::array();
+  for (const msg::Counter& c : m.counters()) counters.push_back(json_of(c));
+  return {{"header", header(m)},
+          {"name", str(m.name())},
+          {"pid", m.pid()},
+          {"health", enum_name(m.health())},
+          {"heartbeat", m.heartbeat()},
+          {"detail", str(m.detail())},
+          {"counters", std::move(counters)}};
 }
 
-void write_json(JsonWriter& w, const msg::TaskResult& m) {
-  begin_message(w, m);
-  w.key("request_id").value(m.request_id());
-  w.key("accepted").value(m.accepted());
-  w.key("task_name").value(view(m.task_name()));
-  w.key("message").value(view(m.message()));
-  w.end_object();
-}
-
-void write_json(JsonWriter& w, const msg::ComponentStatus& m) {
-  begin_message(w, m);
-  w.key("name").value(view(m.name()));
-  w.key("pid").value(m.pid());
-  w.key("health").value(enum_name(m.health()));
-  w.key("heartbeat").value(m.heartbeat());
-  w.key("detail").value(view(m.detail()));
-  w.key("counters").begin_array();
-  for (const msg::Counter& c : m.counters()) write_json(w, c);
-  w.end_array();
-  w.end_object();
-}
-
-void write_json(JsonWriter& w, const msg::RtLoopStatus& m) {
-  begin_message(w, m);
-  w.key("rate_hz").value(m.rate_hz());
-  w.key("ticks").value(m.ticks());
-  w.key("overruns").value(m.overruns());
-  w.key("period_error_us_p50").value(m.period_error_us_p50());
-  w.key("period_error_us_p99").value(m.period_error_us_p99());
-  w.key("period_error_us_max").value(m.period_error_us_max());
-  w.key("histogram_bin_us").value(m.histogram_bin_us());
-  w.key("period_error_histogram").array(m.period_error_histogram());
-  w.key("mode").value(enum_name(m.mode()));
-  w.key("schedule_age_s").value(m.schedule_age_s());
-  w.key("fallbacks").value(m.fallbacks());
-  w.key("writer_alive").value(m.writer_alive());
-  w.end_object();
+Json json_of(const msg::RtLoopStatus& m) {
+  return {{"header", header(m)},
+          {"rate_hz", m.rate_hz()},
+          {"ticks", m.ticks()},
+          {"overruns", m.overruns()},
+          {"period_error_us_p50", m.period_error_us_p50()},
+          {"period_error_us_p99", m.period_error_us_p99()},
+          {"period_error_us_max", m.period_error_us_max()},
+          {"histogram_bin_us", m.histogram_bin_us()},
+          {"period_error_histogram", m.period_error_histogram()},
+          {"mode", enum_name(m.mode())},
+          {"schedule_age_s", m.schedule_age_s()},
+          {"fallbacks", m.fallbacks()},
+          {"writer_alive", m.writer_alive()}};
 }
 
 }  // namespace amc::monitor

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "amc/monitor/json.hpp"
+
 namespace amc::monitor {
 
 const char* to_string(ControlMode m) {
@@ -158,36 +160,27 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   return s;
 }
 
-std::string Summary::json() const {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "{\n"
-                "  \"duration_s\": %.3f,\n"
-                "  \"falls\": %d,\n"
-                "  \"max_tilt_rad\": %.5f,\n"
-                "  \"final_goal_distance_m\": %.5f,\n"
-                "  \"mpc_rate_hz_median\": %.1f,\n"
-                "  \"mpc_solve_ms_median\": %.4f,\n"
-                "  \"rt_period_error_us_p99\": %.1f,\n"
-                "  \"rt_overruns\": %llu,\n"
-                "  \"fallback_s\": %.3f,\n"
-                "  \"prediction_error_median\": %.6g,\n"
-                "  \"prediction_error_without_median\": %.6g,\n"
-                "  \"restarts\": %d,\n"
-                "  \"mpc_solves\": %llu,\n"
-                "  \"mpc_failed_solves\": %llu,\n"
-                "  \"rt_period_error_us_max\": %.1f,\n"
-                "  \"rt_ticks\": %llu,\n"
-                "  \"applied_inputs\": %llu,\n"
-                "  \"nonfinite_torques\": %llu\n"
-                "}\n",
-                duration_s, falls, max_tilt_rad, final_goal_distance_m, mpc_rate_hz_median, mpc_solve_ms_median,
-                rt_period_error_us_p99, static_cast<unsigned long long>(rt_overruns), fallback_s,
-                prediction_error_median, prediction_error_without_median, restarts,
-                static_cast<unsigned long long>(mpc_solves), static_cast<unsigned long long>(mpc_failed_solves),
-                rt_period_error_us_max, static_cast<unsigned long long>(rt_ticks),
-                static_cast<unsigned long long>(applied_inputs), static_cast<unsigned long long>(nonfinite_torques));
-  return buf;
+Json Summary::json_value() const {
+  return {{"duration_s", rounded(duration_s, "%.3f")},
+          {"falls", falls},
+          {"max_tilt_rad", rounded(max_tilt_rad, "%.5f")},
+          {"final_goal_distance_m", rounded(final_goal_distance_m, "%.5f")},
+          {"mpc_rate_hz_median", rounded(mpc_rate_hz_median, "%.1f")},
+          {"mpc_solve_ms_median", rounded(mpc_solve_ms_median, "%.4f")},
+          {"rt_period_error_us_p99", rounded(rt_period_error_us_p99, "%.1f")},
+          {"rt_overruns", rt_overruns},
+          {"fallback_s", rounded(fallback_s, "%.3f")},
+          {"prediction_error_median", rounded(prediction_error_median, "%.6g")},
+          {"prediction_error_without_median", rounded(prediction_error_without_median, "%.6g")},
+          {"restarts", restarts},
+          {"mpc_solves", mpc_solves},
+          {"mpc_failed_solves", mpc_failed_solves},
+          {"rt_period_error_us_max", rounded(rt_period_error_us_max, "%.1f")},
+          {"rt_ticks", rt_ticks},
+          {"applied_inputs", applied_inputs},
+          {"nonfinite_torques", nonfinite_torques}};
 }
+
+std::string Summary::json() const { return dump_indented(json_value()) + "\n"; }
 
 }  // namespace amc::monitor

@@ -79,26 +79,12 @@ std::string TopicGraph::text() const {
 }
 
 std::string TopicGraph::json() const {
-  std::string out;
-  JsonWriter w(out);
-  w.begin_object();
-  w.key("participants").begin_array();
-  for (const auto& p : participants()) {
-    w.begin_object().key("name").value(p.name).key("guid_prefix").value(p.guid_prefix).end_object();
-  }
-  w.end_array();
-  w.key("topics").begin_array();
+  Json ps = Json::array(), ts = Json::array();
+  for (const auto& p : participants()) ps.push_back({{"name", p.name}, {"guid_prefix", p.guid_prefix}});
   for (const auto& t : topics()) {
-    w.begin_object().key("name").value(t.name).key("types").begin_array();
-    for (const auto& ty : t.types) w.value(ty);
-    w.end_array();
-    w.key("writers").value(static_cast<std::uint64_t>(t.writers));
-    w.key("readers").value(static_cast<std::uint64_t>(t.readers));
-    w.end_object();
+    ts.push_back({{"name", t.name}, {"types", t.types}, {"writers", t.writers}, {"readers", t.readers}});
   }
-  w.end_array();
-  w.end_object();
-  return out;
+  return dump({{"participants", std::move(ps)}, {"topics", std::move(ts)}});
 }
 
 }  // namespace amc::monitor

@@ -66,7 +66,7 @@ class TypedTap final : public Tap, fdds::DataReaderListener {
         s.cdr = std::span<const std::uint8_t>(payload_.data, payload_.length);
       }
       if (options_.json) {
-        json_ = to_json(sample_);
+        json_ = options_.json_indented ? dump_indented(json_of(sample_)) : to_json(sample_);
         s.json = &json_;
       }
       taken_.fetch_add(1, std::memory_order_relaxed);

@@ -1,15 +1,14 @@
-// JSON of the AMC messages, written by hand: fastddsgen 2.x generates no
-// reflection, so there is one function per IDL struct (the MessageHeader
-// base once, shared by all). One object per call, no newline: every field
-// by its IDL name, the header's fields nested under "header", sequences as
-// arrays, enums as their IDL names ("MODE_MPC"), strings escaped per RFC 8259,
-// non-finite doubles as null. amc-monitor echo --json prints one per line.
+// JSON of the AMC messages: fastddsgen 2.x generates no reflection, so there
+// is one function per IDL struct (the MessageHeader base once, shared by all),
+// building an nlohmann::ordered_json: every field by its IDL name in IDL
+// order, the header's fields nested under "header", sequences as arrays,
+// enums as their IDL names ("MODE_MPC"). amc-monitor echo --json prints
+// dump() of one per line; echo without it prints dump_indented().
 #pragma once
 
-#include <cstdint>
 #include <string>
-#include <string_view>
-#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <amc/msg/common.h>
 #include <amc/msg/mpc.h>
@@ -19,73 +18,49 @@
 
 namespace amc::monitor {
 
-// Appends JSON values to a string; keeps track of commas. Misuse (a value
-// without a key inside an object) is the caller's bug and is not checked.
-class JsonWriter {
- public:
-  explicit JsonWriter(std::string& out) : out_(out) {}
+// Members stay in the order they were added (the IDL's, the summary's).
+using Json = nlohmann::ordered_json;
 
-  JsonWriter& begin_object();
-  JsonWriter& end_object();
-  JsonWriter& begin_array();
-  JsonWriter& end_array();
-  JsonWriter& key(std::string_view k);
-  JsonWriter& value(std::string_view s);
-  JsonWriter& value(const char* s) { return value(std::string_view(s)); }
-  JsonWriter& value(double v);  // shortest text that reads back to the same double; null when not finite
-  JsonWriter& value(std::uint64_t v);
-  JsonWriter& value(std::int64_t v);
-  JsonWriter& value(std::uint32_t v) { return value(static_cast<std::uint64_t>(v)); }
-  JsonWriter& value(std::uint16_t v) { return value(static_cast<std::uint64_t>(v)); }
-  JsonWriter& value(bool v);
-  JsonWriter& null();
-  template <class T>
-  JsonWriter& array(const std::vector<T>& values) {
-    begin_array();
-    for (const T& v : values) value(v);
-    return end_array();
-  }
+// The text of j on one line, no spaces. Doubles are written as the shortest
+// text that reads back to the same double; non-finite ones as null (JSON has
+// no NaN or infinity). Strings are escaped per RFC 8259 with UTF-8 passed
+// through; bytes that are not valid UTF-8 become U+FFFD, since the strings
+// come off the wire and one bad byte must not lose the sample.
+std::string dump(const Json& j);
 
- private:
-  void separate();
-  std::string& out_;
-  std::vector<bool> first_{true};  // per open container: nothing written in it yet
-  bool after_key_ = false;
-};
+// j indented by two spaces for reading: objects one member per line, arrays
+// of plain values on one line ("[1, 2, 3]"), no newline at the end.
+std::string dump_indented(const Json& j);
 
-// A compact JSON text (as JsonWriter writes it) indented for reading:
-// objects one member per line, arrays of plain values on one line.
-std::string pretty_json(std::string_view compact);
-
-// s as a JSON string literal, quotes included.
-std::string json_string(std::string_view s);
+// v as printf would write it with format (one conversion, e.g. "%.3f",
+// "%.6g"), read back: the number a summary reports with that precision,
+// without the noise digits of the exact double. Non-finite v is returned as is.
+double rounded(double v, const char* format);
 
 const char* enum_name(msg::ControlMode m);
 const char* enum_name(msg::Health h);
 const char* enum_name(msg::PushKind k);
 const char* enum_name(msg::TaskCommandKind k);
 
-// The header's fields (robot, stamp_ns, seq) as one object value.
-void write_json(JsonWriter& w, const msg::MessageHeader& h);
-void write_json(JsonWriter& w, const msg::Counter& c);
-void write_json(JsonWriter& w, const msg::State& m);
-void write_json(JsonWriter& w, const msg::AppliedInput& m);
-void write_json(JsonWriter& w, const msg::Push& m);
-void write_json(JsonWriter& w, const msg::MpcSettings& m);
-void write_json(JsonWriter& w, const msg::MpcStatus& m);
-void write_json(JsonWriter& w, const msg::GainSchedule& m);
-void write_json(JsonWriter& w, const msg::ModeCommand& m);
-void write_json(JsonWriter& w, const msg::TaskCommand& m);
-void write_json(JsonWriter& w, const msg::TaskResult& m);
-void write_json(JsonWriter& w, const msg::ComponentStatus& m);
-void write_json(JsonWriter& w, const msg::RtLoopStatus& m);
+// The header's fields (robot, stamp_ns, seq) as one object.
+Json json_of(const msg::MessageHeader& h);
+Json json_of(const msg::Counter& c);
+Json json_of(const msg::State& m);
+Json json_of(const msg::AppliedInput& m);
+Json json_of(const msg::Push& m);
+Json json_of(const msg::MpcSettings& m);
+Json json_of(const msg::MpcStatus& m);
+Json json_of(const msg::GainSchedule& m);
+Json json_of(const msg::ModeCommand& m);
+Json json_of(const msg::TaskCommand& m);
+Json json_of(const msg::TaskResult& m);
+Json json_of(const msg::ComponentStatus& m);
+Json json_of(const msg::RtLoopStatus& m);
 
+// One message as one line of JSON.
 template <class Msg>
 std::string to_json(const Msg& m) {
-  std::string out;
-  JsonWriter w(out);
-  write_json(w, m);
-  return out;
+  return dump(json_of(m));
 }
 
 }  // namespace amc::monitor

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 
 #include <cstdint>
 #include <map>
@@ -42,7 +43,10 @@ struct Summary {
   std::uint64_t applied_inputs = 0;     // AppliedInput samples seen
   std::uint64_t nonfinite_torques = 0;  // of them, how many carried a NaN or infinite torque
 
-  std::string json() const;  // one object, the fields above by name
+  // One object, the fields above by name in this order; each double rounded
+  // to the digits worth reading (seconds to 3 decimals, rad to 5, ...).
+  nlohmann::ordered_json json_value() const;
+  std::string json() const;  // json_value() indented (dump_indented) with a newline
 };
 
 // Tilt: the angle between the body's z axis and the world's, for the

@@ -34,8 +34,9 @@ struct TapOptions {
   // History KEEP_ALL on the reader instead of the profile's depth (matching
   // does not depend on it): nothing is replaced before it is taken.
   bool keep_all = false;
-  bool serialize = false;  // fill TapSample::cdr
-  bool json = false;       // fill TapSample::json
+  bool serialize = false;      // fill TapSample::cdr
+  bool json = false;           // fill TapSample::json: one line (to_json)
+  bool json_indented = false;  // ... indented for reading instead (dump_indented)
 };
 
 class Tap {
