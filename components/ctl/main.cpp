@@ -1,6 +1,7 @@
 // amc-ctl: the operator's commands to a running system, over DDS.
 //
-//   goal X Y          the running task's goal (through the supervisor; waits for its answer)
+//   goal X [Y [Z]]    the running task's goal in the robot's task space (through the supervisor, which
+//                     knows the robot and refuses a wrong number of coordinates; waits for its answer)
 //   task FILE         switch the supervisor to a task file (refusals come back with file:line:column)
 //   push DX DY        push the simulated robot: body-rate change (rad/s), or --force N for --duration S
 //   mode MODE         ask the RT loop for mpc, lqr or hold (the supervisor sees it and respects it)
@@ -44,7 +45,8 @@ constexpr const char* kUsage =
     "Commands to a running AMC system over DDS.\n"
     "\n"
     "commands:\n"
-    "  goal X Y                       move the running task's goal to (X, Y) m (world); the supervisor answers\n"
+    "  goal X [Y [Z]]                 move the running task's goal to (X[, Y[, Z]]) m, one number per axis of the\n"
+    "                                 robot's task space; the supervisor answers\n"
     "  task FILE                      switch to a task file (config/tasks/*.toml); a refusal says where the file is wrong\n"
     "  push DX DY                     push the simulated robot: change its body rates by (DX, DY) rad/s about world x, y\n"
     "  push DX DY --force --duration S   ... or push with a force (DX, DY) N on the body for S seconds\n"
@@ -228,11 +230,12 @@ int main(int argc, char** argv) {
     msg::Push push;
     msg::ModeCommand mode;
     if (a.command == "goal") {
-      want_positional(a, 2, "X Y");
+      if (a.positional.empty() || a.positional.size() > msg::MAX_TASK_DIM) bad("goal takes X [Y [Z]]");
       allow_options(a, {});
       task.kind(msg::TASK_SET_GOAL);
-      task.goal_x(number(a.positional[0], "X"));
-      task.goal_y(number(a.positional[1], "Y"));
+      // How many the robot's task space has, only the supervisor knows: it answers a wrong count.
+      const char* axis[] = {"X", "Y", "Z"};
+      for (std::size_t i = 0; i < a.positional.size(); ++i) task.goal().push_back(number(a.positional[i], axis[i]));
     } else if (a.command == "task") {
       want_positional(a, 1, "FILE");
       allow_options(a, {});

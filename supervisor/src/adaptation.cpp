@@ -2,16 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace amc::supervisor {
 
+namespace {
+
+void check_dim(const robots::TaskPoint& p, int dim, const char* what) {
+  if (p.size() != dim) {
+    throw std::invalid_argument(std::string(what) + " has " + std::to_string(p.size()) +
+                                " coordinate(s); the task space has " + std::to_string(dim));
+  }
+}
+
+const Task& checked(const Task& task, int dim) {
+  if (!has_task_dim(task, dim)) {
+    throw std::invalid_argument("task " + task.name + ": its goal positions do not have " + std::to_string(dim) +
+                                " coordinate(s)");
+  }
+  return task;
+}
+
+}  // namespace
+
 Adaptation::Adaptation(const Task& task, const MpcLimits& limits, const Settings& settings)
-    : task_(task), limits_(limits), config_(settings), tracker_(task) {
+    : task_(checked(task, limits.task_dim)), limits_(limits), config_(settings), tracker_(task_) {
   set_task(task);
 }
 
 void Adaptation::set_task(const Task& task) {
-  task_ = task;
+  task_ = checked(task, limits_.task_dim);
   tracker_ = GoalTracker(task_);
   settings_.state_weight_scales = task_.state_weight_scales;
   settings_.input_weight_scales = task_.input_weight_scales;
@@ -20,8 +41,9 @@ void Adaptation::set_task(const Task& task) {
   force_ = true;
 }
 
-void Adaptation::set_goal(const Eigen::Vector2d& goal_m) {
-  tracker_.set_goal(goal_m);
+void Adaptation::set_goal(const robots::TaskPoint& goal) {
+  check_dim(goal, limits_.task_dim, "goal");
+  tracker_.set_goal(goal);
   force_ = true;
 }
 
@@ -30,16 +52,19 @@ double Adaptation::round_to_steps(double horizon_s) const {
   return std::min(steps * limits_.step_s, limits_.max_horizon_s);
 }
 
-bool Adaptation::update(double t_s, const Eigen::Vector2d& ball_m) {
-  const Eigen::Vector2d goal = tracker_.update(t_s, ball_m);
-  wanted_horizon_s_ = task_.horizon.horizon((ball_m - goal).norm());
+bool Adaptation::update(double t_s, const robots::TaskPoint& position) {
+  check_dim(position, limits_.task_dim, "position");
+  const robots::TaskPoint goal = tracker_.update(t_s, position);
+  wanted_horizon_s_ = task_.horizon.horizon(distance(position, goal));
   const double horizon = round_to_steps(wanted_horizon_s_);
   const bool horizon_moved = std::abs(horizon - settings_.horizon_s) > 0.5 * limits_.step_s;
-  const bool goal_moved = (goal - settings_.goal_m).norm() > config_.goal_resolution_m;
+  // Before the first version there is no published goal to compare with.
+  const bool goal_moved =
+      settings_.goal.size() != goal.size() || distance(goal, settings_.goal) > config_.goal_resolution_m;
   if (!force_ && !horizon_moved && !goal_moved) return false;
   force_ = false;
   settings_.horizon_s = horizon;
-  settings_.goal_m = goal;
+  settings_.goal = goal;
   ++settings_.version;
   return true;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace amc::supervisor {
 
@@ -26,17 +27,21 @@ const char* to_string(Task::GoalKind k) {
 
 namespace {
 
-constexpr double kFinite = 1e6;
+constexpr double kFinite = 1e6;  // bound for positions (m) and similar: finite and sane
 
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
-}  // bound for positions (m) and similar: finite and sane
+}
 
-Eigen::Vector2d position(config::TableReader& t, std::string_view key) {
-  const auto p = t.fixed_array<double, 2>(key, in_range(-kFinite, kFinite));
-  return {p[0], p[1]};
+// A goal position: exactly the robot's task_dim numbers, each finite and sane.
+robots::TaskPoint position(config::TableReader& t, std::string_view key, int task_dim) {
+  const std::vector<double> v =
+      t.array<double>(key, Length::exactly(static_cast<std::size_t>(task_dim)), in_range(-kFinite, kFinite));
+  robots::TaskPoint p(task_dim);
+  for (int i = 0; i < task_dim; ++i) p[i] = v[static_cast<std::size_t>(i)];
+  return p;
 }
 
 std::vector<double> scales(config::TableReader& t, std::string_view key, int n) {
@@ -46,8 +51,14 @@ std::vector<double> scales(config::TableReader& t, std::string_view key, int n) 
 }  // namespace
 
 Task read_task(config::TableReader& root, const MpcLimits& limits) {
+  const int dim = limits.task_dim;
+  if (dim < 1 || dim > robots::kMaxTaskDim) {
+    throw std::invalid_argument("read_task: the limits' task_dim " + std::to_string(dim) + " is not in [1, " +
+                                std::to_string(robots::kMaxTaskDim) + "]");
+  }
   Task task;
   task.file = root.file();
+  task.start_goal_m = robots::TaskPoint::Zero(dim);
   {
     config::TableReader t = root.table("task");
     task.name = t.required<std::string>("name", config::non_empty(), config::max_length(127));
@@ -84,17 +95,17 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
     const std::string kind = g.required<std::string>("kind", config::one_of({"fixed", "profile", "waypoints"}));
     if (kind == "fixed") {
       task.goal_kind = Task::GoalKind::fixed;
-      task.start_goal_m = position(g, "position_m");
+      task.start_goal_m = position(g, "position_m", dim);
     } else if (kind == "profile") {
       task.goal_kind = Task::GoalKind::profile;
-      if (g.contains("start_m")) task.start_goal_m = position(g, "start_m");  // before the first segment
+      if (g.contains("start_m")) task.start_goal_m = position(g, "start_m", dim);  // before the first segment
       double free_from = 0;  // a segment may not start before the previous one is over
       for (config::TableReader& s : g.tables("segment", Length::at_least(1))) {
         GoalSegment seg;
         seg.at_s = s.required<double>("at_s", in_range(0.0, kFinite));
         const std::string k = s.required<std::string>("kind", config::one_of({"step", "ramp"}));
         seg.kind = k == "step" ? GoalSegment::Kind::step : GoalSegment::Kind::ramp;
-        seg.to_m = position(s, "to_m");
+        seg.to_m = position(s, "to_m", dim);
         if (seg.kind == GoalSegment::Kind::ramp) {
           seg.duration_s = s.required<double>("duration_s", greater_than(0.0), config::at_most(kFinite));
         }
@@ -109,7 +120,7 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
       task.loop = g.optional<bool>("loop", false);
       for (config::TableReader& w : g.tables("waypoint", Length::at_least(1))) {
         Waypoint p;
-        p.position_m = position(w, "position_m");
+        p.position_m = position(w, "position_m", dim);
         p.tolerance_m = w.optional<double>("tolerance_m", p.tolerance_m, greater_than(0.0), config::at_most(10.0));
         p.dwell_s = w.optional<double>("dwell_s", p.dwell_s, in_range(0.0, 3600.0));
         task.waypoints.push_back(p);
@@ -119,8 +130,30 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
   return task;
 }
 
+std::string describe(const Task& t) {
+  return t.name + " (" + to_string(t.goal_kind) + " goal, T = clamp(" + number(t.horizon.gain_s_per_m) + " s/m * d, " +
+         number(t.horizon.min_s) + ", " + number(t.horizon.max_s) + ") s)";
+}
+
 Task load_task(const std::filesystem::path& file, const MpcLimits& limits) {
   return config::load_file(file, [&](config::TableReader& root) { return read_task(root, limits); });
+}
+
+double distance(const robots::TaskPoint& a, const robots::TaskPoint& b) {
+  double sum = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(sum);
+}
+
+bool has_task_dim(const Task& task, int dim) {
+  if (task.goal_kind != Task::GoalKind::waypoints && task.start_goal_m.size() != dim) return false;
+  for (const GoalSegment& s : task.segments) {
+    if (s.to_m.size() != dim) return false;
+  }
+  for (const Waypoint& w : task.waypoints) {
+    if (w.position_m.size() != dim) return false;
+  }
+  return task.goal_kind != Task::GoalKind::waypoints || !task.waypoints.empty();
 }
 
 GoalTracker::GoalTracker(const Task& task)
@@ -131,17 +164,17 @@ GoalTracker::GoalTracker(const Task& task)
       start_(task.start_goal_m),
       goal_(task.goal_kind == Task::GoalKind::waypoints ? task.waypoints.front().position_m : task.start_goal_m) {}
 
-void GoalTracker::set_goal(const Eigen::Vector2d& goal_m) {
+void GoalTracker::set_goal(const robots::TaskPoint& goal) {
   overridden_ = true;
-  goal_ = goal_m;
+  goal_ = goal;
 }
 
-Eigen::Vector2d GoalTracker::update(double t_s, const Eigen::Vector2d& ball_m) {
+robots::TaskPoint GoalTracker::update(double t_s, const robots::TaskPoint& position) {
   if (overridden_) return goal_;
   switch (kind_) {
     case Task::GoalKind::fixed: break;
     case Task::GoalKind::profile: {
-      Eigen::Vector2d g = start_;
+      robots::TaskPoint g = start_;
       bool over = true;
       for (const GoalSegment& s : segments_) {
         if (t_s < s.at_s) {
@@ -163,7 +196,7 @@ Eigen::Vector2d GoalTracker::update(double t_s, const Eigen::Vector2d& ball_m) {
     case Task::GoalKind::waypoints: {
       if (finished_) break;
       const Waypoint& w = waypoints_[static_cast<std::size_t>(waypoint_)];
-      if ((ball_m - w.position_m).norm() <= w.tolerance_m) {
+      if (distance(position, w.position_m) <= w.tolerance_m) {
         if (inside_since_s_ < 0) inside_since_s_ = t_s;
         if (t_s - inside_since_s_ >= w.dwell_s) {
           inside_since_s_ = -1;

@@ -6,19 +6,10 @@
 
 namespace amc::supervisor {
 
-const char* to_string(RequestedMode m) {
-  switch (m) {
-    case RequestedMode::mpc: return "mpc";
-    case RequestedMode::lqr: return "lqr";
-    case RequestedMode::hold: return "hold";
-  }
-  return "?";
-}
-
 Watchdog::Watchdog(const WatchdogSettings& settings) : settings_(settings) {
   settings_.cost_growth_solves = std::max(settings_.cost_growth_solves, 1);
   // Until the MPC has shown it is healthy, it is not in charge.
-  mode_ = RequestedMode::lqr;
+  mode_ = ControlMode::lqr;
   fault_ = "no MPC status yet";
 }
 
@@ -70,7 +61,7 @@ void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
     const std::string was = fault_;
     fault_.clear();
     if (!operator_hold_) {
-      set_mode(RequestedMode::mpc, std::to_string(healthy_) + " healthy solves in a row (after: " + was + ")");
+      set_mode(ControlMode::mpc, std::to_string(healthy_) + " healthy solves in a row (after: " + was + ")");
     }
   }
 }
@@ -81,14 +72,14 @@ void Watchdog::on_mpc_liveliness(std::uint64_t, bool alive) {
 
 void Watchdog::on_mpc_deadline_missed(std::uint64_t) { raise("MPC status deadline missed"); }
 
-void Watchdog::on_operator_mode(RequestedMode mode, const std::string& issuer) {
-  operator_hold_ = mode != RequestedMode::mpc;
-  if (mode == RequestedMode::mpc && !fault_.empty()) {
+void Watchdog::on_operator_mode(ControlMode mode, const std::string& issuer) {
+  operator_hold_ = mode != ControlMode::mpc;
+  if (mode == ControlMode::mpc && !fault_.empty()) {
     // The operator's wish is noted; the MPC takes over once healthy again.
     std::string why = issuer;
     why += " asked for the MPC, which is not healthy: ";
     why += fault_;
-    set_mode(RequestedMode::lqr, std::move(why), true);
+    set_mode(ControlMode::lqr, std::move(why), true);
     return;
   }
   // The RT loop heard the operator itself: nothing to relay.
@@ -110,11 +101,11 @@ void Watchdog::raise(std::string reason) {
   fault_ = std::move(reason);
   if (first) {
     ++faults_;
-    if (mode_ == RequestedMode::mpc) set_mode(RequestedMode::lqr, fault_);
+    if (mode_ == ControlMode::mpc) set_mode(ControlMode::lqr, fault_);
   }
 }
 
-void Watchdog::set_mode(RequestedMode m, std::string reason, bool tell_even_if_same) {
+void Watchdog::set_mode(ControlMode m, std::string reason, bool tell_even_if_same) {
   // Same mode: nothing to tell, unless it answers an operator's request.
   if (m == mode_ && !tell_even_if_same) return;
   mode_ = m;
@@ -122,7 +113,7 @@ void Watchdog::set_mode(RequestedMode m, std::string reason, bool tell_even_if_s
   change_reason_ = std::move(reason);
 }
 
-bool Watchdog::take_change(RequestedMode& mode, std::string& reason) {
+bool Watchdog::take_change(ControlMode& mode, std::string& reason) {
   if (!changed_) return false;
   changed_ = false;
   mode = mode_;

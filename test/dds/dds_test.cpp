@@ -208,3 +208,25 @@ TEST_CASE("bad profiles are refused with the file named", "[dds][errors]") {
     REQUIRE_THROWS_WITH(amc::dds::Participant(s, "x"), "DDS domain id 233 is outside [0, 232]");
   }
 }
+
+TEST_CASE("a reader tells its writers' liveliness and the deadlines it missed", "[dds]") {
+  amc::dds::Participant a(dds_settings(119), "source");
+  amc::dds::Participant b(dds_settings(119), "watcher");
+  auto reader = b.latest_reader(amc::dds::topics::state);  // deadline 0.1 s, liveliness lease 1 s
+  CHECK(reader.liveliness_alive_count() == 0);
+  CHECK(reader.deadline_missed_total() == 0);
+  {
+    auto writer = a.writer(amc::dds::topics::state);
+    REQUIRE(reader.wait_for_matched(1, kMatchTimeout));
+    amc::msg::State s;
+    s.x({1.0});
+    REQUIRE(writer.write(s));
+    CHECK(eventually([&] { return reader.liveliness_alive_count() == 1; }));
+    // Silent for well over the 0.1 s deadline.
+    CHECK(eventually([&] { return reader.deadline_missed_total() >= 2; }, 2000ms));
+  }
+  // The writer is gone: no writer alive any more; the missed total never decreases.
+  const std::uint64_t missed = reader.deadline_missed_total();
+  CHECK(eventually([&] { return reader.liveliness_alive_count() == 0; }, 3000ms));
+  CHECK(reader.deadline_missed_total() >= missed);
+}

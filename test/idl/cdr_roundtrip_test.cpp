@@ -154,8 +154,7 @@ TEST_CASE("TaskCommand and TaskResult round-trip", "[idl]") {
   c.request_id(0xdeadbeefcafeull);
   c.kind(TASK_SET_GOAL);
   c.task_file("config/tasks/station_keeping.toml");
-  c.goal_x(1.25);
-  c.goal_y(-0.5);
+  c.goal({1.25, -0.5, 3.0});
   REQUIRE(roundtrip(c) == c);
 
   TaskResult r;

@@ -153,12 +153,14 @@ TEST_CASE("json: every message type parses back with its fields") {
     c.request_id(5);
     c.kind(amc::msg::TASK_SET_GOAL);
     c.task_file("/tmp/a b\\c.toml");
-    c.goal_x(1);
-    c.goal_y(-1);
+    c.goal({1, -1});
     const Json jc = JsonParser::parse(to_json(c));
     CHECK(jc["kind"].str() == "TASK_SET_GOAL");
     CHECK(jc["task_file"].str() == "/tmp/a b\\c.toml");
-    CHECK(jc.obj().size() == 6);
+    REQUIRE(jc["goal"].arr().size() == 2);
+    CHECK(jc["goal"].arr()[0].num() == 1);
+    CHECK(jc["goal"].arr()[1].num() == -1);
+    CHECK(jc.obj().size() == 5);
     amc::msg::TaskResult r;
     header(r);
     r.request_id(5);

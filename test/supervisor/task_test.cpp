@@ -3,6 +3,8 @@
 // waypoint tasks as their files say.
 #include <catch2/catch.hpp>
 
+#include <initializer_list>
+#include <stdexcept>
 #include <string>
 
 #include "amc/supervisor/supervisor_config.hpp"
@@ -10,18 +12,27 @@
 #include "config_error.hpp"
 
 using namespace amc::supervisor;
+using amc::robots::TaskPoint;
 using amc::test::error_of;
 
 namespace {
 
-const MpcLimits limits{0.02, 5.0, 10, 3};
+const MpcLimits limits{0.02, 5.0, 10, 3, 2};           // the ballbot's sizes
+const MpcLimits cartpole_limits{0.02, 5.0, 4, 1, 1};  // the cart-pole's
 
-Task parse(const std::string& text) {
-  return amc::config::load_string(text, "t.toml", [](amc::config::TableReader& r) { return read_task(r, limits); });
+Task parse(const std::string& text, const MpcLimits& l = limits) {
+  return amc::config::load_string(text, "t.toml", [&](amc::config::TableReader& r) { return read_task(r, l); });
 }
 
-std::string refusal(const std::string& text) {
-  return error_of([&] { parse(text); });
+std::string refusal(const std::string& text, const MpcLimits& l = limits) {
+  return error_of([&] { parse(text, l); });
+}
+
+TaskPoint point(std::initializer_list<double> v) {
+  TaskPoint p(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) p[i++] = x;
+  return p;
 }
 
 const std::string kHead =
@@ -35,7 +46,7 @@ TEST_CASE("the shipped tasks load", "[supervisor][task]") {
   const Task station = load_task(dir + "station_keeping.toml", limits);
   CHECK(station.name == "station_keeping");
   CHECK(station.goal_kind == Task::GoalKind::fixed);
-  CHECK(station.start_goal_m == Eigen::Vector2d(0, 0));
+  CHECK(station.start_goal_m == point({0, 0}));
   CHECK(station.horizon.min_s == 1.0);  // not the paper's 0.5 s: see the file
   CHECK(HorizonLaw{}.min_s == 0.5);       // the default is the paper's T_min
   CHECK(station.iterations == 4);
@@ -49,7 +60,17 @@ TEST_CASE("the shipped tasks load", "[supervisor][task]") {
   CHECK(tour.goal_kind == Task::GoalKind::waypoints);
   REQUIRE(tour.waypoints.size() == 4);
   CHECK(tour.waypoints[1].tolerance_m == 0.05);  // the default
-  CHECK(tour.waypoints[3].position_m == Eigen::Vector2d(0, 0));
+  CHECK(tour.waypoints[1].position_m == point({1, 1}));
+  CHECK(tour.waypoints[3].position_m == point({0, 0}));
+  CHECK(profile.segments[1].to_m == point({1, 0.5}));
+
+  // Every shipped task is the ballbot's (two numbers a position): the cart-pole refuses them.
+  for (const char* name : {"station_keeping", "far_setpoint", "fixed_horizon", "goal_profile", "waypoint_tour"}) {
+    INFO(name);
+    CHECK(load_task(dir + name + ".toml", limits).name == name);
+    CHECK_THAT(error_of([&] { load_task(dir + name + ".toml", cartpole_limits); }),
+               Catch::Contains("must have 1 element, got 2"));
+  }
 }
 
 TEST_CASE("the horizon law clamps k_T d to [T_min, T_max]", "[supervisor][task]") {
@@ -92,14 +113,37 @@ TEST_CASE("a bad task file is refused at its position", "[supervisor][task][erro
   CHECK_THAT(refusal(kHead + fixed + "lop = true\n"), Catch::Contains("t.toml:10:7: goal.lop: unknown key"));
 }
 
+TEST_CASE("goal positions have exactly the robot's task_dim numbers", "[supervisor][task][errors]") {
+  // The cart-pole's task space is the cart's x: one number.
+  const Task cart = parse(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [0.5]\n", cartpole_limits);
+  CHECK(cart.start_goal_m == point({0.5}));
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [0.5, 0]\n", cartpole_limits),
+             Catch::Contains("t.toml:9:14: goal.position_m: must have 1 element, got 2"));
+  // The same in every kind of goal, at the offending array.
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"profile\"\nstart_m = [0]\n"                           // lines 7-9
+                             "[[goal.segment]]\nat_s = 1\nkind = \"step\"\nto_m = [1, 0]\n",         // lines 10-13
+                     cartpole_limits),
+             Catch::Contains("t.toml:13:8: goal.segment[0].to_m: must have 1 element, got 2"));
+  const Task profile = parse(kHead + "[goal]\nkind = \"profile\"\n"
+                                     "[[goal.segment]]\nat_s = 1\nkind = \"step\"\nto_m = [1]\n",
+                             cartpole_limits);
+  CHECK(profile.start_goal_m == point({0}));  // no start_m: the origin, in the robot's dimension
+  CHECK(profile.segments[0].to_m == point({1}));
+  CHECK_THAT(refusal(kHead + "[goal]\nkind = \"waypoints\"\n[[goal.waypoint]]\nposition_m = [1, 0, 0]\n"),
+             Catch::Contains("t.toml:10:14: goal.waypoint[0].position_m: must have 2 elements, got 3"));
+  // Limits without a task space are a programming error, not a bad file.
+  CHECK_THROWS_AS(parse(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [0]\n", MpcLimits{0.02, 5.0, 4, 1, 0}),
+                  std::invalid_argument);
+}
+
 TEST_CASE("goal tracker: fixed goal, a live goal overrides it", "[supervisor][task]") {
   Task task = parse(kHead + "[goal]\nkind = \"fixed\"\nposition_m = [1.5, -2]\n");
   GoalTracker g(task);
-  CHECK(g.update(0.0, {0, 0}) == Eigen::Vector2d(1.5, -2));
-  CHECK(g.update(100.0, {1.5, -2}) == Eigen::Vector2d(1.5, -2));
+  CHECK(g.update(0.0, point({0, 0})) == point({1.5, -2}));
+  CHECK(g.update(100.0, point({1.5, -2})) == point({1.5, -2}));
   CHECK_FALSE(g.finished());
-  g.set_goal({3, 4});
-  CHECK(g.update(101.0, {0, 0}) == Eigen::Vector2d(3, 4));
+  g.set_goal(point({3, 4}));
+  CHECK(g.update(101.0, point({0, 0})) == point({3, 4}));
 }
 
 TEST_CASE("goal tracker: a profile of ramps and steps", "[supervisor][task]") {
@@ -109,14 +153,14 @@ TEST_CASE("goal tracker: a profile of ramps and steps", "[supervisor][task]") {
                           "[[goal.segment]]\nat_s = 10\nkind = \"step\"\nto_m = [1, 0.5]\n"
                           "[[goal.segment]]\nat_s = 12\nkind = \"ramp\"\nto_m = [0, 0]\nduration_s = 2\n");
   GoalTracker g(task);
-  const Eigen::Vector2d ball(0, 0);
-  CHECK(g.update(0.0, ball).isApprox(Eigen::Vector2d(0, 1)));
-  CHECK(g.update(1.99, ball).isApprox(Eigen::Vector2d(0, 1)));
-  CHECK(g.update(3.0, ball).isApprox(Eigen::Vector2d(0.25, 1)));
-  CHECK(g.update(5.0, ball).isApprox(Eigen::Vector2d(0.75, 1)));
-  CHECK(g.update(8.0, ball).isApprox(Eigen::Vector2d(1, 1)));
-  CHECK(g.update(10.0, ball).isApprox(Eigen::Vector2d(1, 0.5)));
-  CHECK(g.update(13.0, ball).isApprox(Eigen::Vector2d(0.5, 0.25)));
+  const TaskPoint ball = point({0, 0});
+  CHECK(g.update(0.0, ball).isApprox(point({0, 1})));
+  CHECK(g.update(1.99, ball).isApprox(point({0, 1})));
+  CHECK(g.update(3.0, ball).isApprox(point({0.25, 1})));
+  CHECK(g.update(5.0, ball).isApprox(point({0.75, 1})));
+  CHECK(g.update(8.0, ball).isApprox(point({1, 1})));
+  CHECK(g.update(10.0, ball).isApprox(point({1, 0.5})));
+  CHECK(g.update(13.0, ball).isApprox(point({0.5, 0.25})));
   CHECK_FALSE(g.finished());
   CHECK(g.update(14.0, ball).isZero());
   CHECK(g.finished());
@@ -128,15 +172,15 @@ TEST_CASE("goal tracker: waypoints advance after the dwell inside the tolerance"
                           "[[goal.waypoint]]\nposition_m = [1, 0]\ntolerance_m = 0.1\ndwell_s = 1\n"
                           "[[goal.waypoint]]\nposition_m = [0, 0]\ndwell_s = 0\n");
   GoalTracker g(task);
-  CHECK(g.update(0.0, {0, 0}) == Eigen::Vector2d(1, 0));
-  CHECK(g.update(1.0, {0.95, 0}) == Eigen::Vector2d(1, 0));   // inside from t = 1
-  CHECK(g.update(1.5, {1.2, 0}) == Eigen::Vector2d(1, 0));    // out again: the dwell restarts
-  CHECK(g.update(2.0, {1.05, 0}) == Eigen::Vector2d(1, 0));   // inside from t = 2
-  CHECK(g.update(2.9, {1.0, 0}) == Eigen::Vector2d(1, 0));
-  CHECK(g.update(3.0, {1.0, 0}) == Eigen::Vector2d(0, 0));    // 1 s inside: next waypoint
+  CHECK(g.update(0.0, point({0, 0})) == point({1, 0}));
+  CHECK(g.update(1.0, point({0.95, 0})) == point({1, 0}));   // inside from t = 1
+  CHECK(g.update(1.5, point({1.2, 0})) == point({1, 0}));    // out again: the dwell restarts
+  CHECK(g.update(2.0, point({1.05, 0})) == point({1, 0}));   // inside from t = 2
+  CHECK(g.update(2.9, point({1.0, 0})) == point({1, 0}));
+  CHECK(g.update(3.0, point({1.0, 0})) == point({0, 0}));    // 1 s inside: next waypoint
   CHECK(g.waypoint_index() == 1);
-  CHECK(g.update(3.1, {1.0, 0}) == Eigen::Vector2d(0, 0));
-  CHECK(g.update(4.0, {0.01, 0}) == Eigen::Vector2d(1, 0));   // no dwell: reached at once; loop
+  CHECK(g.update(3.1, point({1.0, 0})) == point({0, 0}));
+  CHECK(g.update(4.0, point({0.01, 0})) == point({1, 0}));   // no dwell: reached at once; loop
   CHECK_FALSE(g.finished());
 }
 

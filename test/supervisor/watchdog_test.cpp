@@ -24,11 +24,11 @@ std::uint64_t healthy(Watchdog& w, std::uint64_t t, int n, std::uint64_t& seq) {
 
 struct Change {
   bool changed;
-  RequestedMode mode;
+  amc::ControlMode mode;
   std::string reason;
 };
 Change change(Watchdog& w) {
-  Change c{false, RequestedMode::hold, ""};
+  Change c{false, amc::ControlMode::hold, ""};
   c.changed = w.take_change(c.mode, c.reason);
   return c;
 }
@@ -38,14 +38,14 @@ TEST_CASE("watchdog: the MPC takes charge after enough healthy solves", "[superv
   WatchdogSettings s;
   s.healthy_solves_to_return = 5;
   Watchdog w(s);
-  CHECK(w.mode() == RequestedMode::lqr);
+  CHECK(w.mode() == amc::ControlMode::lqr);
   std::uint64_t seq = 0;
   std::uint64_t t = healthy(w, 1000 * ms, 4, seq);
   CHECK_FALSE(change(w).changed);
   healthy(w, t, 1, seq);
   const Change c = change(w);
   REQUIRE(c.changed);
-  CHECK(c.mode == RequestedMode::mpc);
+  CHECK(c.mode == amc::ControlMode::mpc);
   CHECK_THAT(c.reason, Catch::Contains("5 healthy solves"));
   CHECK(w.fault().empty());
 }
@@ -71,13 +71,13 @@ TEST_CASE("watchdog: each fault asks for LQR with its reason, with hysteresis on
       Watchdog w(s);
       std::uint64_t seq = 0;
       std::uint64_t t = healthy(w, 1000 * ms, 10, seq);
-      REQUIRE(change(w).mode == RequestedMode::mpc);
+      REQUIRE(change(w).mode == amc::ControlMode::mpc);
       MpcSolveReport bad = f.report;
       bad.seq = ++seq;
       w.on_mpc_status(t, bad);
       Change c = change(w);
       REQUIRE(c.changed);
-      CHECK(c.mode == RequestedMode::lqr);
+      CHECK(c.mode == amc::ControlMode::lqr);
       CHECK_THAT(c.reason, Catch::Contains(f.reason));
       CHECK(w.faults() == 1);
       // 9 healthy solves are not enough; a relapse restarts the count.
@@ -90,7 +90,7 @@ TEST_CASE("watchdog: each fault asks for LQR with its reason, with hysteresis on
       healthy(w, t, 1, seq);
       c = change(w);
       REQUIRE(c.changed);
-      CHECK(c.mode == RequestedMode::mpc);
+      CHECK(c.mode == amc::ControlMode::mpc);
     }
   }
 }
@@ -102,25 +102,25 @@ TEST_CASE("watchdog: silence, lost liveliness and a missed deadline are faults",
   Watchdog w(s);
   std::uint64_t seq = 0;
   std::uint64_t t = healthy(w, 1000 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
   const std::uint64_t last = t - 5 * ms;
   w.tick(last + 100 * ms);  // exactly the limit: still fine
   CHECK_FALSE(change(w).changed);
   w.tick(last + 101 * ms);
   Change c = change(w);
   REQUIRE(c.changed);
-  CHECK(c.mode == RequestedMode::lqr);
+  CHECK(c.mode == amc::ControlMode::lqr);
   CHECK_THAT(c.reason, Catch::Contains("MPC silent for 101 ms (limit 100 ms)"));
 
   t = healthy(w, last + 200 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
   w.on_mpc_liveliness(t, false);
   c = change(w);
-  CHECK(c.mode == RequestedMode::lqr);
+  CHECK(c.mode == amc::ControlMode::lqr);
   CHECK_THAT(c.reason, Catch::Contains("liveliness lost"));
 
   t = healthy(w, t + 5 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
   w.on_mpc_deadline_missed(t);
   CHECK_THAT(change(w).reason, Catch::Contains("deadline missed"));
 }
@@ -132,7 +132,7 @@ TEST_CASE("watchdog: a diverging cost is a fault, a push's jump is not", "[super
   s.cost_growth_solves = 20;
   Watchdog w(s);
   std::uint64_t seq = 0, t = healthy(w, 1000 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
   // A push: the cost jumps by 1000x once, then falls as the robot recovers.
   w.on_mpc_status(t, ok(++seq, 10'000.0));
   for (int i = 1; i < 100; ++i) w.on_mpc_status(t + i * 5 * ms, ok(++seq, 10'000.0 / (1 + 0.1 * i)));
@@ -148,7 +148,7 @@ TEST_CASE("watchdog: a diverging cost is a fault, a push's jump is not", "[super
     ++solves;
   }
   CHECK(solves == 20);
-  CHECK(w.mode() == RequestedMode::lqr);
+  CHECK(w.mode() == amc::ControlMode::lqr);
   CHECK_THAT(w.fault(), Catch::Contains("cost diverging"));
 }
 
@@ -157,31 +157,31 @@ TEST_CASE("watchdog: an operator's lqr or hold wins until they ask for the MPC",
   s.healthy_solves_to_return = 3;
   Watchdog w(s);
   std::uint64_t seq = 0, t = healthy(w, 1000 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
-  w.on_operator_mode(RequestedMode::hold, "amc-ctl");
-  CHECK(w.mode() == RequestedMode::hold);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
+  w.on_operator_mode(amc::ControlMode::hold, "amc-ctl");
+  CHECK(w.mode() == amc::ControlMode::hold);
   Change c = change(w);
   CHECK_FALSE(c.changed);  // the RT loop heard the operator: nothing to relay
   // A fault and a recovery meanwhile: the watchdog does not hand the robot back by itself.
   w.on_mpc_status(t, {++seq, false, 0, 3, "x"});
   t = healthy(w, t + 5 * ms, 10, seq);
-  CHECK(w.mode() == RequestedMode::hold);
-  w.on_operator_mode(RequestedMode::mpc, "amc-ctl");
-  CHECK(w.mode() == RequestedMode::mpc);
+  CHECK(w.mode() == amc::ControlMode::hold);
+  w.on_operator_mode(amc::ControlMode::mpc, "amc-ctl");
+  CHECK(w.mode() == amc::ControlMode::mpc);
   CHECK_FALSE(change(w).changed);
   // Faults are watched again once the operator handed back to the MPC.
   w.on_mpc_status(t, {++seq, false, 0, 3, "y"});
   c = change(w);
-  CHECK(c.mode == RequestedMode::lqr);
+  CHECK(c.mode == amc::ControlMode::lqr);
   t = healthy(w, t + 5 * ms, 3, seq);
-  REQUIRE(change(w).mode == RequestedMode::mpc);
+  REQUIRE(change(w).mode == amc::ControlMode::mpc);
   // Asking for the MPC while it is faulty gives LQR until it is healthy again.
   w.on_mpc_status(t, {++seq, false, 0, 3, "x"});
   change(w);
-  w.on_operator_mode(RequestedMode::mpc, "amc-ctl");
+  w.on_operator_mode(amc::ControlMode::mpc, "amc-ctl");
   c = change(w);
-  CHECK(c.mode == RequestedMode::lqr);
+  CHECK(c.mode == amc::ControlMode::lqr);
   CHECK_THAT(c.reason, Catch::Contains("not healthy"));
   healthy(w, t + 5 * ms, 3, seq);
-  CHECK(change(w).mode == RequestedMode::mpc);
+  CHECK(change(w).mode == amc::ControlMode::mpc);
 }

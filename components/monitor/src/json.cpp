@@ -170,8 +170,7 @@ Json json_of(const msg::TaskCommand& m) {
           {"request_id", m.request_id()},
           {"kind", enum_name(m.kind())},
           {"task_file", str(m.task_file())},
-          {"goal_x", m.goal_x()},
-          {"goal_y", m.goal_y()}};
+          {"goal", m.goal()}};
 }
 
 Json json_of(const msg::TaskResult& m) {

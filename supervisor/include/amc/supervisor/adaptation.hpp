@@ -1,9 +1,11 @@
 // The adaptation layer (paper Sec. III-D, Fig. 1's red box): on each new
 // state, what the MPC should solve next.
 //
-//   horizon  T = clamp(k_T d, T_min, T_max), d = |ball - goal|, rounded to
+//   horizon  T = clamp(k_T d, T_min, T_max), d = |position - goal| (the
+//            Euclidean distance in the robot's task space), rounded to
 //            whole MPC steps
-//   goal     the task's goal now (GoalTracker), as the terminal cost's x_d
+//   goal     the task's goal now (GoalTracker), a task point; the caller
+//            makes the terminal cost's x_d from it (RobotDescription::goal_state)
 //   costs    the task's weight scales
 //
 // Each change worth telling the MPC (the horizon by at least one step, the
@@ -11,8 +13,6 @@
 // the settings; between changes the version stays, so the MPC is not asked
 // to re-apply what it has. Plain class, no clock, no transport.
 #pragma once
-
-#include <Eigen/Core>
 
 #include <cstdint>
 #include <vector>
@@ -25,7 +25,7 @@ namespace amc::supervisor {
 struct MpcSettingsValues {
   std::uint64_t version = 0;
   double horizon_s = 0;
-  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  // ball position; the state x_d is made from it
+  robots::TaskPoint goal;  // in the task space; the state x_d is made from it
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
   std::uint32_t iterations = 0;
 
@@ -35,23 +35,29 @@ struct MpcSettingsValues {
 class Adaptation {
  public:
   struct Settings {
-    double goal_resolution_m = 1e-3;  // goal moves smaller than this wait for a larger one
+    double goal_resolution_m = 1e-3;  // goal moves smaller than this (task-space distance) wait for a larger one
   };
+  // Throws std::invalid_argument when a goal position of the task does not
+  // have limits.task_dim numbers (load_task refuses such files already).
   Adaptation(const Task& task, const MpcLimits& limits, const Settings& settings);
   Adaptation(const Task& task, const MpcLimits& limits) : Adaptation(task, limits, Settings{}) {}
 
   // A new task (already checked by load_task): from task time 0, new version.
+  // Throws std::invalid_argument as the constructor; the running task then stays.
   void set_task(const Task& task);
-  // A live goal for the running task.
-  void set_goal(const Eigen::Vector2d& goal_m);
+  // A live goal for the running task. Throws std::invalid_argument for a
+  // point of another dimension than the task space's.
+  void set_goal(const robots::TaskPoint& goal);
 
-  // A new measured state at task time t_s with the ball at ball_m. Returns
-  // true when the settings changed (a new version to publish).
-  bool update(double t_s, const Eigen::Vector2d& ball_m);
+  // A new measured state at task time t_s with the robot at `position` in
+  // the task space. Returns true when the settings changed (a new version to
+  // publish). Throws std::invalid_argument for a position of another dimension.
+  bool update(double t_s, const robots::TaskPoint& position);
 
   const MpcSettingsValues& settings() const { return settings_; }
   const Task& task() const { return task_; }
   const GoalTracker& goal() const { return tracker_; }
+  const MpcLimits& limits() const { return limits_; }
   // The horizon the law asks for right now, before rounding to steps.
   double wanted_horizon_s() const { return wanted_horizon_s_; }
 

@@ -1,32 +1,36 @@
 // A task: what the robot is asked to do, as a file (config/tasks/*.toml).
 //
 // It fixes the adaptation law of the horizon, T = clamp(k_T d, T_min, T_max)
-// with d the ball's distance to the goal (paper Sec. V-B), optional scales of
+// with d the robot's distance to the goal in its task space (paper Sec. V-B:
+// the ballbot's ball position), optional scales of
 // the MPC's cost weights, and where the goal is over time: fixed (station
 // keeping, experiment 1), a profile of steps and ramps (experiment 2, the
 // joystick replaced by a script), or a tour of waypoints.
 //
 // load_task() checks the whole file, including against the MPC's limits
-// (T_max within its max_horizon), before anything takes effect: a refused
-// file throws config::ConfigError with file:line:column and the caller keeps
-// the task it had.
+// (T_max within its max_horizon) and the robot (every position has the task
+// space's dimension), before anything takes effect: a refused file throws
+// config::ConfigError with file:line:column and the caller keeps the task it
+// had.
 #pragma once
-
-#include <Eigen/Core>
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "amc/config/reader.hpp"
+#include "amc/robots/robot.hpp"
 
 namespace amc::supervisor {
 
-// What the MPC accepts, for checking tasks against it.
+// What the MPC and the robot accept, for checking tasks against them. The
+// sizes have no default: they are the robot's (RobotDescription), and a task
+// read with task_dim 0 is refused.
 struct MpcLimits {
   double step_s = 0.02;       // the MPC's step: horizons are whole numbers of it
   double max_horizon_s = 5.0; // the solver's capacity
-  int nx = 10, nu = 3;        // lengths of the weight-scale vectors
+  int nx = 0, nu = 0;         // lengths of the weight-scale vectors
+  int task_dim = 0;           // numbers in every goal position
 };
 
 struct HorizonLaw {
@@ -42,13 +46,13 @@ struct GoalSegment {
   enum class Kind { step, ramp };
   double at_s = 0;
   Kind kind = Kind::step;
-  Eigen::Vector2d to_m = Eigen::Vector2d::Zero();
+  robots::TaskPoint to_m;
   double duration_s = 0;  // ramps only
 };
 
 struct Waypoint {
-  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
-  double tolerance_m = 0.05;  // reached when the ball is this close ...
+  robots::TaskPoint position_m;
+  double tolerance_m = 0.05;  // reached when the robot is this close (task-space distance) ...
   double dwell_s = 1.0;       // ... for this long
 };
 
@@ -64,31 +68,44 @@ struct Task {
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
 
   GoalKind goal_kind = GoalKind::fixed;
-  Eigen::Vector2d start_goal_m = Eigen::Vector2d::Zero();  // fixed: the goal; profile: before the first segment
-  std::vector<GoalSegment> segments;                       // profile, sorted by at_s, not overlapping
-  std::vector<Waypoint> waypoints;                         // waypoints, in order
-  bool loop = false;                                       // waypoints: start over after the last
+  robots::TaskPoint start_goal_m;     // fixed: the goal; profile: before the first segment (the origin if unset)
+  std::vector<GoalSegment> segments;  // profile, sorted by at_s, not overlapping
+  std::vector<Waypoint> waypoints;    // waypoints, in order
+  bool loop = false;                  // waypoints: start over after the last
 };
 
 const char* to_string(Task::GoalKind k);
+// "station_keeping (fixed goal, T = clamp(1.5 s/m * d, 1, 3) s)": for log lines.
+std::string describe(const Task& task);
 
+// Throw config::ConfigError for a refused file, std::invalid_argument for
+// limits without a task dimension in [1, robots::kMaxTaskDim].
 Task read_task(config::TableReader& root, const MpcLimits& limits);
 Task load_task(const std::filesystem::path& file, const MpcLimits& limits);
 
+// |a - b|, the Euclidean distance in the task space (a, b of one dimension).
+// A plain loop: Eigen's vectorized norm over a point of at most 3 numbers
+// makes GCC 12 warn (-Warray-bounds) about the packet it never loads.
+double distance(const robots::TaskPoint& a, const robots::TaskPoint& b);
+
+// Whether every goal position of the task has dim numbers (a task built in
+// code rather than read from a file is checked with it).
+bool has_task_dim(const Task& task, int dim);
+
 // Where the goal is, as the task runs. Plain value, no clock: the caller
-// passes task time (s since the task started) and the ball's position.
+// passes task time (s since the task started) and the robot's task position.
 class GoalTracker {
  public:
   explicit GoalTracker(const Task& task);
 
-  // The goal now. Waypoints advance when the ball has stayed within a
+  // The goal now. Waypoints advance when the robot has stayed within a
   // waypoint's tolerance for its dwell time (call at least at the state rate).
-  Eigen::Vector2d update(double t_s, const Eigen::Vector2d& ball_m);
-  // A live goal (amc-ctl goal X Y): from now on the goal stays there; the
-  // task's horizon law and costs stay in force.
-  void set_goal(const Eigen::Vector2d& goal_m);
+  robots::TaskPoint update(double t_s, const robots::TaskPoint& position);
+  // A live goal (amc-ctl goal X [Y [Z]]): from now on the goal stays there;
+  // the task's horizon law and costs stay in force.
+  void set_goal(const robots::TaskPoint& goal);
 
-  const Eigen::Vector2d& goal() const { return goal_; }
+  const robots::TaskPoint& goal() const { return goal_; }
   // Profile: past its last segment; waypoints: the last one reached (never with loop); fixed: never.
   bool finished() const { return finished_; }
   int waypoint_index() const { return waypoint_; }
@@ -98,12 +115,12 @@ class GoalTracker {
   std::vector<GoalSegment> segments_;
   std::vector<Waypoint> waypoints_;
   bool loop_;
-  Eigen::Vector2d start_;
-  Eigen::Vector2d goal_;
+  robots::TaskPoint start_;
+  robots::TaskPoint goal_;
   bool overridden_ = false;
   bool finished_ = false;
   int waypoint_ = 0;
-  double inside_since_s_ = -1;  // task time the ball entered the current waypoint's tolerance; -1: outside
+  double inside_since_s_ = -1;  // task time the robot entered the current waypoint's tolerance; -1: outside
 };
 
 }  // namespace amc::supervisor

@@ -18,10 +18,9 @@
 #include <cstdint>
 #include <string>
 
-namespace amc::supervisor {
+#include "amc/common/control_mode.hpp"
 
-enum class RequestedMode { mpc, lqr, hold };
-const char* to_string(RequestedMode m);
+namespace amc::supervisor {
 
 struct WatchdogSettings {
   double status_timeout_s = 0.1;      // no MpcStatus for this long: the MPC is silent
@@ -52,7 +51,7 @@ class Watchdog {
   void on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& report);
   void on_mpc_liveliness(std::uint64_t now_ns, bool alive);    // the MPC's writer came or went
   void on_mpc_deadline_missed(std::uint64_t now_ns);
-  void on_operator_mode(RequestedMode mode, const std::string& issuer);
+  void on_operator_mode(ControlMode mode, const std::string& issuer);
   // Time passes (checks silence); call often (every few ms).
   void tick(std::uint64_t now_ns);
 
@@ -60,18 +59,18 @@ class Watchdog {
   // take_change() is reported once, with its reason. An operator's own
   // request is not reported (the RT loop heard it), only the watchdog's
   // answer when the operator asks for an unhealthy MPC.
-  RequestedMode mode() const { return mode_; }
-  bool take_change(RequestedMode& mode, std::string& reason);
+  ControlMode mode() const { return mode_; }
+  bool take_change(ControlMode& mode, std::string& reason);
   const std::string& fault() const { return fault_; }  // "" while healthy
   std::uint64_t faults() const { return faults_; }
   int healthy_streak() const { return healthy_; }
 
  private:
   void raise(std::string reason);
-  void set_mode(RequestedMode m, std::string reason, bool tell_even_if_same = false);
+  void set_mode(ControlMode m, std::string reason, bool tell_even_if_same = false);
 
   WatchdogSettings settings_;
-  RequestedMode mode_ = RequestedMode::mpc;
+  ControlMode mode_ = ControlMode::mpc;
   bool changed_ = false;
   std::string change_reason_;
   std::string fault_;

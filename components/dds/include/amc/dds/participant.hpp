@@ -11,6 +11,8 @@
 // them after it). Destroying the participant removes its shared-memory files.
 #pragma once
 
+#include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -180,6 +182,18 @@ std::size_t reader_matched(fdds::DataReader* r) {
   r->get_subscription_matched_status(st);
   return static_cast<std::size_t>(st.current_count);
 }
+// The writers the reader sees alive now (liveliness QoS); -1 when DDS cannot tell.
+inline std::int32_t liveliness_alive_count(fdds::DataReader* r) {
+  fdds::LivelinessChangedStatus st;
+  if (r->get_liveliness_changed_status(st) != ReturnCode_t::RETCODE_OK) return -1;
+  return st.alive_count;
+}
+// Deadlines (deadline QoS) the reader missed since it was created.
+inline std::uint64_t deadline_missed_total(fdds::DataReader* r) {
+  fdds::RequestedDeadlineMissedStatus st;
+  if (r->get_requested_deadline_missed_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+  return static_cast<std::uint64_t>(st.total_count);
+}
 template <class Name>  // std::string or the generated fixed_string
 bool robot_matches(const std::string& wanted, const Name& got) {
   return wanted.empty() || wanted == got.c_str();
@@ -237,6 +251,10 @@ class LatestReader {
   bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const {
     return wait_until_count([this] { return matched(); }, n, timeout);
   }
+  // Matched writers alive now (-1 when DDS cannot tell); a drop means a writer's lease expired.
+  std::int32_t liveliness_alive_count() const { return detail::liveliness_alive_count(reader_); }
+  // Deadlines missed since the reader was created (never decreases).
+  std::uint64_t deadline_missed_total() const { return detail::deadline_missed_total(reader_); }
   fdds::DataReader* native() { return reader_; }
 
  private:
@@ -277,6 +295,10 @@ class SampleReader {
   bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const {
     return wait_until_count([this] { return matched(); }, n, timeout);
   }
+  // Matched writers alive now (-1 when DDS cannot tell); a drop means a writer's lease expired.
+  std::int32_t liveliness_alive_count() const { return detail::liveliness_alive_count(reader_); }
+  // Deadlines missed since the reader was created (never decreases).
+  std::uint64_t deadline_missed_total() const { return detail::deadline_missed_total(reader_); }
   fdds::DataReader* native() { return reader_; }
 
  private:

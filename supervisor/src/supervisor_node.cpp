@@ -1,0 +1,175 @@
+#include "amc/supervisor/supervisor_node.hpp"
+
+#include <cmath>
+#include <exception>
+#include <span>
+#include <stdexcept>
+#include <utility>
+
+#include "amc/dds/convert.hpp"
+
+namespace amc::supervisor {
+
+static_assert(msg::MAX_TASK_DIM == robots::kMaxTaskDim, "TaskCommand.goal holds any robot's task point");
+
+namespace {
+
+constexpr double kMaxGoal_m = 1e6;  // as load_task bounds a task file's positions
+
+const MpcLimits& checked(const MpcLimits& limits, const robots::RobotDescription& robot) {
+  if (limits.nx != robot.nx() || limits.nu != robot.nu() || limits.task_dim != robot.task_dim()) {
+    throw std::invalid_argument("supervisor: the MPC limits' sizes (nx " + std::to_string(limits.nx) + ", nu " +
+                                std::to_string(limits.nu) + ", task_dim " + std::to_string(limits.task_dim) +
+                                ") are not the " + std::string(robot.kind()) + "'s");
+  }
+  return limits;
+}
+
+std::string axes(const robots::RobotDescription& robot) {
+  std::string s;
+  for (int i = 0; i < robot.task_dim(); ++i) {
+    if (i > 0) s += ", ";
+    s += robot.task_axis(i);
+  }
+  return s;
+}
+
+}  // namespace
+
+void SupervisorNode::default_log(log::Level level, const std::string& line) {
+  if (log::enabled(level)) log::write_line(level, line);
+}
+
+SupervisorNode::SupervisorNode(const robots::RobotDescription& robot, const MpcLimits& limits,
+                               const SupervisorConfig& config, const Task& task, Log log)
+    : robot_(robot),
+      limits_(checked(limits, robot)),
+      log_(log ? std::move(log) : Log(default_log)),
+      adaptation_(task, limits_, config.adaptation),
+      watchdog_(config.watchdog) {
+  settings_msg_.goal_state().resize(static_cast<std::size_t>(robot_.nx()));
+}
+
+const robots::TaskPoint& SupervisorNode::goal() const {
+  const robots::TaskPoint& published = adaptation_.settings().goal;
+  return published.size() == limits_.task_dim ? published : adaptation_.goal().goal();
+}
+
+bool SupervisorNode::on_state(const msg::State& m) {
+  const std::vector<double>& x = m.x();
+  if (x.size() != static_cast<std::size_t>(robot_.nx())) return false;
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
+  }
+  has_state_ = true;
+  if (!task_started_) {
+    task_started_ = true;
+    task_start_ns_ = m.stamp_ns();
+  }
+  const double t_task = static_cast<double>(static_cast<std::int64_t>(m.stamp_ns() - task_start_ns_)) * 1e-9;
+  if (!adaptation_.update(t_task, robot_.task_position(std::span<const double>(x)))) return false;
+
+  const MpcSettingsValues& v = adaptation_.settings();
+  settings_msg_.stamp_ns(m.stamp_ns());
+  settings_msg_.version(v.version);
+  settings_msg_.horizon_s(v.horizon_s);
+  robot_.goal_state(v.goal, std::span<double>(settings_msg_.goal_state()));
+  settings_msg_.state_weight_scales().assign(v.state_weight_scales.begin(), v.state_weight_scales.end());
+  settings_msg_.input_weight_scales().assign(v.input_weight_scales.begin(), v.input_weight_scales.end());
+  settings_msg_.terminal_weight_scales().assign(v.terminal_weight_scales.begin(), v.terminal_weight_scales.end());
+  settings_msg_.iterations(v.iterations);
+  return true;
+}
+
+void SupervisorNode::on_mpc_status(std::uint64_t now_ns, const msg::MpcStatus& m) {
+  watchdog_.on_mpc_status(now_ns, {m.solve_seq(), m.success(), m.cost(), m.solve_time_ms(), m.message().c_str()});
+}
+
+void SupervisorNode::on_mpc_liveliness(std::uint64_t now_ns, bool alive) { watchdog_.on_mpc_liveliness(now_ns, alive); }
+
+void SupervisorNode::on_mpc_deadline_missed(std::uint64_t now_ns) { watchdog_.on_mpc_deadline_missed(now_ns); }
+
+std::optional<ControlMode> SupervisorNode::on_mode_command(const msg::ModeCommand& m) {
+  const std::string issuer = m.issuer().c_str();
+  if (issuer == kIssuer) return std::nullopt;
+  const std::optional<ControlMode> mode = dds::from_message(m.mode());
+  if (!mode) {
+    log_(log::Level::warn, "mode command from " + issuer + " with unknown mode value " +
+                               std::to_string(static_cast<long long>(m.mode())) + ": ignored");
+    return std::nullopt;
+  }
+  watchdog_.on_operator_mode(*mode, issuer);
+  return mode;
+}
+
+void SupervisorNode::switch_task(const Task& task, const char* how) {
+  adaptation_.set_task(task);
+  task_started_ = false;
+  log_(log::Level::info, "task " + describe(adaptation_.task()) + " (" + how + ")");
+}
+
+std::string SupervisorNode::set_goal(const msg::TaskCommand& m) {
+  const std::vector<double>& g = m.goal();
+  if (g.size() != static_cast<std::size_t>(limits_.task_dim)) {
+    return "goal has " + std::to_string(g.size()) + " coordinate(s); the " + std::string(robot_.kind()) +
+           "'s task space has " + std::to_string(limits_.task_dim) + " (" + axes(robot_) + ")";
+  }
+  robots::TaskPoint goal(limits_.task_dim);
+  for (int i = 0; i < limits_.task_dim; ++i) {
+    goal[i] = g[static_cast<std::size_t>(i)];
+    if (!(std::abs(goal[i]) < kMaxGoal_m)) return "goal must be finite, each coordinate within +-1e6 m";
+  }
+  adaptation_.set_goal(goal);
+  log_(log::Level::info, "goal " + robots::to_string(goal) + " m for task " + task().name);
+  return "";
+}
+
+void SupervisorNode::on_task_command(const msg::TaskCommand& m, msg::TaskResult& answer) {
+  std::string problem;
+  if (m.kind() == msg::TASK_LOAD_FILE) {
+    try {
+      switch_task(load_task(m.task_file().c_str(), limits_), "TaskCommand");
+    } catch (const std::exception& e) {
+      problem = e.what();
+      log_(log::Level::warn, "task file refused: " + problem + "; task " + task().name + " goes on");
+    }
+  } else if (m.kind() == msg::TASK_SET_GOAL) {
+    problem = set_goal(m);
+    if (!problem.empty()) log_(log::Level::warn, "goal refused: " + problem + "; task " + task().name + " goes on");
+  } else {
+    problem = "unknown TaskCommand kind " + std::to_string(static_cast<long long>(m.kind()));
+    log_(log::Level::warn, problem + ": ignored");
+  }
+  answer.stamp_ns(0);  // the writer stamps it when sent
+  answer.request_id(m.request_id());
+  answer.accepted(problem.empty());
+  answer.task_name(task().name.substr(0, 127));
+  answer.message(problem.substr(0, 1023));
+}
+
+bool SupervisorNode::reload_task() {
+  try {
+    switch_task(load_task(task().file, limits_), "SIGHUP: re-read");
+    return true;
+  } catch (const std::exception& e) {
+    log_(log::Level::warn, std::string("SIGHUP: ") + e.what() + "; task " + task().name + " goes on");
+    return false;
+  }
+}
+
+bool SupervisorNode::tick(std::uint64_t now_ns, msg::ModeCommand& out) {
+  watchdog_.tick(now_ns);
+  ControlMode mode{};
+  std::string reason;
+  if (!watchdog_.take_change(mode, reason)) return false;
+  out.stamp_ns(now_ns);
+  out.mode(dds::to_message(mode));
+  out.issuer(kIssuer);
+  out.reason(reason.substr(0, 255));
+  ++mode_commands_;
+  log_(mode == ControlMode::mpc ? log::Level::info : log::Level::warn,
+       std::string("mode ") + amc::to_string(mode) + ": " + reason);
+  return true;
+}
+
+}  // namespace amc::supervisor
