@@ -56,7 +56,7 @@ int run(const process::CommandLine& cl) {
   process::StatusPublisher heartbeat(participant, "supervisor", 1.0 / config.status_rate_hz);
   heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
   log::info(robot->kind(), " supervisor: task ", supervisor::describe(node.task()), " from ", node.task().file.string());
-  std::vector<std::string> goal_counters;  // "goal_ball_x_m": one per task axis
+  std::vector<std::string> goal_counters;  // "goal_x_m": one per task axis
   for (int i = 0; i < robot->task_dim(); ++i) goal_counters.push_back("goal_" + std::string(robot->task_axis(i)) + "_m");
 
   msg::State state;

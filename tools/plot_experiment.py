@@ -85,7 +85,7 @@ def plot_path(run, window, title):
     fig, ax = plt.subplots()
     if nrows(paths):
         seq, k, t = paths["solve_seq"], paths["k"], seconds(paths)
-        xy = np.column_stack([paths["ball_x_m"], paths["ball_y_m"]])
+        xy = np.column_stack([paths["x_m"], paths["y_m"]])
         starts = np.flatnonzero(np.r_[True, seq[1:] != seq[:-1]])  # first row of each solve
         steps = np.maximum.reduceat(k, starts)
         group = np.cumsum(np.r_[True, seq[1:] != seq[:-1]]) - 1
@@ -105,7 +105,7 @@ def plot_path(run, window, title):
                      label="position along predicted horizon (k / steps)")
     t = seconds(state)
     m = (t >= window[0]) & (t <= window[1])
-    x, y = state["ball_x_m"][m], state["ball_y_m"][m]
+    x, y = state["x_m"][m], state["y_m"][m]
     if len(x):
         # Break the executed line where the robot was placed elsewhere (jump > 5 cm in one sample).
         jump = np.flatnonzero(np.hypot(np.diff(x), np.diff(y)) > 0.05) + 1
@@ -162,7 +162,7 @@ def plot_horizon(run, window, title):
     ax2 = ax.twinx()
     m = (ts >= window[0]) & (ts <= window[1])
     gx, gy = goal_at(settings, ts[m])
-    ax2.plot(ts[m], np.hypot(state["ball_x_m"][m] - gx, state["ball_y_m"][m] - gy), color="tab:red",
+    ax2.plot(ts[m], np.hypot(state["x_m"][m] - gx, state["y_m"][m] - gy), color="tab:red",
              label="ball distance to goal")
     ax2.set_ylabel("distance to goal (m)", color="tab:red")
     ax2.set_ylim(bottom=0)
@@ -261,11 +261,11 @@ def plot_comparison(folder, window):
             m = (ts >= window[0]) & (ts <= window[1])
             # Farther setpoints drawn darker so the distances stay apart.
             alpha = 0.3 + 0.7 * dists.index(dist) / max(len(dists) - 1, 1)
-            xpos.plot(ts[m], st["ball_x_m"][m], color=colour, alpha=alpha, linewidth=1)
+            xpos.plot(ts[m], st["x_m"][m], color=colour, alpha=alpha, linewidth=1)
             tilt.plot(ts[m], st["tilt_rad"][m], color=colour, alpha=alpha, linewidth=0.8)
             if r["fell"].strip() not in ("0", "false", "") and np.any(m):
                 tilt.plot(ts[m][-1], st["tilt_rad"][m][-1], "x", color="red", ms=7, mew=1.5)
-                xpos.plot(ts[m][-1], st["ball_x_m"][m][-1], "x", color="red", ms=7, mew=1.5)
+                xpos.plot(ts[m][-1], st["x_m"][m][-1], "x", color="red", ms=7, mew=1.5)
     left.axhline(FALL_TILT, color="k", linestyle="--", linewidth=1)
     left.annotate("fall threshold", (left.get_xlim()[0], FALL_TILT), xytext=(4, -10),
                   textcoords="offset points", fontsize="x-small")

@@ -57,8 +57,8 @@ def main():
         pushes = [(r["stamp_ns"] - t0) * 1e-9 for r in read(os.path.join(a.dir, "pushes.csv"))]
     else:
         pushes = [t[i] for i in range(1, len(state))
-                  if math.hypot(state[i]["ball_x_m"] - state[i - 1]["ball_x_m"],
-                                state[i]["ball_y_m"] - state[i - 1]["ball_y_m"]) > a.jump]
+                  if math.hypot(state[i]["x_m"] - state[i - 1]["x_m"],
+                                state[i]["y_m"] - state[i - 1]["y_m"]) > a.jump]
     if not pushes:
         sys.exit(f"{a.dir}: no pushes found")
 
@@ -69,7 +69,7 @@ def main():
         if not idx:
             continue
         gx, gy = goal(t[idx[-1]])
-        dist = [math.hypot(state[i]["ball_x_m"] - gx, state[i]["ball_y_m"] - gy) for i in idx]
+        dist = [math.hypot(state[i]["x_m"] - gx, state[i]["y_m"] - gy) for i in idx]
         tilt = max(state[i]["tilt_rad"] for i in idx)
         far = [k for k, d in enumerate(dist) if d > a.within]
         if not far:

@@ -1,8 +1,8 @@
-# amc_experiment: the simulated-clock runner (the processes' classes in one
+# amc_experiment: the simulated-clock runner (the processes' nodes in one
 # thread), experiment files and the CSV recorder; amc-experiment is its shell.
 add_library(amc_experiment src/experiment_file.cpp src/runner.cpp src/csv_recorder.cpp)
 target_include_directories(amc_experiment PUBLIC include)
-target_link_libraries(amc_experiment PUBLIC amc_sim amc_rt_loop amc_mpc amc_supervisor amc_monitor amc_shm amc_model
+target_link_libraries(amc_experiment PUBLIC amc_sim_node amc_rt_loop_node amc_mpc_node amc_supervisor amc_monitor amc_robots amc_shm amc_model
                                             amc_optcon amc_config Eigen3::Eigen)
 
 if(NOT AMC_UNIT_TESTS_ONLY)

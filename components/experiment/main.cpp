@@ -15,7 +15,6 @@
 #include "amc/experiment/csv_recorder.hpp"
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/experiment/runner.hpp"
-#include "amc/model/robot_file.hpp"
 #include "amc/monitor/json.hpp"
 #include "amc/process/command_line.hpp"
 
@@ -87,7 +86,12 @@ monitor::Json run_json(const std::string& name, const experiment::RunSetup& setu
           {"speed_factor", rounded(r.speed_factor, "%.2f")},
           {"fell", r.fell},
           {"settle_s", rounded(r.settle_s, "%.3f")},
-          {"final_goal_m", {rounded(r.final_goal_m.x(), "%.4f"), rounded(r.final_goal_m.y(), "%.4f")}},
+          {"robot", std::string(setup.robot->kind())},
+          {"final_goal_m", [&] {
+             monitor::Json g = monitor::Json::array();
+             for (Eigen::Index i = 0; i < r.final_goal.size(); ++i) g.push_back(rounded(r.final_goal[i], "%.4f"));
+             return g;
+           }()},
           {"mpc_compute_ms_median", rounded(r.compute_s_median * 1e3, "%.4f")},
           {"mpc_solve_wall_ms_median", rounded(r.solve_wall_s_median * 1e3, "%.4f")},
           {"settings_refused", r.settings_refused},
@@ -120,8 +124,9 @@ int main(int argc, char** argv) {
       .option("--fixed-delay-ms", "MS", "computation time under --delay fixed", "3")
       .option("--state-latency-ms", "MS", "RT tick to the MPC and supervisor having the state", "1")
       .option("--task", "FILE", "task file instead of the experiment's", "")
-      .option("--config-dir", "DIR", "sim.toml, rt_loop.toml, mpc.toml, supervisor.toml", "config")
-      .option("--robot", "FILE", "robot parameters", "config/robots/rezero.toml")
+      .option("--config-dir", "DIR", "sim.toml, rt_loop.toml, mpc.toml, supervisor.toml unless the file names its own",
+              "config")
+      .option("--robot", "FILE", "robot file unless the experiment file names one", "config/robots/rezero.toml")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
               "2")
@@ -137,17 +142,8 @@ int main(int argc, char** argv) {
   int path_every = 10;
   const fs::path out = cl.get("--out");
   try {
-    file = experiment::load_experiment_file(cl.get("SCENARIO"));
-    const fs::path dir = cl.get("--config-dir");
-    setup.scenario = file.scenario;
-    setup.sim = sim::load_sim_config(dir / "sim.toml");
-    setup.rt_loop = rt_loop::load_rt_loop_config(dir / "rt_loop.toml");
-    setup.mpc = optcon::load_mpc_config(dir / "mpc.toml", experiment::Model::nx, experiment::Model::nu);
-    setup.supervisor = supervisor::load_supervisor_config(dir / "supervisor.toml");
-    setup.robot = model::load_ballbot_parameters(cl.get("--robot"));
-    const supervisor::MpcLimits limits{setup.mpc.step_length, setup.mpc.max_horizon, experiment::Model::nx,
-                                       experiment::Model::nu};
-    setup.task = supervisor::load_task(cl.get("--task").empty() ? file.task_file : fs::path(cl.get("--task")), limits);
+    file = experiment::load_experiment_file(cl.get("SCENARIO"), cl.get("--config-dir"), cl.get("--robot"));
+    setup = experiment::load_run_setup(file, cl.get("--task"));
     options.controller = cl.get("--controller").empty() ? file.controller
                                                         : experiment::controller_from_string(cl.get("--controller"));
     const std::string& delay = cl.get("--delay");
@@ -185,7 +181,7 @@ int main(int argc, char** argv) {
       for (const double d : file.sweep.distances_m) {
         Run r{std::string(experiment::to_string(c)) + "_" + number(d) + "m", {}, setup, options, d};
         r.dir = out / r.name;
-        r.setup.scenario.goal_m.x() += d;
+        r.setup.scenario.goal_m[0] += d;
         r.options.controller = c;
         runs.push_back(std::move(r));
       }
@@ -204,7 +200,7 @@ int main(int argc, char** argv) {
       Run& run = runs[i];
       run.options.segment_prefix = prefix + "_" + std::to_string(i);
       experiment::ExperimentRunner runner(run.setup, run.options);
-      experiment::CsvRecorder recorder(run.dir, experiment::Model(run.setup.robot), path_every);
+      experiment::CsvRecorder recorder(run.dir, path_every);
       ProgressBar bar(run.name, run.setup.scenario.duration_s);
       const experiment::RunResult r = runner.run(recorder, [&](double t) { bar.update(t); });
       bar.done();

@@ -3,16 +3,16 @@
 # of every message; the record file; the discovery listing; the status
 # dashboard). amc_monitor_dds: the DDS side of the tools (typed taps and
 # players per topic, the discovery listener). amc-monitor is the shell.
-add_library(amc_monitor src/run_summary.cpp src/csv_table.cpp src/rate_stats.cpp src/json.cpp src/record_file.cpp
+add_library(amc_monitor src/run_summary.cpp src/run_csv.cpp src/csv_table.cpp src/rate_stats.cpp src/json.cpp src/record_file.cpp
             src/topic_graph.cpp src/dashboard.cpp)
 target_include_directories(amc_monitor PUBLIC include)
 # nlohmann_json PUBLIC: json.hpp and run_summary.hpp name its types.
-target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl nlohmann_json::nlohmann_json)
+target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl amc_robots amc_common nlohmann_json::nlohmann_json)
 
-add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp)
-target_link_libraries(amc_monitor_dds PUBLIC amc_monitor amc_dds)
+add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp src/commands/summary_command.cpp)
+target_link_libraries(amc_monitor_dds PUBLIC amc_monitor amc_dds amc_process)
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-monitor main.cpp)
-  target_link_libraries(amc-monitor PRIVATE amc_monitor amc_monitor_dds amc_process amc_model)
+  target_link_libraries(amc-monitor PRIVATE amc_monitor amc_monitor_dds amc_process amc_robots)
 endif()

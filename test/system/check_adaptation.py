@@ -36,7 +36,7 @@ class Path:
     def __init__(self, states):
         states = sorted(states, key=lambda r: r["stamp_ns"])
         self.t = [r["stamp_ns"] for r in states]
-        self.p = [(r["ball_x_m"], r["ball_y_m"]) for r in states]
+        self.p = [(r["x_m"], r["y_m"]) for r in states]
 
     def at(self, t_ns):
         i = bisect.bisect_left(self.t, t_ns)

@@ -1,9 +1,11 @@
 #include "amc/experiment/experiment_file.hpp"
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "amc/config/reader.hpp"
+#include "amc/robots/registry.hpp"
 
 namespace amc::experiment {
 
@@ -23,16 +25,38 @@ Controller controller_from_string(const std::string& s) {
   throw std::invalid_argument("controller '" + s + "' is not mpc, lqr or plain_lqr");
 }
 
-ExperimentFile load_experiment_file(const std::filesystem::path& file) {
+ExperimentFile load_experiment_file(const std::filesystem::path& file, const std::filesystem::path& config_dir,
+                                    const std::filesystem::path& default_robot_file) {
+  // First the robot (its dimensions shape the scenario), then the whole file.
+  // (Not finished here: the second pass below refuses what no one reads.)
+  std::filesystem::path robot_file = default_robot_file;
+  {
+    config::TableReader root = config::open_file(file);
+    if (root.contains("experiment")) {
+      config::TableReader x = root.table("experiment");
+      if (x.contains("robot")) robot_file = x.resolve(x.required<std::string>("robot", config::non_empty()));
+    }
+  }
+  const std::unique_ptr<robots::RobotDescription> robot = robots::load_description(robot_file);
   return config::load_file(file, [&](config::TableReader& root) {
     ExperimentFile e;
     e.file = file;
-    e.scenario = sim::read_scenario(root);
+    e.robot_file = robot_file;
+    e.scenario = sim::read_scenario(root, robot->nx(), robot->task_dim());
     config::TableReader x = root.table("experiment");
     const std::string task = x.required<std::string>("task", config::non_empty());
     e.task_file = x.resolve(task);
     e.controller = controller_from_string(
         x.optional<std::string>("controller", "mpc", config::one_of({"mpc", "lqr", "plain_lqr"})));
+    x.leave_to_others("robot");
+    auto named = [&](const char* key) {
+      const std::string given = x.optional<std::string>(key, "");
+      return given.empty() ? config_dir / (std::string(key) + ".toml") : x.resolve(given);
+    };
+    e.mpc_file = named("mpc");
+    e.sim_file = named("sim");
+    e.rt_loop_file = named("rt_loop");
+    e.supervisor_file = named("supervisor");
     if (auto sweep = root.optional_table("sweep")) {
       const auto positive = config::satisfies([](double v) { return std::isfinite(v) && v > 0.0; },
                                               "must be a finite distance > 0");

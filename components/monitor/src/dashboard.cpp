@@ -1,6 +1,8 @@
 #include "amc/monitor/dashboard.hpp"
 
 #include <algorithm>
+
+#include "amc/common/statistics.hpp"
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -24,7 +26,7 @@ void Dashboard::on_component(std::uint64_t now_ns, const std::string& name, std:
   c.seen_ns = now_ns;
 }
 
-void Dashboard::on_applied_input(std::uint64_t now_ns, ControlMode mode) {
+void Dashboard::on_applied_input(std::uint64_t now_ns, std::optional<ControlMode> mode) {
   ++inputs_;
   if (mode_ == ControlMode::mpc && mode == ControlMode::lqr) ++fallbacks_;
   if (mode != mode_) mode_since_ns_ = now_ns;
@@ -103,7 +105,7 @@ std::string Dashboard::render(std::uint64_t now_ns) const {
   if (inputs_ == 0) {
     out += "mode: - (no applied_input yet)\n";
   } else {
-    std::snprintf(buf, sizeof buf, "mode: %s for %.1f s   fallbacks (MPC -> LQR): %d\n", to_string(mode_), mode_s,
+    std::snprintf(buf, sizeof buf, "mode: %s for %.1f s   fallbacks (MPC -> LQR): %d\n", mode_ ? to_string(*mode_) : "-", mode_s,
                   fallbacks_);
     out += buf;
   }

@@ -103,7 +103,9 @@ Json json_of(const msg::AppliedInput& m) {
           {"u", m.u()},
           {"mode", enum_name(m.mode())},
           {"schedule_seq", m.schedule_seq()},
-          {"saturated", m.saturated()}};
+          {"saturated", m.saturated()},
+          {"fallback", m.fallback()},
+          {"schedule_age_s", m.schedule_age_s()}};
 }
 
 Json json_of(const msg::Push& m) {

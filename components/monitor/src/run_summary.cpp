@@ -3,57 +3,53 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
+#include "amc/common/statistics.hpp"
 #include "amc/monitor/json.hpp"
 
 namespace amc::monitor {
 
-const char* to_string(ControlMode m) {
-  switch (m) {
-    case ControlMode::mpc: return "MPC";
-    case ControlMode::lqr: return "LQR";
-    case ControlMode::hold: return "HOLD";
-    case ControlMode::unknown: return "-";
-  }
-  return "?";
-}
+namespace {
+const char* mode_text(const std::optional<ControlMode>& m) { return m ? to_string(*m) : "-"; }
+}  // namespace
 
-double ballbot_tilt(double theta_x, double theta_y) {
-  const double c = std::clamp(std::cos(theta_x) * std::cos(theta_y), -1.0, 1.0);
-  return std::acos(c);
+RunSummary::RunSummary(const Settings& settings) : settings_(settings) {
+  if (!settings_.robot) throw std::invalid_argument("RunSummary: no robot description");
+  if (settings_.goal.size() == 0) settings_.goal = robots::TaskPoint::Zero(settings_.robot->task_dim());
+  if (settings_.goal.size() != settings_.robot->task_dim())
+    throw std::invalid_argument("RunSummary: the goal has the wrong dimension for this robot");
+  if (settings_.fall_tilt_rad < 0) settings_.fall_tilt_rad = settings_.robot->fall_tilt_rad();
 }
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  const double upper = v[mid];
-  const double lower = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
-  return 0.5 * (lower + upper);
-}
-
-RunSummary::RunSummary(const Settings& settings) : settings_(settings) {}
 
 void RunSummary::start(std::uint64_t now_ns) {
   if (!start_ns_) start_ns_ = now_ns;
 }
 
-void RunSummary::on_true_state(std::uint64_t now_ns, const double* x, int nx) {
+void RunSummary::on_true_state(std::uint64_t now_ns, std::span<const double> x) {
   start(now_ns);
-  if (nx < 10) return;
+  const robots::RobotDescription& robot = *settings_.robot;
+  if (x.size() != static_cast<std::size_t>(robot.nx())) return;
   have_state_ = true;
-  tilt_ = ballbot_tilt(x[0], x[2]);
-  max_tilt_ = std::max(max_tilt_, tilt_);
-  if (!fallen_ && tilt_ > settings_.fall_tilt_rad) {
+  tilt_ = robot.tilt(x);
+  if (tilt_ < 0.5 * settings_.fall_tilt_rad) been_up_ = true;
+  // A robot that starts down (a hanging pole) is judged from when it is first up.
+  if (been_up_) max_tilt_ = std::max(max_tilt_, tilt_);
+  if (been_up_ && !fallen_ && !(tilt_ <= settings_.fall_tilt_rad)) {
     fallen_ = true;
     ++falls_;
   } else if (fallen_ && tilt_ < 0.5 * settings_.fall_tilt_rad) {
     fallen_ = false;
   }
-  // Ball centre (r phi_y, -r phi_x).
-  const Eigen::Vector2d position(settings_.ball_radius_m * x[8], -settings_.ball_radius_m * x[6]);
-  goal_distance_ = (position - settings_.goal_m).norm();
+  if (tilt_ <= kUprightWithin_rad) {
+    if (!upright_since_ns_) upright_since_ns_ = now_ns;
+    if (swing_up_s_ < 0 && now_ns - *upright_since_ns_ >= static_cast<std::uint64_t>(kUprightFor_s * 1e9)) {
+      swing_up_s_ = static_cast<double>(*upright_since_ns_ - *start_ns_) * 1e-9;
+    }
+  } else {
+    upright_since_ns_.reset();
+  }
+  goal_distance_ = robots::distance(robot.task_position(x), settings_.goal);
 }
 
 void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms,
@@ -73,11 +69,11 @@ void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bo
   }
 }
 
-void RunSummary::on_applied_input(std::uint64_t stamp_ns, ControlMode mode, const double* u, int nu) {
+void RunSummary::on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u) {
   start(stamp_ns);
   ++inputs_;
-  for (int i = 0; i < nu; ++i) {
-    if (!std::isfinite(u[i])) {
+  for (const double v : u) {
+    if (!std::isfinite(v)) {
       ++nonfinite_inputs_;
       break;
     }
@@ -117,10 +113,10 @@ std::string RunSummary::status_line(std::uint64_t now_ns) const {
   char buf[200];
   if (have_state_) {
     std::snprintf(buf, sizeof buf, "t=%6.1f s  mode %-4s  MPC %5.1f Hz  horizon %.2f s  goal %.3f m  tilt %.3f rad", t,
-                  to_string(mode_), static_cast<double>(recent), horizon_s_, goal_distance_, tilt_);
+                  mode_text(mode_), static_cast<double>(recent), horizon_s_, goal_distance_, tilt_);
   } else {
     std::snprintf(buf, sizeof buf, "t=%6.1f s  mode %-4s  MPC %5.1f Hz  horizon %.2f s  (no robot state yet)", t,
-                  to_string(mode_), static_cast<double>(recent), horizon_s_);
+                  mode_text(mode_), static_cast<double>(recent), horizon_s_);
   }
   return buf;
 }
@@ -130,6 +126,7 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.duration_s = start_ns_ && now_ns > *start_ns_ ? static_cast<double>(now_ns - *start_ns_) * 1e-9 : 0.0;
   s.falls = falls_;
   s.max_tilt_rad = max_tilt_;
+  s.swing_up_s = swing_up_s_;
   s.final_goal_distance_m = goal_distance_;
   // Solves per whole second, from the first status seen to the last whole second.
   if (!solve_counts_.empty()) {
@@ -140,7 +137,7 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
       const std::uint64_t a = first + i * 1'000'000'000ull;
       per_second.push_back(static_cast<double>(solves_by(a + 1'000'000'000ull) - solves_by(a)));
     }
-    s.mpc_rate_hz_median = median(per_second);
+    s.mpc_rate_hz_median = median_in_place(per_second);
   }
   s.mpc_solve_ms_median = median(solve_ms_);
   s.rt_period_error_us_p99 = p99_us_;
@@ -164,6 +161,7 @@ Json Summary::json_value() const {
   return {{"duration_s", rounded(duration_s, "%.3f")},
           {"falls", falls},
           {"max_tilt_rad", rounded(max_tilt_rad, "%.5f")},
+          {"swing_up_s", rounded(swing_up_s, "%.3f")},
           {"final_goal_distance_m", rounded(final_goal_distance_m, "%.5f")},
           {"mpc_rate_hz_median", rounded(mpc_rate_hz_median, "%.1f")},
           {"mpc_solve_ms_median", rounded(mpc_solve_ms_median, "%.4f")},
@@ -179,6 +177,23 @@ Json Summary::json_value() const {
           {"rt_ticks", rt_ticks},
           {"applied_inputs", applied_inputs},
           {"nonfinite_torques", nonfinite_torques}};
+}
+
+std::string Summary::line() const {
+  char buf[768];
+  std::snprintf(
+      buf, sizeof buf,
+      "summary: %.1f s, %d falls, max tilt %.3f rad, %s, final distance to goal %.3f m; MPC %.0f Hz median, solve "
+      "%.2f ms median, %llu solves (%llu failed); RT period error p99 %.0f us, max %.0f us, %llu overruns in %llu "
+      "ticks; %.2f s not under the MPC; prediction error median %.4g (without prediction %.4g); %d restarts",
+      duration_s, falls, max_tilt_rad,
+      swing_up_s >= 0 ? ("up (within 0.1 rad for 1 s) from " + std::to_string(swing_up_s).substr(0, 5) + " s").c_str()
+                      : "never up within 0.1 rad for 1 s",
+      final_goal_distance_m, mpc_rate_hz_median, mpc_solve_ms_median, static_cast<unsigned long long>(mpc_solves),
+      static_cast<unsigned long long>(mpc_failed_solves), rt_period_error_us_p99, rt_period_error_us_max,
+      static_cast<unsigned long long>(rt_overruns), static_cast<unsigned long long>(rt_ticks), fallback_s,
+      prediction_error_median, prediction_error_without_median, restarts);
+  return buf;
 }
 
 std::string Summary::json() const { return dump_indented(json_value()) + "\n"; }

@@ -5,7 +5,6 @@
 #include <optional>
 #include <string>
 
-#include "amc/model/ballbot.hpp"
 
 namespace amc::sim {
 
@@ -20,14 +19,15 @@ const auto finite = config::satisfies([](double v) { return std::isfinite(v); },
 // A scenario longer than a day is a typo (ms for s), not an experiment.
 constexpr double kMaxDuration_s = 86400.0;
 
-PushEvent read_push(TableReader& t, double scenario_duration_s) {
+PushEvent read_push(TableReader& t, double scenario_duration_s, int task_dim) {
   PushEvent p;
   // A push at or after the end would never happen: refuse it rather than drop it silently.
   p.time_s = t.required<double>("time_s", config::in_range(0.0, scenario_duration_s, Bound::inclusive, Bound::exclusive));
   const std::string kind = t.required<std::string>("kind", config::one_of({"body_rate", "force", "place"}));
   p.kind = kind == "force" ? PushEvent::Kind::force : kind == "place" ? PushEvent::Kind::place : PushEvent::Kind::body_rate;
   p.x = t.required<double>("x", finite);
-  p.y = t.required<double>("y", finite);
+  // A one-dimensional robot's pushes have one number; a y there is a mistake only when not 0.
+  p.y = task_dim >= 2 ? t.required<double>("y", finite) : t.optional<double>("y", 0.0, finite);
   if (p.kind == PushEvent::Kind::force) {
     const std::optional<double> d = t.maybe<double>("duration_s", config::greater_than(0.0), finite);
     if (!d) {
@@ -44,24 +44,24 @@ PushEvent read_push(TableReader& t, double scenario_duration_s) {
 
 }  // namespace
 
-Scenario read_scenario(TableReader& root) {
+Scenario read_scenario(TableReader& root, int nx, int task_dim) {
   Scenario s;
   s.name = root.required<std::string>("name", config::non_empty(), config::max_length(63));
   s.description = root.required<std::string>("description");
   s.duration_s = root.required<double>("duration_s", config::in_range(0.0, kMaxDuration_s, Bound::exclusive));
-  const auto goal = root.fixed_array<double, 2>("goal_m", finite);
-  s.goal_m = Eigen::Vector2d(goal[0], goal[1]);
-  s.initial_state = root.optional_array<double>("initial_state", {},
-                                                Length::exactly(static_cast<std::size_t>(model::BallbotModel::nx)), finite);
-  for (TableReader& t : root.optional_tables("push")) s.pushes.push_back(read_push(t, s.duration_s));
+  const std::vector<double> goal = root.array<double>("goal_m", Length::exactly(static_cast<std::size_t>(task_dim)), finite);
+  s.goal_m = Eigen::Map<const Eigen::VectorXd>(goal.data(), task_dim);
+  s.initial_state =
+      root.optional_array<double>("initial_state", {}, Length::exactly(static_cast<std::size_t>(nx)), finite);
+  for (TableReader& t : root.optional_tables("push")) s.pushes.push_back(read_push(t, s.duration_s, task_dim));
   std::stable_sort(s.pushes.begin(), s.pushes.end(),
                    [](const PushEvent& a, const PushEvent& b) { return a.time_s < b.time_s; });
   return s;
 }
 
-Scenario load_scenario(const std::filesystem::path& file) {
-  return config::load_file(file, [](TableReader& root) {
-    Scenario s = read_scenario(root);
+Scenario load_scenario(const std::filesystem::path& file, int nx, int task_dim) {
+  return config::load_file(file, [&](TableReader& root) {
+    Scenario s = read_scenario(root, nx, task_dim);
     root.leave_to_others("experiment");
     root.leave_to_others("sweep");
     return s;

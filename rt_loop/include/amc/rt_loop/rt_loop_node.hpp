@@ -89,7 +89,7 @@ class RtLoopNode {
     controller_.set_fallback_goal(x_goal);
     fallback_goal_ = x_goal;
     const robots::TaskPoint p = robot_.task_position(x_goal);
-    if (logged_goal_.size() == p.size() && (p - logged_goal_).norm() < logged_move_m) return std::nullopt;
+    if (logged_goal_.size() == p.size() && robots::distance(p, logged_goal_) < logged_move_m) return std::nullopt;
     logged_goal_ = p;
     return p;
   }
@@ -113,6 +113,8 @@ class RtLoopNode {
     input.mode(dds::to_message(r.mode));
     input.schedule_seq(r.schedule_id);
     input.saturated(r.saturated);
+    input.fallback(static_cast<std::uint16_t>(r.fallback));
+    input.schedule_age_s(r.schedule_age_s);
     if (!have_record_ || r.mode != last_mode_ || r.fallback != last_fallback_) {
       if (have_record_ && last_mode_ == ControlMode::mpc && r.mode != ControlMode::mpc &&
           r.fallback != control::Fallback::none) {

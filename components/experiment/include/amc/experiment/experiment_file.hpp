@@ -4,6 +4,9 @@
 //   [experiment]
 //   task = "../tasks/station_keeping.toml"  # relative to this file; a fixed-goal task's goal becomes goal_m
 //   controller = "mpc"                      # "mpc", "lqr" (the RT loop's clipped LQR) or "plain_lqr"
+//   robot = "../robots/cartpole.toml"       # optional, relative to this file: the robot (default: the caller's)
+//   mpc = "../cartpole/mpc.toml"            # optional: the MPC's settings; likewise sim, rt_loop, supervisor
+//                                           # (default: <the caller's config folder>/<name>.toml)
 //
 //   [sweep]                                 # optional: one run per distance and controller
 //   distances_m = [0.5, 1, 2, 3]            # goal at goal_m + (d, 0), the robot starting where initial_state puts it
@@ -39,14 +42,17 @@ struct Sweep {
 
 struct ExperimentFile {
   std::filesystem::path file;
-  sim::Scenario scenario;
+  sim::Scenario scenario;           // read for the robot's dimensions
   std::filesystem::path task_file;  // resolved against the experiment file's folder
+  std::filesystem::path robot_file, mpc_file, sim_file, rt_loop_file, supervisor_file;
   Controller controller = Controller::mpc;
   Sweep sweep;
 };
 
-// Reads the experiment file; the task file is only named here (load it with
-// the MPC's limits: supervisor::load_task).
-ExperimentFile load_experiment_file(const std::filesystem::path& file);
+// Reads the experiment file; the task and configuration files are only
+// named here (resolved: the file's own, else default_robot_file and
+// config_dir/<name>.toml). The scenario is read for the robot the file names.
+ExperimentFile load_experiment_file(const std::filesystem::path& file, const std::filesystem::path& config_dir,
+                                    const std::filesystem::path& default_robot_file);
 
 }  // namespace amc::experiment

@@ -1,9 +1,9 @@
-// One experiment on a simulated clock: the classes the processes run --
-// BallbotSimulator (amc-sim), FeedbackLoop with RtController and its LQR
-// fallback over a hardware port and a gain-schedule segment (amc-rt-loop),
-// MpcSolver with its state prediction (amc-mpc), Adaptation and Watchdog
-// (amc-supervisor) -- wired in one thread, time advanced in the simulator's
-// steps (1 kHz) instead of read from a clock.
+// One experiment on a simulated clock, for any robot: the nodes the
+// processes run -- SimNode (amc-sim), RtLoopNode over a hardware port and a
+// gain-schedule segment (amc-rt-loop), MpcNode (amc-mpc), SupervisorNode
+// (amc-supervisor) -- wired in one thread through the messages they
+// exchange, time advanced in the simulator's steps (1 kHz) instead of read
+// from a clock. Since the processes drive the same nodes, the two cannot drift.
 //
 // What the processes get from DDS arrives here after fixed latencies: the RT
 // loop's state reaches the MPC and the supervisor state_latency_s after the
@@ -14,7 +14,7 @@
 // (deterministic) or the solve's measured wall time. Meanwhile the RT loop
 // applies the schedule before it, and the solve's state prediction assumes
 // exactly that (delta = mpc.toml's fixed delay + the last computation time).
-// The simulator reads the torque before the tick of the same instant, so a
+// The simulator reads the input before the tick of the same instant, so a
 // command acts from the next simulator step (amc-sim's race, on its worst side).
 //
 // The gain schedule and the hardware port are real shared-memory segments
@@ -23,40 +23,42 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <memory>
+#include <span>
 #include <string>
-#include <vector>
 
+#include "amc/common/control_mode.hpp"
+#include "amc/dds/types.hpp"
 #include "amc/experiment/experiment_file.hpp"
-#include "amc/model/ballbot.hpp"
-#include "amc/model/robot_file.hpp"
 #include "amc/monitor/run_summary.hpp"
-#include "amc/mpc/mpc_solver.hpp"
 #include "amc/optcon/mpc_config.hpp"
-#include "amc/rt_loop/feedback_loop.hpp"
+#include "amc/robots/registry.hpp"
 #include "amc/rt_loop/rt_loop_config.hpp"
 #include "amc/sim/scenario.hpp"
 #include "amc/sim/simulator.hpp"
-#include "amc/supervisor/adaptation.hpp"
 #include "amc/supervisor/supervisor_config.hpp"
 #include "amc/supervisor/task.hpp"
-#include "amc/supervisor/watchdog.hpp"
 
 namespace amc::experiment {
 
-using Model = model::BallbotModel;
-using TickRecord = rt_loop::TickRecord<Model::nx, Model::nu>;
-
 // Everything a run is made of, loaded and checked.
 struct RunSetup {
+  std::filesystem::path robot_file;
+  std::shared_ptr<const robots::RobotDescription> robot;  // of robot_file
   sim::Scenario scenario;
   supervisor::Task task;
   sim::SimConfig sim;
   rt_loop::RtLoopConfig rt_loop;
   optcon::MpcConfig mpc;
   supervisor::SupervisorConfig supervisor;
-  model::BallbotParameters robot;
 };
+
+// The files of an experiment file loaded and checked against each other
+// (the MPC's settings and the task for the robot's dimensions). Throws
+// config::ConfigError or std::invalid_argument.
+RunSetup load_run_setup(const ExperimentFile& file, const std::filesystem::path& task_file);
 
 enum class DelayModel { fixed, measured };
 
@@ -74,42 +76,31 @@ struct RunOptions {
   std::string segment_prefix = "/amc_experiment";
 };
 
-// One MPC solve as the runner saw it (times in ns from the scenario's start).
+// One MPC solve as the runner saw it (times on the simulated clock, ns).
 struct SolveRecord {
-  std::uint64_t measured_ns = 0;   // the state's stamp (t_m)
   std::uint64_t began_ns = 0;      // when the solve started
   std::uint64_t published_ns = 0;  // began + computation time: when the schedule reached the RT loop
-  std::uint64_t start_ns = 0;      // t_m + delta: the schedule's first step
-  std::uint64_t seq = 0;
-  bool success = false;
-  const char* message = "";
-  int iterations = 0;
-  double cost = 0;
-  double horizon_s = 0;
-  int steps = 0;
-  std::uint64_t settings_version = 0;
-  double delta_s = 0;      // the prediction horizon the solve used
-  double compute_s = 0;    // the computation time the runner charged
-  double wall_s = 0;       // what the solve took on this machine
-  bool has_prediction_error = false;
-  std::uint64_t prediction_for_seq = 0;
-  double prediction_error = 0, prediction_error_without = 0;
+  double compute_s = 0;            // the computation time the runner charged
+  double wall_s = 0;               // what the solve took on this machine
 };
 
-// What the runner tells as it goes (times in ns from the scenario's start).
-// The solver is passed so an observer can read the nominal trajectory and
-// the schedule's gains of the solve just published.
+// What the runner tells as it goes: the messages the nodes exchanged, with
+// their stamps, and the times t_ns of the events, on the simulated
+// CLOCK_MONOTONIC; on_start gives its value at the scenario's start.
 class RunObserver {
  public:
   virtual ~RunObserver() = default;
-  // Every RT tick: the plant's true state at the tick and what the tick did.
-  virtual void on_tick(std::uint64_t, const Model::State&, const TickRecord&) {}
-  virtual void on_push(std::uint64_t, const sim::PushEvent&) {}
-  // A new version of the adaptation layer's settings, as published.
-  virtual void on_settings(std::uint64_t, const supervisor::MpcSettingsValues&, double /*wanted_horizon_s*/) {}
-  virtual void on_solve(const SolveRecord&, const mpc::MpcSolver&) {}
+  virtual void on_start(std::uint64_t /*origin_ns*/, const std::shared_ptr<const robots::RobotDescription>&) {}
+  // Every RT tick: the plant's true state at the tick and what the tick applied.
+  virtual void on_tick(const msg::State& /*true_state*/, const msg::AppliedInput&) {}
+  virtual void on_push(std::uint64_t /*t_ns*/, const sim::PushEvent&) {}
+  // A new version of the supervisor's settings, as published.
+  virtual void on_settings(std::uint64_t /*t_ns*/, const msg::MpcSettings&, double /*wanted_horizon_s*/) {}
+  // A finished solve: its status (with its nominal trajectory) and, when it
+  // succeeded, its schedule's first gain G_0 (u = G_0 [1; x], nu x (nx + 1), row-major).
+  virtual void on_solve(const SolveRecord&, const msg::MpcStatus&, std::span<const double> /*first_gain*/) {}
   // The watchdog asked the RT loop for another mode.
-  virtual void on_mode_request(std::uint64_t, supervisor::RequestedMode, const std::string& /*reason*/) {}
+  virtual void on_mode_request(std::uint64_t /*t_ns*/, ControlMode, const std::string& /*reason*/) {}
 };
 
 struct RunResult {
@@ -118,23 +109,26 @@ struct RunResult {
   double wall_s = 0;
   double speed_factor = 0;   // simulated / wall
   bool fell = false;
-  double settle_s = -1;      // first time from which the ball stays within 5 cm of the final goal; -1: never
+  double settle_s = -1;      // first time from which the robot stays within 5 cm of the final goal; -1: never
   std::uint64_t settings_refused = 0;
   std::uint64_t mode_requests = 0;
   double compute_s_median = 0;     // the computation time charged per solve
   double solve_wall_s_median = 0;  // what a solve took on this machine
-  Eigen::Vector2d final_goal_m = Eigen::Vector2d::Zero();
+  robots::TaskPoint final_goal;
 };
 
 class ExperimentRunner {
  public:
   static constexpr double kSettledWithin_m = 0.05;
+  // Simulated CLOCK_MONOTONIC at the scenario's start: stamps of 0 mean
+  // "none" to the port and the schedule, so the clock starts well after 0.
+  static constexpr std::uint64_t kClockStartNs = 1'000'000'000;
 
   // Throws std::invalid_argument for options out of range.
   ExperimentRunner(const RunSetup& setup, const RunOptions& options);
 
   // Runs the scenario to its end, or until the robot falls (its tilt beyond
-  // sim.toml's fall_tilt_rad): the run ends there. progress, if
+  // the fall limit once it had been up): the run ends there. progress, if
   // given, gets the simulated time every 0.1 s of it. Throws
   // std::runtime_error when the segments or the solver cannot be set up.
   RunResult run(RunObserver& observer, const std::function<void(double)>& progress = {});

@@ -21,7 +21,8 @@ class Dashboard {
  public:
   void on_component(std::uint64_t now_ns, const std::string& name, std::uint32_t pid, const std::string& health,
                     const std::string& detail, std::uint64_t heartbeat);
-  void on_applied_input(std::uint64_t now_ns, ControlMode mode);
+  // No mode: one this build does not know.
+  void on_applied_input(std::uint64_t now_ns, std::optional<ControlMode> mode);
   void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, double solve_ms, double horizon_s, bool success);
   void on_rt_status(std::uint64_t now_ns, double rate_hz, std::uint64_t ticks, std::uint64_t overruns, double p50_us,
                     double p99_us, double max_us, std::uint64_t rt_fallbacks);
@@ -33,7 +34,7 @@ class Dashboard {
   // Median solve time of the statuses of the last 5 s; 0 when none.
   double median_solve_ms(std::uint64_t now_ns) const;
   int fallbacks() const { return fallbacks_; }
-  ControlMode mode() const { return mode_; }
+  std::optional<ControlMode> mode() const { return mode_; }
   // The dashboard as lines of text (no terminal control codes).
   std::string render(std::uint64_t now_ns) const;
 
@@ -46,7 +47,7 @@ class Dashboard {
     int restarts = 0;  // pid changes seen
   };
   std::map<std::string, Component> components_;
-  ControlMode mode_ = ControlMode::unknown;
+  std::optional<ControlMode> mode_;
   std::uint64_t mode_since_ns_ = 0;
   int fallbacks_ = 0;
   std::uint64_t inputs_ = 0;

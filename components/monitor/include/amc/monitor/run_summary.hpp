@@ -1,5 +1,6 @@
-// What a run of the system looked like, from what its components publish:
-// the simulator's true state (tilt, falls, distance to the goal), the MPC's
+// What a run of the system looked like, from what its components publish,
+// for any robot (its robots::RobotDescription): the simulator's true state
+// (tilt, falls, swing-up, distance to the goal in task space), the MPC's
 // status (rate, solve time, prediction errors), the RT loop's applied inputs
 // and tick statistics (fallback time, period error, overruns), and the
 // components' heartbeats (restarts). A plain class fed with samples and a
@@ -11,22 +12,25 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace amc::monitor {
+#include "amc/common/control_mode.hpp"
+#include "amc/robots/registry.hpp"
 
-enum class ControlMode { mpc, lqr, hold, unknown };
-const char* to_string(ControlMode m);
+namespace amc::monitor {
 
 struct Summary {
   double duration_s = 0;
   int falls = 0;
-  double max_tilt_rad = 0;
-  double final_goal_distance_m = -1;  // -1: no state seen
+  double max_tilt_rad = 0;            // the robot's tilt from upright (its tilt_name), after it was first up
+  double swing_up_s = -1;             // first time from which the tilt stays within 0.1 rad for 1 s; -1: never
+  double final_goal_distance_m = -1;  // in task space; -1: no state seen
   double mpc_rate_hz_median = 0;
   double mpc_solve_ms_median = 0;
   double rt_period_error_us_p99 = 0;
@@ -47,34 +51,37 @@ struct Summary {
   // to the digits worth reading (seconds to 3 decimals, rad to 5, ...).
   nlohmann::ordered_json json_value() const;
   std::string json() const;  // json_value() indented (dump_indented) with a newline
+  // "summary: 60.0 s, 0 falls, max tilt 0.271 rad, ...": the line the demo ends with.
+  std::string line() const;
 };
-
-// Tilt: the angle between the body's z axis and the world's, for the
-// ballbot's R = Rz(th_z) Ry(th_y) Rx(th_x): cos(tilt) = cos(th_x) cos(th_y).
-double ballbot_tilt(double theta_x, double theta_y);
 
 class RunSummary {
  public:
+  static constexpr double kUprightWithin_rad = 0.1, kUprightFor_s = 1.0;  // swing_up_s
+
   struct Settings {
-    Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();
-    double ball_radius_m = 0.125;
-    double fall_tilt_rad = 0.8;       // beyond it the robot counts as fallen (and again after it is back below half)
+    std::shared_ptr<const robots::RobotDescription> robot;  // required
+    robots::TaskPoint goal;            // empty: the task space's origin
+    double fall_tilt_rad = -1;         // beyond it the robot counts as fallen, once it has been up (below
+                                       // half of it), and again after it is back below half; < 0: the robot's
   };
+  // Throws std::invalid_argument without a robot, or for a goal of the wrong dimension.
   explicit RunSummary(const Settings& settings);
 
   // The run's clock starts at the first call of any of these (monotonic ns).
-  void on_true_state(std::uint64_t now_ns, const double* x, int nx);
+  // A state of another dimension than the robot's is ignored.
+  void on_true_state(std::uint64_t now_ns, std::span<const double> x);
   // solve_seq is the MPC's own count of solves: the rate and the number of
   // solves come from it, so statuses the monitor did not see (the topic keeps
   // only the newest) still count; a smaller seq than before is a restarted MPC.
   void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms, double horizon_s,
                      std::uint64_t prediction_for_seq, double prediction_error, double prediction_error_without);
-  // u: the torques applied at that tick (nu of them); a non-finite one is counted.
-  void on_applied_input(std::uint64_t stamp_ns, ControlMode mode, const double* u = nullptr, int nu = 0);
+  // u: the inputs applied at that tick; a non-finite one is counted. No mode: one this build does not know.
+  void on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u = {});
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
   void on_component_status(const std::string& name, std::uint32_t pid);
   // The goal moved (a task's profile, a live goal): distances from now on are to it.
-  void set_goal(const Eigen::Vector2d& goal_m) { settings_.goal_m = goal_m; }
+  void set_goal(const robots::TaskPoint& goal) { settings_.goal = goal; }
 
   // One line for the terminal: time, mode, MPC rate over the last second,
   // horizon, distance to goal, tilt.
@@ -90,7 +97,9 @@ class RunSummary {
   bool have_state_ = false;
   double tilt_ = 0, max_tilt_ = 0, goal_distance_ = -1;
   int falls_ = 0;
-  bool fallen_ = false;
+  bool fallen_ = false, been_up_ = false;
+  std::optional<std::uint64_t> upright_since_ns_;  // the tilt has been within kUprightWithin_rad since
+  double swing_up_s_ = -1;
   // MPC
   // (receive time, solves so far) per status seen; solves_ counts across MPC restarts.
   std::vector<std::pair<std::uint64_t, std::uint64_t>> solve_counts_;
@@ -100,7 +109,7 @@ class RunSummary {
   std::uint64_t failed_ = 0;
   double horizon_s_ = 0;
   // RT loop
-  ControlMode mode_ = ControlMode::unknown;
+  std::optional<ControlMode> mode_;
   bool seen_mpc_ = false;
   std::uint64_t last_input_ns_ = 0;
   double fallback_s_ = 0;
@@ -110,7 +119,5 @@ class RunSummary {
   // heartbeats
   std::map<std::string, std::set<std::uint32_t>> pids_;
 };
-
-double median(std::vector<double> v);  // 0 for an empty vector
 
 }  // namespace amc::monitor

@@ -22,7 +22,7 @@ class BallbotRobot {
 
   static constexpr std::string_view kind = "ballbot";
   static constexpr int task_dim = 2;
-  static constexpr std::string_view task_axes[] = {"ball_x", "ball_y"};
+  static constexpr std::string_view task_axes[] = {"x", "y"};  // the ball's contact point in the world plane
   static constexpr std::string_view state_names[] = {"theta_x", "theta_x_rate", "theta_y", "theta_y_rate",
                                                      "theta_z", "theta_z_rate", "phi_x",   "phi_x_rate",
                                                      "phi_y",   "phi_y_rate"};

@@ -26,7 +26,7 @@ class CartPoleRobot {
 
   static constexpr std::string_view kind = "cartpole";
   static constexpr int task_dim = 1;
-  static constexpr std::string_view task_axes[] = {"cart_x"};
+  static constexpr std::string_view task_axes[] = {"x"};  // the cart on its rail
   static constexpr std::string_view state_names[] = {"cart_x", "cart_x_rate", "pole_angle", "pole_angle_rate"};
   static constexpr std::string_view input_names[] = {"force"};
   static constexpr std::string_view tilt_name = "pole angle from upright";

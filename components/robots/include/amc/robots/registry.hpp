@@ -104,7 +104,7 @@ class RobotDescription {
   virtual int task_dim() const = 0;
   virtual std::string_view state_name(int i) const = 0;
   virtual std::string_view input_name(int i) const = 0;
-  virtual std::string_view task_axis(int i) const = 0;  // "ball_x": the task coordinate i, in m
+  virtual std::string_view task_axis(int i) const = 0;  // "x": the name of task coordinate i (in m)
   virtual std::string_view tilt_name() const = 0;
   virtual double fall_tilt_rad() const = 0;
   // x: nx values. Throws std::invalid_argument for a point of another dimension.

@@ -105,6 +105,16 @@ concept Robot =
     (std::size(R::input_names) == static_cast<std::size_t>(R::Model::nu)) &&
     (std::size(R::task_axes) == static_cast<std::size_t>(R::task_dim));
 
+// The Euclidean distance between two task points of one dimension. A plain
+// loop: Eigen's vectorized reductions over these at most 3-element vectors
+// make GCC 12 see out-of-bounds packet loads it cannot rule out
+// (-Warray-bounds), though they never happen.
+inline double distance(const TaskPoint& a, const TaskPoint& b) {
+  double s = 0.0;
+  for (Eigen::Index i = 0; i < a.size() && i < b.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(s);
+}
+
 // A task point of the robot's dimension from the first task_dim of (x, y, z).
 template <Robot R>
 TaskPoint task_point(double x, double y = 0.0, double z = 0.0) {

@@ -1,35 +1,40 @@
 #pragma once
 
-// The simulated ballbot: the full nonlinear model (amc::model::BallbotModel)
-// integrated with Boost.Odeint's runge_kutta4 at a fixed step, under the
-// commanded torques plus zero-mean Gaussian input noise (the paper's eq. 1,
-// xdot = f(x) + g(x)(u + eps)) and scripted or commanded pushes.
+// The simulated robot, for any robot description (robots::Robot): its
+// nonlinear model integrated with Boost.Odeint's runge_kutta4 at a fixed
+// step, under the commanded input plus zero-mean Gaussian input noise (the
+// paper's eq. 1, xdot = f(x) + g(x)(u + eps)) and scripted or commanded
+// pushes (what a push does is the robot's: robots::PushKind).
 //
 // A plain class: no clock, no transport. amc-sim paces it in real time and
 // wires it to the hardware port; the experiment runner steps it on a
 // simulated clock. step() does not allocate.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include <Eigen/Core>
 #include <boost/numeric/odeint/algebra/vector_space_algebra.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
 
 #include "amc/config/reader.hpp"
-#include "amc/model/ballbot.hpp"
+#include "amc/robots/robot.hpp"
 #include "amc/sim/scenario.hpp"
 
 namespace amc::sim {
 
 struct SimConfig {
-  double step_s = 0.001;  // integration step = hardware-port state period (s)
-  Eigen::Vector3d input_noise_sigma = Eigen::Vector3d::Zero();  // std dev of eps per motor (N m)
-  std::uint64_t seed = 0;           // of the noise generator (std::mt19937_64)
-  double true_state_rate_hz = 50;   // amc-sim's ground-truth DDS topic
-  double fall_tilt_rad = 0.8;       // tilt beyond which the robot counts as fallen
+  double step_s = 0.001;                 // integration step = hardware-port state period (s)
+  std::vector<double> input_noise_sigma; // std dev of eps per input (the input's unit); empty: none
+  std::uint64_t seed = 0;                // of the noise generator (std::mt19937_64)
+  double true_state_rate_hz = 50;        // amc-sim's ground-truth DDS topic
+  double fall_tilt_rad = -1;             // beyond it the robot counts as fallen; < 0: the robot's own
 };
 
 // The [sim] table of an open document (finish() is the caller's).
@@ -37,65 +42,108 @@ SimConfig read_sim_config(config::TableReader& root);
 // A file with a [sim] table and nothing else (config/sim.toml); throws config::ConfigError.
 SimConfig load_sim_config(const std::filesystem::path& file);
 
-// The change of the Z-Y-X Euler rates (th_x, th_y, th_z) that changes the
-// body's world-frame angular velocity by (dw_x, dw_y, 0) at the attitude of x.
-// With R = Rz Ry Rx the world angular velocity is
-//   w = W(th) dth,  W = [Rz Ry e_x | Rz e_y | e_z] = [[cz cy, -sz, 0], [sz cy, cz, 0], [-sy, 0, 1]],
-// so the inverse for a horizontal change is
-//   dth_x = (cz dw_x + sz dw_y) / cy,  dth_y = -sz dw_x + cz dw_y,  dth_z = sy dth_x
-// (the yaw rate takes up sy dth_x so that the world z component stays as it
-// was). Throws std::domain_error at cy ~ 0 (th_y = +-90 deg, gimbal lock).
-Eigen::Vector3d eulerRateChangeForWorldRate(const model::BallbotModel::State& x, const Eigen::Vector2d& dw_world);
-
-class BallbotSimulator {
+template <robots::Robot R>
+class Simulator {
  public:
-  using Model = model::BallbotModel;
-  using State = Model::State;
-  using Input = Model::Input;
+  using Model = typename R::Model;
+  using State = typename Model::State;
+  using Input = typename Model::Input;
   // Force pushes that may act at once (they add up).
   static constexpr int kMaxActiveForces = 16;
 
-  // Throws std::invalid_argument for a non-positive step or a negative or
-  // non-finite noise level.
-  BallbotSimulator(const Model& model, const SimConfig& config, const State& x0);
+  // Throws std::invalid_argument for a non-positive step, a noise level that
+  // is negative, non-finite or not one per input, or a non-finite x0.
+  Simulator(const R& robot, const SimConfig& config, const State& x0)
+      : robot_(robot),
+        step_s_(config.step_s),
+        fall_tilt_rad_(config.fall_tilt_rad >= 0 ? config.fall_tilt_rad : R::fall_tilt_rad),
+        x_(x0),
+        rng_(config.seed) {
+    if (!(step_s_ > 0.0) || !std::isfinite(step_s_)) throw std::invalid_argument("Simulator: step_s must be > 0");
+    sigma_.setZero();
+    if (!config.input_noise_sigma.empty()) {
+      if (config.input_noise_sigma.size() != static_cast<std::size_t>(Model::nu)) {
+        throw std::invalid_argument("Simulator: input_noise_sigma needs one value per input (" +
+                                    std::to_string(Model::nu) + ")");
+      }
+      for (int i = 0; i < Model::nu; ++i) sigma_[i] = config.input_noise_sigma[static_cast<std::size_t>(i)];
+    }
+    if (!sigma_.allFinite() || (sigma_.array() < 0.0).any())
+      throw std::invalid_argument("Simulator: input_noise_sigma must be finite and >= 0");
+    if (!x0.allFinite()) throw std::invalid_argument("Simulator: initial state must be finite");
+    update_fall();
+  }
 
-  // The commanded motor torques, held until changed.
+  // The commanded input, held until changed.
   void set_torque(const Input& u) { commanded_ = u; }
 
   // Applies a push now (its time_s is not looked at; the caller decides when):
-  //   body_rate: the body's world angular velocity changes at once by (x, y, 0) rad/s
-  //              (eulerRateChangeForWorldRate); angles, ball rates are unchanged;
-  //   force:     a horizontal world force (x, y) N on the body CoM from now for
-  //              duration_s. A step that the force covers in part gets the
-  //              force times the covered fraction, so the impulse is exact;
-  //   place:     the ball moves to world (x, y) m and the robot stands upright
-  //              and at rest there, its yaw kept (carried and set down); force
-  //              pushes still acting go on acting.
+  //   body_rate, place: the robot's push() on the state (robots::PushKind);
+  //   force: the robot's force (x, y) from now for duration_s, through its
+  //          dynamics_with_force. A step that the force covers in part gets
+  //          the force times the covered fraction, so the impulse is exact.
   // Throws std::invalid_argument for non-finite values or a force duration
-  // <= 0, std::length_error when kMaxActiveForces forces already act,
-  // std::domain_error for a body-rate push at gimbal lock. Does not allocate.
-  void push(const PushEvent& push);
+  // <= 0, std::length_error when kMaxActiveForces forces already act, and
+  // what the robot's push() throws. Does not allocate.
+  void push(const PushEvent& p) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw std::invalid_argument("push: x and y must be finite");
+    if (p.kind == PushEvent::Kind::body_rate || p.kind == PushEvent::Kind::place) {
+      robot_.push(p.kind == PushEvent::Kind::place ? robots::PushKind::place : robots::PushKind::velocity, p.x, p.y, x_);
+      return;
+    }
+    if (!(p.duration_s > 0.0) || !std::isfinite(p.duration_s))
+      throw std::invalid_argument("push: a force push needs a finite duration_s > 0");
+    if (n_forces_ == kMaxActiveForces) throw std::length_error("push: too many force pushes acting at once");
+    const double now = time_s();
+    forces_[static_cast<std::size_t>(n_forces_++)] = ActiveForce{Eigen::Vector2d(p.x, p.y), now, now + p.duration_s};
+  }
 
   // Advances by one step_s: RK4 (odeint runge_kutta4) with the input
   // commanded + eps (eps ~ N(0, diag(sigma^2)), drawn once per step) and the
   // active forces, both held over the step.
-  void step();
+  void step() {
+    const double t0 = time_s();
+    const double t1 = static_cast<double>(steps_ + 1) * step_s_;
+    force_.setZero();
+    for (int i = 0; i < n_forces_; ++i) {
+      const ActiveForce& f = forces_[static_cast<std::size_t>(i)];
+      const double covered = std::min(f.end_s, t1) - std::max(f.start_s, t0);
+      if (covered > 0.0) force_ += f.force * std::min(1.0, covered / (t1 - t0));
+    }
+    for (int i = 0; i < Model::nu; ++i) applied_(i) = commanded_(i) + sigma_(i) * normal_(rng_);
+    stepper_.do_step(System{&robot_, &applied_, &force_}, x_, t0, t1 - t0);
+    ++steps_;
+    // Forces that have ended by t1 leave (order among the rest does not matter).
+    for (int i = 0; i < n_forces_;) {
+      if (forces_[static_cast<std::size_t>(i)].end_s <= t1) {
+        forces_[static_cast<std::size_t>(i)] = forces_[static_cast<std::size_t>(--n_forces_)];
+      } else {
+        ++i;
+      }
+    }
+    update_fall();
+  }
 
   double time_s() const { return static_cast<double>(steps_) * step_s_; }
   std::uint64_t steps() const { return steps_; }
   double step_s() const { return step_s_; }
   const State& state() const { return x_; }
   const Input& commanded_torque() const { return commanded_; }
-  // The torque of the last step, noise included.
+  // The input of the last step, noise included.
   const Input& applied_torque() const { return applied_; }
   // The force of the last step (sum of the active pushes, covered fraction included).
   const Eigen::Vector2d& applied_force() const { return force_; }
   int active_forces() const { return n_forces_; }
-  // Whether the tilt has ever (at the start or after any step) exceeded fall_tilt_rad.
+  // Whether the robot has fallen: its tilt beyond fall_tilt_rad after it had
+  // been up (below half of it), so a robot that starts down (a hanging
+  // pole) has not fallen until it was raised and lost. Stays true.
   bool fallen() const { return fallen_; }
-  // Angle between body z and world z now (rad).
-  double tilt_rad() const { return Model::tilt(x_); }
-  const Model& model() const { return model_; }
+  bool been_up() const { return been_up_; }
+  double fall_tilt_rad() const { return fall_tilt_rad_; }
+  // The robot's tilt from upright now (rad).
+  double tilt_rad() const { return robot_.tilt(x_); }
+  const R& robot() const { return robot_; }
+  const Model& model() const { return robot_.model(); }
 
  private:
   struct ActiveForce {
@@ -103,24 +151,30 @@ class BallbotSimulator {
     double start_s, end_s;
   };
   struct System {
-    const Model* model;
+    const R* robot;
     const Input* u;
     const Eigen::Vector2d* force;
-    void operator()(const State& x, State& xdot, double /*t*/) const { model->dynamicsWithBodyForce(x, *u, *force, xdot); }
+    void operator()(const State& x, State& xdot, double /*t*/) const { robot->dynamics_with_force(x, *u, *force, xdot); }
   };
   using Stepper = boost::numeric::odeint::runge_kutta4<State, double, State, double,
                                                        boost::numeric::odeint::vector_space_algebra>;
 
-  Model model_;
+  void update_fall() {
+    const double tilt = tilt_rad();
+    if (tilt < 0.5 * fall_tilt_rad_) been_up_ = true;
+    if (been_up_ && !(tilt <= fall_tilt_rad_)) fallen_ = true;  // NaN: fallen
+  }
+
+  R robot_;
   double step_s_;
-  Eigen::Vector3d sigma_;
+  Input sigma_;
   double fall_tilt_rad_;
   State x_;
   Input commanded_ = Input::Zero();
   Input applied_ = Input::Zero();
   Eigen::Vector2d force_ = Eigen::Vector2d::Zero();
   std::uint64_t steps_ = 0;
-  bool fallen_ = false;
+  bool fallen_ = false, been_up_ = false;
   std::array<ActiveForce, kMaxActiveForces> forces_{};
   int n_forces_ = 0;
   std::mt19937_64 rng_;
