@@ -35,8 +35,8 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   mpc::FaultSchedule injected(mpc::parseFaults(cl.values("--inject")));
 
   const std::string gains_name = process::segment_name(system, "gains");
-  const auto& schedule = node.schedule();
-  shm::GainScheduleWriter writer(gains_name, {R::Model::nx, R::Model::nu, static_cast<std::uint32_t>(schedule.capacity())});
+  const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
+  shm::GainScheduleWriter writer(gains_name, {R::Model::nx, R::Model::nu, capacity});
   amc::dds::Participant participant(process::dds_settings(system), "amc-mpc");
   auto state_reader = participant.latest_reader(amc::dds::topics::state);
   auto settings_reader = participant.latest_reader(amc::dds::topics::mpc_settings);
@@ -50,7 +50,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
             writer.took_over() ? " (taken over from a dead writer)" : "");
   for (const mpc::Fault& f : injected.faults()) log::warn("fault injection armed: ", mpc::describe(f));
   // What nan-gains publishes in place of the gains (the nominal states stay).
-  const std::vector<double> nan_gains(injected.empty() ? 0 : schedule.capacity() * R::Model::nu * (R::Model::nx + 1),
+  const std::vector<double> nan_gains(injected.empty() ? 0 : capacity * R::Model::nu * (R::Model::nx + 1),
                                       std::numeric_limits<double>::quiet_NaN());
   std::vector<int> fired;
   msg::MpcSettings settings_msg;
@@ -95,7 +95,10 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
         process::sleep_until(t1 + static_cast<std::uint64_t>((slow - 1.0) * static_cast<double>(t1 - t0)));
       }
       const bool nan = o.success && injected.nanGains(t_s);
-      if (o.success) writer.publish(schedule.meta(), nan ? nan_gains.data() : schedule.gains(), schedule.states(), process::now_ns());
+      if (o.success) {
+        const auto& schedule = node.schedule();  // the one this solve made: the solver's slots rotate
+        writer.publish(schedule.meta(), nan ? nan_gains.data() : schedule.gains(), schedule.states(), process::now_ns());
+      }
       if (!o.success) log::warn("solve ", o.seq, " failed: ", o.message);
       t1 = process::now_ns();
       node.finish(t1, static_cast<double>(t1 - t0) * 1e-9, status);  // the delay the next prediction assumes
