@@ -7,6 +7,14 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 
+# The cart-pole's system: swung up from hanging down by the same components.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "system: cart-pole swung up and held under amc-launch (30 s: goal moves, pushes)"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin 30 cartpole)
+  set_tests_properties("system: cart-pole swung up and held under amc-launch (30 s: goal moves, pushes)"
+                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+endif()
+
 # Faults under the supervisor (fault_test.sh), one launched system each.
 if(NOT AMC_UNIT_TESTS_ONLY)
   foreach(case

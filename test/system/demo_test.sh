@@ -1,18 +1,29 @@
 #!/usr/bin/env bash
-# The running system end to end, headless: amc-launch starts sim, RT loop
-# and MPC from config/system.toml (on its own robot name and DDS domain, so
-# it cannot meet another test), amc-monitor watches the push-recovery
-# scenario for 15 s. Asserts: no fall, bounded tilt, the MPC in charge, and a
-# clean shutdown: SIGINT ends the launcher with status 0 within 2 s and
-# leaves nothing of the robot in /dev/shm.
+# The running system end to end, headless: amc-launch starts sim, RT loop,
+# MPC and supervisor from a robot's system file (on its own robot name and
+# DDS domain, so it cannot meet another test), amc-monitor watches its
+# scenario. Arguments: ROOT BIN_DIR [DURATION_S] [ROBOT]:
+#   ballbot   config/system.toml, the push-recovery scenario: no fall, tilt
+#             below 0.35 rad
+#   cartpole  config/cartpole/system.toml, the swing-up from hanging down: up
+#             (within 0.1 rad for 1 s) by 5 s, no fall after (0.6 rad), at
+#             the goal within 2 cm at the end
+# For both: the MPC in charge, state prediction paying, and a clean
+# shutdown: SIGINT ends the launcher with status 0 within 2 s and leaves
+# nothing of the robot in /dev/shm.
 set -euo pipefail
 root="$1"
 bin="$2"
 duration="${3:-15}"
+kind="${4:-ballbot}"
+case "$kind" in
+  ballbot) system_file="$root/config/system.toml" robot_file="$root/config/robots/rezero.toml" domain=150 ;;
+  cartpole) system_file="$root/config/cartpole/system.toml" robot_file="$root/config/robots/cartpole.toml" domain=158 ;;
+  *) echo "demo_test.sh: unknown robot '$kind'" >&2; exit 2 ;;
+esac
 
 tmp="$(mktemp -d /tmp/amc_demo_test.XXXXXX)"
 robot="demo_test_$$"
-domain=150
 launcher=""
 # Also after a failure: SIGKILL leaves the launcher's children and the
 # robot's segments, which this removes.
@@ -33,13 +44,13 @@ fail() {
 sed -e "s/^robot = .*/robot = \"$robot\"/" \
     -e "s/^domain_id = .*/domain_id = $domain/" \
     -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
-    -e "s#{config_dir}#$root/config#g" \
-    "$root/config/system.toml" >"$tmp/system.toml"
+    -e "s#{config_dir}#$(dirname "$system_file")#g" \
+    "$system_file" >"$tmp/system.toml"
 
 shm_before="$(ls /dev/shm | sort)"
 "$bin/amc-launch" --config "$tmp/system.toml" >"$tmp/launch.log" 2>&1 &
 launcher=$!
-"$bin/amc-monitor" summary --system "$tmp/system.toml" --robot "$root/config/robots/rezero.toml" --duration "$duration" --json "$tmp/summary.json" --quiet \
+"$bin/amc-monitor" summary --system "$tmp/system.toml" --robot "$robot_file" --duration "$duration" --json "$tmp/summary.json" --quiet \
   || fail "amc-monitor failed"
 kill -0 "$launcher" 2>/dev/null || fail "amc-launch ended before it was asked to"
 
@@ -57,13 +68,21 @@ left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) || true)
 [ -z "$left" ] || fail "left in /dev/shm: $left"
 
 cat "$tmp/summary.json"
-/usr/bin/python3 - "$tmp/summary.json" "$duration" <<'PY' || fail "summary out of bounds"
+/usr/bin/python3 - "$tmp/summary.json" "$duration" "$kind" <<'PY' || fail "summary out of bounds"
 import json, sys
 s = json.load(open(sys.argv[1]))
 duration = float(sys.argv[2])
+kind = sys.argv[3]
 problems = []
 if s["falls"] != 0: problems.append(f"falls {s['falls']}")
-if not s["max_tilt_rad"] < 0.35: problems.append(f"max_tilt_rad {s['max_tilt_rad']} (bound 0.35)")
+if kind == "ballbot":
+    if not s["max_tilt_rad"] < 0.35: problems.append(f"max_tilt_rad {s['max_tilt_rad']} (bound 0.35)")
+else:
+    # The monitor's clock starts with the first state, when the sim starts.
+    if not 0 <= s["swing_up_s"] <= 5.0: problems.append(f"swing_up_s {s['swing_up_s']} (bound 5 s)")
+    if not s["max_tilt_rad"] < 0.6: problems.append(f"max_tilt_rad {s['max_tilt_rad']} after swing-up (bound 0.6)")
+    if not s["final_goal_distance_m"] < 0.02:
+        problems.append(f"final_goal_distance_m {s['final_goal_distance_m']} (bound 0.02)")
 if not s["duration_s"] > 0.9 * duration: problems.append(f"duration_s {s['duration_s']}")
 # The MPC ran and was in charge for most of the run.
 if not s["mpc_solves"] > 10 * duration: problems.append(f"mpc_solves {s['mpc_solves']}")
