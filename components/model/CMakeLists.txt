@@ -2,12 +2,9 @@
 # the odeint integrator, and the generated ballbot and cart-pole models.
 # The generated code (src/generated/) comes from tools/model_gen/ and is
 # committed; test/model checks that regenerating reproduces it byte for byte.
-add_library(amc_model
-  src/ballbot.cpp
-  src/cartpole.cpp
-  src/linear_analysis.cpp
-  src/robot_file.cpp
-)
+# Every src/*.cpp: a new robot's model joins by being there (README "Adding a robot").
+file(GLOB model_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(amc_model ${model_sources})
 add_library(amc::model ALIAS amc_model)
 target_include_directories(amc_model
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

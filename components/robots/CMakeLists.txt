@@ -3,7 +3,10 @@
 # registry that picks one by its robot file. Everything robot-specific lives
 # here and in the models of components/model; the sim, RT loop, MPC,
 # supervisor and monitor are written against the concept.
-add_library(amc_robots src/ballbot_robot.cpp src/registry.cpp src/task_point.cpp)
+# Every src/*.cpp: a new robot's description joins by being there; its
+# registration is one line in registry.hpp (README "Adding a robot").
+file(GLOB robot_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(amc_robots ${robot_sources})
 add_library(amc::robots ALIAS amc_robots)
 target_include_directories(amc_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(amc_robots PUBLIC amc_model Eigen3::Eigen)

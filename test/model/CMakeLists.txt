@@ -1,5 +1,7 @@
+# Every test_*.cpp here: a new robot's model test joins by being there (README "Adding a robot").
+file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 amc_add_test(NAME test_model
-  SOURCES test_ballbot.cpp test_ballbot_geometry.cpp test_cartpole.cpp test_rk4.cpp test_no_allocation.cpp test_parameter_files.cpp
+  SOURCES ${model_tests}
   LIBS amc_model amc_test_allocation_counter
   NO_UNITY)
 
@@ -18,7 +20,11 @@ endif()
 # regenerate into the build tree and compare byte for byte. SymPy comes from the
 # system interpreter (Debian's python3-sympy), not from whatever python3 is on PATH.
 set(AMC_SYMPY_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with SymPy for tools/model_gen")
-foreach(model ballbot cartpole)
+# Every generator tools/model_gen/<model>_gen.py (codegen.py is their shared part).
+file(GLOB generators CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/model_gen/*_gen.py)
+foreach(generator IN LISTS generators)
+  get_filename_component(model ${generator} NAME_WE)
+  string(REGEX REPLACE "_gen$" "" model ${model})
   set(test_name "test_model: generated ${model} code is up to date")
   add_test(NAME ${test_name}
     COMMAND ${CMAKE_COMMAND}

@@ -255,7 +255,8 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
       fallback_gain_(detail::goalLqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
                                      config.prediction.step_s)
                          .affineGain()),
-      predictor_(robot.model(), PredictorSettings{config.prediction.step_s}, fallback_gain_, robot.input_upper()),
+      predictor_(robot.model(), PredictorSettings{config.prediction.step_s}, fallback_gain_, robot.input_lower(),
+                 robot.input_upper()),
       warm_(static_cast<std::size_t>(solver_.capacity())),
       tracker_(32),
       configured_q_(solver_.cost().runningStateWeight().diagonal()),
@@ -263,9 +264,6 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
       configured_r_(solver_.cost().runningInputWeight().diagonal()),
       configured_ilqg_(config.ilqg) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
-  if (!(robot.input_lower().array() == -robot.input_upper().array()).all()) {
-    throw std::invalid_argument("MpcSolver: the state prediction needs symmetric input limits");
-  }
   schedules_.reserve(3);
   for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
   outcome_.x_measured.setZero();

@@ -64,12 +64,18 @@ class StatePredictor {
   using Gain = optcon::AffineGain<nx, nu>;
   using InForce = SchedulesInForce<nx, nu>;
 
-  // fallback: the RT loop's LQR law u = G [1; x]; inputs saturate to [-u_max, u_max].
-  StatePredictor(const Model& model, const PredictorSettings& settings, const Gain& fallback, const Input& u_max)
+  // fallback: the RT loop's LQR law u = G [1; x]; inputs saturate to [u_min, u_max].
+  StatePredictor(const Model& model, const PredictorSettings& settings, const Gain& fallback, const Input& u_min,
+                 const Input& u_max)
       : model_(model),
         settings_(checked(settings)),
         full_step_(model, settings.step_s),
-        rt_(control::ControllerSettings{settings.max_schedule_age_s, kNeverSilent}, fallback, -u_max, u_max) {
+        rt_(control::ControllerSettings{settings.max_schedule_age_s, kNeverSilent}, fallback, u_min, u_max) {
+    if (!(u_max.array() >= u_min.array()).all()) throw std::invalid_argument("StatePredictor: input limits must have u_min <= u_max");
+  }
+  // Symmetric limits [-u_max, u_max].
+  StatePredictor(const Model& model, const PredictorSettings& settings, const Gain& fallback, const Input& u_max)
+      : StatePredictor(model, settings, fallback, -u_max, u_max) {
     if (!(u_max.array() >= 0.0).all()) throw std::invalid_argument("StatePredictor: input limits must be >= 0");
   }
   StatePredictor(const StatePredictor&) = delete;
