@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
                           "memory to the robot behind the hardware port, with a local LQR fallback.");
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "loop settings", "config/rt_loop.toml")
-      .option("--robot", "FILE", "robot file (the LQR fallback's model, the input limits)", "config/robots/rezero.toml")
+      .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
       .option("--mpc-config", "FILE", "MPC settings: the cost the LQR weights come from", "config/mpc.toml")
       .option("--goal", "X[,Y]", "task-space goal the LQR fallback holds until the supervisor sets one (default: origin)", "")
       .option("--mode", "MODE", "mode at start: mpc, lqr or hold", "mpc")
@@ -167,6 +167,6 @@ int main(int argc, char** argv) {
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
-    return robots::with_robot(cl.get("--robot"), [&](const auto& robot) { return run(robot, cl, system); });
+    return robots::with_robot(process::robot_file(system, cl.get("--robot")), [&](const auto& robot) { return run(robot, cl, system); });
   });
 }

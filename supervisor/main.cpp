@@ -40,7 +40,7 @@ int run(const process::CommandLine& cl) {
   const config::SystemConfig system = config::load_system_config(cl.get("--system"));
   log::set_level(system.log.level);
   const supervisor::SupervisorConfig config = supervisor::load_supervisor_config(cl.get("--config"));
-  const std::unique_ptr<robots::RobotDescription> robot = robots::load_description(cl.get("--robot"));
+  const std::unique_ptr<robots::RobotDescription> robot = robots::load_description(process::robot_file(system, cl.get("--robot")));
   const optcon::MpcConfig mpc = optcon::load_mpc_config(cl.get("--mpc-config"), robot->nx(), robot->nu());
   const supervisor::MpcLimits limits{mpc.step_length, mpc.max_horizon, robot->nx(), robot->nu(), robot->task_dim()};
   supervisor::SupervisorNode node(*robot, limits, config, supervisor::load_task(cl.get("--task"), limits));
@@ -127,8 +127,8 @@ int main(int argc, char** argv) {
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "watchdog limits, adaptation resolution", "config/supervisor.toml")
       .option("--mpc-config", "FILE", "the MPC's settings: step and max_horizon bound what a task may ask", "config/mpc.toml")
-      .option("--robot", "FILE", "robot file: which robot (its task space, its goal states), its parameters",
-              "config/robots/rezero.toml")
+      .option("--robot", "FILE",
+              "robot file: which robot (its task space, its goal states); default: the system file's robot_file", "")
       .option("--task", "FILE", "the task to start with", "config/tasks/station_keeping.toml")
       .epilog("SIGHUP re-reads the running task's file. exit status: 0 after SIGINT/SIGTERM, 1 when DDS cannot be\n"
               "set up, 2 for bad arguments or a refused configuration or task.");

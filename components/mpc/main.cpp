@@ -145,8 +145,7 @@ int main(int argc, char** argv) {
                           "shared memory; status and predicted trajectory on DDS.");
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "MPC settings: horizon, iLQG, cost, prediction", "config/mpc.toml")
-      .option("--robot", "FILE", "robot file: which robot, its parameters (the model the MPC plans with)",
-              "config/robots/rezero.toml")
+      .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
       .option("--goal", "X[,Y]", "task-space goal until the supervisor sets one (the robot's own units; default: origin)", "")
       .flag("--no-prediction", "solve from the measured state itself (delta = 0), for comparisons")
       .option_repeated("--inject", "SPEC", "inject a fault, for tests (see below); repeatable or comma-separated")
@@ -162,6 +161,6 @@ int main(int argc, char** argv) {
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
-    return robots::with_robot(cl.get("--robot"), [&](const auto& robot) { return run(robot, cl, system); });
+    return robots::with_robot(process::robot_file(system, cl.get("--robot")), [&](const auto& robot) { return run(robot, cl, system); });
   });
 }

@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
                           "/amc_<robot>_port, with input noise and scripted (--scenario) or DDS (sim/push) pushes.");
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "simulator settings ([sim]: step, noise, seed, rates)", "config/sim.toml")
-      .option("--robot", "FILE", "robot file: which robot, its parameters", "config/robots/rezero.toml")
+      .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
       .option("--scenario", "FILE", "initial state and timed pushes (none: the goal state at the origin, no pushes)", "")
       .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when the port or DDS cannot be set up or the state\n"
               "diverges, 2 for bad arguments or a refused configuration.");
@@ -164,6 +164,6 @@ int main(int argc, char** argv) {
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
-    return robots::with_robot(cl.get("--robot"), [&](const auto& robot) { return run(robot, cl, system); });
+    return robots::with_robot(process::robot_file(system, cl.get("--robot")), [&](const auto& robot) { return run(robot, cl, system); });
   });
 }

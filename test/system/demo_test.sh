@@ -44,6 +44,7 @@ fail() {
 sed -e "s/^robot = .*/robot = \"$robot\"/" \
     -e "s/^domain_id = .*/domain_id = $domain/" \
     -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
+    -e "s#^robot_file = .*#robot_file = \"$robot_file\"#" \
     -e "s#{config_dir}#$(dirname "$system_file")#g" \
     "$system_file" >"$tmp/system.toml"
 

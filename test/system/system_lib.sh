@@ -44,6 +44,7 @@ start_system() {
   sed -e "s/^robot = .*/robot = \"$robot\"/" \
       -e "s/^domain_id = .*/domain_id = $domain/" \
       -e "s#^profiles_file = .*#profiles_file = \"$root/config/dds/profiles.xml\"#" \
+      -e "s#^robot_file = .*#robot_file = \"$root/config/robots/rezero.toml\"#" \
       -e "s#, \"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
       -e "s#\"--scenario\", \"{config_dir}/scenarios/push_recovery.toml\"##" \
       -e "s#{config_dir}/tasks/[a-z_]*\.toml#$task#" \

@@ -103,6 +103,10 @@ SystemConfig read_system_config(TableReader& root) {
   config.robot = root.required<std::string>(
       "robot", non_empty(), max_length(63),
       satisfies(is_robot_name, "must contain only a-z, 0-9 and _"));
+  if (const auto file = root.maybe<std::string>("robot_file", non_empty())) {
+    config.robot_file = root.resolve(*file);
+    if (!std::filesystem::is_regular_file(config.robot_file)) root.fail("robot_file", "no such file: " + config.robot_file.string());
+  }
 
   TableReader dds = root.table("dds");
   // Fast DDS derives UDP ports from the domain id; above 232 they pass 65535.

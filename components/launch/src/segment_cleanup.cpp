@@ -57,7 +57,7 @@ SegmentCleanup remove_stale_segments(const std::string& robot) {
   for (std::filesystem::directory_iterator it(shm_dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string file = it->path().filename().string();
     if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) continue;
-    if (file.find('_', prefix.size()) != std::string::npos) continue;  // another robot's, e.g. rezero_2
+    if (file.find('_', prefix.size()) != std::string::npos) continue;  // another robot's, e.g. robot_2
     names.push_back("/" + file);
   }
   std::sort(names.begin(), names.end());  // a stable report

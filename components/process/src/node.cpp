@@ -16,6 +16,12 @@ dds::Settings dds_settings(const config::SystemConfig& system) {
   return s;
 }
 
+std::filesystem::path robot_file(const config::SystemConfig& system, const std::string& option_value) {
+  if (!option_value.empty()) return option_value;
+  if (!system.robot_file.empty()) return system.robot_file;
+  throw std::invalid_argument("no robot file: give --robot FILE or robot_file in the system file");
+}
+
 std::string segment_name(const config::SystemConfig& system, std::string_view kind) {
   return "/amc_" + system.robot + "_" + std::string(kind);
 }

@@ -26,7 +26,7 @@ int summary_command(int argc, const char* const* argv) {
                           "Prints one status line per second (time, mode, MPC rate, horizon, distance to goal, tilt)\n"
                           "and, after --duration or on SIGINT/SIGTERM, a summary of the run.");
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
-      .option("--robot", "FILE", "robot file (what tilt and position mean for it)", "config/robots/rezero.toml")
+      .option("--robot", "FILE", "robot file (what tilt and position mean for it); default: the system file's robot_file", "")
       .option("--goal", "X[,Y]", "task-space goal the run should hold or reach until the settings move it (default: origin)", "")
       .option("--duration", "S", "stop after S seconds of the run; 0: at SIGINT/SIGTERM", "0")
       .option("--json", "FILE", "also write the summary there as JSON", "")
@@ -42,7 +42,7 @@ int summary_command(int argc, const char* const* argv) {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
     RunSummary::Settings settings;
-    settings.robot = robots::load_description(cl.get("--robot"));
+    settings.robot = robots::load_description(process::robot_file(system, cl.get("--robot")));
     settings.goal = robots::parse_task_point(cl.get("--goal"), settings.robot->task_dim());
     settings.fall_tilt_rad = cl.number("--fall-tilt");
     const double duration_s = cl.number("--duration");

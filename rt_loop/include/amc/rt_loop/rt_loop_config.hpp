@@ -13,7 +13,7 @@
 namespace amc::rt_loop {
 
 struct RtLoopConfig {
-  double rate_hz = 200;                 // tick rate: 200 Hz as on Rezero, at most 1 kHz
+  double rate_hz = 200;                 // tick rate: 200 Hz as in the paper, at most 1 kHz
   control::ControllerSettings controller;        // max_schedule_age_s, writer_timeout_s
   shm::Interpolation interpolation = shm::Interpolation::linear;
   double sensor_timeout_s = 0.02;       // a state older than this: hold (zero torque)

@@ -1,9 +1,8 @@
 // A task: what the robot is asked to do, as a file (config/tasks/*.toml).
 //
 // It fixes the adaptation law of the horizon, T = clamp(k_T d, T_min, T_max)
-// with d the robot's distance to the goal in its task space (paper Sec. V-B:
-// the ballbot's ball position), optional scales of
-// the MPC's cost weights, and where the goal is over time: fixed (station
+// with d the robot's distance to the goal in its task space (paper Sec.
+// V-B), optional scales of the MPC's cost weights, and where the goal is over time: fixed (station
 // keeping, experiment 1), a profile of steps and ramps (experiment 2, the
 // joystick replaced by a script), or a tour of waypoints.
 //

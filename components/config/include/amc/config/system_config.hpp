@@ -82,6 +82,9 @@ struct SystemConfig {
   // Names the shared-memory segments (/amc_<robot>_gains) and is the DDS key
   // of every message: [a-z0-9_]+, at most 63 bytes (the IDL bound).
   std::string robot;
+  // The robot file (config/robots/*.toml: which robot, its parameters) the
+  // components load unless told another with --robot; empty: none named.
+  std::filesystem::path robot_file;
   DdsConfig dds;
   LogConfig log;
   LaunchConfig launch;

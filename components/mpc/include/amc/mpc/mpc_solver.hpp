@@ -12,7 +12,7 @@
 // gets (Schedule's layout is GainScheduleWriter::publish's). Everything is
 // sized at construction by max_horizon; solve() and apply() allocate nothing.
 //
-//   MpcSolver<BallbotRobot> mpc(robot, config);
+//   MpcSolver<R> mpc(robot, config);             // R: a robots::Robot (components/robots)
 //   mpc.setGoal(p);                            // a task point (robots::TaskPoint)
 //   SettingsResult r = mpc.apply(settings);   // between solves; r.error says why when refused
 //   const SolveOutcome& o = mpc.solve(x_m, t_m_ns, mpc.predictionDelay(last_solve_s));

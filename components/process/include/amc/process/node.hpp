@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <exception>
 #include <stdexcept>
 #include <string>
@@ -39,6 +40,10 @@ int run_component(Body&& body) {
     return 1;
   }
 }
+
+// The robot file a component loads: --robot's value when given, else the
+// system file's robot_file. Throws std::invalid_argument when neither names one.
+std::filesystem::path robot_file(const config::SystemConfig& system, const std::string& option_value);
 
 // "/amc_<robot>_<kind>", the names amc-launch cleans up (kind: gains, port).
 std::string segment_name(const config::SystemConfig& system, std::string_view kind);
