@@ -72,6 +72,8 @@ TEST_CASE("json: every message type parses back with its fields") {
     m.mode(amc::msg::MODE_HOLD);
     m.schedule_seq(99);
     m.saturated(true);
+    m.fallback(3);
+    m.schedule_age_s(0.25);
     const Json j = JsonParser::parse(to_json(m));
     CHECK(j["header"]["robot"].str() == "rezero");
     CHECK(j["header"]["seq"].num() == 7);
@@ -79,7 +81,9 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["mode"].str() == "MODE_HOLD");
     CHECK(j["schedule_seq"].num() == 99);
     CHECK(j["saturated"].boolean());
-    CHECK(j.obj().size() == 5);
+    CHECK(j["fallback"].num() == 3);
+    CHECK(j["schedule_age_s"].num() == 0.25);
+    CHECK(j.obj().size() == 7);
   }
   SECTION("Push") {
     amc::msg::Push m;

@@ -5,6 +5,7 @@
 #include "mini_json.hpp"
 
 using namespace amc::monitor;
+using amc::ControlMode;
 
 TEST_CASE("topic graph: topics of every participant with their types and counts, foreign ones too") {
   TopicGraph g;
@@ -72,7 +73,8 @@ TEST_CASE("status dashboard: fallbacks are MPC to LQR changes, MPC rate from the
   CHECK_FALSE(d.mpc_rate_hz(t + 500'000'000ull));  // half a second of statuses: no rate yet
   REQUIRE(d.mpc_rate_hz(now));
   CHECK(*d.mpc_rate_hz(now) == Approx(200));
-  CHECK(d.median_solve_ms(now) == Approx(1.5));
+  // 150 of 1 ms and 150 of 2 ms: the nearest-rank median is the upper middle, 2 ms (not the mean 1.5).
+  CHECK(d.median_solve_ms(now) == 2.0);
   d.on_component(now, "mpc", 100, "HEALTH_OK", "", 3);
   d.on_component(now, "mpc", 101, "HEALTH_STARTING", "restarted \"x\"", 1);
   d.on_rt_status(now, 200, 1000, 2, 5, 40, 90, 1);

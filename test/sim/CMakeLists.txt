@@ -1,6 +1,6 @@
 amc_add_test(NAME test_sim
   SOURCES test_scenario.cpp test_simulator.cpp
-  LIBS amc_sim amc_test_allocation_counter)
+  LIBS amc_sim amc_sim_node amc_test_allocation_counter)
 
 # amc-sim as a process: port pacing, torque, DDS ground truth and pushes, SIGINT.
 if(NOT AMC_UNIT_TESTS_ONLY)

@@ -1,13 +1,18 @@
 // Scenario files (amc/sim/scenario.hpp): the shipped push_recovery scenario,
 // every field of a good file, and bad files refused at the offending value
-// with "file:line:column: key: problem".
+// with "file:line:column: key: problem"; the dimensions are the robot's
+// (ballbot: 10 states, goal (X, Y); cart-pole: 4 states, goal X). Plus
+// SimNode: the scenario's pushes as sim time passes, Push messages.
 
 #include <catch2/catch.hpp>
 
 #include <string>
 
 #include "amc/config/reader.hpp"
+#include "amc/robots/ballbot_robot.hpp"
+#include "amc/robots/cartpole_robot.hpp"
 #include "amc/sim/scenario.hpp"
+#include "amc/sim/sim_node.hpp"
 #include "config_error.hpp"
 
 using amc::sim::load_scenario;
@@ -18,7 +23,19 @@ using amc::test::error_of;
 
 namespace {
 
-Scenario parse(const std::string& text) { return amc::config::load_string(text, "s.toml", read_scenario); }
+constexpr int kBallbotNx = 10, kBallbotTaskDim = 2;
+constexpr int kCartPoleNx = 4, kCartPoleTaskDim = 1;
+
+Scenario parse(const std::string& text, int nx = kBallbotNx, int task_dim = kBallbotTaskDim) {
+  return amc::config::load_string(text, "s.toml",
+                                  [&](amc::config::TableReader& root) { return read_scenario(root, nx, task_dim); });
+}
+amc::robots::TaskPoint point(double x, double y) {
+  amc::robots::TaskPoint p(2);
+  p << x, y;
+  return p;
+}
+Scenario load_ballbot(const std::string& file) { return load_scenario(file, kBallbotNx, kBallbotTaskDim); }
 std::string error_in(const std::string& text) {
   return error_of([&] { parse(text); });
 }
@@ -32,11 +49,11 @@ const std::string kHeader =
 }  // namespace
 
 TEST_CASE("the shipped push_recovery scenario is the paper's experiment 1", "[sim][scenario]") {
-  const Scenario s = load_scenario(std::string(AMC_SOURCE_DIR) + "/config/scenarios/push_recovery.toml");
+  const Scenario s = load_ballbot(std::string(AMC_SOURCE_DIR) + "/config/scenarios/push_recovery.toml");
   CHECK(s.name == "push_recovery");
   CHECK(!s.description.empty());
   CHECK(s.duration_s == 60.0);
-  CHECK(s.goal_m == Eigen::Vector2d(0, 0));
+  CHECK(s.goal_m == point(0, 0));
   CHECK(s.initial_state.empty());
   REQUIRE(s.pushes.size() >= 7);
   int rate = 0, force = 0;
@@ -74,7 +91,7 @@ TEST_CASE("a scenario file: every field, defaults, pushes sorted by time", "[sim
   CHECK(s.name == "t");
   CHECK(s.description == "d");
   CHECK(s.duration_s == 10.0);
-  CHECK(s.goal_m == Eigen::Vector2d(1.5, -2));
+  CHECK(s.goal_m == point(1.5, -2));
   REQUIRE(s.initial_state.size() == 10);
   CHECK(s.initial_state[0] == 0.1);
   CHECK(s.initial_state[9] == 2.0);
@@ -136,12 +153,151 @@ TEST_CASE("bad scenario values are refused at their position with the key", "[si
 
 TEST_CASE("scenario files on disk: errors name the file, line, column and key", "[sim][scenario]") {
   const std::string dir = std::string(AMC_SOURCE_DIR) + "/test/sim/bad/";
-  const std::string rate = error_of([&] { load_scenario(dir + "push_rate_with_duration.toml"); });
+  const std::string rate = error_of([&] { load_ballbot(dir + "push_rate_with_duration.toml"); });
   CHECK(rate == dir + "push_rate_with_duration.toml:11:14: push[0].duration_s: "
                       "a body_rate push is instantaneous; only a force push has a duration");
-  const std::string table = error_of([&] { load_scenario(dir + "unknown_table.toml"); });
+  const std::string table = error_of([&] { load_ballbot(dir + "unknown_table.toml"); });
   CHECK_THAT(table, Catch::Matchers::StartsWith(dir + "unknown_table.toml:6:"));
   CHECK_THAT(table, Catch::Matchers::Contains("goals: unknown key"));
-  const std::string missing = error_of([&] { load_scenario(dir + "does_not_exist.toml"); });
+  const std::string missing = error_of([&] { load_ballbot(dir + "does_not_exist.toml"); });
   CHECK_THAT(missing, Catch::Matchers::Contains("does_not_exist.toml"));
+}
+
+TEST_CASE("a cart-pole scenario: a 1-number goal, 4 initial states, pushes without y", "[sim][scenario][cartpole]") {
+  const std::string file = std::string(AMC_SOURCE_DIR) + "/test/sim/cartpole_swing_up.toml";
+  const Scenario s = load_scenario(file, kCartPoleNx, kCartPoleTaskDim);
+  CHECK(s.name == "cartpole_swing_up");
+  REQUIRE(s.goal_m.size() == 1);
+  CHECK(s.goal_m[0] == 0.5);
+  CHECK(s.initial_state == std::vector<double>{0, 0, 0, 0});
+  REQUIRE(s.pushes.size() == 2);
+  CHECK(s.pushes[0].kind == PushEvent::Kind::force);
+  CHECK(s.pushes[0].time_s == 2.0);
+  CHECK(s.pushes[0].x == 3.0);
+  CHECK(s.pushes[0].y == 0.0);
+  CHECK(s.pushes[1].kind == PushEvent::Kind::body_rate);
+  CHECK(s.pushes[1].y == 0.4);
+
+  // A ballbot's 10 states are refused at the array, naming the file.
+  const std::string bad = std::string(AMC_SOURCE_DIR) + "/test/sim/bad/cartpole_ten_states.toml";
+  CHECK(error_of([&] { load_scenario(bad, kCartPoleNx, kCartPoleTaskDim); }) ==
+        bad + ":5:17: initial_state: must have 4 elements, got 10");
+  // And the same file's goal for the ballbot: its task space has two axes.
+  CHECK(error_of([&] { load_ballbot(file); }) == file + ":5:10: goal_m: must have 2 elements, got 1");
+  // A two-axis robot needs the y of each push; the rail's one refuses nothing but a y it cannot read.
+  CHECK(error_in(kHeader + "[[push]]\ntime_s = 1\nkind = \"body_rate\"\nx = 0\n") ==
+        "s.toml:5:1: push[0].y: missing required key");
+  CHECK_THAT(error_of([&] {
+               parse("name = \"t\"\ndescription = \"d\"\nduration_s = 10\ngoal_m = [1]\n[[push]]\ntime_s = 1\n"
+                     "kind = \"place\"\nx = 0\ny = nan\n",
+                     kCartPoleNx, kCartPoleTaskDim);
+             }),
+             Catch::Matchers::StartsWith("s.toml:9:5: push[0].y: "));
+}
+
+// ---------------------------------------------------------------------------
+// SimNode
+
+namespace {
+
+PushEvent push_at(double t, PushEvent::Kind kind, double x) {
+  PushEvent p;
+  p.time_s = t;
+  p.kind = kind;
+  p.x = x;
+  p.duration_s = kind == PushEvent::Kind::force ? 0.005 : 0.0;  // over before the place push below
+  return p;
+}
+
+amc::sim::SimConfig noise_free() {
+  amc::sim::SimConfig c;
+  c.step_s = 0.001;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("SimNode: the scenario's pushes come due in time order, each once, when sim time reaches them",
+          "[sim][sim_node]") {
+  Scenario sc;
+  sc.name = "t";
+  sc.duration_s = 1.0;
+  sc.goal_m = amc::robots::TaskPoint::Zero(1);
+  // Sorted by time as read_scenario leaves them; two at one instant keep their order.
+  sc.pushes = {push_at(0.0, PushEvent::Kind::body_rate, 0.1), push_at(0.010, PushEvent::Kind::force, 1.0),
+               push_at(0.010, PushEvent::Kind::body_rate, 0.2), push_at(0.0255, PushEvent::Kind::place, 0.3)};
+  amc::sim::SimNode<amc::robots::CartPoleRobot> node(amc::robots::CartPoleRobot{}, noise_free(), sc);
+  // No initial_state: the goal state at the origin.
+  CHECK(node.sim().state() == amc::robots::CartPoleRobot{}.goal_state(amc::robots::TaskPoint::Zero(1)));
+  std::vector<std::pair<std::uint64_t, double>> due;  // (step, x) of each push as it came
+  for (int k = 0; k < 40; ++k) {
+    while (const PushEvent* p = node.next_due_push()) {
+      due.emplace_back(node.sim().steps(), p->x);
+      std::string what;
+      REQUIRE(node.apply(*p, what));
+      CHECK_THAT(what, Catch::Matchers::StartsWith("at t = "));
+    }
+    node.sim().step();
+  }
+  // At step 0, 10, 10 and 26 (the first step at or after 25.5 ms).
+  const std::vector<std::pair<std::uint64_t, double>> expected{{0, 0.1}, {10, 1.0}, {10, 0.2}, {26, 0.3}};
+  CHECK(due == expected);
+  CHECK(node.pushes() == 4);
+  CHECK(node.next_due_push() == nullptr);
+  // The place push put the cart at 0.3 m, upright.
+  CHECK(node.sim().state()[0] == Approx(0.3).margin(1e-9));
+
+  // A push the robot refuses is reported, not thrown, and not counted.
+  PushEvent bad = push_at(0.0, PushEvent::Kind::force, 1.0);
+  bad.duration_s = 0.0;
+  std::string what;
+  CHECK_FALSE(node.apply(bad, what));
+  CHECK_THAT(what, Catch::Matchers::StartsWith("refused at t = "));
+  CHECK(node.pushes() == 4);
+
+  // The true state as a message: nx values, the stamp given.
+  amc::msg::State m;
+  node.true_state(42, m);
+  CHECK(m.stamp_ns() == 42);
+  REQUIRE(m.x().size() == 4);
+  CHECK(m.x()[0] == node.sim().state()[0]);
+
+  // An initial state of the wrong dimension is refused.
+  sc.initial_state = std::vector<double>(10, 0.0);
+  CHECK_THROWS_AS(amc::sim::SimNode<amc::robots::CartPoleRobot>(amc::robots::CartPoleRobot{}, noise_free(), sc),
+                  std::invalid_argument);
+  sc.initial_state = {0.5, 0.0, 0.0, 0.0};
+  const amc::sim::SimNode<amc::robots::CartPoleRobot> hanging(amc::robots::CartPoleRobot{}, noise_free(), sc);
+  CHECK(hanging.sim().state() == amc::robots::CartPoleRobot::State(0.5, 0.0, 0.0, 0.0));
+}
+
+TEST_CASE("SimNode: a Push message as a PushEvent", "[sim][sim_node]") {
+  amc::msg::Push m;
+  m.kind(amc::msg::PUSH_FORCE);
+  m.x(30.0);
+  m.y(-40.0);
+  m.duration_s(0.2);
+  const auto force = amc::sim::from_message(m);
+  REQUIRE(force);
+  CHECK(force->kind == PushEvent::Kind::force);
+  CHECK(force->x == 30.0);
+  CHECK(force->y == -40.0);
+  CHECK(force->duration_s == 0.2);
+  CHECK(amc::sim::describe(*force) == "force (30, -40) for 0.2 s");
+
+  m.kind(amc::msg::PUSH_BODY_RATE);
+  m.x(0.5);
+  m.y(0.25);
+  // A body-rate push is instantaneous: a duration in the message is not taken over.
+  const auto rate = amc::sim::from_message(m);
+  REQUIRE(rate);
+  CHECK(rate->kind == PushEvent::Kind::body_rate);
+  CHECK(rate->x == 0.5);
+  CHECK(rate->y == 0.25);
+  CHECK(rate->duration_s == 0.0);
+  CHECK(amc::sim::describe(*rate) == "body_rate (0.5, 0.25)");
+
+  // A kind this build does not know.
+  m.kind(static_cast<amc::msg::PushKind>(7));
+  CHECK_FALSE(amc::sim::from_message(m));
 }

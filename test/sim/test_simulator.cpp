@@ -1,11 +1,14 @@
-// BallbotSimulator: noise-free it is exactly one RK4 step of the model;
-// pushes do what they say (checked with rotation matrices and energy, not
-// with the simulator's own formulas); noise has the configured statistics;
-// fallen() trips and latches; step() does not allocate. Plus sim.toml.
+// Simulator<Robot>, for the ballbot: noise-free it is exactly one RK4 step
+// of the model; pushes do what they say (checked with rotation matrices and
+// energy, not with the simulator's own formulas); noise has the configured
+// statistics; fallen() trips once the robot was up and latches; step() does
+// not allocate. For the cart-pole: energy is conserved without input, its
+// pushes, the fall rule of a robot that starts down. Plus sim.toml.
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -18,11 +21,14 @@
 #include "amc/model/ballbot.hpp"
 #include "amc/model/odeint_integrator.hpp"
 #include "amc/model/rk4_discretization.hpp"
+#include "amc/robots/ballbot_robot.hpp"
+#include "amc/robots/cartpole_robot.hpp"
 #include "amc/sim/simulator.hpp"
 #include "config_error.hpp"
 
 using amc::model::BallbotModel;
-using amc::sim::BallbotSimulator;
+using amc::robots::BallbotRobot;
+using BallbotSimulator = amc::sim::Simulator<BallbotRobot>;
 using amc::sim::PushEvent;
 using amc::sim::SimConfig;
 using I = BallbotModel::Index;
@@ -37,7 +43,7 @@ namespace {
 SimConfig noiseFree() {
   SimConfig c;
   c.step_s = 0.001;
-  c.input_noise_sigma.setZero();
+  c.input_noise_sigma = {0.0, 0.0, 0.0};
   c.seed = 7;
   return c;
 }
@@ -72,12 +78,13 @@ double power(const BallbotModel& m, const State& x, const Input& u, const Vector
 
 TEST_CASE("noise-free, push-free simulator step equals one odeint RK4 and one Rk4Discretization step",
           "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
+  const BallbotModel& model = robot.model();
   std::mt19937 rng(21);
   for (int n = 0; n < 20; ++n) {
     const State x0 = amc::model::test::randomBallbotState(rng);
     const Input u = amc::model::test::randomBallbotInput(rng);
-    BallbotSimulator sim(model, noiseFree(), x0);
+    BallbotSimulator sim(robot, noiseFree(), x0);
     sim.set_torque(u);
     amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
     const amc::model::Rk4Discretization<BallbotModel> rk4(model, 0.001);
@@ -98,12 +105,13 @@ TEST_CASE("noise-free, push-free simulator step equals one odeint RK4 and one Rk
 }
 
 TEST_CASE("torques are held until changed, and the noise enters as input noise", "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
+  const BallbotModel& model = robot.model();
   SimConfig c = noiseFree();
-  c.input_noise_sigma = Vector3d(0.3, 0.3, 0.3);
+  c.input_noise_sigma = {0.3, 0.3, 0.3};
   std::mt19937 rng(22);
   const State x0 = amc::model::test::randomBallbotState(rng);
-  BallbotSimulator sim(model, c, x0);
+  BallbotSimulator sim(robot, c, x0);
   CHECK(sim.commanded_torque() == Input::Zero());  // zero before the first command
   sim.set_torque(Input(1, 2, 3));
   amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
@@ -119,11 +127,11 @@ TEST_CASE("torques are held until changed, and the noise enters as input noise",
 }
 
 TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0), nothing else", "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
   std::mt19937 rng(23);
   for (int n = 0; n < 50; ++n) {
     const State x0 = amc::model::test::randomBallbotState(rng);
-    BallbotSimulator sim(model, noiseFree(), x0);
+    BallbotSimulator sim(robot, noiseFree(), x0);
     const Vector2d dw(amc::model::test::uniform(rng, -1, 1), amc::model::test::uniform(rng, -1, 1));
     sim.push(bodyRate(dw.x(), dw.y()));
     const State& x1 = sim.state();
@@ -136,7 +144,7 @@ TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0
     CHECK(sim.time_s() == 0.0);  // instantaneous
   }
   // Upright it is a plain change of the tilt rates: about world x is th_x, about world y is th_y.
-  BallbotSimulator upright(model, noiseFree(), State::Zero());
+  BallbotSimulator upright(robot, noiseFree(), State::Zero());
   upright.push(bodyRate(0.3, -0.2));
   CHECK(upright.state()(I::theta_x_rate) == Approx(0.3).epsilon(1e-15));
   CHECK(upright.state()(I::theta_y_rate) == Approx(-0.2).epsilon(1e-15));
@@ -144,10 +152,11 @@ TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0
 }
 
 TEST_CASE("place push: the ball set down at (x, y), upright and at rest, yaw kept", "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
+  const BallbotModel& model = robot.model();
   std::mt19937 rng(5);
   const State x0 = amc::model::test::randomBallbotState(rng);
-  BallbotSimulator sim(model, noiseFree(), x0);
+  BallbotSimulator sim(robot, noiseFree(), x0);
   amc::sim::PushEvent p;
   p.kind = amc::sim::PushEvent::Kind::place;
   p.x = 2.0;
@@ -166,7 +175,8 @@ TEST_CASE("place push: the ball set down at (x, y), upright and at rest, yaw kep
 
 TEST_CASE("force push: a zero force is no push, the impulse is exact, energy grows by tau.omega + F.v_com",
           "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
+  const BallbotModel& model = robot.model();
   std::mt19937 rng(24);
   State x0 = amc::model::test::randomBallbotState(rng);
   x0(I::theta_x) = 0.05;  // near upright so that 0.3 s of free fall stays far from falling over
@@ -174,7 +184,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   const Input u(0.5, -0.3, 0.2);
 
   SECTION("zero force equals the plain dynamics, bit for bit") {
-    BallbotSimulator pushed(model, noiseFree(), x0), plain(model, noiseFree(), x0);
+    BallbotSimulator pushed(robot, noiseFree(), x0), plain(robot, noiseFree(), x0);
     pushed.set_torque(u);
     plain.set_torque(u);
     pushed.push(force(0.0, 0.0, 0.05));
@@ -186,7 +196,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   }
 
   SECTION("the force acts from now for duration_s, a partly covered step by its fraction") {
-    BallbotSimulator sim(model, noiseFree(), x0);
+    BallbotSimulator sim(robot, noiseFree(), x0);
     for (int k = 0; k < 3; ++k) sim.step();
     sim.push(force(20.0, -10.0, 0.0125));  // 12.5 steps
     Vector2d impulse = Vector2d::Zero();
@@ -202,7 +212,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   }
 
   SECTION("energy balance over a 0.2 s push") {
-    BallbotSimulator sim(model, noiseFree(), x0);
+    BallbotSimulator sim(robot, noiseFree(), x0);
     sim.set_torque(u);
     const Vector2d F(30.0, 40.0);
     sim.push(force(F.x(), F.y(), 0.2));
@@ -230,14 +240,14 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
 
 TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, repeatable by seed",
           "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
   SimConfig c = noiseFree();
-  c.input_noise_sigma = Vector3d(0.1, 0.2, 0.5);
+  c.input_noise_sigma = {0.1, 0.2, 0.5};
   c.seed = 12345;
-  BallbotSimulator sim(model, c, State::Zero()), same(model, c, State::Zero());
+  BallbotSimulator sim(robot, c, State::Zero()), same(robot, c, State::Zero());
   SimConfig other = c;
   other.seed = 12346;
-  BallbotSimulator different(model, other, State::Zero());
+  BallbotSimulator different(robot, other, State::Zero());
   const Input u(1.0, -2.0, 3.0);
   sim.set_torque(u);
   same.set_torque(u);
@@ -269,7 +279,7 @@ TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, 
   cov /= n - 1;
   lag1 /= n - 1;
   for (int i = 0; i < 3; ++i) {
-    const double sigma = c.input_noise_sigma(i);
+    const double sigma = c.input_noise_sigma[static_cast<std::size_t>(i)];
     INFO("motor " << i << ": mean " << mean(i) << ", std " << std::sqrt(cov(i, i)));
     // Standard error of the mean sigma/sqrt(n) = 0.7 % of sigma: 5 of them.
     REQUIRE(std::abs(mean(i)) <= 5 * sigma / std::sqrt(n));
@@ -281,11 +291,13 @@ TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, 
   }
 }
 
-TEST_CASE("fallen() trips beyond fall_tilt_rad and stays set", "[sim][simulator]") {
-  const BallbotModel model;
+TEST_CASE("fallen() trips beyond fall_tilt_rad once the robot was up, and stays set", "[sim][simulator]") {
+  const BallbotRobot robot;
   SimConfig c = noiseFree();
   c.fall_tilt_rad = 0.2;
-  BallbotSimulator sim(model, c, State::Zero());
+  BallbotSimulator sim(robot, c, State::Zero());
+  CHECK(sim.fall_tilt_rad() == 0.2);
+  CHECK(sim.been_up());
   CHECK(!sim.fallen());
   sim.push(bodyRate(0.5, 0.0));  // tips the top towards -y, uncontrolled
   int k = 0;
@@ -307,16 +319,26 @@ TEST_CASE("fallen() trips beyond fall_tilt_rad and stays set", "[sim][simulator]
   REQUIRE(sim.tilt_rad() <= 0.1);
   CHECK(sim.fallen());
 
+  // A start beyond the limit was never up (below half of it): not fallen.
   State tilted = State::Zero();
   tilted(I::theta_y) = 0.25;
-  CHECK(BallbotSimulator(model, c, tilted).fallen());  // a start beyond the limit counts
+  const BallbotSimulator start_tilted(robot, c, tilted);
+  CHECK(!start_tilted.been_up());
+  CHECK(!start_tilted.fallen());
+  // Between half the limit and the limit: not up yet either.
+  tilted(I::theta_y) = 0.15;
+  CHECK(!BallbotSimulator(robot, c, tilted).been_up());
+  tilted(I::theta_y) = 0.05;
+  CHECK(BallbotSimulator(robot, c, tilted).been_up());
+  // Without a limit of its own the simulator takes the robot's.
+  CHECK(BallbotSimulator(robot, noiseFree(), State::Zero()).fall_tilt_rad() == BallbotRobot::fall_tilt_rad);
 }
 
 TEST_CASE("simulator push and step do not allocate", "[sim][simulator]") {
-  const BallbotModel model;
+  const BallbotRobot robot;
   SimConfig c = noiseFree();
-  c.input_noise_sigma = Vector3d(0.1, 0.1, 0.1);
-  BallbotSimulator sim(model, c, State::Zero());
+  c.input_noise_sigma = {0.1, 0.1, 0.1};
+  BallbotSimulator sim(robot, c, State::Zero());
   const long before = amc::test::allocations();
   sim.set_torque(Input(0.1, 0.2, 0.3));
   sim.push(force(10, 0, 0.01));
@@ -326,8 +348,8 @@ TEST_CASE("simulator push and step do not allocate", "[sim][simulator]") {
 }
 
 TEST_CASE("push refuses what it cannot apply", "[sim][simulator]") {
-  const BallbotModel model;
-  BallbotSimulator sim(model, noiseFree(), State::Zero());
+  const BallbotRobot robot;
+  BallbotSimulator sim(robot, noiseFree(), State::Zero());
   CHECK_THROWS_AS(sim.push(bodyRate(NAN, 0)), std::invalid_argument);
   CHECK_THROWS_AS(sim.push(force(1, 0, 0)), std::invalid_argument);
   CHECK_THROWS_AS(sim.push(force(1, INFINITY, 1)), std::invalid_argument);
@@ -339,7 +361,7 @@ TEST_CASE("push refuses what it cannot apply", "[sim][simulator]") {
 TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
   const SimConfig c = amc::sim::load_sim_config(std::string(AMC_SOURCE_DIR) + "/config/sim.toml");
   CHECK(c.step_s == 0.001);
-  CHECK(c.input_noise_sigma == Vector3d(0.1, 0.1, 0.1));
+  CHECK(c.input_noise_sigma == std::vector<double>{0.1, 0.1, 0.1});
   CHECK(c.seed == 1);
   CHECK(c.true_state_rate_hz == 50.0);
   CHECK(c.fall_tilt_rad == 0.8);
@@ -353,10 +375,162 @@ TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
         "sim.toml:2:10: sim.step_s: must be in (0, 0.01], got 0");
   CHECK(error_in("step_s = 0.001\ninput_noise_sigma = [0, -1, 0]\n" + rest) ==
         "sim.toml:3:25: sim.input_noise_sigma[1]: must be >= 0, got -1");
-  CHECK(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0]\n" + rest) ==
-        "sim.toml:3:21: sim.input_noise_sigma: must have 3 elements, got 2");
+  // The file does not know the robot: one sigma per input is the simulator's check (below); none is refused here.
+  CHECK(error_in("step_s = 0.001\ninput_noise_sigma = []\n" + rest) ==
+        "sim.toml:3:21: sim.input_noise_sigma: must have 1 to 32 elements, got 0");
+  const SimConfig two = amc::config::load_string("[sim]\nstep_s = 0.001\ninput_noise_sigma = [0, 0]\n" + rest,
+                                                 "sim.toml", amc::sim::read_sim_config);
+  CHECK(two.input_noise_sigma.size() == 2);
+  // fall_tilt_rad is optional: without it the robot's own (< 0 here).
+  const SimConfig no_fall = amc::config::load_string(
+      "[sim]\nstep_s = 0.001\ninput_noise_sigma = [0.1]\nseed = 1\ntrue_state_rate_hz = 50\n", "sim.toml",
+      amc::sim::read_sim_config);
+  CHECK(no_fall.fall_tilt_rad < 0);
+  CHECK(amc::sim::Simulator<amc::robots::CartPoleRobot>(amc::robots::CartPoleRobot{}, no_fall,
+                                                        amc::robots::CartPoleRobot::State::Zero())
+            .fall_tilt_rad() == 0.6);
   CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = -1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 0.8\n"), Catch::Matchers::StartsWith("sim.toml:4:8: sim.seed: "));
   CHECK_THAT(error_in("step_s = 0.01\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 101\nfall_tilt_rad = 0.8\n"), Catch::Matchers::StartsWith("sim.toml:5:22: sim.true_state_rate_hz: must be at most 1 / step_s = 100 Hz"));
   CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 2\n"), Catch::Matchers::StartsWith("sim.toml:6:17: sim.fall_tilt_rad: must be in (0, "));
   CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\n" + rest + "noise = 1\n"), Catch::Matchers::StartsWith("sim.toml:7:9: sim.noise: unknown key"));
+}
+
+TEST_CASE("input_noise_sigma of another length than the robot's inputs is refused when the simulator is made",
+          "[sim][simulator]") {
+  SimConfig c = noiseFree();
+  c.input_noise_sigma = {0.1, 0.1};
+  CHECK_THROWS_WITH(BallbotSimulator(BallbotRobot{}, c, State::Zero()),
+                    "Simulator: input_noise_sigma needs one value per input (3)");
+  c.input_noise_sigma = {0.1, 0.1, 0.1};
+  using CartPoleSim = amc::sim::Simulator<amc::robots::CartPoleRobot>;
+  const amc::robots::CartPoleRobot cartpole;
+  CHECK_THROWS_WITH(CartPoleSim(cartpole, c, CartPoleSim::State::Zero()),
+                    "Simulator: input_noise_sigma needs one value per input (1)");
+  c.input_noise_sigma = {0.1};
+  CHECK_NOTHROW(CartPoleSim(cartpole, c, CartPoleSim::State::Zero()));
+  c.input_noise_sigma.clear();  // none: a noise-free plant
+  CHECK_NOTHROW(BallbotSimulator(BallbotRobot{}, c, State::Zero()));
+  c.input_noise_sigma = {0.1, -0.1, 0.1};
+  CHECK_THROWS_AS(BallbotSimulator(BallbotRobot{}, c, State::Zero()), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------
+// The cart-pole.
+
+namespace {
+
+using amc::robots::CartPoleRobot;
+using CartPoleSim = amc::sim::Simulator<CartPoleRobot>;
+using CP = amc::model::CartPoleModel;
+using CI = CP::Index;
+
+SimConfig cartPoleNoiseFree() {
+  SimConfig c;
+  c.step_s = 0.001;
+  c.input_noise_sigma = {0.0};
+  c.seed = 3;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("cart-pole: without input and noise the energy is conserved; a force push changes it", "[sim][cartpole]") {
+  const CartPoleRobot robot;
+  const CP& model = robot.model();
+  // m_p g l: the scale of the pole's potential energy (0.49 J).
+  const double scale = robot.parameters().pole_mass * robot.parameters().gravity * robot.parameters().pole_length;
+  // The largest energy drift over 10 s (several swings; the second start spins over the top).
+  auto drift_over_10s = [&](const CP::State& x0, double step_s) {
+    SimConfig c = cartPoleNoiseFree();
+    c.step_s = step_s;
+    CartPoleSim sim(robot, c, x0);
+    const double e0 = model.energy(x0);
+    double drift = 0.0;
+    for (int k = 0; k * step_s < 10.0; ++k) {
+      sim.step();
+      drift = std::max(drift, std::abs(model.energy(sim.state()) - e0));
+    }
+    return drift;
+  };
+  for (const CP::State& x0 : {CP::State(0.0, 0.3, 1.0, 0.5), CP::State(-1.0, -0.5, 3.0, 4.0), CP::State(0.2, 1.0, 0.1, 0.0)}) {
+    const double drift = drift_over_10s(x0, 0.001);
+    const double coarse = drift_over_10s(x0, 0.01);
+    INFO("from " << x0.transpose() << ": energy " << model.energy(x0) << " J, largest drift " << drift
+                 << " J at 1 ms, " << coarse << " J at 10 ms");
+    // Frictionless and unforced, only RK4's truncation changes E, as h^4: at 1 ms it stays
+    // below 1e-10 of m_p g l here; 1e-8 leaves two decades for the platform's rounding.
+    REQUIRE(drift <= 1e-8 * scale);
+    // The bound resolves the integrator: 10 ms steps (1e4 times RK4's error) break it on the
+    // swinging starts.
+    if (x0[CI::angle_rate] != 0.0) CHECK(coarse > 1e-8 * scale);
+  }
+  // The same start under a 2 N push on the cart for 0.1 s: work F dx is done, the check sees it.
+  CartPoleSim pushed(robot, cartPoleNoiseFree(), CP::State(0.0, 0.3, 1.0, 0.5));
+  pushed.push(PushEvent{0.0, PushEvent::Kind::force, 2.0, 0.0, 0.1});
+  for (int k = 0; k < 200; ++k) pushed.step();
+  CHECK(std::abs(model.energy(pushed.state()) - model.energy(CP::State(0.0, 0.3, 1.0, 0.5))) > 1e-3 * scale);
+}
+
+TEST_CASE("cart-pole: a velocity push adds x to the cart's velocity and y to the pole's rate, nothing else",
+          "[sim][cartpole]") {
+  const CartPoleRobot robot;
+  const CP::State x0(0.4, -0.2, 2.5, 0.7);
+  CartPoleSim sim(robot, cartPoleNoiseFree(), x0);
+  sim.push(bodyRate(0.3, -1.5));
+  const CP::State& x = sim.state();
+  CHECK(x[CI::position] == x0[CI::position]);
+  CHECK(x[CI::angle] == x0[CI::angle]);
+  CHECK(x[CI::velocity] == Approx(-0.2 + 0.3).epsilon(1e-15));
+  CHECK(x[CI::angle_rate] == Approx(0.7 - 1.5).epsilon(1e-15));
+  CHECK(sim.time_s() == 0.0);  // instantaneous
+}
+
+TEST_CASE("cart-pole: a place push sets it down upright and at rest at x", "[sim][cartpole]") {
+  const CartPoleRobot robot;
+  CartPoleSim sim(robot, cartPoleNoiseFree(), CP::State(0.4, -0.2, 0.3, 0.7));
+  PushEvent p;
+  p.kind = PushEvent::Kind::place;
+  p.x = -1.25;
+  sim.push(p);
+  CHECK(sim.state() == CP::State(-1.25, 0.0, std::numbers::pi, 0.0));
+  CHECK(sim.tilt_rad() == 0.0);
+  CHECK(sim.time_s() == 0.0);
+  // Upright at rest and unforced it stays (it is an equilibrium; only rounding of sin(pi) could move it).
+  for (int k = 0; k < 200; ++k) sim.step();
+  CHECK(std::abs(sim.state()[CI::position] + 1.25) <= 1e-12);
+  CHECK(sim.tilt_rad() <= 1e-12);
+}
+
+TEST_CASE("cart-pole: a hanging pole has not fallen; once it was up, beyond 0.6 rad it has", "[sim][cartpole]") {
+  const CartPoleRobot robot;
+  CartPoleSim sim(robot, cartPoleNoiseFree(), CP::State::Zero());  // hanging down at rest
+  CHECK(sim.fall_tilt_rad() == 0.6);  // the robot's: the config gave none
+  CHECK(sim.tilt_rad() == Approx(std::numbers::pi));
+  // Swinging below (an uncontrolled push of the pole) is not a fall.
+  sim.push(bodyRate(0.0, 3.0));
+  for (int k = 0; k < 3000; ++k) {
+    sim.step();
+    REQUIRE(!sim.fallen());
+  }
+  CHECK(!sim.been_up());
+  // Up (set upright), then tipped: it falls at the first step beyond 0.6 rad.
+  PushEvent up;
+  up.kind = PushEvent::Kind::place;
+  sim.push(up);
+  sim.step();
+  CHECK(sim.been_up());
+  CHECK(!sim.fallen());
+  sim.push(bodyRate(0.0, 0.5));
+  int k = 0;
+  while (!sim.fallen() && k < 5000) {
+    REQUIRE(sim.tilt_rad() <= 0.6);
+    sim.step();
+    ++k;
+  }
+  REQUIRE(sim.fallen());
+  CHECK(sim.tilt_rad() > 0.6);
+  CHECK(sim.tilt_rad() < 0.62);  // a 1 ms step of a pole falling at a few rad/s
+  // Hanging again afterwards: still fallen.
+  for (int i = 0; i < 2000; ++i) sim.step();
+  CHECK(sim.fallen());
 }
