@@ -1,7 +1,9 @@
-// The simulated-clock runner: repeatable to the byte with a fixed delay; a
+// The simulated-clock runner on the nodes (ballbot, the shipped files loaded
+// as amc-experiment loads them): repeatable to the byte with a fixed delay; a
 // schedule reaches the RT loop only once its computation time has passed;
-// the MPC solves at the RT loop's rate from the states it has; the shipped
-// experiment files load; bad ones are refused at their position.
+// the MPC solves at the RT loop's rate from the states it has; the CSV
+// files have the robot's columns; the shipped experiment files load; bad
+// ones are refused at their position.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -10,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,22 +21,27 @@
 #include "amc/experiment/csv_recorder.hpp"
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/experiment/runner.hpp"
+#include "amc/dds/convert.hpp"
 #include "config_error.hpp"
 
 namespace fs = std::filesystem;
 using namespace amc::experiment;
+using amc::robots::TaskPoint;
 
 namespace {
 
-RunSetup shipped_setup(const std::string& task = "config/tasks/station_keeping.toml") {
-  RunSetup s;
-  s.sim = amc::sim::load_sim_config("config/sim.toml");
-  s.rt_loop = amc::rt_loop::load_rt_loop_config("config/rt_loop.toml");
-  s.mpc = amc::optcon::load_mpc_config("config/mpc.toml", Model::nx, Model::nu);
-  s.supervisor = amc::supervisor::load_supervisor_config("config/supervisor.toml");
-  s.robot = amc::model::load_ballbot_parameters("config/robots/rezero.toml");
-  s.task = amc::supervisor::load_task(task, {s.mpc.step_length, s.mpc.max_horizon, Model::nx, Model::nu});
-  return s;
+const char* const kRezero = "config/robots/rezero.toml";
+
+// A shipped experiment file and its setup, as amc-experiment loads them.
+RunSetup shipped_setup(const std::string& experiment = "config/scenarios/experiment1.toml",
+                       const std::string& task = "config/tasks/station_keeping.toml") {
+  return load_run_setup(load_experiment_file(experiment, "config", kRezero), task);
+}
+
+TaskPoint point(double x, double y) {
+  TaskPoint p(2);
+  p << x, y;
+  return p;
 }
 
 // Hold (0, 0), set down 0.4 m away at 0.3 s, return.
@@ -40,6 +49,7 @@ amc::sim::Scenario short_return(double duration_s) {
   amc::sim::Scenario sc;
   sc.name = "short_return";
   sc.duration_s = duration_s;
+  sc.goal_m = point(0, 0);
   amc::sim::PushEvent p;
   p.time_s = 0.3;
   p.kind = amc::sim::PushEvent::Kind::place;
@@ -51,10 +61,11 @@ amc::sim::Scenario short_return(double duration_s) {
 
 // From rest at (0, 0) to a goal (x, 0), the far-setpoint task.
 RunSetup far_setup(double goal_x_m, double duration_s) {
-  RunSetup setup = shipped_setup("config/tasks/far_setpoint.toml");
+  RunSetup setup = shipped_setup("config/scenarios/far_setpoint.toml", "config/tasks/far_setpoint.toml");
   setup.scenario.name = "far";
   setup.scenario.duration_s = duration_s;
-  setup.scenario.goal_m = {goal_x_m, 0.0};
+  setup.scenario.goal_m = point(goal_x_m, 0.0);
+  setup.scenario.pushes.clear();
   return setup;
 }
 
@@ -69,6 +80,13 @@ std::string read_all(const fs::path& p) {
   return s.str();
 }
 
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
 struct TempDir {
   fs::path path;
   explicit TempDir(const char* what) : path(fs::temp_directory_path() / (unique_prefix(what).substr(1))) {
@@ -77,22 +95,35 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
-// Keeps what the timing checks need.
+// Keeps what the timing checks need, from the messages the nodes exchanged.
 struct Timeline : RunObserver {
   struct Tick {
     std::uint64_t t_ns;
     std::uint64_t schedule_id;
-    amc::control::Mode mode;
+    std::optional<amc::ControlMode> mode;
+    double schedule_age_s;
     double tilt;
   };
+  struct Solve {
+    SolveRecord record;
+    bool success;
+    std::uint64_t measured_ns;
+    double delta_s;
+  };
+  std::shared_ptr<const amc::robots::RobotDescription> robot;
   std::vector<Tick> ticks;
-  std::map<std::uint64_t, SolveRecord> solves;  // by seq
+  std::map<std::uint64_t, Solve> solves;  // by seq
   int pushes = 0;
-  void on_tick(std::uint64_t t, const Model::State& x, const TickRecord& r) override {
-    ticks.push_back({t, r.schedule_id, r.mode, Model::tilt(x)});
+  void on_start(std::uint64_t, const std::shared_ptr<const amc::robots::RobotDescription>& r) override { robot = r; }
+  void on_tick(const amc::msg::State& x, const amc::msg::AppliedInput& u) override {
+    REQUIRE(x.stamp_ns() == u.stamp_ns());
+    ticks.push_back({u.stamp_ns(), u.schedule_seq(), amc::dds::from_message(u.mode()), u.schedule_age_s(),
+                     robot->tilt(x.x())});
   }
   void on_push(std::uint64_t, const amc::sim::PushEvent&) override { ++pushes; }
-  void on_solve(const SolveRecord& s, const amc::mpc::MpcSolver&) override { solves[s.seq] = s; }
+  void on_solve(const SolveRecord& r, const amc::msg::MpcStatus& s, std::span<const double>) override {
+    solves[s.solve_seq()] = {r, s.success(), s.measured_stamp_ns(), s.predicted_delay_s()};
+  }
 };
 
 }  // namespace
@@ -104,7 +135,7 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
   TempDir a("det_a"), b("det_b");
   for (const fs::path* dir : {&a.path, &b.path}) {
     options.segment_prefix = unique_prefix(dir == &a.path ? "a" : "b");
-    CsvRecorder recorder(*dir, Model(setup.robot), 5);
+    CsvRecorder recorder(*dir, 5);
     const RunResult r = ExperimentRunner(setup, options).run(recorder);
     recorder.close();
     REQUIRE_FALSE(r.fell);
@@ -123,6 +154,17 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
   // Not trivially equal: the run moved, solved and recorded.
   const std::string status = read_all(a.path / "mpc_status.csv");
   CHECK(std::count(status.begin(), status.end(), '\n') > 250);
+  // The ballbot's columns (monitor::RunCsv's schema) and the experiment's own files.
+  CHECK(first_line(a.path / "state.csv").rfind("stamp_ns,x_m,y_m,tilt_rad,theta_x,theta_x_rate,", 0) == 0);
+  CHECK(first_line(a.path / "applied_input.csv") ==
+        "stamp_ns,mode,schedule_seq,saturated,tau_1,tau_2,tau_3,fallback,schedule_age_s");
+  CHECK(first_line(a.path / "mpc_settings.csv") ==
+        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s");
+  CHECK(first_line(a.path / "predicted_paths.csv") == "stamp_ns,solve_seq,k,x_m,y_m,tilt_rad");
+  CHECK(first_line(a.path / "pushes.csv") == "stamp_ns,kind,x,y,duration_s");
+  CHECK(first_line(a.path / "gains.csv").rfind("start_ns,solve_seq,tau_1_ff,tau_1_theta_x,", 0) == 0);
+  // The place push at 0.3 s (kind 2), stamped from the scenario's start.
+  CHECK(read_all(a.path / "pushes.csv") == "stamp_ns,kind,x,y,duration_s\n300000000,2,0.3,-0.25,0\n");
 }
 
 TEST_CASE("experiment runner: a schedule reaches the RT loop only after its computation time", "[experiment]") {
@@ -136,33 +178,37 @@ TEST_CASE("experiment runner: a schedule reaches the RT loop only after its comp
   const RunResult r = ExperimentRunner(setup, options).run(timeline);
   REQUIRE(timeline.pushes == 1);
   REQUIRE(timeline.solves.size() > 100);
-  for (const auto& [seq, s] : timeline.solves) {
+  for (const auto& [seq, solve] : timeline.solves) {
+    const SolveRecord& s = solve.record;
     INFO("solve " << seq);
-    REQUIRE(s.success);
+    REQUIRE(solve.success);
     // It began once the state was there, ends a fixed delay later, and was
     // predicted over mpc.toml's fixed delay plus the last computation time.
-    CHECK(s.began_ns >= s.measured_ns + 1'000'000);
+    CHECK(s.began_ns >= solve.measured_ns + 1'000'000);
     CHECK(s.published_ns - s.began_ns == 7'000'000);
     CHECK(s.compute_s == Approx(0.007).margin(1e-12));
-    if (seq > 1) CHECK(s.delta_s == Approx(setup.mpc.prediction.fixed_delay_s + 0.007).margin(1e-12));
-    CHECK(s.start_ns == s.measured_ns + static_cast<std::uint64_t>(std::llround(s.delta_s * 1e9)));
+    if (seq > 1) CHECK(solve.delta_s == Approx(setup.mpc.prediction.fixed_delay_s + 0.007).margin(1e-12));
   }
   // One solve at a time: each begins no earlier than the one before was published.
   std::uint64_t prev_published = 0;
-  for (const auto& [seq, s] : timeline.solves) {
-    CHECK(s.began_ns >= prev_published);
-    prev_published = s.published_ns;
+  for (const auto& [seq, solve] : timeline.solves) {
+    CHECK(solve.record.began_ns >= prev_published);
+    prev_published = solve.record.published_ns;
   }
-  // Every tick applies a schedule that was published by then, and the newest one.
+  // Every tick applies a schedule that was published by then, and the newest one;
+  // the schedule starts at its measured state's time plus the predicted delay
+  // (the tick's schedule age counts from there; double rounding only).
   int mpc_ticks = 0;
   for (const Timeline::Tick& t : timeline.ticks) {
-    if (t.mode != amc::control::Mode::mpc) continue;
+    if (t.mode != amc::ControlMode::mpc) continue;
     ++mpc_ticks;
-    const SolveRecord& s = timeline.solves.at(t.schedule_id);
+    const Timeline::Solve& solve = timeline.solves.at(t.schedule_id);
     INFO("tick at " << t.t_ns << " ns on schedule " << t.schedule_id);
-    CHECK(s.published_ns <= t.t_ns);
+    CHECK(solve.record.published_ns <= t.t_ns);
     const auto next = timeline.solves.find(t.schedule_id + 1);
-    if (next != timeline.solves.end()) CHECK(next->second.published_ns > t.t_ns);
+    if (next != timeline.solves.end()) CHECK(next->second.record.published_ns > t.t_ns);
+    const double start_s = static_cast<double>(solve.measured_ns) * 1e-9 + solve.delta_s;
+    CHECK(static_cast<double>(t.t_ns) * 1e-9 - t.schedule_age_s == Approx(start_s).margin(1e-6));
   }
   CHECK(mpc_ticks > 200);
   CHECK_FALSE(r.fell);
@@ -190,6 +236,7 @@ TEST_CASE("experiment runner: the MPC returns the robot, plain LQR leans with th
   CHECK(plain.summary.max_tilt_rad == Approx(0.172).margin(0.01));
   CHECK(clipped.summary.max_tilt_rad == Approx(0.082).margin(0.01));
   CHECK(plain.summary.mpc_solves == 0);
+  CHECK(mpc.final_goal == point(1.0, 0.0));  // the fixed-goal task holds the scenario's goal
   CHECK(clipped.summary.final_goal_distance_m > mpc.summary.final_goal_distance_m);  // slower: not there yet
 }
 
@@ -205,11 +252,13 @@ TEST_CASE("experiment runner: a fall ends the run", "[experiment]") {
   CHECK(r.simulated_s < 10.0);
   CHECK(r.settle_s == -1.0);
   REQUIRE_FALSE(timeline.ticks.empty());
-  CHECK(timeline.ticks.back().tilt <= setup.sim.fall_tilt_rad);  // the last tick before the fall
+  // sim.toml's limit (else the robot's) on the last tick before the fall.
+  const double limit = setup.sim.fall_tilt_rad >= 0 ? setup.sim.fall_tilt_rad : setup.robot->fall_tilt_rad();
+  CHECK(timeline.ticks.back().tilt <= limit);
 }
 
 TEST_CASE("experiment files: the shipped ones load, bad ones are refused at their position", "[experiment]") {
-  const ExperimentFile e1 = load_experiment_file("config/scenarios/experiment1.toml");
+  const ExperimentFile e1 = load_experiment_file("config/scenarios/experiment1.toml", "config", kRezero);
   CHECK(e1.scenario.duration_s == 60.0);
   CHECK(e1.controller == Controller::mpc);
   CHECK(fs::equivalent(e1.task_file, "config/tasks/station_keeping.toml"));
@@ -223,23 +272,32 @@ TEST_CASE("experiment files: the shipped ones load, bad ones are refused at thei
   CHECK(distances[1] == Approx(1.0));
   CHECK(distances[2] == Approx(2.0));
   CHECK(distances[3] == Approx(3.0).margin(1e-4));
-  const ExperimentFile far = load_experiment_file("config/scenarios/far_setpoint.toml");
+  const ExperimentFile far = load_experiment_file("config/scenarios/far_setpoint.toml", "config", kRezero);
   CHECK(far.sweep.controllers ==
         std::vector<Controller>{Controller::plain_lqr, Controller::lqr, Controller::mpc});
   CHECK(far.sweep.distances_m.size() >= 4);
-  const ExperimentFile e2 = load_experiment_file("config/scenarios/experiment2.toml");
+  const ExperimentFile e2 = load_experiment_file("config/scenarios/experiment2.toml", "config", kRezero);
   CHECK(e2.sweep.empty());
+  // The files it names: the caller's robot and config folder unless the file names its own.
+  CHECK(e1.robot_file == kRezero);
+  CHECK(e1.mpc_file == fs::path("config") / "mpc.toml");
+  CHECK(e1.sim_file == fs::path("config") / "sim.toml");
+  const RunSetup setup = load_run_setup(e1, "");
+  CHECK(setup.robot->kind() == "ballbot");
+  CHECK(setup.task.name == "station_keeping");
+  CHECK(setup.scenario.goal_m == point(0, 0));
+  CHECK(setup.sim.input_noise_sigma == std::vector<double>{0.1, 0.1, 0.1});  // config/sim.toml's, one per motor
 
   TempDir dir("files");
   fs::create_directories(dir.path);
   const fs::path bad = dir.path / "bad.toml";
   std::ofstream(bad) << "name = \"x\"\ndescription = \"\"\nduration_s = 5\ngoal_m = [0, 0]\n"
                         "[experiment]\ntask = \"t.toml\"\ncontroller = \"pid\"\n";
-  REQUIRE_THROWS_WITH(load_experiment_file(bad),
+  REQUIRE_THROWS_WITH(load_experiment_file(bad, "config", kRezero),
                       Catch::Contains("bad.toml:7:14: experiment.controller: must be one of"));
   std::ofstream(bad) << "name = \"x\"\ndescription = \"\"\nduration_s = 5\ngoal_m = [0, 0]\n"
                         "[experiment]\ntask = \"t.toml\"\n[sweep]\ndistances_m = [1, -2]\ncontrollers = [\"mpc\"]\n";
-  REQUIRE_THROWS_WITH(load_experiment_file(bad), Catch::Contains("bad.toml:8:19: sweep.distances_m[1]"));
+  REQUIRE_THROWS_WITH(load_experiment_file(bad, "config", kRezero), Catch::Contains("bad.toml:8:19: sweep.distances_m[1]"));
   std::ofstream(bad) << "name = \"x\"\ndescription = \"\"\nduration_s = 5\ngoal_m = [0, 0]\n";
-  REQUIRE_THROWS_WITH(load_experiment_file(bad), Catch::Contains("experiment"));
+  REQUIRE_THROWS_WITH(load_experiment_file(bad, "config", kRezero), Catch::Contains("experiment"));
 }
