@@ -122,14 +122,18 @@ int main(int argc, char** argv) {
       .option("--controller", "C", "mpc, lqr (the RT loop's clipped LQR) or plain_lqr; default: the file's", "")
       .option("--delay", "MODEL", "the MPC's computation time: fixed (deterministic) or measured (wall time)", "fixed")
       .option("--fixed-delay-ms", "MS", "computation time under --delay fixed", "3")
+      .numeric()
       .option("--state-latency-ms", "MS", "RT tick to the MPC and supervisor having the state", "1")
+      .numeric()
       .option("--task", "FILE", "task file instead of the experiment's", "")
       .option("--config-dir", "DIR", "sim.toml, rt_loop.toml, mpc.toml, supervisor.toml unless the file names its own",
               "config")
       .option("--robot", "FILE", "robot file unless the experiment file names one", "config/robots/rezero.toml")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
+      .numeric(1)
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
               "2")
+      .numeric(1, 64)
       .epilog("A [sweep] in the file runs every (controller, distance) pair into DIR/<controller>_<d>m/ and writes\n"
               "DIR/comparison.csv; --controller then picks one controller of the sweep.\n"
               "exit status: 0 when every run finished (a fallen robot is a result, not an error), 1 when a run\n"
@@ -152,11 +156,10 @@ int main(int argc, char** argv) {
     options.fixed_delay_s = cl.number("--fixed-delay-ms") * 1e-3;
     options.state_latency_s = cl.number("--state-latency-ms") * 1e-3;
     const double every = cl.number("--paths-every");
-    if (every < 1 || every != std::floor(every)) throw std::invalid_argument("--paths-every: a whole number >= 1");
+    if (every != std::floor(every)) throw std::invalid_argument("--paths-every: a whole number");
     path_every = static_cast<int>(every);
     const double threads = cl.number("--threads");
-    if (threads < 1 || threads > 64 || threads != std::floor(threads))
-      throw std::invalid_argument("--threads: a whole number in [1, 64]");
+    if (threads != std::floor(threads)) throw std::invalid_argument("--threads: a whole number");
     setup.mpc.ilqg.threads = static_cast<int>(threads);
     experiment::ExperimentRunner check(setup, options);  // the options' ranges
   } catch (const std::exception& e) {

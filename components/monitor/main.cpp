@@ -76,12 +76,6 @@ std::optional<config::SystemConfig> load_system(const process::CommandLine& cl) 
   }
 }
 
-double non_negative(const process::CommandLine& cl, std::string_view name) {
-  const double v = cl.number(name);
-  if (!(v >= 0)) throw std::invalid_argument(std::string(name) + " must be >= 0");
-  return v;
-}
-
 const monitor::TopicEntry* topic_or_complain(std::string_view name, const config::SystemConfig& system) {
   const monitor::TopicEntry* t = monitor::find_topic(name, system.dds.topic_prefix);
   if (t == nullptr) {
@@ -105,17 +99,11 @@ int run_list(int argc, const char* const* argv) {
                           "(name, GUID prefix) and every topic (writers, readers, type), AMC's and any other vendor's.\n"
                           "The monitor's own participant is left out.");
   add_system_option(cl);
-  cl.option("--wait", "S", "how long to listen before printing", "2").flag("--json", "print one JSON object");
+  cl.option("--wait", "S", "how long to listen before printing", "2").numeric(0).flag("--json", "print one JSON object");
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
-  double wait_s = 0;
-  try {
-    wait_s = non_negative(cl, "--wait");
-  } catch (const std::exception& e) {
-    log::error(e.what());
-    return process::exit_usage;
-  }
+  const double wait_s = cl.number("--wait");
   monitor::DiscoveryListener listener;
   amc::dds::Participant participant(process::dds_settings(*system), "amc-monitor", &listener);
   listener.exclude(monitor::to_string(participant.native()->guid().guidPrefix));
@@ -135,21 +123,20 @@ int run_hz(int argc, const char* const* argv) {
   cl.positional("TOPIC", "the topic below the prefix (state) or in full (amc/state)");
   add_system_option(cl);
   cl.option("--window", "N", "periods the statistics are over", "10000")
-      .option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0");
+      .numeric(1)
+      .option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0")
+      .numeric(0);
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
   std::optional<monitor::RateStatistics> stats;
-  double duration_s = 0;
   try {
-    const double window = cl.number("--window");
-    if (!(window >= 1)) throw std::invalid_argument("--window must be >= 1");
-    stats.emplace(static_cast<std::size_t>(window));
-    duration_s = non_negative(cl, "--duration");
+    stats.emplace(static_cast<std::size_t>(cl.number("--window")));
   } catch (const std::exception& e) {
     log::error(e.what());
     return process::exit_usage;
   }
+  const double duration_s = cl.number("--duration");
   const monitor::TopicEntry* topic = topic_or_complain(cl.get("TOPIC"), *system);
   if (topic == nullptr) return process::exit_usage;
 
@@ -187,17 +174,12 @@ int run_echo(int argc, const char* const* argv) {
   cl.positional("TOPIC", "the topic below the prefix (state) or in full (amc/state)");
   add_system_option(cl);
   cl.flag("--json", "one JSON object per line")
-      .option("--count", "N", "stop after N samples; 0: at SIGINT/SIGTERM", "0");
+      .option("--count", "N", "stop after N samples; 0: at SIGINT/SIGTERM", "0")
+      .numeric(0);
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
-  std::uint64_t count = 0;
-  try {
-    count = static_cast<std::uint64_t>(non_negative(cl, "--count"));
-  } catch (const std::exception& e) {
-    log::error(e.what());
-    return process::exit_usage;
-  }
+  const auto count = static_cast<std::uint64_t>(cl.number("--count"));
   const monitor::TopicEntry* topic = topic_or_complain(cl.get("TOPIC"), *system);
   if (topic == nullptr) return process::exit_usage;
   const bool one_line = cl.given("--json");
@@ -229,17 +211,11 @@ int run_status(int argc, const char* const* argv) {
                           "(changes from MPC to LQR), the MPC's rate, median solve time and horizon, the RT loop's\n"
                           "period error and overruns. On a terminal it redraws in place; otherwise one block per refresh.");
   add_system_option(cl);
-  cl.option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0");
+  cl.option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0").numeric(0);
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
-  double duration_s = 0;
-  try {
-    duration_s = non_negative(cl, "--duration");
-  } catch (const std::exception& e) {
-    log::error(e.what());
-    return process::exit_usage;
-  }
+  const double duration_s = cl.number("--duration");
   amc::dds::Participant participant(process::dds_settings(*system), "amc-monitor");
   std::mutex mutex;
   monitor::Dashboard board;
@@ -320,17 +296,12 @@ int run_record(int argc, const char* const* argv) {
   cl.positional("FILE", "the recording to write (created or truncated)");
   add_system_option(cl);
   cl.option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0")
+      .numeric(0)
       .option("--topics", "A,B", "only these topics (names below the prefix); default: every AMC topic", "");
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
-  double duration_s = 0;
-  try {
-    duration_s = non_negative(cl, "--duration");
-  } catch (const std::exception& e) {
-    log::error(e.what());
-    return process::exit_usage;
-  }
+  const double duration_s = cl.number("--duration");
   const auto topics = topics_from(cl.get("--topics"), *system);
   if (topics.empty()) return process::exit_usage;
   std::unique_ptr<monitor::RecordWriter> file;
@@ -397,18 +368,16 @@ int run_play(int argc, const char* const* argv) {
   cl.positional("FILE", "a recording of amc-monitor record");
   add_system_option(cl);
   cl.option("--rate", "X", "speed factor (> 0)", "1")
+      .numeric()
       .flag("--loop", "start again at the end, until SIGINT/SIGTERM")
-      .option("--wait", "S", "time for readers to match before the first sample", "1");
+      .option("--wait", "S", "time for readers to match before the first sample", "1")
+      .numeric(0);
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
-  double rate = 1, wait_s = 1;
-  try {
-    rate = cl.number("--rate");
-    if (!(rate > 0)) throw std::invalid_argument("--rate must be > 0");
-    wait_s = non_negative(cl, "--wait");
-  } catch (const std::exception& e) {
-    log::error(e.what());
+  const double rate = cl.number("--rate"), wait_s = cl.number("--wait");
+  if (!(rate > 0)) {
+    log::error("--rate must be > 0");
     return process::exit_usage;
   }
   // A first pass: the file is whole and every topic known, before anything is written.

@@ -1,4 +1,4 @@
-# What the process shells share: command line with --help, DDS settings and
+# What the process shells share: command line with --help (CLI11), DDS settings and
 # the ComponentStatus heartbeat, the systemd notify protocol (libsystemd's
 # sd_notify); and, without DDS, absolute-deadline sleeps and RT scheduling
 # (amc_realtime: the RT loop's library needs them, not DDS).
@@ -8,4 +8,4 @@ add_library(amc_realtime src/realtime.cpp)
 target_include_directories(amc_realtime PUBLIC include)
 add_library(amc_process src/command_line.cpp src/node.cpp src/service_notifier.cpp)
 target_include_directories(amc_process PUBLIC include)
-target_link_libraries(amc_process PUBLIC amc_realtime amc_dds amc_config amc_common PRIVATE PkgConfig::LIBSYSTEMD)
+target_link_libraries(amc_process PUBLIC amc_realtime amc_dds amc_config amc_common PRIVATE PkgConfig::LIBSYSTEMD CLI11::CLI11)

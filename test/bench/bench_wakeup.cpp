@@ -9,7 +9,6 @@
 // runs on it.
 #include <cstdint>
 #include <cstdio>
-#include <stdexcept>
 #include <vector>
 
 #include "amc/process/command_line.hpp"
@@ -22,22 +21,13 @@ int main(int argc, char** argv) {
                           "Wake-up latency of a periodic thread on absolute deadlines, as amc-rt-loop ticks\n"
                           "(SCHED_FIFO and mlockall where permitted); prints a table.");
   cl.option("--rate", "HZ", "ticks per second", "200")
+      .numeric(1, 10000)
       .option("--seconds", "S", "how long to measure", "30")
-      .option("--priority", "P", "SCHED_FIFO priority; 0 keeps normal scheduling", "80");
+      .numeric(0.001, 3600)
+      .option("--priority", "P", "SCHED_FIFO priority; 0 keeps normal scheduling", "80")
+      .numeric(0, 99);
   cl.parse(argc, argv);
-  double rate = 0, seconds = 0, priority = 0;
-  try {
-    rate = cl.number("--rate");
-    seconds = cl.number("--seconds");
-    priority = cl.number("--priority");
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "amc-bench-wakeup: %s\n", e.what());
-    return process::exit_usage;
-  }
-  if (!(rate >= 1 && rate <= 10000) || !(seconds > 0 && seconds <= 3600) || !(priority >= 0 && priority <= 99)) {
-    std::fprintf(stderr, "amc-bench-wakeup: --rate in [1, 10000], --seconds in (0, 3600], --priority in [0, 99]\n");
-    return process::exit_usage;
-  }
+  const double rate = cl.number("--rate"), seconds = cl.number("--seconds"), priority = cl.number("--priority");
 
   process::RealtimeRequest request;
   request.fifo_priority = static_cast<int>(priority);

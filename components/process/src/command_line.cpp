@@ -1,22 +1,62 @@
 #include "amc/process/command_line.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <utility>
 
 namespace amc::process {
 
+namespace {
+
+// All of `text` is one finite number (strtod's syntax).
+std::optional<double> finite_number(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::string joined(const std::vector<std::string>& values) {
+  std::string s;
+  for (const std::string& v : values) s += (s.empty() ? "" : " ") + v;
+  return s;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
 CommandLine::CommandLine(std::string program, std::string summary)
-    : program_(std::move(program)), summary_(std::move(summary)) {}
+    : app_(std::make_unique<CLI::App>(std::move(summary), std::move(program))) {}
+
+CommandLine::CommandLine(CommandLine&&) noexcept = default;
+CommandLine& CommandLine::operator=(CommandLine&&) noexcept = default;
+CommandLine::~CommandLine() = default;
+
+CommandLine& CommandLine::add(std::string name, CLI::Option* option, bool single, std::vector<std::string> defaults) {
+  entries_.push_back(Entry{std::move(name), option, single, false, defaults, defaults});
+  return *this;
+}
 
 CommandLine& CommandLine::option(std::string name, std::string metavar, std::string help,
                                  std::optional<std::string> default_value) {
-  Entry e{std::move(name), std::move(metavar), std::move(help), 1, !default_value.has_value(), false, false, {}, false};
-  if (default_value) e.values.push_back(*default_value);
-  entries_.push_back(std::move(e));
-  return *this;
+  // The values are read from the Option after parse(), so no target variable;
+  // add_option(name, help) with a non-const string would take help for one.
+  CLI::Option* o = app_->add_option(name, CLI::callback_t{}, help, false)
+                       ->type_name(metavar)
+                       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  if (!default_value) o->required();
+  else if (!default_value->empty()) o->default_str(*default_value);
+  return add(std::move(name), o, true, {default_value.value_or("")});
 }
 
 CommandLine& CommandLine::option_n(std::string name, int count, std::string metavar, std::string help,
@@ -24,37 +64,69 @@ CommandLine& CommandLine::option_n(std::string name, int count, std::string meta
   if (count < 1 || default_values.size() != static_cast<std::size_t>(count)) {
     throw std::logic_error("CommandLine::option_n: " + name + " needs count >= 1 and that many defaults");
   }
-  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), count, false, false, false,
-                           std::move(default_values), false});
-  return *this;
+  // type_size, not expected(count): CLI11 accepts fewer than `expected` values
+  // at the end of argv, never fewer than a type's size. option_text: CLI11
+  // would show "X Y=0 0 x 2"; the metavar already names every value.
+  CLI::Option* o = app_->add_option(name, CLI::callback_t{}, help, false)
+                       ->type_name(metavar)
+                       ->type_size(count)
+                       ->expected(1)
+                       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
+                       ->option_text(metavar + "=" + joined(default_values));
+  return add(std::move(name), o, false, std::move(default_values));
 }
 
 CommandLine& CommandLine::option_repeated(std::string name, std::string metavar, std::string help) {
-  entries_.push_back(Entry{std::move(name), std::move(metavar), std::move(help), 1, false, true, false, {}, false});
-  return *this;
+  CLI::Option* o = app_->add_option(name, CLI::callback_t{}, help, false)
+                       ->type_name(metavar)
+                       ->expected(1)
+                       ->delimiter(',')
+                       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+                       ->option_text(metavar + " ...");
+  return add(std::move(name), o, false, {});
 }
 
 CommandLine& CommandLine::flag(std::string name, std::string help) {
-  entries_.push_back(Entry{std::move(name), "", std::move(help), 0, false, false, false, {}, false});
+  // std::as_const: CLI11 takes a non-const string for the flag's target, not its
+  // help. disable_flag_override: no "--flag=false", a flag is given or not.
+  add(name, app_->add_flag(name, std::as_const(help))->disable_flag_override(), false, {});
+  entries_.back().flag = true;
   return *this;
 }
 
 CommandLine& CommandLine::positional(std::string name, std::string help) {
   if (name.starts_with("-")) throw std::logic_error("CommandLine::positional: " + name + " looks like an option");
-  entries_.push_back(Entry{std::move(name), "", std::move(help), 1, true, false, true, {}, false});
+  return add(name, app_->add_option(name, CLI::callback_t{}, help, false)->required(), true, {""});
+}
+
+CommandLine& CommandLine::numeric(double min, double max) {
+  if (entries_.empty() || entries_.back().flag) {
+    throw std::logic_error("CommandLine::numeric: no option with a value declared before it");
+  }
+  constexpr double unbounded = std::numeric_limits<double>::max();
+  const bool low = min > -unbounded, high = max < unbounded;
+  const std::string range = low && high ? "in [" + number_text(min) + ", " + number_text(max) + "]"
+                            : low       ? ">= " + number_text(min)
+                            : high      ? "<= " + number_text(max)
+                                        : "";
+  CLI::Option* o = entries_.back().option;
+  // The range in the help text, not as CLI11's validator description: that
+  // would make the metavar "HZ:NUMBER in [1, 10000]".
+  if (!range.empty()) o->description(o->get_description() + " (" + range + ")");
+  o->check(CLI::Validator(
+      [min, max, range](std::string& text) -> std::string {
+        const std::optional<double> v = finite_number(text);
+        if (!v) return "'" + text + "' is not a finite number";
+        if (*v < min || *v > max) return "'" + text + "' is not " + range;
+        return "";
+      },
+      ""));
   return *this;
 }
 
 CommandLine& CommandLine::epilog(std::string text) {
-  epilog_ = std::move(text);
+  app_->footer(std::move(text));
   return *this;
-}
-
-CommandLine::Entry* CommandLine::find(std::string_view name) {
-  for (Entry& e : entries_) {
-    if (e.name == name) return &e;
-  }
-  return nullptr;
 }
 
 const CommandLine::Entry& CommandLine::at(std::string_view name) const {
@@ -65,57 +137,17 @@ const CommandLine::Entry& CommandLine::at(std::string_view name) const {
 }
 
 void CommandLine::parse_or_throw(int argc, const char* const* argv) {
-  for (int i = 1; i < argc; ++i) {
-    std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      help_ = true;
-      return;
-    }
-    std::string_view inline_value;
-    bool has_inline = false;
-    if (const auto eq = arg.find('='); arg.starts_with("--") && eq != std::string_view::npos) {
-      inline_value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      has_inline = true;
-    }
-    if (!arg.starts_with("-")) {
-      Entry* p = nullptr;
-      for (Entry& c : entries_) {
-        if (c.positional && !c.given) {
-          p = &c;
-          break;
-        }
-      }
-      if (!p) throw std::invalid_argument("unexpected argument '" + std::string(argv[i]) + "'");
-      p->values.assign(1, std::string(arg));
-      p->given = true;
-      continue;
-    }
-    Entry* e = find(arg);
-    if (!e || e->positional) throw std::invalid_argument("unknown argument '" + std::string(argv[i]) + "'");
-    if (e->count == 0) {
-      if (has_inline) throw std::invalid_argument(e->name + " takes no value");
-      e->given = true;
-      continue;
-    }
-    if (!e->repeated) e->values.clear();  // the last one given counts
-    if (has_inline) {
-      if (e->count != 1) throw std::invalid_argument(e->name + " takes " + std::to_string(e->count) + " values");
-      e->values.emplace_back(inline_value);
-    } else {
-      for (int k = 0; k < e->count; ++k) {
-        if (i + 1 >= argc) {
-          throw std::invalid_argument("missing value for " + e->name + " (" + e->metavar + ")");
-        }
-        e->values.emplace_back(argv[++i]);
-      }
-    }
-    e->given = true;
+  help_ = false;
+  try {
+    app_->parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    help_ = true;
+    return;
+  } catch (const CLI::ParseError& e) {
+    throw std::invalid_argument(e.what());
   }
-  for (const Entry& e : entries_) {
-    if (e.required && !e.given) {
-      throw std::invalid_argument("missing required " + e.name + (e.metavar.empty() ? "" : " " + e.metavar));
-    }
+  for (Entry& e : entries_) {
+    e.values = e.option->count() > 0 ? e.option->reduced_results() : e.defaults;
   }
 }
 
@@ -123,7 +155,7 @@ void CommandLine::parse(int argc, const char* const* argv) {
   try {
     parse_or_throw(argc, argv);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "%s: %s\n%s", program_.c_str(), e.what(), usage().c_str());
+    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", app_->get_name().c_str(), e.what());
     std::exit(exit_usage);
   }
   if (help_) {
@@ -134,9 +166,7 @@ void CommandLine::parse(int argc, const char* const* argv) {
 
 const std::string& CommandLine::get(std::string_view name) const {
   const Entry& e = at(name);
-  if (e.count != 1 || e.repeated) {
-    throw std::logic_error("CommandLine::get: " + e.name + " is not a single-value option");
-  }
+  if (!e.single) throw std::logic_error("CommandLine::get: " + e.name + " is not a single-value option");
   return e.values.front();
 }
 
@@ -145,43 +175,13 @@ const std::vector<std::string>& CommandLine::values(std::string_view name) const
 double CommandLine::number(std::string_view name, std::size_t index) const {
   const Entry& e = at(name);
   if (index >= e.values.size()) throw std::logic_error("CommandLine::number: index out of range");
-  const std::string& text = e.values[index];
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw std::invalid_argument(e.name + ": '" + text + "' is not a finite number");
-  }
-  return v;
+  const std::optional<double> v = finite_number(e.values[index]);
+  if (!v) throw std::invalid_argument(e.name + ": '" + e.values[index] + "' is not a finite number");
+  return *v;
 }
 
-bool CommandLine::given(std::string_view name) const { return at(name).given; }
+bool CommandLine::given(std::string_view name) const { return at(name).option->count() > 0; }
 
-std::string CommandLine::usage() const {
-  std::string u = "usage: " + program_;
-  for (const Entry& e : entries_) {
-    std::string part = e.name;
-    if (e.count > 0 && !e.positional) part += " " + e.metavar;  // option_n: the metavar names all values ("X Y")
-    u += e.required ? " " + part : " [" + part + "]";
-    if (e.repeated) u += "...";
-  }
-  u += "\n" + summary_ + "\n\n";
-  for (const Entry& e : entries_) {
-    std::string left = "  " + e.name + (e.metavar.empty() ? "" : " " + e.metavar);
-    if (left.size() < 24) left.resize(24, ' ');
-    else left += "  ";
-    u += left + e.help;
-    if (e.count > 0 && !e.required && !e.values.empty()) {
-      std::string d;
-      for (const std::string& v : e.values) d += (d.empty() ? "" : " ") + v;
-      if (!d.empty()) u += " (default: " + d + ")";
-    }
-    if (e.required) u += " (required)";
-    u += "\n";
-  }
-  u += "  --help                this text\n";
-  if (!epilog_.empty()) u += "\n" + epilog_ + (epilog_.ends_with('\n') ? "" : "\n");
-  return u;
-}
+std::string CommandLine::usage() const { return app_->help(); }
 
 }  // namespace amc::process

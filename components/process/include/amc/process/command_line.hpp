@@ -1,13 +1,22 @@
-// The command line of an AMC process: named options with a value, flags,
-// a generated --help. A process declares what it takes, then parse() either
-// returns with every value known or ends the process (0 after --help, 2 with
-// the error and the usage on stderr), so a shell's main() stays short.
+// The command line of an AMC process, parsed by CLI11: named options with a
+// value, flags, positionals and CLI11's --help. A process declares what it
+// takes, then parse() either returns with every value known or ends the
+// process (0 after --help; exit_usage after a one-line error and a hint to
+// use --help), so a shell's main() stays short. CLI11 stays out of this
+// header: only command_line.cpp includes it.
 #pragma once
 
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace amc::process {
 
@@ -16,27 +25,36 @@ inline constexpr int exit_usage = 2;  // bad arguments or a refused configuratio
 class CommandLine {
  public:
   CommandLine(std::string program, std::string summary);
+  CommandLine(CommandLine&&) noexcept;
+  CommandLine& operator=(CommandLine&&) noexcept;
+  ~CommandLine();
 
-  // "--name VALUE" (also "--name=VALUE"). A default of nullopt makes it required.
+  // "--name VALUE" (also "--name=VALUE"); the last one given counts. A
+  // default of nullopt makes it required; "" reads as "none" and is not shown.
   CommandLine& option(std::string name, std::string metavar, std::string help,
                       std::optional<std::string> default_value);
   // "--name A B ...": exactly `count` values, e.g. --goal X Y.
   CommandLine& option_n(std::string name, int count, std::string metavar, std::string help,
                         std::vector<std::string> default_values);
-  // "--name VALUE", any number of times: values() has them all, in order
-  // (none when not given).
+  // "--name VALUE", any number of times, each VALUE also a comma-separated
+  // list: values() has them all, in order (none when not given).
   CommandLine& option_repeated(std::string name, std::string metavar, std::string help);
   CommandLine& flag(std::string name, std::string help);
   // A required value given without a name, in declaration order among the
   // positionals ("amc-experiment SCENARIO"); get(name) reads it.
   CommandLine& positional(std::string name, std::string help);
+  // The option declared last takes finite numbers in [min, max] only: parse()
+  // refuses anything else, so number() on it cannot throw.
+  CommandLine& numeric(double min = -std::numeric_limits<double>::max(),
+                       double max = std::numeric_limits<double>::max());
   // Free text after the option list (exit status, examples).
   CommandLine& epilog(std::string text);
 
   // Parses argv; on --help prints usage to stdout and exits 0, on an error
-  // prints it with the usage to stderr and exits with exit_usage.
+  // prints it and a hint to use --help to stderr and exits with exit_usage.
   void parse(int argc, const char* const* argv);
-  // The same, throwing std::invalid_argument instead of exiting (tests).
+  // The same, throwing std::invalid_argument (CLI11's message) instead of
+  // exiting; after --help, help_requested() is true (tests).
   void parse_or_throw(int argc, const char* const* argv);
 
   const std::string& get(std::string_view name) const;           // an option's value
@@ -48,18 +66,16 @@ class CommandLine {
 
  private:
   struct Entry {
-    std::string name, metavar, help;
-    int count = 1;  // 0: a flag
-    bool required = false;
-    bool repeated = false;
-    bool positional = false;
-    std::vector<std::string> values;
-    bool given = false;
+    std::string name;
+    CLI::Option* option;  // owned by app_
+    bool single;          // get() applies: one value, not repeated
+    bool flag;
+    std::vector<std::string> defaults, values;
   };
-  Entry* find(std::string_view name);
+  CommandLine& add(std::string name, CLI::Option* option, bool single, std::vector<std::string> defaults);
   const Entry& at(std::string_view name) const;
 
-  std::string program_, summary_, epilog_;
+  std::unique_ptr<CLI::App> app_;  // on the heap: CLI::App cannot move, a CommandLine can
   std::vector<Entry> entries_;
   bool help_ = false;
 };
