@@ -59,7 +59,8 @@ class RtLoopNode {
                     robot.input_lower(), robot.input_upper()),
         loop_(controller_, port, schedules, config.sensor_timeout_s),
         schedules_(schedules),
-        fallback_goal_(robot.goal_state(goal)) {}
+        fallback_goal_(robot.goal_state(goal)),
+        logged_goal_(goal) {}  // the start goal is told by the caller's start-up line
 
   // --- the RT path -----------------------------------------------------------
   Record tick(std::uint64_t now_ns) noexcept { return loop_.tick(now_ns); }
