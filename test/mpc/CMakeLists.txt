@@ -1,11 +1,12 @@
 # test_mpc: state prediction against a hand-rolled closed loop, the
 # prediction-error tracker, the MPC step (schedule, warm start, a simulated
 # plant with a real delay), that a solve allocates nothing, MpcSettings
-# applied and refused, and the --inject specs.
+# applied and refused, the cart-pole swung up in closed loop, MpcNode's
+# messages, and the --inject specs.
 amc_add_test(NAME test_mpc
   SOURCES test_state_predictor.cpp test_prediction_error.cpp test_mpc_solver.cpp test_mpc_settings.cpp
-          test_fault_injection.cpp
-  LIBS amc_mpc amc_test_allocation_counter
+          test_cartpole_swingup.cpp test_mpc_node.cpp test_fault_injection.cpp
+  LIBS amc_mpc_node amc_test_allocation_counter
   LABEL unit)
 
 # test_mpc_process: amc-mpc as a child process, over DDS and shared memory.

@@ -66,8 +66,7 @@ struct TestSystem {
   std::vector<std::string> mpcArgs(std::vector<std::string> extra = {}) const {
     std::vector<std::string> args{"--system", file.string(), "--config",
                                   std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", "--robot",
-                                  std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml", "--goal", "0.5",
-                                  "-0.25"};
+                                  std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml", "--goal", "0.5,-0.25"};
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }
@@ -112,7 +111,7 @@ TEST_CASE("amc-mpc turns states into gain schedules and statuses, and stops clea
   amc::test::ChildProcess mpc(AMC_MPC_BIN, {"--system", system_file.string(), "--config",
                                             std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", "--robot",
                                             std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml", "--goal",
-                                            "0.5", "-0.25"});
+                                            "0.5,-0.25"});
   {
     amc::dds::Settings settings;
     settings.domain_id = domain;

@@ -10,12 +10,17 @@
 #include <unistd.h>
 
 #include "amc/model/ballbot.hpp"
+#include "amc/mpc/mpc_solver.hpp"
 #include "amc/mpc/schedule.hpp"
 #include "amc/optcon/mpc_config.hpp"
+#include "amc/robots/ballbot_robot.hpp"
 
 namespace amc::mpc::test {
 
 using model::BallbotModel;
+using robots::BallbotRobot;
+using BallbotMpc = MpcSolver<BallbotRobot>;
+using BallbotSchedule = BallbotMpc::ScheduleType;
 using State = BallbotModel::State;
 using Input = BallbotModel::Input;
 using Gain = Eigen::Matrix<double, 3, 11>;
@@ -26,6 +31,9 @@ constexpr std::uint64_t kT0 = 5'000'000'000'000ull;  // an arbitrary CLOCK_MONOT
 inline optcon::MpcConfig shippedConfig() {
   return optcon::load_mpc_config(std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", 10, 3);
 }
+
+// The ballbot's task point: the ball's world position (m).
+inline robots::TaskPoint ballAt(double x, double y) { return robots::task_point<BallbotRobot>(x, y); }
 
 inline std::string uniqueName(const char* what) { return "/amc_test_mpc_" + std::to_string(getpid()) + "_" + what; }
 

@@ -23,8 +23,8 @@ using I = BallbotModel::Index;
 namespace {
 
 // The settings that keep everything as configured (shipped mpc.toml: 3 s, 4 iterations).
-MpcSettingsValues asConfigured(std::uint64_t version, const State& goal) {
-  MpcSettingsValues s;
+BallbotMpc::Settings asConfigured(std::uint64_t version, const State& goal) {
+  BallbotMpc::Settings s;
   s.version = version;
   s.horizon_s = 3.0;
   s.goal_state.assign(std::span<const double>(goal.data(), 10));
@@ -40,15 +40,15 @@ Eigen::Vector2d ball(const BallbotModel& m, const State& x) { return m.ballPosit
 }  // namespace
 
 TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's length", "[mpc][settings]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(0.0, 0.0);
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(0.0, 0.0));
   REQUIRE(mpc.steps() == 150);
   CHECK(mpc.settingsVersion() == 0);
   REQUIRE(mpc.solve(tiltedState(), kT0, 0.005).success);
   CHECK(mpc.schedule().steps() == 150);
 
-  MpcSettingsValues s = asConfigured(7, mpc.goal());
+  BallbotMpc::Settings s = asConfigured(7, mpc.goal());
   s.horizon_s = 2.0;
   const SettingsResult r = mpc.apply(s);
   INFO(r.error);
@@ -83,13 +83,14 @@ TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's lengt
 
 TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal trajectory end up",
           "[mpc][settings]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(0.0, 0.0);
+  const BallbotRobot robot;
+  const BallbotModel& m = robot.model();
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(0.0, 0.0));
   const auto K_before = mpc.lqr().K;
 
-  const State goal = ballbotGoalState(m.parameters(), 0.5, -0.25);
-  MpcSettingsValues s = asConfigured(3, goal);
+  const State goal = robot.goal_state(ballAt(0.5, -0.25));
+  BallbotMpc::Settings s = asConfigured(3, goal);
   const SettingsResult r = mpc.apply(s);
   INFO(r.error);
   REQUIRE(r.applied);
@@ -165,9 +166,9 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
 }
 
 TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and change the cost", "[mpc][settings]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(1.0, 0.0);
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(1.0, 0.0));
   const auto configured_Q = mpc.solver().cost().runningStateWeight();
   const auto configured_R = mpc.solver().cost().runningInputWeight();
   const auto configured_H = mpc.solver().cost().terminalWeight();
@@ -176,7 +177,7 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
   const double cost = mpc.solve(x, kT0, 0.0).result.cost;
 
   // Every weight twice as large: the same problem, twice the cost, the same LQR gain.
-  MpcSettingsValues s = asConfigured(1, mpc.goal());
+  BallbotMpc::Settings s = asConfigured(1, mpc.goal());
   const std::vector<double> two10 = constant(10, 2.0), two3 = constant(3, 2.0);
   s.state_weight_scales.assign(two10);
   s.input_weight_scales.assign(two3);
@@ -228,27 +229,27 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
 }
 
 TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(1.0, 0.0);
-  MpcSettingsValues s = asConfigured(1, mpc.goal());
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(1.0, 0.0));
+  BallbotMpc::Settings s = asConfigured(1, mpc.goal());
   s.iterations = 2;
   REQUIRE(mpc.apply(s).iterations_changed);
   CHECK(mpc.solve(tiltedState(), kT0, 0.0).result.iterations == 2);
   s.iterations = 0;
   REQUIRE(mpc.apply(s).applied);
   CHECK(mpc.solver().settings().mode == amc::optcon::IterationMode::to_convergence);
-  const SolveOutcome& o = mpc.solve(tiltedState(), kT0, 0.0);
+  const BallbotMpc::SolveOutcome& o = mpc.solve(tiltedState(), kT0, 0.0);
   CHECK(o.result.status == amc::optcon::IlqgStatus::converged);
   CHECK(o.result.iterations > 2);
   CHECK(o.result.iterations < 100);
 }
 
 TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][settings]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(1.0, 0.0);
-  MpcSettingsValues good = asConfigured(5, mpc.goal());
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(1.0, 0.0));
+  BallbotMpc::Settings good = asConfigured(5, mpc.goal());
   good.horizon_s = 2.0;
   REQUIRE(mpc.apply(good).applied);
   const auto Q = mpc.solver().cost().runningStateWeight();
@@ -259,47 +260,47 @@ TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][setting
 
   struct Bad {
     const char* what;
-    MpcSettingsValues s;
+    BallbotMpc::Settings s;
     const char* error_part;
   };
   std::vector<Bad> bad;
   auto add = [&](const char* what, const char* error_part, auto change) {
-    MpcSettingsValues s = good;
+    BallbotMpc::Settings s = good;
     s.version = 6;
     s.state_weight_scales.assign(constant(10, 3.0));  // would change the weights if applied
     change(s);
     bad.push_back({what, s, error_part});
   };
-  add("horizon NaN", "not finite", [&](MpcSettingsValues& s) { s.horizon_s = nan; });
-  add("horizon 0", "below one step", [](MpcSettingsValues& s) { s.horizon_s = 0.0; });
-  add("horizon negative", "below one step", [](MpcSettingsValues& s) { s.horizon_s = -1.0; });
-  add("horizon beyond max_horizon", "max_horizon", [](MpcSettingsValues& s) { s.horizon_s = 5.02; });
-  add("goal of 9", "goal_state has the wrong dimension", [](MpcSettingsValues& s) {
+  add("horizon NaN", "not finite", [&](BallbotMpc::Settings& s) { s.horizon_s = nan; });
+  add("horizon 0", "below one step", [](BallbotMpc::Settings& s) { s.horizon_s = 0.0; });
+  add("horizon negative", "below one step", [](BallbotMpc::Settings& s) { s.horizon_s = -1.0; });
+  add("horizon beyond max_horizon", "max_horizon", [](BallbotMpc::Settings& s) { s.horizon_s = 5.02; });
+  add("goal of 9", "goal_state has the wrong dimension", [](BallbotMpc::Settings& s) {
     s.goal_state.assign(constant(9, 0.0));
   });
-  add("goal of 11", "goal_state has the wrong dimension", [](MpcSettingsValues& s) {
+  add("goal of 11", "goal_state has the wrong dimension", [](BallbotMpc::Settings& s) {
     s.goal_state.assign(constant(11, 0.0));
   });
-  add("goal NaN", "goal_state not finite", [&](MpcSettingsValues& s) { s.goal_state.values(3) = nan; });
-  add("Q scales of 3", "state_weight_scales has the wrong dimension", [](MpcSettingsValues& s) {
+  add("goal NaN", "goal_state not finite", [&](BallbotMpc::Settings& s) { s.goal_state.values(3) = nan; });
+  add("Q scales of 3", "state_weight_scales has the wrong dimension", [](BallbotMpc::Settings& s) {
     s.state_weight_scales.assign(constant(3, 1.0));
   });
-  add("Q scale negative", "state_weight_scales must be", [](MpcSettingsValues& s) {
+  add("Q scale negative", "state_weight_scales must be", [](BallbotMpc::Settings& s) {
     s.state_weight_scales.values(2) = -1.0;
   });
-  add("R scale 0", "input_weight_scales must be", [](MpcSettingsValues& s) {
+  add("R scale 0", "input_weight_scales must be", [](BallbotMpc::Settings& s) {
     s.input_weight_scales.assign(constant(3, 0.0));
   });
-  add("R scales of 10", "input_weight_scales has the wrong dimension", [](MpcSettingsValues& s) {
+  add("R scales of 10", "input_weight_scales has the wrong dimension", [](BallbotMpc::Settings& s) {
     s.input_weight_scales.assign(constant(10, 1.0));
   });
-  add("H scale infinite", "terminal_weight_scales must be", [&](MpcSettingsValues& s) {
+  add("H scale infinite", "terminal_weight_scales must be", [&](BallbotMpc::Settings& s) {
     s.terminal_weight_scales.assign(constant(10, 1.0));
     s.terminal_weight_scales.values(0) = inf;
   });
-  add("iterations beyond max_iterations", "max_iterations", [](MpcSettingsValues& s) { s.iterations = 101; });
+  add("iterations beyond max_iterations", "max_iterations", [](BallbotMpc::Settings& s) { s.iterations = 101; });
   // Nothing weighs the ball position: no stabilizing LQR (the cost cannot say where to be).
-  add("no weight on the ball position", "no stabilizing LQR", [](MpcSettingsValues& s) {
+  add("no weight on the ball position", "no stabilizing LQR", [](BallbotMpc::Settings& s) {
     s.state_weight_scales.assign(constant(10, 1.0));
     s.terminal_weight_scales.assign(constant(10, 0.0));
   });
@@ -326,28 +327,28 @@ TEST_CASE("MpcSettings: apply and solve allocate nothing, a Riccati apply includ
   delete probe;
   REQUIRE(amc::test::allocations() == probe_before + 1);
 
-  const BallbotModel m;
-  MpcSolver mpc(m, shippedConfig());
-  mpc.setGoal(0.0, 0.0);
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shippedConfig());
+  mpc.setGoal(ballAt(0.0, 0.0));
   State x = tiltedState();
   std::uint64_t t = kT0;
   REQUIRE(mpc.solve(x, t, 0.005).success);  // the first
 
   // The messages as the process would hold them, converted before counting.
-  std::vector<MpcSettingsValues> settings;
+  std::vector<BallbotMpc::Settings> settings;
   for (int i = 0; i < 6; ++i) {
-    MpcSettingsValues s = asConfigured(static_cast<std::uint64_t>(10 + i), ballbotGoalState(m.parameters(), 0.1 * i, 0.0));
+    BallbotMpc::Settings s = asConfigured(static_cast<std::uint64_t>(10 + i), robot.goal_state(ballAt(0.1 * i, 0.0)));
     s.horizon_s = 2.0 + 0.2 * i;
     s.iterations = static_cast<std::uint32_t>(1 + i % 4);
     if (i % 2 == 1) s.state_weight_scales.assign(constant(10, 1.0 + 0.5 * i));  // a Riccati solve
     settings.push_back(s);
   }
-  MpcSettingsValues refused = settings[0];
+  BallbotMpc::Settings refused = settings[0];
   refused.horizon_s = 9.0;
 
   const long before = amc::test::allocations();
   int applied = 0, riccati = 0, ok = 0;
-  for (const MpcSettingsValues& s : settings) {
+  for (const BallbotMpc::Settings& s : settings) {
     const SettingsResult r = mpc.apply(s);
     applied += r.applied;
     riccati += r.lqr_recomputed;
@@ -365,7 +366,7 @@ TEST_CASE("MpcSettings: apply and solve allocate nothing, a Riccati apply includ
 
   // What an apply that solves a Riccati equation costs (median of 21).
   std::vector<double> us;
-  MpcSettingsValues a = settings[1], b = settings[3];
+  BallbotMpc::Settings a = settings[1], b = settings[3];
   for (int i = 0; i < 21; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const SettingsResult r = mpc.apply(i % 2 ? a : b);

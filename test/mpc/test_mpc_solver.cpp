@@ -30,15 +30,16 @@ amc::optcon::MpcConfig testConfig(double horizon = 2.0) {
 
 TEST_CASE("the goal is the ball at a world position, upright and at rest", "[mpc][solver]") {
   using I = BallbotModel::Index;
-  const BallbotModel m;
+  const BallbotRobot robot;
+  const BallbotModel& m = robot.model();
   const double r = m.parameters().ball_radius;
-  const State g = ballbotGoalState(m.parameters(), 1.5, -0.5);
+  const State g = robot.goal_state(ballAt(1.5, -0.5));
   CHECK(g(I::phi_y) == Approx(1.5 / r));
   CHECK(g(I::phi_x) == Approx(0.5 / r));
   CHECK(g.norm() == Approx(std::hypot(1.5, 0.5) / r));  // nothing else set
 
-  MpcSolver mpc(m, testConfig());
-  mpc.setGoal(1.5, -0.5);
+  BallbotMpc mpc(robot, testConfig());
+  mpc.setGoal(ballAt(1.5, -0.5));
   CHECK(mpc.goal() == g);
   CHECK(mpc.lqr().x_eq == g);  // the initial policy is about the goal
   CHECK(mpc.lqr().ok());
@@ -55,14 +56,14 @@ TEST_CASE("the goal is the ball at a world position, upright and at rest", "[mpc
 }
 
 TEST_CASE("a solve from a tilted state makes a finite schedule from the predicted state", "[mpc][solver]") {
-  const BallbotModel m;
-  MpcSolver mpc(m, testConfig(3.0));
-  mpc.setGoal(1.0, 0.0);
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, testConfig(3.0));
+  mpc.setGoal(ballAt(1.0, 0.0));
   const State x_m = tiltedState();
   const double delta = mpc.predictionDelay(0.003);
   CHECK(delta == Approx(0.005));  // fixed 2 ms + the last solve's 3 ms
 
-  const SolveOutcome& o = mpc.solve(x_m, kT0, delta);
+  const BallbotMpc::SolveOutcome& o = mpc.solve(x_m, kT0, delta);
   REQUIRE(o.success);
   CHECK(std::string(o.message).empty());
   CHECK(o.seq == 1);
@@ -93,7 +94,7 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
   CHECK((s.gain(0) * xa - mpc.solver().input(0)).norm() < 1e-9);
 
   // The next solve predicts with this schedule in force.
-  const SolveOutcome& o2 = mpc.solve(mpc.nominalState(1), kT0 + 20 * kMs, delta);
+  const BallbotMpc::SolveOutcome& o2 = mpc.solve(mpc.nominalState(1), kT0 + 20 * kMs, delta);
   REQUIRE(o2.success);
   CHECK(o2.seq == 2);
   CHECK(o2.prediction.schedule_ticks == 1);
@@ -102,7 +103,7 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
   // --no-prediction: delta 0, the solve starts from the measurement.
   mpc.setPredictionEnabled(false);
   CHECK(mpc.predictionDelay(0.003) == 0.0);
-  const SolveOutcome& o3 = mpc.solve(x_m, kT0 + 40 * kMs, 0.0);
+  const BallbotMpc::SolveOutcome& o3 = mpc.solve(x_m, kT0 + 40 * kMs, 0.0);
   REQUIRE(o3.success);
   CHECK(o3.x_predicted == x_m);
   CHECK(o3.start_ns == kT0 + 40 * kMs);
@@ -111,7 +112,7 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
   // A non-finite measurement makes no schedule; the one in force stays.
   State bad = x_m;
   bad(0) = std::nan("");
-  const SolveOutcome& o4 = mpc.solve(bad, kT0 + 60 * kMs, 0.005);
+  const BallbotMpc::SolveOutcome& o4 = mpc.solve(bad, kT0 + 60 * kMs, 0.005);
   CHECK_FALSE(o4.success);
   CHECK(std::string(o4.message) == "measured state not finite");
   CHECK(mpc.schedule().id() == 3);
@@ -119,21 +120,21 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
 
 TEST_CASE("a warm start begins from the previous policy, shifted, and starts better than the LQR",
           "[mpc][solver]") {
-  const BallbotModel m;
+  const BallbotRobot robot;
   amc::optcon::MpcConfig config = testConfig(2.0);
-  MpcSolver cold(m, config);
+  BallbotMpc cold(robot, config);
   config.warm_start = true;
-  MpcSolver warm(m, config);
+  BallbotMpc warm(robot, config);
   CHECK(warm.warmStart());
-  cold.setGoal(1.0, 0.0);
-  warm.setGoal(1.0, 0.0);
+  cold.setGoal(ballAt(1.0, 0.0));
+  warm.setGoal(ballAt(1.0, 0.0));
   const State x_m = tiltedState();
 
   REQUIRE(warm.solve(x_m, kT0, 0.0).success);
   // One step later (amc-mpc re-solves every few ms), from where the plan said the robot would be.
   const State x_next = warm.nominalState(1);
-  const SolveOutcome& w = warm.solve(x_next, kT0 + 20 * kMs, 0.0);
-  const SolveOutcome& c = cold.solve(x_next, kT0 + 20 * kMs, 0.0);
+  const BallbotMpc::SolveOutcome& w = warm.solve(x_next, kT0 + 20 * kMs, 0.0);
+  const BallbotMpc::SolveOutcome& c = cold.solve(x_next, kT0 + 20 * kMs, 0.0);
   REQUIRE(w.success);
   REQUIRE(c.success);
   INFO("initial cost warm " << w.result.initial_cost << ", cold " << c.result.initial_cost);
@@ -160,10 +161,11 @@ ClosedLoop runClosedLoop(double noise_sigma) {
   // varying 4-12 ms, and its schedule reaches the RT loop 2 ms (the
   // communication delay) after that; its next solve starts at the next tick.
   // delta = 2 ms + the last solve's duration, as amc-mpc computes it.
-  const BallbotModel m;
+  const BallbotRobot robot;
+  const BallbotModel& m = robot.model();
   const amc::optcon::MpcConfig config = testConfig(2.0);
-  MpcSolver mpc(m, config);
-  mpc.setGoal(1.0, 0.5);
+  BallbotMpc mpc(robot, config);
+  mpc.setGoal(ballAt(1.0, 0.5));
   const std::string name = uniqueName("closed_loop");
   amc::shm::GainScheduleWriter writer(name, {10, 3, static_cast<std::uint32_t>(mpc.schedule().capacity())});
   amc::shm::GainScheduleReader<10, 3> reader(name, amc::shm::Interpolation::linear);
@@ -228,7 +230,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
       mpc.feedState(t, x);  // the RT loop's measured state, as amc-mpc takes it
       if (mpc_idle) {
         const double delta = mpc.predictionDelay(last_solve_s);
-        const SolveOutcome& o = mpc.solve(x, t, delta);
+        const BallbotMpc::SolveOutcome& o = mpc.solve(x, t, delta);
         REQUIRE(o.success);
         ++solves;
         x_predicted[o.seq] = o.x_predicted;
@@ -282,7 +284,7 @@ void checkClosedLoop(const ClosedLoop& c, double max_ratio) {
   CHECK(std::abs(c.tracked_without - c.without) < 0.05 * c.without);
   CHECK(std::abs(c.tracked_with - c.with) < 0.05 * c.without);
   // The robot balanced and went towards the goal (1, 0.5) under the MPC, from (-0.75, -0.5).
-  const double r = BallbotModel().parameters().ball_radius;
+  const double r = BallbotRobot().parameters().ball_radius;
   const State& x = c.x_final;
   CHECK(std::abs(x(BallbotModel::Index::theta_x)) < 0.1);
   CHECK(std::abs(x(BallbotModel::Index::theta_y)) < 0.1);
@@ -310,11 +312,11 @@ TEST_CASE("a solve allocates nothing after the first", "[mpc][solver][allocation
   delete probe;
   REQUIRE(amc::test::allocations() == probe_before + 1);
 
-  const BallbotModel m;
+  const BallbotRobot robot;
   amc::optcon::MpcConfig config = testConfig(2.0);
   config.warm_start = true;
-  MpcSolver mpc(m, config);
-  mpc.setGoal(1.0, 0.0);
+  BallbotMpc mpc(robot, config);
+  mpc.setGoal(ballAt(1.0, 0.0));
   State x = tiltedState();
   std::uint64_t t = kT0;
   mpc.feedState(t, x);

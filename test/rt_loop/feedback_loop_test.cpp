@@ -61,8 +61,8 @@ TEST_CASE("feedback loop: hold without a sensor state, LQR without a schedule, M
   Port::Input u;
   std::uint64_t stamp = 0;
   Loop::Record r = loop.tick(kT0);
-  CHECK(r.mode == Mode::hold);
-  CHECK(r.fallback == Fallback::state_stale);
+  CHECK(r.mode == ControlMode::hold);
+  CHECK(r.fallback == control::Fallback::state_stale);
   CHECK(r.state_stamp_ns == 0);
   REQUIRE(robot.read_command(u, stamp) == shm::PortRead::fresh);
   CHECK(u.isZero());
@@ -72,8 +72,8 @@ TEST_CASE("feedback loop: hold without a sensor state, LQR without a schedule, M
   x(0) = 0.1;
   robot.write_state(kT0 + 4'000'000, x);
   r = loop.tick(kT0 + 5'000'000);
-  CHECK(r.mode == Mode::lqr);
-  CHECK(r.fallback == Fallback::no_schedule);
+  CHECK(r.mode == ControlMode::lqr);
+  CHECK(r.fallback == control::Fallback::no_schedule);
   CHECK(r.u[0] == Approx(-0.2));
   CHECK(r.x[0] == 0.1);
   CHECK(r.state_stamp_ns == kT0 + 4'000'000);
@@ -83,8 +83,8 @@ TEST_CASE("feedback loop: hold without a sensor state, LQR without a schedule, M
   schedules.offer(std::make_unique<Reader>(gains_name, shm::Interpolation::linear));
   robot.write_state(kT0 + 9'000'000, x);
   r = loop.tick(kT0 + 10'000'000);
-  CHECK(r.mode == Mode::mpc);
-  CHECK(r.fallback == Fallback::none);
+  CHECK(r.mode == ControlMode::mpc);
+  CHECK(r.fallback == control::Fallback::none);
   CHECK(r.schedule_id == 7);
   CHECK(r.u[0] == Approx(1.3));
   CHECK(r.u[1] == Approx(2.0));
@@ -94,12 +94,12 @@ TEST_CASE("feedback loop: hold without a sensor state, LQR without a schedule, M
 
   // The robot side stops writing: after sensor_timeout_s the loop holds.
   r = loop.tick(kT0 + 9'000'000 + 20'000'001);
-  CHECK(r.mode == Mode::hold);
-  CHECK(r.fallback == Fallback::state_stale);
+  CHECK(r.mode == ControlMode::hold);
+  CHECK(r.fallback == control::Fallback::state_stale);
   // A state stamped in the future beyond the timeout is no better.
   robot.write_state(kT0 + 200'000'000, x);
   r = loop.tick(kT0 + 100'000'000);
-  CHECK(r.fallback == Fallback::state_stale);
+  CHECK(r.fallback == control::Fallback::state_stale);
 }
 
 TEST_CASE("feedback loop: a tick allocates nothing") {
@@ -118,7 +118,7 @@ TEST_CASE("feedback loop: a tick allocates nothing") {
   for (int i = 0; i < 100; ++i) {
     robot.write_state(kT0 + i * 1'000'000ull, Port::State::Constant(0.01));
     const Loop::Record r = loop.tick(kT0 + i * 1'000'000ull);
-    REQUIRE(r.mode == Mode::mpc);
+    REQUIRE(r.mode == ControlMode::mpc);
   }
   CHECK(amc::test::allocations() == before);
 }

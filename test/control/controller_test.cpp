@@ -8,7 +8,7 @@
 #include "allocation_counter.hpp"
 #include "amc/control/controller.hpp"
 
-using namespace amc::rt_loop;
+using namespace amc::control;
 using Controller = RtController<10, 3>;
 using amc::shm::ReadStatus;
 
@@ -50,7 +50,7 @@ Controller::State state() {
 
 }  // namespace
 
-TEST_CASE("a fresh schedule is applied as u = K (1, x)", "[rt_loop]") {
+TEST_CASE("a fresh schedule is applied as u = K (1, x)", "[control]") {
   Controller c = make();
   const auto t = c.tick(kNow, state(), ReadStatus::ok, mpc_step(), 1'000'000);
   CHECK(t.mode == Mode::mpc);
@@ -65,7 +65,7 @@ TEST_CASE("a fresh schedule is applied as u = K (1, x)", "[rt_loop]") {
   CHECK(c.tick(kNow, state(), ReadStatus::last_good, mpc_step(), 1'000'000).mode == Mode::mpc);
 }
 
-TEST_CASE("every kind of schedule trouble falls back to LQR, with its reason", "[rt_loop]") {
+TEST_CASE("every kind of schedule trouble falls back to LQR, with its reason", "[control]") {
   Controller c = make();
   const Controller::Input lqr_u(0.1 - 2.0 * 0.2, 0, 0);
   auto check_lqr = [&](const Controller::Tick& t, Fallback why) {
@@ -91,7 +91,7 @@ TEST_CASE("every kind of schedule trouble falls back to LQR, with its reason", "
   CHECK(c.fallbacks() == 1);  // the first LQR ticks came before any MPC tick
 }
 
-TEST_CASE("requested modes, a bad state and saturation", "[rt_loop]") {
+TEST_CASE("requested modes, a bad state and saturation", "[control]") {
   Controller c = make();
   c.request_mode(Mode::lqr);
   auto t = c.tick(kNow, state(), ReadStatus::ok, mpc_step(), 0);
@@ -119,7 +119,7 @@ TEST_CASE("requested modes, a bad state and saturation", "[rt_loop]") {
   CHECK(t.u(2) == 3);
 }
 
-TEST_CASE("a non-finite torque is never applied", "[rt_loop]") {
+TEST_CASE("a non-finite torque is never applied", "[control]") {
   Controller c = make();
   // Gains finite but huge: their product overflows to infinity.
   auto overflow = mpc_step();
@@ -138,7 +138,7 @@ TEST_CASE("a non-finite torque is never applied", "[rt_loop]") {
   CHECK(t.u.isZero());
 }
 
-TEST_CASE("a new fallback gain takes effect at the next tick, without allocating", "[rt_loop]") {
+TEST_CASE("a new fallback gain takes effect at the next tick, without allocating", "[control]") {
   Controller c = make();
   c.request_mode(Mode::lqr);
   Controller::Gain retargeted = lqr_gain();

@@ -12,14 +12,16 @@
 #include <limits>
 #include <string>
 
-#include "amc/model/robot_file.hpp"
-#include "amc/rt_loop/ballbot_fallback.hpp"
 #include "amc/control/controller.hpp"
+#include "amc/control/lqr_fallback.hpp"
+#include "amc/robots/ballbot_robot.hpp"
+#include "amc/robots/registry.hpp"
 #include "amc/rt_loop/rt_loop_config.hpp"
 #include "amc/sim/simulator.hpp"
 
 using namespace amc;
-using Model = model::BallbotModel;
+using robots::BallbotRobot;
+using Model = BallbotRobot::Model;
 using Controller = control::RtController<Model::nx, Model::nu>;
 
 namespace {
@@ -30,12 +32,12 @@ constexpr double kArrived = 0.05;     // m from the goal
 constexpr double kDuration = 30.0;    // s simulated
 
 struct Shipped {
-  model::BallbotParameters robot;
+  BallbotRobot robot;
   optcon::MpcConfig mpc;
   rt_loop::RtLoopConfig rt;
   Shipped() {
     const std::string root = AMC_SOURCE_DIR;
-    robot = model::load_ballbot_parameters(root + "/config/robots/rezero.toml");
+    robot = robots::load_robot<BallbotRobot>(root + "/config/robots/rezero.toml");
     mpc = optcon::load_mpc_config(root + "/config/mpc.toml", Model::nx, Model::nu);
     rt = rt_loop::load_rt_loop_config(root + "/config/rt_loop.toml");
   }
@@ -53,15 +55,14 @@ struct Run {
 // Starts upright at rest at the origin, goal at goal_m; the RT loop's
 // controller in LQR mode at the shipped rate, torques limited as on the robot.
 Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_error_m) {
-  const Model model(s.robot);
-  const rt_loop::BallbotFallback law =
-      rt_loop::ballbot_lqr_fallback(model, s.mpc, goal_m, s.rt.period_s(), max_position_error_m);
-  const Model::Input limit = Model::Input::Constant(s.robot.max_motor_torque);
-  Controller c(s.rt.controller, law, -limit, limit);
+  const Model& model = s.robot.model();
+  const control::FallbackOf<BallbotRobot> law = control::lqr_fallback(
+      s.robot, s.mpc, robots::task_point<BallbotRobot>(goal_m.x(), goal_m.y()), s.rt.period_s(), max_position_error_m);
+  Controller c(s.rt.controller, law, s.robot.input_lower(), s.robot.input_upper());
   c.request_mode(control::Mode::lqr);
   sim::SimConfig sc;  // input noise zero by default
   sc.fall_tilt_rad = kFallTilt;
-  sim::BallbotSimulator sim(model, sc, Model::State::Zero());
+  sim::Simulator<BallbotRobot> sim(s.robot, sc, Model::State::Zero());
   const int per_tick = static_cast<int>(std::lround(s.rt.period_s() / sc.step_s));
   REQUIRE(per_tick == 5);
   Controller::Sample sample;
@@ -86,8 +87,8 @@ Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_err
       r.fell = true;
       break;
     }
-    const Eigen::Vector2d v(s.robot.ball_radius * x(Model::Index::phi_y_rate),
-                            -s.robot.ball_radius * x(Model::Index::phi_x_rate));
+    const double r_ball = s.robot.parameters().ball_radius;
+    const Eigen::Vector2d v(r_ball * x(Model::Index::phi_y_rate), -r_ball * x(Model::Index::phi_x_rate));
     r.max_speed = std::max(r.max_speed, v.norm());
     const double d = (model.ballPosition(x) - goal_m).norm();
     if (d > kArrived) r.return_time = -1;
@@ -107,12 +108,12 @@ void report(const char* what, double distance, const Run& r) {
 
 }  // namespace
 
-// Measured with the shipped weights (test_rt_loop "[.sweep]"): plain LQR's
+// Measured with the shipped weights (test_control "[.sweep]"): plain LQR's
 // peak tilt grows by ~0.17 rad per metre of distance (0.344 rad from 2 m);
 // it still stands from 4.5 m (0.79 rad) and falls from 4.75 m on. So 2 m does
 // not make it fall, it only takes it to the tilt bound; 5 m does.
 TEST_CASE("fallback closed loop: plain LQR leans 0.34 rad from 2 m and falls from 5 m, the clipped LQR gets there",
-          "[rt_loop][fallback][closed_loop]") {
+          "[control][fallback][closed_loop]") {
   const Shipped s;
   const double limit = s.rt.fallback_max_position_error_m;
   REQUIRE(std::isfinite(limit));
@@ -139,7 +140,7 @@ TEST_CASE("fallback closed loop: plain LQR leans 0.34 rad from 2 m and falls fro
 }
 
 TEST_CASE("fallback closed loop: the clipped LQR from 0.5 m, 1 m, 2 m and 5 m in other directions",
-          "[rt_loop][fallback][closed_loop]") {
+          "[control][fallback][closed_loop]") {
   const Shipped s;
   const double limit = s.rt.fallback_max_position_error_m;
   for (const auto& goal : {Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(0.0, 1.0), Eigen::Vector2d(-1.2, -1.6),
@@ -154,7 +155,7 @@ TEST_CASE("fallback closed loop: the clipped LQR from 0.5 m, 1 m, 2 m and 5 m in
   }
 }
 
-// Hidden (run with test_rt_loop "[.sweep]"): the measurements behind the
+// Hidden (run with test_control "[.sweep]"): the measurements behind the
 // distance of the test above and the shipped limit.
 TEST_CASE("fallback closed loop: sweep of distance and limit", "[.sweep]") {
   const Shipped s;

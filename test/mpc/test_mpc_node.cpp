@@ -1,0 +1,111 @@
+// MpcNode: states in, a solve, its MpcStatus out; MpcSettings applied or refused.
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "amc/mpc/mpc_node.hpp"
+#include "mpc_test_support.hpp"
+
+using namespace amc::mpc::test;
+using Node = amc::mpc::MpcNode<BallbotRobot>;
+
+namespace {
+
+amc::msg::State stateMessage(const State& x, std::uint64_t stamp_ns) {
+  amc::msg::State m;
+  m.x().assign(x.data(), x.data() + 10);
+  m.stamp_ns(stamp_ns);
+  return m;
+}
+
+amc::msg::MpcSettings settingsMessage(std::uint64_t version, double horizon_s, const std::vector<double>& goal) {
+  amc::msg::MpcSettings m;
+  m.version(version);
+  m.horizon_s(horizon_s);
+  m.goal_state(goal);
+  m.iterations(4);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("MpcNode: a state, a solve and its MpcStatus; settings of the wrong dimension refused", "[mpc][node]") {
+  const BallbotRobot robot;
+  Node node(robot, shippedConfig(), ballAt(0.5, -0.25));  // shipped: 3 s of 20 ms steps, 2 ms fixed delay
+  CHECK(node.solver().goal() == robot.goal_state(ballAt(0.5, -0.25)));
+  CHECK_FALSE(node.ready());
+
+  // A state of another robot is ignored.
+  amc::msg::State wrong;
+  wrong.x().assign(4, 0.0);
+  wrong.stamp_ns(kT0);
+  CHECK_FALSE(node.on_state(wrong));
+  CHECK(node.bad_states() == 1);
+  CHECK_FALSE(node.ready());
+
+  const State x = tiltedState();
+  REQUIRE(node.on_state(stateMessage(x, kT0)));
+  REQUIRE(node.ready());
+  const Node::SolveOutcome& o = node.solve();
+  CHECK_FALSE(node.ready());
+  REQUIRE(o.success);
+  amc::msg::MpcStatus status;
+  node.finish(kT0 + 6 * kMs, 0.004, status);
+  CHECK(status.solve_seq() == 1);
+  CHECK(status.settings_version() == 0);  // as configured
+  CHECK(status.success());
+  CHECK(status.steps() == 150);
+  CHECK(status.horizon_s() == Approx(3.0));
+  CHECK(status.step_s() == 0.02);
+  CHECK(status.iterations() == 4);
+  CHECK(status.measured_stamp_ns() == kT0);
+  CHECK(status.predicted_delay_s() == Approx(0.002));  // no solve before: the fixed delay only
+  CHECK(status.solve_time_ms() == Approx(4.0));
+  REQUIRE(status.start_state().size() == 10);
+  REQUIRE(status.predicted_trajectory().size() == (150 + 1) * 10);
+  for (int i = 0; i < 10; ++i) {
+    CHECK(status.start_state()[static_cast<std::size_t>(i)] == o.x_predicted[i]);
+    CHECK(status.predicted_trajectory()[static_cast<std::size_t>(i)] == o.x_predicted[i]);  // the rollout's start
+    CHECK(status.predicted_trajectory()[static_cast<std::size_t>(150 * 10 + i)] == node.solver().nominalState(150)[i]);
+  }
+  CHECK(node.solves() == 1);
+  CHECK(node.failures() == 0);
+  // The same stamp again is nothing new to solve from.
+  REQUIRE(node.on_state(stateMessage(x, kT0)));
+  CHECK_FALSE(node.ready());
+
+  // New settings: 2 s, the same goal; the next status says so.
+  const State g = robot.goal_state(ballAt(0.5, -0.25));
+  const amc::mpc::SettingsResult r = node.on_settings(settingsMessage(5, 2.0, std::vector<double>(g.data(), g.data() + 10)));
+  INFO(r.error);
+  REQUIRE(r.applied);
+  CHECK(r.horizon_changed);
+  REQUIRE(node.on_state(stateMessage(node.solver().nominalState(1), kT0 + 20 * kMs)));
+  REQUIRE(node.ready());
+  REQUIRE(node.solve().success);
+  node.finish(kT0 + 26 * kMs, 0.003, status);
+  CHECK(status.solve_seq() == 2);
+  CHECK(status.settings_version() == 5);
+  CHECK(status.steps() == 100);
+  CHECK(status.horizon_s() == Approx(2.0));
+  CHECK(status.predicted_delay_s() == Approx(0.002 + 0.004));  // the fixed delay plus the last solve's time
+  CHECK(status.predicted_trajectory().size() == (100 + 1) * 10);
+
+  // A goal of the task's dimension (2) or any other but nx: refused, nothing changes.
+  for (const std::size_t n : {std::size_t{2}, std::size_t{9}, std::size_t{11}}) {
+    CAPTURE(n);
+    const amc::mpc::SettingsResult bad = node.on_settings(settingsMessage(6, 3.0, std::vector<double>(n, 0.0)));
+    CHECK_FALSE(bad.applied);
+    CHECK(std::string(bad.error) == "goal_state has the wrong dimension");
+    CHECK(node.solver().settingsVersion() == 5);
+    CHECK(node.solver().steps() == 100);
+    CHECK(node.solver().goal() == g);
+  }
+  REQUIRE(node.on_state(stateMessage(node.solver().nominalState(1), kT0 + 40 * kMs)));
+  REQUIRE(node.solve().success);
+  node.finish(kT0 + 46 * kMs, 0.003, status);
+  CHECK(status.solve_seq() == 3);
+  CHECK(status.settings_version() == 5);
+  CHECK(status.steps() == 100);
+}
