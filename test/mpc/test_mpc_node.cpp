@@ -30,7 +30,7 @@ amc::msg::MpcSettings settingsMessage(std::uint64_t version, double horizon_s, c
 
 }  // namespace
 
-TEST_CASE("MpcNode: a state, a solve and its MpcStatus; settings of the wrong dimension refused", "[mpc][node]") {
+TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong dimension refused", "[mpc][node]") {
   const BallbotRobot robot;
   Node node(robot, shippedConfig(), ballAt(0.5, -0.25));  // shipped: 3 s of 20 ms steps, 2 ms fixed delay
   CHECK(node.solver().goal() == robot.goal_state(ballAt(0.5, -0.25)));

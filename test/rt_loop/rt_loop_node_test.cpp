@@ -206,7 +206,7 @@ TEST_CASE("RtLoopNode: a tick as State and AppliedInput messages, a mode change 
   CHECK(status.rate_hz() == 200);
 }
 
-TEST_CASE("RtLoopNode: a mode command is requested; one of an unknown mode is ignored", "[rt_loop][node]") {
+TEST_CASE("RtLoopNode: a mode command is requested, one of an unknown mode ignored", "[rt_loop][node]") {
   Setup s("mode");
   Node& node = s.node;
   CHECK(node.controller().requested_mode() == ControlMode::mpc);
@@ -224,7 +224,7 @@ TEST_CASE("RtLoopNode: a mode command is requested; one of an unknown mode is ig
   CHECK(node.controller().requested_mode() == ControlMode::mpc);
 }
 
-TEST_CASE("RtLoopNode: the settings' goal re-targets the fallback; only moves of 5 cm or more are reported",
+TEST_CASE("RtLoopNode: the settings' goal re-targets the fallback, only moves of 5 cm or more are reported",
           "[rt_loop][node]") {
   Setup s("settings");
   Node& node = s.node;
