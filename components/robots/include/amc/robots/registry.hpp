@@ -23,6 +23,7 @@
 #include "amc/config/reader.hpp"
 #include "amc/robots/ballbot_robot.hpp"
 #include "amc/robots/cartpole_robot.hpp"
+#include "amc/robots/quadrotor_robot.hpp"
 #include "amc/robots/robot.hpp"
 
 namespace amc::robots {
@@ -33,7 +34,7 @@ struct RobotList {
 };
 
 // The registration: a new robot adds its description here (README "Adding a robot").
-using RegisteredRobots = RobotList<BallbotRobot, CartPoleRobot>;
+using RegisteredRobots = RobotList<BallbotRobot, CartPoleRobot, QuadrotorRobot>;
 
 namespace detail {
 
