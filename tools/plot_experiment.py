@@ -227,6 +227,53 @@ def plot_timeline(run, window, title):
     return fig
 
 
+def input_columns(inputs):
+    """The robot's input columns of applied_input.csv: between "saturated" and "fallback"."""
+    names = list(inputs.keys())
+    if "saturated" not in names or "fallback" not in names:
+        return []
+    return names[names.index("saturated") + 1:names.index("fallback")]
+
+
+def plot_task_timeline(run, window, title):
+    """Any robot, over time: its tilt from upright, its task position against the
+    goal, its inputs and the MPC's horizon (the swing-up figure of the cart-pole)."""
+    state, inputs, settings, status, pushes = (run[k] for k in ("state", "inputs", "settings", "status", "pushes"))
+    if not nrows(state):
+        return None
+    axes_names = [c[:-2] for c in state if c.endswith("_m")]
+    fig, (a_tilt, a_pos, a_u, a_h) = plt.subplots(4, 1, sharex=True, figsize=(10, 8))
+    ts = seconds(state)
+    m = (ts >= window[0]) & (ts <= window[1])
+    a_tilt.plot(ts[m], state["tilt_rad"][m], color="tab:purple", linewidth=0.9)
+    a_tilt.axhline(0.1, color="grey", linestyle=":", linewidth=0.8)
+    a_tilt.set_ylabel("tilt from\nupright (rad)")
+    for axis in axes_names:
+        a_pos.plot(ts[m], state[axis + "_m"][m], linewidth=0.9, label=axis)
+        if nrows(settings) and "goal_%s_m" % axis in settings:
+            tg = seconds(settings, "received_ns")
+            a_pos.step(np.append(tg, ts[-1]), np.append(settings["goal_%s_m" % axis], settings["goal_%s_m" % axis][-1]),
+                       where="post", linestyle="--", linewidth=0.9, label="goal " + axis)
+    a_pos.set_ylabel("position (m)")
+    a_pos.legend(loc="best", fontsize="small")
+    if nrows(inputs):
+        ti = seconds(inputs)
+        mi = (ti >= window[0]) & (ti <= window[1])
+        for name in input_columns(inputs):
+            a_u.plot(ti[mi], inputs[name][mi], linewidth=0.7, label=name)
+        a_u.legend(loc="best", fontsize="small")
+    a_u.set_ylabel("input")
+    if nrows(status):
+        th = seconds(status)
+        mh = (th >= window[0]) & (th <= window[1])
+        a_h.plot(th[mh], status["horizon_s"][mh], color="tab:green", linewidth=0.9)
+    a_h.set_ylabel("horizon (s)")
+    a_h.set_xlabel("time (s)")
+    mark_pushes((a_tilt, a_pos, a_u, a_h), pushes, window, label_axis=a_tilt)
+    a_tilt.set_title(title + "tilt, position, input, horizon")
+    return fig
+
+
 def plot_comparison(folder, window):
     comp = []
     with open(os.path.join(folder, "comparison.csv"), newline="") as f:
@@ -317,8 +364,10 @@ def plot_bench(path):
 
 def main():
     parser = argparse.ArgumentParser(
-        description="Plot a ballbot MPC experiment run folder (state.csv, ...) or a sweep folder "
-                    "(comparison.csv) as PNG figures. Prints every file written.")
+        description="Plot an MPC experiment run folder (state.csv, ...) or a sweep folder "
+                    "(comparison.csv) as PNG figures: for every robot task_timeline.png (tilt, position "
+                    "and goal, inputs, horizon); for the ballbot also path, horizon, gains and timeline. "
+                    "Prints every file written.")
     parser.add_argument("dir", metavar="DIR", help="run folder (has state.csv) or sweep folder (has comparison.csv)")
     parser.add_argument("--out", metavar="PNG_DIR", help="where to write the PNGs (default: DIR)")
     parser.add_argument("--bench", metavar="BENCH_JSON", help="runtime benchmark JSON: also write runtime_shares.png")
@@ -361,10 +410,13 @@ def main():
             pass
         if args.window:
             title += "%g-%g s, " % window
-        save(plot_path(run, window, title), "path.png")
-        save(plot_horizon(run, window, title), "horizon.png")
-        save(plot_gains(run, window, title), "gains.png")
-        save(plot_timeline(run, window, title), "timeline.png")
+        if "y_m" in run["state"] and "tau_1" in run["inputs"]:
+            # The ballbot: its path in the plane, the horizon law, its gains, its timeline.
+            save(plot_path(run, window, title), "path.png")
+            save(plot_horizon(run, window, title), "horizon.png")
+            save(plot_gains(run, window, title), "gains.png")
+            save(plot_timeline(run, window, title), "timeline.png")
+        save(plot_task_timeline(run, window, title), "task_timeline.png")
     if is_sweep:
         save(plot_comparison(args.dir, window), "comparison.png")
     if args.bench:

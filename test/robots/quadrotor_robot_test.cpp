@@ -109,3 +109,20 @@ TEST_CASE("quadrotor robot: its robot file goes through the registry", "[robots]
   CHECK(amc::robots::distance(d->task_position(x), p) < 1e-12);
   CHECK(d->tilt(x) == 0.0);
 }
+
+TEST_CASE("quadrotor robot: fallen when pitched beyond 1 rad or on the ground", "[robots][quadrotor]") {
+  const QuadrotorRobot robot;
+  TaskPoint p(2);
+  p << 0.0, 1.0;
+  QuadrotorRobot::State x = robot.goal_state(p);
+  CHECK_FALSE(robot.fallen(x));
+  x[QuadrotorRobot::Model::Index::pitch] = 0.99;
+  CHECK_FALSE(robot.fallen(x));
+  x[QuadrotorRobot::Model::Index::pitch] = -1.01;
+  CHECK(robot.fallen(x));
+  x = robot.goal_state(p);
+  x[QuadrotorRobot::Model::Index::z] = 0.0;  // level, but on the ground
+  CHECK(robot.fallen(x));
+  x[QuadrotorRobot::Model::Index::z] = std::nan("");
+  CHECK(robot.fallen(x));
+}

@@ -181,7 +181,7 @@ TEST_CASE("supervisor node, cart-pole: the same node with a one-number task spac
   node.on_task_command(goal_command(8, {0.5, 0.0}), answer);
   CHECK_FALSE(answer.accepted());
   CHECK(answer.request_id() == 8);
-  CHECK_THAT(std::string(answer.message().c_str()), Catch::Contains("has 1 (cart_x)"));
+  CHECK_THAT(std::string(answer.message().c_str()), Catch::Contains("has 1 (x)"));
   CHECK(node.goal()[0] == Approx(-0.4).margin(1e-12));
 }
 
@@ -250,7 +250,7 @@ TEST_CASE("supervisor node: task commands are answered; a new task's time starts
     CHECK(answer.request_id() == 13);
   }
   node.on_task_command(goal_command(14, {1.0}), answer);
-  CHECK_THAT(std::string(answer.message().c_str()), Catch::Contains("has 2 (ball_x, ball_y)"));
+  CHECK_THAT(std::string(answer.message().c_str()), Catch::Contains("has 2 (x, y)"));
   REQUIRE(node.on_state(state_msg(origin, 22 * s_ns)));
   CHECK(node.goal() == (robots::TaskPoint(2) << 0.25, 0.5).finished());
 

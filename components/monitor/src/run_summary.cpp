@@ -35,7 +35,7 @@ void RunSummary::on_true_state(std::uint64_t now_ns, std::span<const double> x) 
   if (tilt_ < 0.5 * settings_.fall_tilt_rad) been_up_ = true;
   // A robot that starts down (a hanging pole) is judged from when it is first up.
   if (been_up_) max_tilt_ = std::max(max_tilt_, tilt_);
-  if (been_up_ && !fallen_ && !(tilt_ <= settings_.fall_tilt_rad)) {
+  if (been_up_ && !fallen_ && (robot.fallen(x) || !(tilt_ <= settings_.fall_tilt_rad))) {
     fallen_ = true;
     ++falls_;
   } else if (fallen_ && tilt_ < 0.5 * settings_.fall_tilt_rad) {

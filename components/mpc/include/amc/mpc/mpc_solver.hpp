@@ -153,6 +153,10 @@ class MpcSolver {
 
  private:
   void buildWarmStart(std::uint64_t start_ns);
+  // The running cost's state reference for a goal: as configured, with the
+  // robot's position coordinates moved to the goal's (the running cost
+  // follows the goal along the task space; elsewhere it is what mpc.toml says).
+  State runningReferenceFor(const State& goal) const;
 
   R robot_;
   optcon::PredictionConfig prediction_;
@@ -173,7 +177,7 @@ class MpcSolver {
   std::uint64_t seq_ = 0;
   SolveOutcome outcome_;
   // What apply() scales and falls back to: the configuration's diagonals and iLQG settings.
-  State configured_q_, configured_h_;
+  State configured_q_, configured_h_, configured_x_ref_;
   Input configured_r_;
   optcon::IlqgSettings configured_ilqg_;
   std::uint64_t settings_version_ = 0;
@@ -261,9 +265,11 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
       tracker_(32),
       configured_q_(solver_.cost().runningStateWeight().diagonal()),
       configured_h_(solver_.cost().terminalWeight().diagonal()),
+      configured_x_ref_(solver_.cost().runningStateReference()),
       configured_r_(solver_.cost().runningInputWeight().diagonal()),
       configured_ilqg_(config.ilqg) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
+  solver_.cost().setRunningReference(runningReferenceFor(solver_.cost().goal()), solver_.cost().runningInputReference());
   schedules_.reserve(3);
   for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
   outcome_.x_measured.setZero();
@@ -279,9 +285,21 @@ void MpcSolver<R>::setGoalState(const State& goal) {
       detail::goalLqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), predictor_.settings().step_s)
           .affineGain();
   solver_.cost().setGoal(goal);
+  solver_.cost().setRunningReference(runningReferenceFor(goal), solver_.cost().runningInputReference());
   lqr_ = std::move(lqr);
   lqr_gain_ = lqr_.affineGain();
   setFallbackGain(fallback);
+}
+
+template <robots::Robot R>
+typename MpcSolver<R>::State MpcSolver<R>::runningReferenceFor(const State& goal) const {
+  State ref = configured_x_ref_;
+  const robots::PositionCoordinates position = robot_.position();
+  for (int k = 0; k < position.count; ++k) {
+    const int i = position.index[static_cast<std::size_t>(k)];
+    ref(i) = goal(i);
+  }
+  return ref;
 }
 
 template <robots::Robot R>
@@ -371,6 +389,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   next.setRunningInputWeight(rw.asDiagonal());
   next.setTerminalWeight(h.asDiagonal());
   next.setGoal(goal);
+  next.setRunningReference(runningReferenceFor(goal), cost.runningInputReference());
   optcon::LqrController<Model> lqr;
   if (riccati) {
     Eigen::Matrix<double, nx, nx> Q_lqr;

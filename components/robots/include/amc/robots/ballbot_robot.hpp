@@ -54,6 +54,7 @@ class BallbotRobot {
     return p;
   }
   double tilt(const State& x) const { return Model::tilt(x); }
+  bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad); }  // NaN: fallen
   // Ball position (r phi_y, -r phi_x).
   PositionCoordinates position() const {
     const double r = parameters().ball_radius;

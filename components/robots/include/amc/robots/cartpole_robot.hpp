@@ -52,6 +52,7 @@ class CartPoleRobot {
   }
   // |th - pi| wrapped: 0 upright, pi hanging down.
   double tilt(const State& x) const { return std::abs(wrap_angle(x[I::angle] - std::numbers::pi)); }
+  bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad); }  // NaN: fallen
   PositionCoordinates position() const { return {1, {I::position, -1, -1}, {1.0, 1.0, 1.0}}; }
   Input input_lower() const { return Input::Constant(-parameters().max_force); }
   Input input_upper() const { return Input::Constant(parameters().max_force); }

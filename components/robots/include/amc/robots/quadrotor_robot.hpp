@@ -6,9 +6,7 @@
 // dynamics do not depend on x or z.
 //
 // "Fallen" is only what the Robot concept can say: the pitch beyond
-// fall_tilt_rad. Hitting the ground (z <= 0) is not a tilt, and the concept
-// has no other fall test, so the sim, the experiments and the monitor do not
-// see it; the quadrotor's scenario and tests check z > 0 themselves.
+// fall_tilt_rad, or on the ground (z <= 0): fallen().
 
 #include <cmath>
 #include <stdexcept>
@@ -62,6 +60,8 @@ class QuadrotorRobot {
   }
   // |th| wrapped: 0 level, pi upside down.
   double tilt(const State& x) const { return std::abs(wrap_angle(x[I::pitch])); }
+  // Pitched beyond fall_tilt_rad, or on the ground (NaN: fallen).
+  bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad) || !(x[I::z] > 0.0); }
   PositionCoordinates position() const { return {2, {I::x, I::z, -1}, {1.0, 1.0, 1.0}}; }
   Input input_lower() const { return Input::Zero(); }  // rotors push, never pull
   Input input_upper() const { return Input::Constant(parameters().max_thrust); }

@@ -113,6 +113,7 @@ class RobotDescription {
   // x: nx values.
   virtual TaskPoint task_position(std::span<const double> x) const = 0;
   virtual double tilt(std::span<const double> x) const = 0;
+  virtual bool fallen(std::span<const double> x) const = 0;
 };
 
 template <Robot R>
@@ -139,6 +140,7 @@ class DescriptionOf final : public RobotDescription {
   }
   TaskPoint task_position(std::span<const double> x) const override { return robot_.task_position(state(x)); }
   double tilt(std::span<const double> x) const override { return robot_.tilt(state(x)); }
+  bool fallen(std::span<const double> x) const override { return robot_.fallen(state(x)); }
 
  private:
   static void check(std::size_t n) {

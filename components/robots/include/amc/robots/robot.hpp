@@ -68,8 +68,10 @@ inline double wrap_angle(double a) {
 //                             x_d, the LQR fallback's and the initial policy's linearization point
 //   equilibrium_input()       the input that holds goal_state (zero for the balancing robots)
 //   task_position(x)          where the robot is in the task space
-//   tilt(x)                   angle from upright (rad, >= 0): max tilt, falls, the status lines
-//   fall_tilt_rad             beyond it the robot counts as fallen once it has been up
+//   tilt(x)                   angle from upright (rad, >= 0): max tilt, the status lines
+//   fall_tilt_rad             up is a tilt below half of it (a robot that starts down has not fallen)
+//   fallen(x)                 beyond recovery (its tilt beyond fall_tilt_rad, the ground hit, ...):
+//                             a fall once the robot has been up
 //   position()                the task position's state coordinates (for the LQR's clipped position error)
 //   input_lower(), input_upper()  the actuators' limits
 //   push(kind, x, y, state)   a velocity push or a placement applied to a state
@@ -94,6 +96,7 @@ concept Robot =
       { r.equilibrium_input() } -> std::same_as<typename R::Model::Input>;
       { r.task_position(x) } -> std::same_as<TaskPoint>;
       { r.tilt(x) } -> std::convertible_to<double>;
+      { r.fallen(x) } -> std::same_as<bool>;
       { r.position() } -> std::same_as<PositionCoordinates>;
       { r.input_lower() } -> std::same_as<typename R::Model::Input>;
       { r.input_upper() } -> std::same_as<typename R::Model::Input>;

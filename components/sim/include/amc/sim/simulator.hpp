@@ -134,9 +134,10 @@ class Simulator {
   // The force of the last step (sum of the active pushes, covered fraction included).
   const Eigen::Vector2d& applied_force() const { return force_; }
   int active_forces() const { return n_forces_; }
-  // Whether the robot has fallen: its tilt beyond fall_tilt_rad after it had
-  // been up (below half of it), so a robot that starts down (a hanging
-  // pole) has not fallen until it was raised and lost. Stays true.
+  // Whether the robot has fallen: the robot's fallen() (or its tilt beyond
+  // fall_tilt_rad) after it had been up (a tilt below half of that), so a
+  // robot that starts down (a hanging pole) has not fallen until it was
+  // raised and lost. Stays true.
   bool fallen() const { return fallen_; }
   bool been_up() const { return been_up_; }
   double fall_tilt_rad() const { return fall_tilt_rad_; }
@@ -162,7 +163,7 @@ class Simulator {
   void update_fall() {
     const double tilt = tilt_rad();
     if (tilt < 0.5 * fall_tilt_rad_) been_up_ = true;
-    if (been_up_ && !(tilt <= fall_tilt_rad_)) fallen_ = true;  // NaN: fallen
+    if (been_up_ && (robot_.fallen(x_) || !(tilt <= fall_tilt_rad_))) fallen_ = true;  // NaN: fallen
   }
 
   R robot_;
