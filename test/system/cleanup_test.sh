@@ -8,8 +8,8 @@ set -euo pipefail
 root="$1"
 bin="$2"
 domain=157
-robot_file="$(mktemp /tmp/amc_cleanup_test_robot.XXXXXX)"
-trap 'rm -f "$robot_file"' EXIT
+run_info="$(mktemp /tmp/amc_cleanup_test_run.XXXXXX)"
+trap 'rm -f "$run_info"' EXIT
 
 set +e
 bash -c '
@@ -21,17 +21,17 @@ bash -c '
   wait_line "amc-rt-loop .*mode MPC requested by supervisor" 0 20 >/dev/null || fail "the MPC never took charge"
   [ -n "$(ls /dev/shm/amc_"$robot"_* 2>/dev/null)" ] || fail "no segments of $robot while running"
   fail "on purpose, to see what a failed test leaves"
-' _ "$root" "$bin" "$domain" "$robot_file" 2>"$robot_file.err"
+' _ "$root" "$bin" "$domain" "$run_info" 2>"$run_info.err"
 status=$?
 set -e
-read -r robot tmp <"$robot_file"
-if ! grep -q "FAIL: on purpose" "$robot_file.err"; then
-  cat "$robot_file.err" >&2
-  rm -f "$robot_file.err"
+read -r robot tmp <"$run_info"
+if ! grep -q "FAIL: on purpose" "$run_info.err"; then
+  cat "$run_info.err" >&2
+  rm -f "$run_info.err"
   echo "FAIL: the child did not get as far as its deliberate failure (status $status)" >&2
   exit 1
 fi
-rm -f "$robot_file.err"
+rm -f "$run_info.err"
 [ "$status" -eq 1 ] || { echo "FAIL: the failing child exited with $status, not 1" >&2; exit 1; }
 sleep 0.2
 left="$(ls /dev/shm/amc_"$robot"_* 2>/dev/null || true)"
