@@ -53,4 +53,20 @@ done
   fail "amc-launch refuses the installed configuration: $(cat "$tmp/plan.txt")"
 grep -q "$tmp/root/opt/amc/bin/amc-mpc --system $tmp/root/etc/amc/$robot/system.toml" "$tmp/plan.txt" ||
   fail "the installed plan does not run the installed executables: $(cat "$tmp/plan.txt")"
+# A system in a folder of its own whose paths reach up (config/cartpole/: ../robots, ../dds): the folders
+# they reach come along, and the installed plan's files all exist.
+cart="$tmp/cart"
+"$root/deploy/amc" install-units --root "$cart" --config "$root/config/cartpole/system.toml" --build-dir "$build" \
+  2>"$tmp/install_cart.log" || { cat "$tmp/install_cart.log" >&2; fail "install-units of config/cartpole failed"; }
+cart_system="$cart/etc/amc/cartpole/cartpole/system.toml"
+[ -f "$cart_system" ] || fail "no $cart_system: $(cd "$cart/etc/amc" && find . | head -20)"
+"$cart/opt/amc/bin/amc-launch" --config "$cart_system" --dry-run >"$tmp/plan_cart.txt" ||
+  fail "amc-launch refuses the installed cart-pole configuration: $(cat "$tmp/plan_cart.txt")"
+grep -q -- "--robot $cart/etc/amc/cartpole/cartpole/../robots/cartpole.toml" "$tmp/plan_cart.txt" ||
+  fail "the installed cart-pole plan does not name its robot file: $(cat "$tmp/plan_cart.txt")"
+for f in $(grep -o "$cart/etc/amc/[^ ]*\.\(toml\|xml\)" "$tmp/plan_cart.txt" | sort -u); do
+  [ -f "$f" ] || fail "the installed cart-pole plan names $f, which was not installed"
+done
+grep -q "^ExecStart=.*--system $cart/etc/amc/%i/cartpole/system.toml" "$cart/etc/systemd/system/amc-mpc@.service" ||
+  fail "the cart-pole's units do not run its installed system file: $(grep ExecStart "$cart/etc/systemd/system/amc-mpc@.service")"
 echo "PASS"

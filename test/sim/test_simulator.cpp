@@ -238,6 +238,32 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   }
 }
 
+TEST_CASE("the plant's input saturates at the robot's actuator limits, noise included", "[sim][simulator]") {
+  const BallbotRobot robot;
+  SimConfig c = noiseFree();
+  c.input_noise_sigma = {0.5, 0.5, 0.5};
+  BallbotSimulator sim(robot, c, State::Zero());
+  const double limit = robot.parameters().max_motor_torque;
+  // Beyond the limit on motor 0 and 1, at it on motor 2 (the noise pushes it either way).
+  sim.set_torque(Input(3 * limit, -2 * limit, limit));
+  int at_limit_2 = 0, below_limit_2 = 0;
+  for (int k = 0; k < 200; ++k) {
+    sim.step();
+    REQUIRE(sim.applied_torque()(0) == limit);
+    REQUIRE(sim.applied_torque()(1) == -limit);
+    REQUIRE(sim.applied_torque()(2) <= limit);
+    (sim.applied_torque()(2) == limit ? at_limit_2 : below_limit_2) += 1;
+  }
+  // Half the noise draws are above the limit and clamped, half below and kept: 200 draws, 5 sigma.
+  CHECK(at_limit_2 > 65);
+  CHECK(below_limit_2 > 65);
+  // Inside the limits nothing is clamped: the state follows RK4 under the noisy input (see above).
+  sim.set_torque(Input(1, -1, 0));
+  sim.step();
+  CHECK(sim.applied_torque() != Input(1, -1, 0));
+  CHECK(sim.applied_torque().cwiseAbs().maxCoeff() < limit);
+}
+
 TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, repeatable by seed",
           "[sim][simulator]") {
   const BallbotRobot robot;

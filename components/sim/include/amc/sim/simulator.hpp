@@ -3,8 +3,9 @@
 // The simulated robot, for any robot description (robots::Robot): its
 // nonlinear model integrated with Boost.Odeint's runge_kutta4 at a fixed
 // step, under the commanded input plus zero-mean Gaussian input noise (the
-// paper's eq. 1, xdot = f(x) + g(x)(u + eps)) and scripted or commanded
-// pushes (what a push does is the robot's: robots::PushKind).
+// paper's eq. 1, xdot = f(x) + g(x)(u + eps)), saturated at the robot's
+// actuator limits as motors are (a rotor does not pull), and scripted or
+// commanded pushes (what a push does is the robot's: robots::PushKind).
 //
 // A plain class: no clock, no transport. amc-sim paces it in real time and
 // wires it to the hardware port; the experiment runner steps it on a
@@ -58,6 +59,8 @@ class Simulator {
         step_s_(config.step_s),
         fall_tilt_rad_(config.fall_tilt_rad >= 0 ? config.fall_tilt_rad : R::fall_tilt_rad),
         x_(x0),
+        lower_(robot_.input_lower()),
+        upper_(robot_.input_upper()),
         rng_(config.seed) {
     if (!(step_s_ > 0.0) || !std::isfinite(step_s_)) throw std::invalid_argument("Simulator: step_s must be > 0");
     sigma_.setZero();
@@ -99,8 +102,9 @@ class Simulator {
   }
 
   // Advances by one step_s: RK4 (odeint runge_kutta4) with the input
-  // commanded + eps (eps ~ N(0, diag(sigma^2)), drawn once per step) and the
-  // active forces, both held over the step.
+  // commanded + eps (eps ~ N(0, diag(sigma^2)), drawn once per step) clamped
+  // to [input_lower, input_upper], and the active forces, both held over the
+  // step.
   void step() {
     const double t0 = time_s();
     const double t1 = static_cast<double>(steps_ + 1) * step_s_;
@@ -110,7 +114,9 @@ class Simulator {
       const double covered = std::min(f.end_s, t1) - std::max(f.start_s, t0);
       if (covered > 0.0) force_ += f.force * std::min(1.0, covered / (t1 - t0));
     }
-    for (int i = 0; i < Model::nu; ++i) applied_(i) = commanded_(i) + sigma_(i) * normal_(rng_);
+    for (int i = 0; i < Model::nu; ++i) {
+      applied_(i) = std::clamp(commanded_(i) + sigma_(i) * normal_(rng_), lower_(i), upper_(i));
+    }
     stepper_.do_step(System{&robot_, &applied_, &force_}, x_, t0, t1 - t0);
     ++steps_;
     // Forces that have ended by t1 leave (order among the rest does not matter).
@@ -129,7 +135,7 @@ class Simulator {
   double step_s() const { return step_s_; }
   const State& state() const { return x_; }
   const Input& commanded_torque() const { return commanded_; }
-  // The input of the last step, noise included.
+  // The input of the last step, noise and saturation included.
   const Input& applied_torque() const { return applied_; }
   // The force of the last step (sum of the active pushes, covered fraction included).
   const Eigen::Vector2d& applied_force() const { return force_; }
@@ -171,6 +177,7 @@ class Simulator {
   Input sigma_;
   double fall_tilt_rad_;
   State x_;
+  Input lower_, upper_;
   Input commanded_ = Input::Zero();
   Input applied_ = Input::Zero();
   Eigen::Vector2d force_ = Eigen::Vector2d::Zero();
