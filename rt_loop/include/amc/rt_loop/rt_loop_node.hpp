@@ -39,6 +39,7 @@ class RtLoopNode {
   using Reader = shm::GainScheduleReader<nx, nu>;
   using Port = shm::HardwarePort<nx, nu>;
   using State = typename R::Model::State;
+  using Input = typename R::Model::Input;
 
   // A change of the mode in force (or of why), for the log.
   struct ModeChange {
@@ -82,10 +83,8 @@ class RtLoopNode {
   // position when it moved by logged_move_m or more since the last one told
   // (a ramp moves the goal every few ms).
   std::optional<robots::TaskPoint> on_settings(const msg::MpcSettings& m, double logged_move_m = 0.05) {
-    const auto& g = m.goal_state();
-    if (g.size() != static_cast<std::size_t>(nx)) return std::nullopt;  // the MPC refuses these too
     State x_goal;
-    for (int i = 0; i < nx; ++i) x_goal[i] = g[static_cast<std::size_t>(i)];
+    if (!dds::from_sequence(m.goal_state(), x_goal)) return std::nullopt;  // the MPC refuses these too
     if (!x_goal.allFinite() || (x_goal - fallback_goal_).norm() < 1e-6) return std::nullopt;
     controller_.set_fallback_goal(x_goal);
     fallback_goal_ = x_goal;
@@ -103,13 +102,10 @@ class RtLoopNode {
     change.reset();
     bool has_state = false;
     if (r.state_stamp_ns != 0) {
-      state.x().resize(nx);
-      for (int i = 0; i < nx; ++i) state.x()[static_cast<std::size_t>(i)] = r.x[i];
-      state.stamp_ns(r.state_stamp_ns);
+      dds::to_message(Eigen::Map<const State>(r.x), r.state_stamp_ns, state);
       has_state = true;
     }
-    input.u().resize(nu);
-    for (int i = 0; i < nu; ++i) input.u()[static_cast<std::size_t>(i)] = r.u[i];
+    dds::to_sequence(Eigen::Map<const Input>(r.u), input.u());
     input.stamp_ns(r.now_ns);
     input.mode(dds::to_message(r.mode));
     input.schedule_seq(r.schedule_id);

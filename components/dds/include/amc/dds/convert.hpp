@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -16,19 +17,32 @@
 
 namespace amc::dds {
 
-// x from a State message; false (x unchanged) when it has another dimension.
-template <int NX>
-bool from_message(const msg::State& m, Eigen::Matrix<double, NX, 1>& x) {
-  if (m.x().size() != static_cast<std::size_t>(NX)) return false;
-  for (int i = 0; i < NX; ++i) x[i] = m.x()[static_cast<std::size_t>(i)];
+// A sequence<double> field into a fixed-size vector: false (x unchanged)
+// when it has another length.
+template <class Vector>
+bool from_sequence(const std::vector<double>& s, Eigen::MatrixBase<Vector>& x) {
+  if (s.size() != static_cast<std::size_t>(x.size())) return false;
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = s[static_cast<std::size_t>(i)];
   return true;
 }
 
-// A State message of x measured at stamp_ns (its sequence resized once to NX).
+// A fixed-size vector into a sequence<double> field (resized once).
+template <class Vector>
+void to_sequence(const Eigen::MatrixBase<Vector>& x, std::vector<double>& s) {
+  s.resize(static_cast<std::size_t>(x.size()));
+  for (Eigen::Index i = 0; i < x.size(); ++i) s[static_cast<std::size_t>(i)] = x[i];
+}
+
+// x from a State message; false (x unchanged) when it has another dimension.
 template <int NX>
-void to_message(const Eigen::Matrix<double, NX, 1>& x, std::uint64_t stamp_ns, msg::State& m) {
-  m.x().resize(NX);
-  for (int i = 0; i < NX; ++i) m.x()[static_cast<std::size_t>(i)] = x[i];
+bool from_message(const msg::State& m, Eigen::Matrix<double, NX, 1>& x) {
+  return from_sequence(m.x(), x);
+}
+
+// A State message of x measured at stamp_ns.
+template <class Vector>
+void to_message(const Eigen::MatrixBase<Vector>& x, std::uint64_t stamp_ns, msg::State& m) {
+  to_sequence(x, m.x());
   m.stamp_ns(stamp_ns);
 }
 

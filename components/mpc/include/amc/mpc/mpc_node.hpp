@@ -144,8 +144,7 @@ class MpcNode {
     s.steps(static_cast<std::uint32_t>(solver_.steps()));
     s.measured_stamp_ns(o.measured_ns);
     s.predicted_delay_s(o.delta_s);
-    s.start_state().resize(nx);
-    for (int i = 0; i < nx; ++i) s.start_state()[static_cast<std::size_t>(i)] = o.x_predicted[i];
+    dds::to_sequence(o.x_predicted, s.start_state());
     auto& trajectory = s.predicted_trajectory();
     if (trajectory.capacity() < status_trajectory_capacity_) trajectory.reserve(status_trajectory_capacity_);
     if (o.success) {
