@@ -2,7 +2,7 @@
 
 // Eigenvalues and singular values of the small fixed-size matrices that the
 // models and controllers analyse (linearizations, closed loops,
-// controllability matrices).
+// controllability matrices), and the controllability of a linearization.
 //
 // Why a header and a source file of their own: Eigen's EigenSolver and
 // JacobiSVD take some 20 s of compile time for every translation unit and
@@ -69,6 +69,37 @@ Eigen::Matrix<double, std::min(R, C), 1> singularValues(const Eigen::Matrix<doub
   } else {
     return Eigen::JacobiSVD<Eigen::Matrix<double, R, C>>(A).singularValues();
   }
+}
+
+// How controllable the pair (A, B) is: the rank of the controllability
+// matrix [B AB ... A^(N-1) B] counted as the singular values above
+// relative_tolerance times the largest, and the smallest/largest singular
+// value. Every column is scaled to unit norm first: the powers of A grow like
+// |lambda|^k, and scaling keeps the rank while leaving entries of order one,
+// so a relative tolerance means the same for every robot.
+struct Controllability {
+  int rank = 0;
+  double singular_value_ratio = 0.0;
+};
+
+template <int N, int M>
+Controllability controllability(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, M>& B,
+                                double relative_tolerance) {
+  Eigen::Matrix<double, N, N * M> C;
+  Eigen::Matrix<double, N, M> block = B;
+  for (int k = 0; k < N; ++k) {
+    C.template middleCols<M>(k * M) = block;
+    block = (A * block).eval();
+  }
+  for (int j = 0; j < N * M; ++j) {
+    const double norm = C.col(j).norm();
+    if (norm > 0.0) C.col(j) /= norm;  // an exactly zero column stays zero and adds no rank
+  }
+  const auto sigma = singularValues<N, N * M>(C);  // descending
+  Controllability c;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) c.rank += sigma(i) > relative_tolerance * sigma(0) ? 1 : 0;
+  c.singular_value_ratio = sigma(0) > 0.0 ? sigma(sigma.size() - 1) / sigma(0) : 0.0;
+  return c;
 }
 
 }  // namespace amc::model

@@ -27,6 +27,9 @@ class BallbotRobot {
                                                      "theta_z", "theta_z_rate", "phi_x",   "phi_x_rate",
                                                      "phi_y",   "phi_y_rate"};
   static constexpr std::string_view input_names[] = {"tau_1", "tau_2", "tau_3"};
+  static constexpr std::string_view state_units[] = {"rad", "rad/s", "rad", "rad/s", "rad",
+                                                     "rad/s", "rad", "rad/s", "rad", "rad/s"};
+  static constexpr std::string_view input_units[] = {"N m", "N m", "N m"};  // motor torques
   static constexpr std::string_view tilt_name = "tilt of the body from upright";
   // Beyond 0.8 rad (46 deg) no motor torque brings Rezero's body back.
   static constexpr double fall_tilt_rad = 0.8;

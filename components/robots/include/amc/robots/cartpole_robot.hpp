@@ -29,6 +29,8 @@ class CartPoleRobot {
   static constexpr std::string_view task_axes[] = {"x"};  // the cart on its rail
   static constexpr std::string_view state_names[] = {"cart_x", "cart_x_rate", "pole_angle", "pole_angle_rate"};
   static constexpr std::string_view input_names[] = {"force"};
+  static constexpr std::string_view state_units[] = {"m", "m/s", "rad", "rad/s"};
+  static constexpr std::string_view input_units[] = {"N"};  // on the cart
   static constexpr std::string_view tilt_name = "pole angle from upright";
   // Once up, a pole beyond 0.6 rad from upright has fallen (the task's bound).
   static constexpr double fall_tilt_rad = 0.6;

@@ -30,6 +30,8 @@ class QuadrotorRobot {
   static constexpr std::string_view task_axes[] = {"x", "z"};  // horizontal position, height (up)
   static constexpr std::string_view state_names[] = {"x", "z", "pitch", "x_rate", "z_rate", "pitch_rate"};
   static constexpr std::string_view input_names[] = {"thrust_1", "thrust_2"};
+  static constexpr std::string_view state_units[] = {"m", "m", "rad", "m/s", "m/s", "rad/s"};
+  static constexpr std::string_view input_units[] = {"N", "N"};
   static constexpr std::string_view tilt_name = "pitch";
   // 1 rad (57 deg) of pitch: the vertical thrust is down to cos(1) = 54 % of
   // the total, and at the 5 N limit little is left to right it and hold height.

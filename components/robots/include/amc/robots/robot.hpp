@@ -62,6 +62,7 @@ inline double wrap_angle(double a) {
 //   kind                      the table of its robot file ("ballbot"), also its name in the registry
 //   task_dim, task_axes       the task space's dimension and the names of its axes ("x", "y")
 //   state_names, input_names  for CSV columns and JSON (one per coordinate)
+//   state_units, input_units  the SI unit of each coordinate ("rad", "m/s", "N m"), for reports
 //   tilt_name                 what the "tilt" figure is on this robot ("tilt", "pole angle from upright")
 //   model()                   the model
 //   goal_state(p)             the state the goal p means (at rest, balanced): the terminal cost's
@@ -90,6 +91,8 @@ concept Robot =
       { R::task_axes[0] } -> std::convertible_to<std::string_view>;
       { R::state_names[0] } -> std::convertible_to<std::string_view>;
       { R::input_names[0] } -> std::convertible_to<std::string_view>;
+      { R::state_units[0] } -> std::convertible_to<std::string_view>;
+      { R::input_units[0] } -> std::convertible_to<std::string_view>;
       { r.model() } -> std::same_as<const typename R::Model&>;
       { r.parameters() } -> std::same_as<const typename R::Parameters&>;
       { r.goal_state(p) } -> std::same_as<typename R::Model::State>;
@@ -106,6 +109,8 @@ concept Robot =
     (R::task_dim >= 1 && R::task_dim <= kMaxTaskDim) &&
     (std::size(R::state_names) == static_cast<std::size_t>(R::Model::nx)) &&
     (std::size(R::input_names) == static_cast<std::size_t>(R::Model::nu)) &&
+    (std::size(R::state_units) == static_cast<std::size_t>(R::Model::nx)) &&
+    (std::size(R::input_units) == static_cast<std::size_t>(R::Model::nu)) &&
     (std::size(R::task_axes) == static_cast<std::size_t>(R::task_dim));
 
 // The Euclidean distance between two task points of one dimension. A plain
