@@ -3,8 +3,8 @@ add_subdirectory(common)   # logging, latest-value box, shutdown signals
 add_subdirectory(config)   # TOML loading into checked, typed settings
 add_subdirectory(dds)      # participant factory over the XML profiles, typed readers/writers
 add_subdirectory(process)  # what process shells share: command line, status heartbeat, RT scheduling
-add_subdirectory(model)    # model interface, RK4 discretization, ballbot, cart-pole; amc-model
-add_subdirectory(robots)   # robot descriptions: task space, goal state, tilt, limits, pushes; the registry
+add_subdirectory(model)    # model interface, RK4 discretization, the robots' models
+add_subdirectory(robots)   # robot descriptions: task space, goal state, tilt, limits, pushes; the registry; amc-model
 add_subdirectory(optcon)   # costs, iLQG, LQR
 add_subdirectory(shm)      # the lock-free double buffer: gain schedule, hardware port; amc-shm
 add_subdirectory(control)  # the control law u = K [1; x] with its LQR fallback: RT loop and state prediction

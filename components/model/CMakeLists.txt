@@ -14,9 +14,3 @@ target_include_directories(amc_model
 # and throws its ConfigError. The model classes themselves never read files.
 target_link_libraries(amc_model PUBLIC Eigen3::Eigen Boost::headers amc_config)
 
-# amc-model: evaluate f, A, B at a state, or linearize at the upright, from a
-# robot file (see tools/amc_model_main.cpp or amc-model --help).
-if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
-  add_executable(amc-model tools/amc_model_main.cpp)
-  target_link_libraries(amc-model PRIVATE amc_model nlohmann_json::nlohmann_json)
-endif()

@@ -10,3 +10,11 @@ add_library(amc_robots ${robot_sources})
 add_library(amc::robots ALIAS amc_robots)
 target_include_directories(amc_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(amc_robots PUBLIC amc_model Eigen3::Eigen)
+
+# amc-model: evaluate f, A, B at a state, or linearize at the goal state, of
+# the robot a robot file describes (amc-model --help). Here rather than in
+# components/model because it picks the robot through the registry.
+if(NOT AMC_UNIT_TESTS_ONLY)  # the sanitizer pass builds libraries and unit tests only
+  add_executable(amc-model tools/amc_model_main.cpp tools/model_report.cpp)
+  target_link_libraries(amc-model PRIVATE amc_robots amc_process nlohmann_json::nlohmann_json)
+endif()

@@ -21,11 +21,13 @@
 
 #include "amc/model/ballbot.hpp"
 #include "amc/model/cartpole.hpp"
+#include "amc/model/quadrotor.hpp"
 
 extern char** environ;
 
 using amc::model::BallbotModel;
 using amc::model::CartPoleModel;
+using amc::model::QuadrotorModel;
 
 namespace {
 
@@ -199,6 +201,7 @@ std::string commaList(const Eigen::MatrixBase<Derived>& v) {
 
 const std::string kRezero = std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml";
 const std::string kCartPole = std::string(AMC_SOURCE_DIR) + "/config/robots/cartpole.toml";
+const std::string kQuadrotor = std::string(AMC_SOURCE_DIR) + "/config/robots/quadrotor.toml";
 
 std::vector<double> sortedReals(const Json& eigenvalues) {
   std::vector<double> re;
@@ -262,8 +265,9 @@ TEST_CASE("amc-model eval without --json prints labelled values with units", "[m
   const Run run = amcModel({"eval", "--robot", kRezero, "--x", "0.1,0,0,0,0,0,0,0,0,0", "--u=0.5,0,0"});
   INFO(run.err);
   REQUIRE(run.status == 0);
-  for (const char* label : {"theta_x", "dtheta_x", "phi_y", "dphi_y", "tau_3", "rad/s^2", "N m", "A = df/dx (10 x 10)",
-                            "B = df/du (10 x 3)", "d/dt dphi_y"}) {
+  // The names are the robot description's (BallbotRobot::state_names), the units its state_units.
+  for (const char* label : {"theta_x", "theta_x_rate", "phi_y", "phi_y_rate", "tau_3", "rad/s^2", "N m",
+                            "A = df/dx (10 x 10)", "B = df/du (10 x 3)", "d/dt phi_y_rate"}) {
     INFO(label);
     CHECK(run.out.find(label) != std::string::npos);
   }
@@ -317,27 +321,89 @@ TEST_CASE("amc-model linearize linearizes the cart-pole at theta = pi", "[model]
   CHECK(j["controllability_rank"].number == 4);
 }
 
+TEST_CASE("amc-model eval takes its dimensions from the quadrotor file", "[model][cli]") {
+  // Pitched, moving and with unequal thrusts: the sin/cos terms of A and B are all nonzero.
+  QuadrotorModel::State x;
+  x << 0.5, 1.2, 0.4, -0.3, 0.8, 1.5;
+  const QuadrotorModel::Input u(3.1, 1.7);
+  const Run run = amcModel({"eval", "--robot", kQuadrotor, "--x", commaList(x), "--u", commaList(u), "--json"});
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const Json j = JsonParser(run.out).document();
+  const QuadrotorModel model;
+  QuadrotorModel::State xdot;
+  QuadrotorModel::StateMatrix A;
+  QuadrotorModel::InputMatrix B;
+  model.jacobians(x, u, xdot, A, B);
+  CHECK(relativeError(vectorOf<6>(j["xdot"]), xdot) <= 1e-12);
+  CHECK(relativeError(matrixOf<6, 6>(j["A"]), A) <= 1e-12);
+  CHECK(relativeError(matrixOf<6, 2>(j["B"]), B) <= 1e-12);
+
+  const Run plain = amcModel({"eval", "--robot", kQuadrotor, "--x", commaList(x)});
+  REQUIRE(plain.status == 0);
+  for (const char* label : {"quadrotor model", "nx = 6, nu = 2", "pitch_rate", "thrust_2", "m/s^2", "A = df/dx (6 x 6)"}) {
+    INFO(label);
+    CHECK(plain.out.find(label) != std::string::npos);
+  }
+}
+
+TEST_CASE("amc-model linearize linearizes the quadrotor at the hover, held by its hover thrust", "[model][cli]") {
+  const Run run = amcModel({"linearize", "--robot", kQuadrotor, "--json"});
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const Json j = JsonParser(run.out).document();
+  const QuadrotorModel model;
+  CHECK(vectorOf<6>(j["x"]) == QuadrotorModel::State::Zero());
+  CHECK(vectorOf<2>(j["u"]) == QuadrotorModel::Input::Constant(model.hover_thrust()));
+  CHECK(vectorOf<6>(j["xdot"]).cwiseAbs().maxCoeff() < 1e-14);  // an equilibrium
+  // Chains of integrators: A is nilpotent, its entries exact (0, 1, -g), so
+  // the eigenvalue iteration finds the zeros it has.
+  const Json& eigenvalues = j["eigenvalues"];
+  REQUIRE(eigenvalues.items.size() == 6);
+  for (const Json& pair : eigenvalues.items) {
+    CHECK(std::abs(pair.items[0].number) < 1e-6);
+    CHECK(std::abs(pair.items[1].number) < 1e-6);
+  }
+  CHECK(j["controllability_rank"].number == 6);
+  CHECK(j["singular_value_ratio"].number > 1e-3);
+
+  const Run plain = amcModel({"linearize", "--robot", kQuadrotor});
+  REQUIRE(plain.status == 0);
+  CHECK(plain.out.find("u = (2.4525, 2.4525)") != std::string::npos);
+  CHECK(plain.out.find("rank [B AB ... A^5 B] = 6 of 6 (controllable)") != std::string::npos);
+}
+
 TEST_CASE("amc-model --help documents the tool and each command", "[model][cli]") {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--help"}, {"eval", "--help"}, {"linearize", "--help"}}) {
     const Run run = amcModel(args);
     INFO(args[0]);
     CHECK(run.status == 0);
-    CHECK(run.out.rfind("usage: amc-model", 0) == 0);
     CHECK(run.err.empty());
   }
-  CHECK(amcModel({"eval", "--help"}).out.find("--x LIST") != std::string::npos);
-  CHECK(amcModel({"linearize", "--help"}).out.find("1e-10") != std::string::npos);
+  CHECK(amcModel({"--help"}).out.rfind("usage: amc-model COMMAND", 0) == 0);
+  const std::string eval = amcModel({"eval", "--help"}).out;
+  CHECK(eval.find("Usage: amc-model eval") != std::string::npos);
+  CHECK(eval.find("--x LIST") != std::string::npos);
+  // Every registered robot's signals, in order, from its description.
+  CHECK(eval.find("theta_x_rate [rad/s]") != std::string::npos);
+  CHECK(eval.find("pole_angle [rad]") != std::string::npos);
+  CHECK(eval.find("thrust_1 [N]") != std::string::npos);
+  const std::string linearize = amcModel({"linearize", "--help"}).out;
+  CHECK(linearize.find("Usage: amc-model linearize") != std::string::npos);
+  CHECK(linearize.find("1e-10") != std::string::npos);
 }
 
 TEST_CASE("amc-model refuses bad input with one line on stderr and exit status 2", "[model][cli]") {
   const std::string zero10 = "0,0,0,0,0,0,0,0,0,0";
   const std::string bad_file = std::string(AMC_SOURCE_DIR) + "/test/model/bad/ballbot_negative_mass.toml";
+  const std::string no_table = std::string(AMC_SOURCE_DIR) + "/test/model/bad/robot_no_table.toml";
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{}, "missing command"},
       {{"simulate", "--robot", kRezero}, "unknown command \"simulate\""},
       {{"eval", "--robot", kRezero, "--x", "1,2,3"}, "--x: expected 10 values"},
       {{"eval", "--robot", kCartPole, "--x", zero10}, "--x: expected 4 values"},
+      {{"eval", "--robot", kQuadrotor, "--x", zero10}, "--x: expected 6 values (quadrotor state x,z,pitch,"},
       {{"eval", "--robot", kRezero, "--x", zero10, "--u", "1,2"}, "--u: expected 3 values"},
       {{"eval", "--robot", kRezero, "--x", "1,x,3"}, "--x: item 2 \"x\" is not a number"},
       {{"eval", "--robot", kRezero, "--x", "0,0,0,0,0,0,0,0,0,1.5e"}, "item 10 \"1.5e\" is not a number"},
@@ -350,13 +416,16 @@ TEST_CASE("amc-model refuses bad input with one line on stderr and exit status 2
       {{"eval", "--robot", kRezero, "--x", "1e999,0,0,0,0,0,0,0,0,0"}, "out of the range of a double"},
       {{"eval", "--robot", "/no/such/robot.toml", "--x", zero10}, "/no/such/robot.toml: cannot open file"},
       {{"linearize", "--robot", bad_file}, bad_file + ":4:13: ballbot.ball_mass: must be > 0, got -2.65"},
-      {{"eval", "--robot", kRezero, "--x", zero10, "--y", "1"}, "unknown option --y"},
-      {{"linearize", "--robot", kRezero, "--x", zero10}, "linearize: unknown option --x"},
-      {{"eval", "--robot", kRezero}, "missing --x"},
-      {{"eval", "--x", zero10}, "missing --robot"},
-      {{"eval", "--robot", kRezero, "--x"}, "--x needs a value"},
-      {{"eval", "--robot", kRezero, "--x", zero10, "--x", zero10}, "--x given twice"},
-      {{"linearize", "--robot", kRezero, "extra"}, "unexpected argument \"extra\""},
+      {{"linearize", "--robot", no_table}, "expected one robot table ([ballbot], [cartpole], [quadrotor]"},
+      // The command line's own errors are CLI11's (process::CommandLine), after the command.
+      {{"eval", "--robot", kRezero, "--x", zero10, "--y", "1"}, "eval: The following arguments were not expected: 1 --y"},
+      {{"linearize", "--robot", kRezero, "--x", zero10}, "linearize: The following arguments were not expected:"},
+      {{"eval", "--robot", kRezero}, "eval: --x is required"},
+      {{"eval", "--x", zero10}, "eval: --robot is required"},
+      {{"eval", "--robot", kRezero, "--x"}, "eval: --x: 1 required LIST missing"},
+      {{"eval", "--robot", kRezero, "--x", zero10, "--json=1"}, "eval: json was given a disallowed flag override"},
+      {{"eval", "--robot", kRezero, "--x", zero10, "--u", ""}, "--u: item 1 is empty"},
+      {{"linearize", "--robot", kRezero, "extra"}, "linearize: The following argument was not expected: extra"},
   };
   for (const auto& [args, expected] : cases) {
     const Run run = amcModel(args);

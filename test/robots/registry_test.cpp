@@ -31,6 +31,7 @@ std::string parse_error(const std::string& text) {
 TEST_CASE("registry: the robot file decides the robot", "[robots]") {
   CHECK(robot_kind(kRoot + "/config/robots/rezero.toml") == "ballbot");
   CHECK(robot_kind(kRoot + "/config/robots/cartpole.toml") == "cartpole");
+  CHECK(robot_kind(kRoot + "/config/robots/quadrotor.toml") == "quadrotor");
   const int nx_ballbot = with_robot(kRoot + "/config/robots/rezero.toml", [](const auto& r) {
     return std::decay_t<decltype(r)>::Model::nx;
   });
@@ -51,7 +52,7 @@ TEST_CASE("registry: no robot, two robots or a misspelt one are refused with the
 }
 
 TEST_CASE("registry: the description agrees with the robot it is made of", "[robots]") {
-  for (const char* file : {"/config/robots/rezero.toml", "/config/robots/cartpole.toml"}) {
+  for (const char* file : {"/config/robots/rezero.toml", "/config/robots/cartpole.toml", "/config/robots/quadrotor.toml"}) {
     const auto d = load_description(kRoot + file);
     INFO(file);
     REQUIRE(d);
