@@ -397,7 +397,7 @@ TEST_CASE("amc-model --help documents the tool and each command", "[model][cli]"
 TEST_CASE("amc-model refuses bad input with one line on stderr and exit status 2", "[model][cli]") {
   const std::string zero10 = "0,0,0,0,0,0,0,0,0,0";
   const std::string bad_file = std::string(AMC_SOURCE_DIR) + "/test/model/bad/ballbot_negative_mass.toml";
-  const std::string no_table = std::string(AMC_SOURCE_DIR) + "/test/model/bad/robot_no_table.toml";
+  const std::string no_table = std::string(AMC_SOURCE_DIR) + "/test/robots/bad/robot_no_table.toml";
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{}, "missing command"},
       {{"simulate", "--robot", kRezero}, "unknown command \"simulate\""},

@@ -1,6 +1,7 @@
 // Robot parameter files through the real loaders (amc/model/robot_file.hpp):
 // the shipped files equal the struct defaults, every key lands in the field of
 // its name, and bad files are refused with "file:line:column: key: problem".
+// Which robot a file names is the registry's (test/robots/registry_test.cpp).
 
 #include <catch2/catch.hpp>
 
@@ -9,7 +10,6 @@
 #include <array>
 #include <string>
 #include <utility>
-#include <variant>
 
 #include "amc/config/error.hpp"
 #include "amc/config/reader.hpp"
@@ -56,8 +56,8 @@ std::string bad(const std::string& name) { return std::string(AMC_SOURCE_DIR) + 
 
 using amc::test::error_of;
 
-std::string robot_file_error(const std::string& name) {
-  return error_of([&] { amc::model::load_robot_file(bad(name)); });
+std::string ballbot_file_error(const std::string& name) {
+  return error_of([&] { amc::model::load_ballbot_parameters(bad(name)); });
 }
 
 template <class P, std::size_t N>
@@ -82,16 +82,10 @@ std::string distinctValuesTable(const char* table, const std::array<std::pair<co
 
 TEST_CASE("config/robots/rezero.toml loads and equals the BallbotParameters defaults", "[model][config]") {
   requireDefaults(amc::model::load_ballbot_parameters(shipped("rezero.toml")), kBallbotFields);
-  const amc::model::RobotFile file = amc::model::load_robot_file(shipped("rezero.toml"));
-  REQUIRE(std::holds_alternative<BallbotParameters>(file));
-  requireDefaults(std::get<BallbotParameters>(file), kBallbotFields);
 }
 
 TEST_CASE("config/robots/cartpole.toml loads and equals the CartPoleParameters defaults", "[model][config]") {
   requireDefaults(amc::model::load_cartpole_parameters(shipped("cartpole.toml")), kCartPoleFields);
-  const amc::model::RobotFile file = amc::model::load_robot_file(shipped("cartpole.toml"));
-  REQUIRE(std::holds_alternative<CartPoleParameters>(file));
-  requireDefaults(std::get<CartPoleParameters>(file), kCartPoleFields);
 }
 
 TEST_CASE("every key of a robot table fills the field of its name", "[model][config]") {
@@ -138,28 +132,20 @@ TEST_CASE("a robot table can sit inside a larger file", "[model][config]") {
 }
 
 TEST_CASE("bad robot files are refused with position, key and reason", "[model][config]") {
-  CHECK(robot_file_error("ballbot_unknown_key.toml") ==
+  CHECK(ballbot_file_error("ballbot_unknown_key.toml") ==
         bad("ballbot_unknown_key.toml") + ":6:12: ballbot.body_mas: unknown key; did you mean \"body_mass\"?");
-  CHECK(robot_file_error("ballbot_negative_mass.toml") ==
+  CHECK(ballbot_file_error("ballbot_negative_mass.toml") ==
         bad("ballbot_negative_mass.toml") + ":4:13: ballbot.ball_mass: must be > 0, got -2.65");
-  CHECK(robot_file_error("ballbot_missing_key.toml") ==
+  CHECK(ballbot_file_error("ballbot_missing_key.toml") ==
         bad("ballbot_missing_key.toml") + ":2:1: ballbot.gravity: missing required key");
-  CHECK(robot_file_error("ballbot_zenith_range.toml") ==
+  CHECK(ballbot_file_error("ballbot_zenith_range.toml") ==
         bad("ballbot_zenith_range.toml") + ":12:26: ballbot.wheel_zenith_angle_deg: must be in (0, 90), got 90");
-  CHECK(robot_file_error("ballbot_wrong_type.toml") ==
+  CHECK(ballbot_file_error("ballbot_wrong_type.toml") ==
         bad("ballbot_wrong_type.toml") +
             ":6:13: ballbot.body_mass: expected a floating-point number, got a string");
-  CHECK(robot_file_error("ballbot_stray_key.toml") == bad("ballbot_stray_key.toml") + ":2:9: robot: unknown key");
-  CHECK(robot_file_error("cartpole_infinite_length.toml") ==
+  CHECK(ballbot_file_error("ballbot_stray_key.toml") == bad("ballbot_stray_key.toml") + ":2:9: robot: unknown key");
+  CHECK(error_of([] { amc::model::load_cartpole_parameters(bad("cartpole_infinite_length.toml")); }) ==
         bad("cartpole_infinite_length.toml") + ":5:15: cartpole.pole_length: must be finite, got inf");
-  // Reported at the second table, the one that does not belong.
-  CHECK(robot_file_error("robot_both_tables.toml") ==
-        bad("robot_both_tables.toml") +
-            ":16:1: cartpole: a robot file describes one model: [ballbot] or [cartpole], not both");
-  CHECK(robot_file_error("robot_misspelt_table.toml") ==
-        bad("robot_misspelt_table.toml") + ":2:1: balbot: unknown key; did you mean \"ballbot\"?");
-  CHECK(robot_file_error("robot_no_table.toml") ==
-        bad("robot_no_table.toml") + ":1:1: expected a [ballbot] or a [cartpole] table, found neither");
 }
 
 TEST_CASE("the typed loaders refuse the other model's file and the zenith angle's ends", "[model][config]") {

@@ -51,6 +51,25 @@ TEST_CASE("registry: no robot, two robots or a misspelt one are refused with the
   CHECK(parse_error("[cartpole]\ncart_mass = 1\n").empty());
 }
 
+TEST_CASE("registry: bad robot files are refused with the file, position and reason", "[robots]") {
+  auto error_of = [](const std::string& file) {
+    try {
+      robot_kind(file);
+    } catch (const amc::config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string bad = kRoot + "/test/robots/bad/";
+  // Reported at the second table, the one that does not belong.
+  CHECK(error_of(bad + "robot_both_tables.toml") ==
+        bad + "robot_both_tables.toml:16:1: cartpole: a robot file describes one robot: [ballbot] or [cartpole], not both");
+  CHECK(error_of(bad + "robot_misspelt_table.toml") ==
+        bad + "robot_misspelt_table.toml:2:1: balbot: unknown key; did you mean \"ballbot\"?");
+  CHECK(error_of(bad + "robot_no_table.toml") ==
+        bad + "robot_no_table.toml:1:1: expected one robot table ([ballbot], [cartpole], [quadrotor]), found none");
+}
+
 TEST_CASE("registry: the description agrees with the robot it is made of", "[robots]") {
   for (const char* file : {"/config/robots/rezero.toml", "/config/robots/cartpole.toml", "/config/robots/quadrotor.toml"}) {
     const auto d = load_description(kRoot + file);

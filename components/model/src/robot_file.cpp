@@ -11,7 +11,6 @@ namespace amc::model {
 namespace {
 
 using amc::config::Bound;
-using amc::config::ConfigError;
 using amc::config::TableReader;
 
 // positive() passes +inf (the reader keeps infinities for "no limit"); no
@@ -111,47 +110,6 @@ CartPoleParameters load_cartpole_parameters(const std::filesystem::path& file) {
   return amc::config::load_file(file, [](TableReader& root) {
     TableReader table = root.table("cartpole");
     return read_cartpole_parameters(table);
-  });
-}
-
-RobotFile load_robot_file(const std::filesystem::path& file) {
-  return amc::config::load_file(file, [](TableReader& root) -> RobotFile {
-    const bool ballbot = root.contains("ballbot");
-    const bool cartpole = root.contains("cartpole");
-    if (ballbot && cartpole) {
-      // Reported at whichever table comes second in the file: the first one
-      // is taken as what the file meant, the second as the extra one.
-      const std::string problem =
-          "a robot file describes one model: [ballbot] or [cartpole], not both";
-      auto error_at = [&](std::string_view key) -> ConfigError {
-        try {
-          root.fail(key, problem);
-        } catch (const ConfigError& e) {
-          return e;
-        }
-      };
-      const ConfigError at_ballbot = error_at("ballbot");
-      const ConfigError at_cartpole = error_at("cartpole");
-      const bool ballbot_first = at_ballbot.line() != at_cartpole.line()
-                                     ? at_ballbot.line() < at_cartpole.line()
-                                     : at_ballbot.column() < at_cartpole.column();
-      throw ballbot_first ? at_cartpole : at_ballbot;
-    }
-    if (ballbot) {
-      TableReader table = root.table("ballbot");
-      return read_ballbot_parameters(table);
-    }
-    if (cartpole) {
-      TableReader table = root.table("cartpole");
-      return read_cartpole_parameters(table);
-    }
-    // Neither: declaring both names (absent, so nothing is read) lets
-    // finish() refuse a misspelt table with "did you mean "ballbot"?"; a file
-    // with no keys at all gets the general message.
-    root.optional_table("ballbot");
-    root.optional_table("cartpole");
-    root.finish();
-    root.fail("expected a [ballbot] or a [cartpole] table, found neither");
   });
 }
 

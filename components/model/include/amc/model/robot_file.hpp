@@ -4,7 +4,9 @@
 // structs through amc_config, so a wrong file is refused with
 // "file:line:column: key: what is wrong" before any model is built.
 //
-// A robot file holds exactly one top-level table naming its model:
+// A robot file holds exactly one top-level table, named after its robot (the
+// robot registry, components/robots/.../registry.hpp, picks the robot by it);
+// the readers here fill two robots' parameters from theirs:
 //   [ballbot]   the keys of BallbotParameters  (config/robots/rezero.toml)
 //   [cartpole]  the keys of CartPoleParameters (config/robots/cartpole.toml)
 // Every key is required (a parameter file that silently falls back to the
@@ -13,16 +15,12 @@
 // with "did you mean ...?" rather than as the key it replaces being missing.
 
 #include <filesystem>
-#include <variant>
 
 #include "amc/config/reader.hpp"
 #include "amc/model/ballbot.hpp"
 #include "amc/model/cartpole.hpp"
 
 namespace amc::model {
-
-// The model a robot file describes, with its parameters.
-using RobotFile = std::variant<BallbotParameters, CartPoleParameters>;
 
 // The keys of an open [ballbot] / [cartpole] table; finish() is the caller's,
 // so the parameters can also sit inside a larger file.
@@ -38,9 +36,5 @@ CartPoleParameters read_cartpole_parameters(amc::config::TableReader& cartpole_t
 // Throws amc::config::ConfigError.
 BallbotParameters load_ballbot_parameters(const std::filesystem::path& file);
 CartPoleParameters load_cartpole_parameters(const std::filesystem::path& file);
-
-// A file with either table; which one it has decides the model. Neither or
-// both is a ConfigError that names the two allowed tables.
-RobotFile load_robot_file(const std::filesystem::path& file);
 
 }  // namespace amc::model
