@@ -1,19 +1,20 @@
 // amc-shm: look at and clean up AMC's shared-memory segments.
 //   amc-shm inspect NAME   header, writer state and the current schedule (or port) summary
 //   amc-shm remove NAME    remove a stale segment (refused while its writer lives, unless --force)
-#include <time.h>
-
 #include <cinttypes>
 #include <cstdio>
-#include <cstring>
 #include <string>
+#include <string_view>
 
+#include "amc/process/command_line.hpp"
+#include "amc/process/realtime.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
 
 namespace {
 
 using namespace amc::shm;
+using amc::process::now_ns;
 
 int usage(FILE* out, int status) {
   std::fprintf(out,
@@ -21,15 +22,12 @@ int usage(FILE* out, int status) {
                "       amc-shm remove NAME [--force]\n"
                "NAME is a segment such as /amc_rezero_gains or /amc_rezero_port (leading slash optional).\n"
                "inspect prints the layout, the writer and whether it is alive, and what is published;\n"
-               "remove deletes a segment left by a dead process (--force: even if its writer lives).\n");
+               "remove deletes a segment left by a dead process (--force: even if its writer lives).\n"
+               "amc-shm COMMAND --help tells more.\n");
   return status;
 }
 
-std::uint64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::uint64_t(ts.tv_sec) * 1000000000ull + std::uint64_t(ts.tv_nsec);
-}
+const char* const kNameHelp = "the segment, such as /amc_rezero_gains or /amc_rezero_port (leading slash optional)";
 
 std::uint64_t magic_of(const std::string& name) {
   Segment seg = Segment::open_read_only(name);
@@ -97,44 +95,57 @@ void inspect_port(const std::string& name) {
   }
 }
 
+int run_inspect(int argc, const char* const* argv) {
+  amc::process::CommandLine cl("amc-shm inspect",
+                               "Prints a segment's layout, its writer and whether that is alive, and what is published.");
+  cl.positional("NAME", kNameHelp);
+  cl.parse(argc, argv);
+  const std::string& name = cl.get("NAME");
+  const std::uint64_t magic = magic_of(name);
+  if (magic == kGainScheduleMagic) {
+    inspect_schedule(name);
+  } else if (magic == kPortMagic) {
+    inspect_port(name);
+  } else {
+    std::fprintf(stderr, "amc-shm: %s: not an AMC segment (unknown magic 0x%016" PRIx64 ")\n",
+                 normalize_name(name).c_str(), magic);
+    return 1;
+  }
+  return 0;
+}
+
+int run_remove(int argc, const char* const* argv) {
+  amc::process::CommandLine cl("amc-shm remove",
+                               "Removes a segment left by a dead process; a gain schedule whose writer lives is refused.");
+  cl.positional("NAME", kNameHelp).flag("--force", "remove it even if its writer lives");
+  cl.parse(argc, argv);
+  const std::string& name = cl.get("NAME");
+  if (!cl.given("--force") && magic_of(name) == kGainScheduleMagic) {
+    GainScheduleSegmentView view(name);
+    if (view.writer_alive()) {
+      std::fprintf(stderr, "amc-shm: %s: its writer (pid %d) is alive; stop it first or use --force\n",
+                   view.name().c_str(), view.writer().pid);
+      return 1;
+    }
+  }
+  Segment::remove(name);
+  std::printf("removed %s\n", normalize_name(name).c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) return usage(stdout, 0);
-  if (argc < 3) return usage(stderr, 2);
-  const std::string cmd = argv[1], name = argv[2];
-  const bool force = argc == 4 && !std::strcmp(argv[3], "--force");
-  if (argc > 4 || (argc == 4 && !force)) return usage(stderr, 2);
+  if (argc < 2) return usage(stderr, amc::process::exit_usage);
+  const std::string_view command = argv[1];
+  if (command == "--help" || command == "-h") return usage(stdout, 0);
   try {
-    if (cmd == "inspect") {
-      const std::uint64_t magic = magic_of(name);
-      if (magic == kGainScheduleMagic) {
-        inspect_schedule(name);
-      } else if (magic == kPortMagic) {
-        inspect_port(name);
-      } else {
-        std::fprintf(stderr, "amc-shm: %s: not an AMC segment (unknown magic 0x%016" PRIx64 ")\n",
-                     normalize_name(name).c_str(), magic);
-        return 1;
-      }
-      return 0;
-    }
-    if (cmd == "remove") {
-      if (!force && magic_of(name) == kGainScheduleMagic) {
-        GainScheduleSegmentView view(name);
-        if (view.writer_alive()) {
-          std::fprintf(stderr, "amc-shm: %s: its writer (pid %d) is alive; stop it first or use --force\n",
-                       view.name().c_str(), view.writer().pid);
-          return 1;
-        }
-      }
-      Segment::remove(name);
-      std::printf("removed %s\n", normalize_name(name).c_str());
-      return 0;
-    }
-    return usage(stderr, 2);
+    if (command == "inspect") return run_inspect(argc - 1, argv + 1);
+    if (command == "remove") return run_remove(argc - 1, argv + 1);
   } catch (const ShmError& e) {
     std::fprintf(stderr, "amc-shm: %s\n", e.what());
     return 1;
   }
+  std::fprintf(stderr, "amc-shm: unknown command '%s'\n", argv[1]);
+  return usage(stderr, amc::process::exit_usage);
 }
