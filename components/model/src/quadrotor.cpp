@@ -1,10 +1,8 @@
 #include "amc/model/quadrotor.hpp"
 
-#include <cmath>
-#include <optional>
 #include <string>
-#include <string_view>
-#include <vector>
+
+#include "amc/config/field_reader.hpp"
 
 #include "generated/quadrotor_dynamics.hpp"
 
@@ -38,25 +36,15 @@ void QuadrotorModel::jacobians(const State& x, const Input& u, State& xdot, Stat
 
 double QuadrotorModel::energy(const State& x) const { return gen::energy(constants_, x); }
 
-// robot_file.cpp's FieldReader (declare and check every key, then finish(),
-// then the first missing key) is private to that file, so the same three
-// steps are spelt out here.
 QuadrotorParameters read_quadrotor_parameters(amc::config::TableReader& t) {
-  const auto finite = amc::config::satisfies([](double v) { return std::isfinite(v); }, "must be finite");
-  std::vector<std::string_view> missing;
-  auto positive = [&](std::string_view key) {
-    const std::optional<double> v = t.maybe<double>(key, amc::config::positive(), finite);
-    if (!v) missing.push_back(key);
-    return v.value_or(0.0);
-  };
+  amc::config::FieldReader f(t);
   QuadrotorParameters p;
-  p.mass = positive("mass");
-  p.inertia = positive("inertia");
-  p.arm_length = positive("arm_length");
-  p.gravity = positive("gravity");
-  p.max_thrust = positive("max_thrust");
-  t.finish();
-  if (!missing.empty()) t.fail(missing.front(), "missing required key");
+  p.mass = f.positive_quantity("mass");
+  p.inertia = f.positive_quantity("inertia");
+  p.arm_length = f.positive_quantity("arm_length");
+  p.gravity = f.positive_quantity("gravity");
+  p.max_thrust = f.positive_quantity("max_thrust");
+  f.finish();
   if (!(2.0 * p.max_thrust > p.mass * p.gravity)) {
     t.fail("max_thrust", "must exceed the hover thrust m g / 2 = " + std::to_string(0.5 * p.mass * p.gravity) +
                              " N, else the quadrotor cannot hover");

@@ -1,58 +1,14 @@
 #include "amc/model/robot_file.hpp"
 
-#include <cmath>
-#include <optional>
-#include <string>
-#include <string_view>
-#include <vector>
+#include "amc/config/field_reader.hpp"
 
 namespace amc::model {
 
 namespace {
 
 using amc::config::Bound;
+using amc::config::FieldReader;
 using amc::config::TableReader;
-
-// positive() passes +inf (the reader keeps infinities for "no limit"); no
-// mass, length or limit of a model means anything by it.
-const auto finite = amc::config::satisfies([](double v) { return std::isfinite(v); }, "must be finite");
-
-// Reads the keys of one parameter table in three steps, so that a misspelt
-// key is reported as such ("ballbot.body_mas: unknown key; did you mean
-// "body_mass"?") rather than as the key it displaces being missing:
-//   1. every key is declared and, when present, read and checked;
-//   2. finish() refuses keys no field asked for (this table and below only,
-//      so the table can still sit inside a larger file);
-//   3. the first field the table lacks is refused as missing.
-class FieldReader {
- public:
-  explicit FieldReader(TableReader& table) : table_(table) {}
-
-  // A physical quantity: finite and strictly positive.
-  double positive_quantity(std::string_view key) {
-    return value_or_missing(key, table_.maybe<double>(key, amc::config::positive(), finite));
-  }
-
-  template <class... Checks>
-  double number(std::string_view key, const Checks&... checks) {
-    return value_or_missing(key, table_.maybe<double>(key, checks...));
-  }
-
-  void finish() const {
-    table_.finish();
-    if (!missing_.empty()) table_.fail(missing_.front(), "missing required key");
-  }
-
- private:
-  double value_or_missing(std::string_view key, std::optional<double> value) {
-    if (value) return *value;
-    missing_.push_back(key);
-    return 0.0;  // never returned to a caller: finish() refuses the table
-  }
-
-  TableReader& table_;
-  std::vector<std::string_view> missing_;  // keys are the string literals below
-};
 
 // The key is the field's name by construction (#field), so the loader cannot
 // drift from the struct; the shipped files use exactly these names.
