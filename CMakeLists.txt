@@ -49,7 +49,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # JSON the monitor and amc-experiment write
 find_package(Catch2 2 REQUIRED)
-find_package(CLI11 2 REQUIRED CONFIG)  # header-only; amc_process's command line
+find_package(CLI11 2 REQUIRED CONFIG)  # header-only; amc_command_line (components/process)
 find_package(Threads REQUIRED)
 
 # Where the shipped configuration lives; binaries fall back to it when no path is given.

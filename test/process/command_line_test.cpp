@@ -161,3 +161,80 @@ TEST_CASE("command line: positional arguments fill in order, anywhere among the 
   CHECK(error({"--SCENARIO", "a.toml", "--out", "o"}) == "The following argument was not expected: --SCENARIO");
   CHECK_THROWS_AS(CommandLine("amc-z", "").positional("--x", ""), std::logic_error);
 }
+
+namespace {
+// A program with two subcommands, as amc-ctl has them.
+struct Program {
+  CommandLine cl{"amc-x", "Does x."};
+  CommandLine& go;
+  CommandLine& stop;
+  Program()
+      : go(cl.option("--timeout", "S", "how long to wait", "3").numeric_above(0, 600).subcommand("go", "Goes there.")),
+        stop(cl.subcommand("stop", "Stops.")) {
+    go.positional_n("GOAL", 1, 3, "X [Y [Z]]").numeric().flag("--fast", "quickly");
+    stop.option("--reason", "TEXT", "why", "operator").option("--rate", "X", "speed factor", "1").numeric_above(0);
+  }
+  void parse(std::vector<const char*> args) { ::parse(cl, std::move(args)); }
+};
+std::string subcommand_error_of(std::vector<const char*> args) {
+  Program p;
+  try {
+    p.parse(std::move(args));
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("command line: subcommands with their own arguments; the program's options before or after them") {
+  Program p;
+  p.parse({"go", "1", "-2"});
+  CHECK(p.cl.subcommand_given() == "go");
+  CHECK(&p.cl.subcommand_named("go") == &p.go);
+  CHECK(p.go.values("GOAL") == std::vector<std::string>{"1", "-2"});
+  CHECK(p.go.number("GOAL", 1) == -2.0);
+  CHECK_FALSE(p.go.given("--fast"));
+  CHECK_FALSE(p.cl.given("--timeout"));
+  CHECK(p.cl.number("--timeout") == 3.0);
+  CHECK(p.stop.get("--reason") == "operator");  // a subcommand not given has its defaults
+
+  Program before;
+  before.parse({"--timeout", "0.5", "go", "3", "--fast"});
+  CHECK(before.cl.number("--timeout") == 0.5);
+  CHECK(before.go.values("GOAL") == std::vector<std::string>{"3"});
+  CHECK(before.go.given("--fast"));
+  Program after;
+  after.parse({"stop", "--timeout", "1", "--reason", "done"});
+  CHECK(after.cl.subcommand_given() == "stop");
+  CHECK(after.cl.number("--timeout") == 1.0);
+  CHECK(after.stop.get("--reason") == "done");
+  CHECK_THROWS_AS(after.cl.subcommand_named("frob"), std::logic_error);
+}
+
+TEST_CASE("command line: a subcommand's errors, numbers above a bound, and --help per subcommand") {
+  CHECK(subcommand_error_of({}) == "A subcommand is required: go or stop");
+  CHECK(subcommand_error_of({"--timeout", "1"}) == "A subcommand is required: go or stop");
+  CHECK(subcommand_error_of({"frob"}) == "The following argument was not expected: frob");
+  CHECK(subcommand_error_of({"go"}) == "GOAL is required");
+  CHECK(subcommand_error_of({"go", "1", "2", "3", "4"}) == "GOAL: At Most 3 required but received 4");
+  CHECK(subcommand_error_of({"go", "1", "x"}) == "GOAL: 'x' is not a finite number");
+  CHECK(subcommand_error_of({"stop", "--fast"}) == "The following argument was not expected: --fast");
+  CHECK(subcommand_error_of({"--timeout", "0", "stop"}) == "--timeout: '0' is not in (0, 600]");
+  CHECK(subcommand_error_of({"stop", "--timeout", "600.5"}) == "--timeout: '600.5' is not in (0, 600]");
+  CHECK(subcommand_error_of({"stop", "--rate", "0"}) == "--rate: '0' is not > 0");
+  CHECK(subcommand_error_of({"stop", "--rate", "1e-9"}).empty());
+
+  Program program;
+  const std::string all = program.cl.usage();
+  CHECK_THAT(all, Catch::StartsWith("Does x.\nUsage: amc-x [OPTIONS] SUBCOMMAND\n"));
+  CHECK_THAT(all, Catch::Contains("--timeout S=3") && Catch::Contains("how long to wait (in (0, 600])"));
+  CHECK_THAT(all, Catch::Contains("Subcommands:\n  go ") && Catch::Contains("Goes there.") && Catch::Contains("Stops."));
+  Program p;
+  p.parse({"go", "--help"});
+  CHECK(p.cl.help_requested());
+  const std::string go = p.cl.usage();  // the subcommand's, named after the program
+  CHECK_THAT(go, Catch::StartsWith("Goes there.\nUsage: amc-x go [OPTIONS] GOAL...\n"));
+  CHECK_THAT(go, Catch::Contains("X [Y [Z]]") && Catch::Contains("--fast"));
+  CHECK_THAT(go, !Catch::Contains("--reason"));
+}

@@ -33,10 +33,31 @@ std::string number_text(double v) {
   return buf;
 }
 
+// CLI11's usage line as it should read here: a positional of 1 to 3 values
+// is "GOAL...", not "GOAL(1x)"; a subcommand is required, not
+// "[SUBCOMMAND]" (CLI11 is told at most one: see subcommand()).
+class Formatter final : public CLI::Formatter {
+ public:
+  std::string make_option_usage(const CLI::Option* opt) const override {
+    if (opt->get_positional() && opt->get_expected_max() > opt->get_expected_min()) return opt->get_name() + "...";
+    return CLI::Formatter::make_option_usage(opt);
+  }
+  std::string make_usage(const CLI::App* app, std::string name) const override {
+    std::string usage = CLI::Formatter::make_usage(app, std::move(name));
+    const std::string optional = " [SUBCOMMAND]";
+    if (const std::size_t at = usage.rfind(optional); at != std::string::npos) usage.replace(at, optional.size(), " SUBCOMMAND");
+    return usage;
+  }
+};
+
 }  // namespace
 
 CommandLine::CommandLine(std::string program, std::string summary)
-    : app_(std::make_unique<CLI::App>(std::move(summary), std::move(program))) {}
+    : owned_app_(std::make_unique<CLI::App>(std::move(summary), std::move(program))), app_(owned_app_.get()) {
+  app_->formatter(std::make_shared<Formatter>());  // the subcommands take it over
+}
+
+CommandLine::CommandLine(CLI::App* subcommand) : app_(subcommand) {}
 
 CommandLine::CommandLine(CommandLine&&) noexcept = default;
 CommandLine& CommandLine::operator=(CommandLine&&) noexcept = default;
@@ -99,14 +120,32 @@ CommandLine& CommandLine::positional(std::string name, std::string help) {
   return add(name, app_->add_option(name, CLI::callback_t{}, help, false)->required(), true, {""});
 }
 
-CommandLine& CommandLine::numeric(double min, double max) {
+CommandLine& CommandLine::positional_n(std::string name, int min_count, int max_count, std::string help) {
+  if (name.starts_with("-") || min_count < 1 || max_count < min_count) {
+    throw std::logic_error("CommandLine::positional_n: " + name + " needs a name and 1 <= min_count <= max_count");
+  }
+  // allow_extra_args: without it CLI11 gives a positional its minimum count
+  // of values and no more; the maximum is checked when the results are read.
+  CLI::Option* o = app_->add_option(name, CLI::callback_t{}, help, false)
+                       ->expected(min_count, max_count)
+                       ->allow_extra_args()
+                       ->required();
+  return add(std::move(name), o, false, {});
+}
+
+CommandLine& CommandLine::numeric(double min, double max) { return check_range(min, max, false); }
+
+CommandLine& CommandLine::numeric_above(double min, double max) { return check_range(min, max, true); }
+
+CommandLine& CommandLine::check_range(double min, double max, bool min_excluded) {
   if (entries_.empty() || entries_.back().flag) {
     throw std::logic_error("CommandLine::numeric: no option with a value declared before it");
   }
   constexpr double unbounded = std::numeric_limits<double>::max();
   const bool low = min > -unbounded, high = max < unbounded;
-  const std::string range = low && high ? "in [" + number_text(min) + ", " + number_text(max) + "]"
-                            : low       ? ">= " + number_text(min)
+  const std::string range = low && high ? "in " + std::string(min_excluded ? "(" : "[") + number_text(min) + ", " +
+                                              number_text(max) + "]"
+                            : low       ? (min_excluded ? "> " : ">= ") + number_text(min)
                             : high      ? "<= " + number_text(max)
                                         : "";
   CLI::Option* o = entries_.back().option;
@@ -114,10 +153,10 @@ CommandLine& CommandLine::numeric(double min, double max) {
   // would make the metavar "HZ:NUMBER in [1, 10000]".
   if (!range.empty()) o->description(o->get_description() + " (" + range + ")");
   o->check(CLI::Validator(
-      [min, max, range](std::string& text) -> std::string {
+      [min, max, min_excluded, range](std::string& text) -> std::string {
         const std::optional<double> v = finite_number(text);
         if (!v) return "'" + text + "' is not a finite number";
-        if (*v < min || *v > max) return "'" + text + "' is not " + range;
+        if (*v < min || *v > max || (min_excluded && *v == min)) return "'" + text + "' is not " + range;
         return "";
       },
       ""));
@@ -127,6 +166,38 @@ CommandLine& CommandLine::numeric(double min, double max) {
 CommandLine& CommandLine::epilog(std::string text) {
   app_->footer(std::move(text));
   return *this;
+}
+
+CommandLine& CommandLine::subcommand(std::string name, std::string summary) {
+  CLI::App* sub = app_->add_subcommand(std::move(name), std::move(summary));
+  sub->fallthrough();  // this command line's options after the subcommand: "amc-ctl status --timeout 1"
+  // At most one here; none at all is refused after parsing, so that CLI11
+  // first names a word that is no subcommand ("not expected: frob").
+  app_->require_subcommand(0, 1);
+  subcommands_.push_back(std::unique_ptr<CommandLine>(new CommandLine(sub)));
+  return *subcommands_.back();
+}
+
+std::string CommandLine::subcommand_given() const {
+  const std::vector<CLI::App*> given = app_->get_subcommands();
+  return given.empty() ? std::string() : given.front()->get_name();
+}
+
+const CommandLine& CommandLine::subcommand_named(std::string_view name) const {
+  for (const auto& sub : subcommands_) {
+    if (sub->app_->get_name() == name) return *sub;
+  }
+  throw std::logic_error("CommandLine: no subcommand " + std::string(name) + " declared");
+}
+
+std::string CommandLine::invoked_name() const {
+  const CLI::App* app = app_;
+  while (app->get_parent() != nullptr) app = app->get_parent();
+  std::string name = app->get_name();
+  for (std::vector<CLI::App*> given = app->get_subcommands(); !given.empty(); given = given.front()->get_subcommands()) {
+    name += " " + given.front()->get_name();
+  }
+  return name;
 }
 
 const CommandLine::Entry& CommandLine::at(std::string_view name) const {
@@ -140,28 +211,45 @@ void CommandLine::parse_or_throw(int argc, const char* const* argv) {
   help_ = false;
   try {
     app_->parse(argc, argv);
+    take_values();
   } catch (const CLI::CallForHelp&) {
     help_ = true;
     return;
   } catch (const CLI::ParseError& e) {
     throw std::invalid_argument(e.what());
   }
+  if (!subcommands_.empty() && app_->get_subcommands().empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < subcommands_.size(); ++i) {
+      names += (i == 0 ? "" : i + 1 == subcommands_.size() ? " or " : ", ") + subcommands_[i]->app_->get_name();
+    }
+    throw std::invalid_argument("A subcommand is required: " + names);
+  }
+}
+
+void CommandLine::take_values() {
   for (Entry& e : entries_) {
     e.values = e.option->count() > 0 ? e.option->reduced_results() : e.defaults;
   }
+  for (const auto& sub : subcommands_) sub->take_values();
 }
 
 void CommandLine::parse(int argc, const char* const* argv) {
   try {
     parse_or_throw(argc, argv);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", app_->get_name().c_str(), e.what());
-    std::exit(exit_usage);
+    fail(e.what());
   }
   if (help_) {
     std::fputs(usage().c_str(), stdout);
     std::exit(0);
   }
+}
+
+void CommandLine::fail(const std::string& what) const {
+  const std::string name = invoked_name();
+  std::fprintf(stderr, "%s: %s\nRun '%s --help' for more information.\n", name.c_str(), what.c_str(), name.c_str());
+  std::exit(exit_usage);
 }
 
 const std::string& CommandLine::get(std::string_view name) const {
