@@ -2,14 +2,19 @@
 # the demo's status lines and summary; the rate statistics of hz; the JSON
 # of every message; the record file; the discovery listing; the status
 # dashboard). amc_monitor_dds: the DDS side of the tools (typed taps and
-# players per topic, the discovery listener). amc-monitor is the shell.
+# players per topic, the discovery listener) and the commands. amc-monitor
+# picks a command.
 add_library(amc_monitor src/run_summary.cpp src/run_csv.cpp src/csv_table.cpp src/rate_stats.cpp src/json.cpp src/record_file.cpp
             src/topic_graph.cpp src/dashboard.cpp)
 target_include_directories(amc_monitor PUBLIC include)
 # nlohmann_json PUBLIC: json.hpp and run_summary.hpp name its types.
 target_link_libraries(amc_monitor PUBLIC Eigen3::Eigen amc_idl amc_robots amc_common nlohmann_json::nlohmann_json)
 
-add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp src/commands/summary_command.cpp)
+# src/commands/: the amc-monitor commands (commands.hpp) and what they share (command_support.hpp).
+add_library(amc_monitor_dds src/topic_table.cpp src/discovery.cpp
+            src/commands/command_support.cpp src/commands/summary_command.cpp src/commands/list_command.cpp
+            src/commands/hz_command.cpp src/commands/echo_command.cpp src/commands/status_command.cpp
+            src/commands/record_command.cpp src/commands/play_command.cpp)
 target_link_libraries(amc_monitor_dds PUBLIC amc_monitor amc_dds amc_process)
 
 if(NOT AMC_UNIT_TESTS_ONLY)

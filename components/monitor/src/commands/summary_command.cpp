@@ -12,6 +12,7 @@
 #include "amc/config/system_config.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/participant.hpp"
+#include "amc/monitor/command_support.hpp"
 #include "amc/monitor/commands.hpp"
 #include "amc/monitor/run_csv.hpp"
 #include "amc/monitor/run_summary.hpp"
@@ -25,8 +26,8 @@ int summary_command(int argc, const char* const* argv) {
   process::CommandLine cl("amc-monitor summary",
                           "Prints one status line per second (time, mode, MPC rate, horizon, distance to goal, tilt)\n"
                           "and, after --duration or on SIGINT/SIGTERM, a summary of the run.");
-  cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
-      .option("--robot", "FILE", "robot file (what tilt and position mean for it); default: the system file's robot_file", "")
+  add_system_option(cl);
+  cl.option("--robot", "FILE", "robot file (what tilt and position mean for it); default: the system file's robot_file", "")
       .option("--goal", "X[,Y]", "task-space goal the run should hold or reach until the settings move it (default: origin)", "")
       .option("--duration", "S", "stop after S seconds of the run; 0: at SIGINT/SIGTERM", "0")
       .option("--json", "FILE", "also write the summary there as JSON", "")
@@ -68,7 +69,7 @@ int summary_command(int argc, const char* const* argv) {
     const bool quiet = cl.given("--quiet");
     const std::uint64_t begin = process::now_ns();
     std::uint64_t next_line = begin + 1'000'000'000ull;
-    const std::uint64_t end = duration_s > 0 ? begin + static_cast<std::uint64_t>(duration_s * 1e9) : 0;
+    const std::uint64_t end = end_after(duration_s);
     while (!ShutdownSignal::wait_for(std::chrono::milliseconds(5))) {
       while (true_state.take(state)) {
         run.on_true_state(state.stamp_ns(), state.x());
@@ -99,7 +100,7 @@ int summary_command(int argc, const char* const* argv) {
         std::fflush(stdout);
         next_line += 1'000'000'000ull;
       }
-      if (end != 0 && now >= end) break;
+      if (past(end)) break;
     }
     const Summary s = run.summary(process::now_ns());
     std::printf("%s\n", s.line().c_str());
