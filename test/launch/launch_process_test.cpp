@@ -380,7 +380,10 @@ TEST_CASE("amc-launch --dry-run prints the plan, and bad input is refused with s
     const std::optional<int> status = launch.wait_exit(patience);
     REQUIRE(status.has_value());
     CHECK(exit_code_of(*status) == 0);
-    CHECK(has(launch.out(), "usage: amc-launch [--config FILE] [--bin-dir DIR] [--dry-run]"));
+    CHECK(has(launch.out(), "Usage: amc-launch [OPTIONS]\n"));
+    CHECK(has(launch.out(), "--config FILE=config/system.toml"));
+    CHECK(has(launch.out(), "--dry-run"));
+    CHECK(has(launch.out(), "--unit-config-dir PATH"));
   }
   SECTION("--dry-run starts nothing") {
     const fs::path config = write_config(dir, "r", R"(
@@ -441,6 +444,7 @@ start_limit_interval_s = 0
     const std::optional<int> status = launch.wait_exit(patience);
     REQUIRE(status.has_value());
     CHECK(exit_code_of(*status) == 2);
-    CHECK(has(launch.err(), "amc-launch: unknown argument '--frobnicate'"));
+    CHECK(has(launch.err(), "amc-launch: The following argument was not expected: --frobnicate\n"
+                            "Run 'amc-launch --help' for more information.\n"));
   }
 }

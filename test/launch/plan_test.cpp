@@ -120,3 +120,38 @@ TEST_CASE("the line buffer splits lines, keeps the rest, and bounds a line's len
   CHECK(lines[1].size() == LineBuffer::max_line);
   CHECK(lines[2] == "xxxxx");
 }
+
+TEST_CASE("the dry run's text: per component its command, policies, start condition, watchdog and CPUs",
+          "[launch][plan]") {
+  LaunchPlan plan;
+  plan.stop_timeout = 2s;
+  ComponentSpec sim;
+  sim.name = "sim";
+  sim.executable = "/opt/amc/bin/amc-sim";
+  sim.args = {"--system", "/etc/amc/r/system.toml", "--note", "a b"};
+  sim.notify = true;
+  sim.start_timeout = 5s;
+  sim.watchdog = 3s;
+  sim.cpu_affinity = {0, 1};
+  ComponentSpec tool;
+  tool.name = "tool";
+  tool.executable = "/usr/bin/env";
+  tool.restart = amc::config::RestartPolicy::always;
+  tool.start_limit_interval = Duration::zero();
+  tool.start_delay = 500ms;
+  ComponentSpec pinned = tool;
+  pinned.name = "pinned";
+  pinned.cpu_affinity = {3};
+  plan.components = {sim, tool, pinned};
+  CHECK(plan_text("system.toml", "r", "/opt/amc/bin", plan) ==
+        "amc-launch dry run: system.toml, robot r, bin dir /opt/amc/bin\n"
+        "1. sim: /opt/amc/bin/amc-sim --system /etc/amc/r/system.toml --note 'a b'\n"
+        "   restart on-failure after 0.5 s, at most 5 starts in 10 s; the next starts at its READY=1 (within 5 s)\n"
+        "   watchdog 3 s, on CPUs 0 1\n"
+        "2. tool: /usr/bin/env\n"
+        "   restart always after 0.5 s, no start limit; the next starts 0.5 s after it\n"
+        "3. pinned: /usr/bin/env\n"
+        "   restart always after 0.5 s, no start limit; the next starts 0.5 s after it\n"
+        "   on CPUs 3\n"
+        "stop: reverse order, SIGTERM, SIGKILL after 2 s\n");
+}

@@ -70,6 +70,31 @@ std::vector<std::string> check_executables(const LaunchPlan& plan) {
   return problems;
 }
 
+std::string plan_text(const std::string& config_file, const std::string& robot, const std::filesystem::path& bin_dir,
+                      const LaunchPlan& plan) {
+  std::string out = "amc-launch dry run: " + config_file + ", robot " + robot + ", bin dir " + bin_dir.string() + "\n";
+  for (std::size_t i = 0; i < plan.components.size(); ++i) {
+    const ComponentSpec& c = plan.components[i];
+    out += std::to_string(i + 1) + ". " + c.name + ": " + command_line(c) + "\n";
+    const std::string limit = c.start_limit_interval > Duration::zero()
+                                  ? "at most " + std::to_string(c.start_limit_burst) + " starts in " +
+                                        seconds_text(c.start_limit_interval)
+                                  : "no start limit";
+    const std::string ready = c.notify ? "at its READY=1 (within " + seconds_text(c.start_timeout) + ")"
+                                       : seconds_text(c.start_delay) + " after it";
+    out += "   restart " + std::string(config::to_string(c.restart)) + " after " + seconds_text(c.restart_delay) + ", " +
+           limit + "; the next starts " + ready + "\n";
+    std::string cpus;
+    for (const int cpu : c.cpu_affinity) cpus.append(cpus.empty() ? "" : " ").append(std::to_string(cpu));
+    const std::string watchdog = c.watchdog > Duration::zero() ? "watchdog " + seconds_text(c.watchdog) : "";
+    if (!watchdog.empty() || !cpus.empty()) {
+      out += "   " + watchdog + (!watchdog.empty() && !cpus.empty() ? ", " : "") + (cpus.empty() ? "" : "on CPUs " + cpus) +
+             "\n";
+    }
+  }
+  return out + "stop: reverse order, SIGTERM, SIGKILL after " + seconds_text(plan.stop_timeout) + "\n";
+}
+
 std::filesystem::path own_directory() {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);

@@ -2,7 +2,9 @@
 
 #include "amc/launch/plan.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -81,6 +83,18 @@ void check_filled(const std::string& text, const std::string& unit) {
 }
 
 }  // namespace
+
+std::filesystem::path write_unit_file(const UnitFile& unit, const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);  // a failure shows as the file's below
+  const std::filesystem::path file = dir / unit.name;
+  std::FILE* out = std::fopen(file.c_str(), "w");
+  const bool ok = out != nullptr && std::fwrite(unit.text.data(), 1, unit.text.size(), out) == unit.text.size();
+  if ((out != nullptr && std::fclose(out) != 0) || !ok) {
+    throw std::runtime_error(file.string() + ": cannot write: " + std::strerror(errno));
+  }
+  return file;
+}
 
 std::string unit_word(const std::string& word) {
   std::string out;

@@ -29,6 +29,13 @@ LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::
 // is a regular file this user may execute.
 std::vector<std::string> check_executables(const LaunchPlan& plan);
 
+// What --dry-run prints: a line naming the configuration, the robot and the
+// bin dir, then per component in start order its command line, restart
+// policy, start limit, when the next one starts, its watchdog and CPUs;
+// last the stop.
+std::string plan_text(const std::string& config_file, const std::string& robot, const std::filesystem::path& bin_dir,
+                      const LaunchPlan& plan);
+
 // Every `what` in s replaced by `with` (for {system}, {config_dir}, @Key@).
 void replace_all(std::string& s, std::string_view what, std::string_view with);
 

@@ -39,6 +39,10 @@ struct UnitFile {
 // (a missing template, a placeholder left unfilled, an unusable config_dir).
 std::vector<UnitFile> make_units(const config::SystemConfig& system, const UnitSettings& settings);
 
+// Writes the unit into dir (created if missing) and returns its path;
+// throws std::runtime_error "FILE: cannot write: why".
+std::filesystem::path write_unit_file(const UnitFile& unit, const std::filesystem::path& dir);
+
 // One ExecStart= word: '%' and '$' doubled, quoted when it holds blanks or quotes.
 std::string unit_word(const std::string& word);
 
