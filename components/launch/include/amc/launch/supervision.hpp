@@ -18,7 +18,7 @@ void ensure_standard_fds();
 
 // Starts the plan's components and supervises them until the Launcher is
 // done (a stop on SIGINT, SIGTERM or SIGHUP, or nothing left to run), then
-// cleans up robot's segments; returns the Launcher's exit code. Throws
+// removes the robot's stale segments; returns the Launcher's exit code. Throws
 // std::system_error when it cannot set up its signals or notify socket
 // (before anything started).
 int supervise(const LaunchPlan& plan, const std::string& robot);
