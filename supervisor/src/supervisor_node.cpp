@@ -162,10 +162,7 @@ bool SupervisorNode::tick(std::uint64_t now_ns, msg::ModeCommand& out) {
   ControlMode mode{};
   std::string reason;
   if (!watchdog_.take_change(mode, reason)) return false;
-  out.stamp_ns(now_ns);
-  out.mode(dds::to_message(mode));
-  out.issuer(kIssuer);
-  out.reason(reason.substr(0, 255));
+  dds::to_message(mode, kIssuer, reason, now_ns, out);
   ++mode_commands_;
   log_(mode == ControlMode::mpc ? log::Level::info : log::Level::warn,
        std::string("mode ") + amc::to_string(mode) + ": " + reason);

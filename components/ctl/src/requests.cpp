@@ -66,9 +66,7 @@ msg::ModeCommand mode_request(std::string_view mode, std::string_view reason) {
   const std::optional<ControlMode> m = parse_control_mode(mode);
   if (!m) throw std::invalid_argument("'" + std::string(mode) + "' is not one of mpc, lqr, hold");
   msg::ModeCommand cmd;
-  cmd.mode(dds::to_message(*m));
-  cmd.issuer("amc-ctl");
-  cmd.reason(std::string(reason.substr(0, 255)));
+  dds::to_message(*m, "amc-ctl", reason, 0, cmd);  // the writer stamps it
   return cmd;
 }
 

@@ -2,12 +2,15 @@
 
 // The translations between messages and values that more than one component
 // needs, written once: a state message and a fixed-size state, the control
-// mode and its IDL enum. (A translation only one node needs lives in that
-// node.) None allocates once the message's sequences have their size.
+// mode and its IDL enum, a mode request. (A translation only one node needs
+// lives in that node.) The state and mode ones do not allocate once the
+// message's sequences have their size.
 
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,6 +67,16 @@ inline std::optional<ControlMode> from_message(msg::ControlMode mode) {
     case msg::MODE_HOLD: return ControlMode::hold;
   }
   return std::nullopt;
+}
+
+// A request for `mode` from `issuer` at stamp_ns; the reason is cut to the
+// 255 characters the IDL bounds it to.
+inline void to_message(ControlMode mode, std::string_view issuer, std::string_view reason, std::uint64_t stamp_ns,
+                       msg::ModeCommand& m) {
+  m.stamp_ns(stamp_ns);
+  m.mode(to_message(mode));
+  m.issuer(std::string(issuer.substr(0, 63)));
+  m.reason(std::string(reason.substr(0, 255)));
 }
 
 }  // namespace amc::dds
