@@ -62,3 +62,8 @@ TEST_CASE("log lines carry time, component and level, and respect the threshold"
   REQUIRE(first.find(" INFO  solve took 1.5 ms") != std::string::npos);
   REQUIRE(second.find(" ERROR gone") != std::string::npos);
 }
+
+TEST_CASE("log::text is a line's text, formatted as the log formats it", "[log]") {
+  CHECK(amc::log::text("horizon ", 2.5, " s in ", 125, " steps") == "horizon 2.5 s in 125 steps");
+  CHECK(amc::log::text(1.0 / 3.0) == "0.333333");  // the stream's default precision, as every line
+}

@@ -53,6 +53,16 @@ void StatusPublisher::set_counter(std::string_view name, double value) {
   status_.counters().push_back(c);
 }
 
+void StatusPublisher::set(const dds::ComponentHealth& health) {
+  set_health(health.health, health.detail);
+  for (const dds::ComponentHealth::Counter& c : health.counters) set_counter(c.name, c.value);
+}
+
+void StatusPublisher::publish_stopped(std::uint64_t now_ns) {
+  set_health(msg::HEALTH_STOPPING, "stopped");
+  maybe_publish(now_ns, true);
+}
+
 bool StatusPublisher::maybe_publish(std::uint64_t now_ns, bool force) {
   if (!force && published_ && now_ns - last_ns_ < period_ns_) return false;
   status_.heartbeat(status_.heartbeat() + 1);

@@ -34,12 +34,19 @@ void write_line(Level level, std::string_view message);
 // "2026-12-15T06:24:12.627Z": the form every line starts with (UTC, ms).
 std::string utc_stamp(std::chrono::system_clock::time_point t);
 
+// The text of a line made of args, formatted as every line is (operator<<):
+// for the functions that describe a component's doings to its shell's log.
+template <class... Args>
+std::string text(const Args&... args) {
+  std::ostringstream out;
+  (out << ... << args);
+  return out.str();
+}
+
 template <class... Args>
 void message(Level l, const Args&... args) {
   if (!enabled(l)) return;
-  std::ostringstream out;
-  (out << ... << args);
-  write_line(l, out.str());
+  write_line(l, text(args...));
 }
 
 template <class... Args> void debug(const Args&... args) { message(Level::debug, args...); }

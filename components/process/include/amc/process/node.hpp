@@ -3,18 +3,21 @@
 // that the supervisor and amc-monitor watch.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
-#include <filesystem>
 #include <exception>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
 #include "amc/common/log.hpp"
+#include "amc/common/shutdown.hpp"
 #include "amc/config/error.hpp"
 #include "amc/config/system_config.hpp"
-#include "amc/process/command_line.hpp"
+#include "amc/dds/component_health.hpp"
 #include "amc/dds/participant.hpp"
+#include "amc/process/command_line.hpp"
 
 namespace amc::process {
 
@@ -48,6 +51,24 @@ std::filesystem::path robot_file(const config::SystemConfig& system, const std::
 // "/amc_<robot>_<kind>", the names amc-launch cleans up (kind: gains, port).
 std::string segment_name(const config::SystemConfig& system, std::string_view kind);
 
+// make()'s value once it stops throwing Error: for a segment whose other
+// side may not have created it yet. Up to `retries` more tries, `interval`
+// apart; a default (empty) value when a shutdown is requested meanwhile;
+// the last Error when no try succeeded.
+template <class Error, class Make>
+auto retry(int retries, std::chrono::nanoseconds interval, Make&& make) -> decltype(make()) {
+  for (int attempt = 0;; ++attempt) {
+    try {
+      return make();
+    } catch (const Error&) {
+      if (attempt >= retries || ShutdownSignal::wait_for(interval)) {
+        if (ShutdownSignal::requested()) return {};
+        throw;
+      }
+    }
+  }
+}
+
 // Publishes ComponentStatus on status/component at most once per period
 // (from the shell's main loop, never from an RT thread).
 class StatusPublisher {
@@ -57,8 +78,12 @@ class StatusPublisher {
   void set_health(msg::Health health, std::string_view detail);
   // Up to 32 named values (the IDL bound); a new name beyond that is dropped.
   void set_counter(std::string_view name, double value);
+  // What a node says of itself: its health, detail and counters.
+  void set(const dds::ComponentHealth& health);
   // Publishes if a period has passed since the last publish (or force). True when it did.
   bool maybe_publish(std::uint64_t now_ns, bool force = false);
+  // The last heartbeat, at once: HEALTH_STOPPING, "stopped".
+  void publish_stopped(std::uint64_t now_ns);
   msg::Health health() const { return status_.health(); }
 
  private:
