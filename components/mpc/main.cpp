@@ -5,9 +5,10 @@
 // sees the writer alive; one log line a second. SIGINT/SIGTERM end it
 // normally (exit 0, the segment removed). --inject makes it misbehave on
 // purpose (components/mpc/README.md).
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
-#include <limits>
-#include <vector>
+#include <string>
 
 #include "amc/common/log.hpp"
 #include "amc/common/shutdown.hpp"
@@ -30,29 +31,26 @@ constexpr std::uint64_t kPollNs = 200'000, kSecondNs = 1'000'000'000;
 template <robots::Robot R>
 int run(const R& robot, const process::CommandLine& cl, const config::SystemConfig& system) {
   const optcon::MpcConfig config = optcon::load_mpc_config(cl.get("--config"), R::Model::nx, R::Model::nu);
-  mpc::MpcNode<R> node(robot, config, robots::parse_task_point(cl.get("--goal"), R::task_dim));
+  const robots::TaskPoint goal = robots::parse_task_point(cl.get("--goal"), R::task_dim);
+  mpc::MpcNode<R> node(robot, config, goal);
   if (cl.given("--no-prediction")) node.solver().setPredictionEnabled(false);
-  mpc::FaultSchedule injected(mpc::parseFaults(cl.values("--inject")));
+  const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
+  mpc::FaultInjector faults(mpc::parseFaults(cl.values("--inject")), capacity * R::Model::nu * (R::Model::nx + 1));
 
   const std::string gains_name = process::segment_name(system, "gains");
-  const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
   shm::GainScheduleWriter writer(gains_name, {R::Model::nx, R::Model::nu, capacity});
   amc::dds::Participant participant(process::dds_settings(system), "amc-mpc");
   auto state_reader = participant.latest_reader(amc::dds::topics::state);
   auto settings_reader = participant.latest_reader(amc::dds::topics::mpc_settings);
   auto status_writer = participant.writer(amc::dds::topics::mpc_status);
   process::StatusPublisher heartbeat(participant, "mpc");
-  heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
+  heartbeat.set(node.health({}));
   process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
-  log::info(R::kind, " MPC: goal ", robots::to_string(robots::parse_task_point(cl.get("--goal"), R::task_dim)),
-            ", horizon ", node.solver().horizon(), " s in ", node.solver().steps(), " steps, prediction ",
-            node.solver().predictionEnabled() ? "on" : "off", "; schedule to ", gains_name,
+  log::info(R::kind, " MPC: goal ", robots::to_string(goal), ", horizon ", node.solver().horizon(), " s in ",
+            node.solver().steps(), " steps, prediction ", node.solver().predictionEnabled() ? "on" : "off",
+            "; schedule to ", gains_name,
             writer.took_over() ? " (taken over from a dead writer)" : "");
-  for (const mpc::Fault& f : injected.faults()) log::warn("fault injection armed: ", mpc::describe(f));
-  // What nan-gains publishes in place of the gains (the nominal states stay).
-  const std::vector<double> nan_gains(injected.empty() ? 0 : capacity * R::Model::nu * (R::Model::nx + 1),
-                                      std::numeric_limits<double>::quiet_NaN());
-  std::vector<int> fired;
+  for (const std::string& line : faults.armed()) log::warn(line);
   msg::MpcSettings settings_msg;
   msg::State state;
   msg::MpcStatus status;
@@ -61,26 +59,17 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   while (!ShutdownSignal::requested()) {
     std::uint64_t now = process::now_ns();
     const double t_s = static_cast<double>(now - start_ns) * 1e-9;
-    injected.fired(t_s, fired);
-    for (const int i : fired) log::error("*** FAULT INJECTED: ", mpc::describe(injected.faults()[static_cast<std::size_t>(i)]), " ***");
-    if (injected.crash(t_s)) std::abort();
-    if (const double end_s = injected.takeStall(t_s); end_s >= 0.0) {
-      // As if hung: no solve, no heartbeat of the segment, no status, no log.
-      while (!ShutdownSignal::requested() && process::now_ns() < start_ns + static_cast<std::uint64_t>(end_s * 1e9))
-        process::sleep_until(process::now_ns() + 10'000'000);
-      log::error("*** FAULT INJECTED: stall over ***");
+    for (const std::string& line : faults.announce(t_s)) log::error(line);
+    if (faults.crash(t_s)) std::abort();
+    if (const double stall_s = faults.take_stall(t_s); stall_s >= 0.0) {
+      // As if hung: no solve, no heartbeat of the segment, no status, no log; a signal still ends it.
+      ShutdownSignal::wait_for(std::chrono::nanoseconds(std::llround(stall_s * 1e9)));
+      log::error(mpc::FaultInjector::kStallOver);
       continue;
     }
     if (settings_reader.take_new(settings_msg)) {
       const mpc::SettingsResult r = node.on_settings(settings_msg);
-      if (r.applied) {
-        log::info("settings version ", settings_msg.version(), " applied: horizon ", node.solver().horizon(), " s",
-                  r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "",
-                  r.lqr_recomputed ? "; initial LQR recomputed (Riccati)" : r.lqr_retargeted ? "; initial LQR re-targeted" : "");
-      } else {
-        log::warn("settings version ", settings_msg.version(), " refused: ", r.error, "; keeping version ",
-                  node.solver().settingsVersion());
-      }
+      log::message(r.applied ? log::Level::info : log::Level::warn, node.describe(r));
     }
     if (state_reader.take_new(state)) {
       if (!node.on_state(state) && node.bad_states() == 1) log::warn("state with ", state.x().size(), " values: ignored");
@@ -91,18 +80,16 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
       const std::uint64_t t0 = process::now_ns();
       const auto& o = node.solve();
       std::uint64_t t1 = process::now_ns();
-      if (const double slow = injected.slowFactor(t_s); slow > 1.0) {
-        process::sleep_until(t1 + static_cast<std::uint64_t>((slow - 1.0) * static_cast<double>(t1 - t0)));
-      }
-      const bool nan = o.success && injected.nanGains(t_s);
+      if (const std::uint64_t extra_ns = faults.extra_solve_ns(t_s, t1 - t0)) process::sleep_until(t1 + extra_ns);
       if (o.success) {
         const auto& schedule = node.schedule();  // the one this solve made: the solver's slots rotate
-        writer.publish(schedule.meta(), nan ? nan_gains.data() : schedule.gains(), schedule.states(), process::now_ns());
+        writer.publish(schedule.meta(), faults.gains(t_s, schedule.gains()), schedule.states(), process::now_ns());
+      } else {
+        log::warn("solve ", o.seq, " failed: ", o.message);
       }
-      if (!o.success) log::warn("solve ", o.seq, " failed: ", o.message);
       t1 = process::now_ns();
       node.finish(t1, static_cast<double>(t1 - t0) * 1e-9, status);  // the delay the next prediction assumes
-      if (nan) status.message("fault injected: the published gains are NaN");
+      if (o.success && faults.nan_gains(t_s)) status.message(mpc::FaultInjector::kNanGainsMessage);
       status_writer.write(status);
       now = t1;
     } else {
@@ -110,17 +97,8 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
     }
     if (now >= next_report_ns) {
       const auto r = node.report(static_cast<double>(now - next_report_ns + kSecondNs) * 1e-9);
-      if (r.solving) {
-        log::info(r.rate_hz, " solves/s, solve ", r.solve_ms_median, " ms median, ", r.iterations_mean,
-                  " iterations; ", node.solves(), " solves, ", node.failures(), " failed");
-      }
-      heartbeat.set_health(r.solving ? (node.failures() == 0 ? msg::HEALTH_OK : msg::HEALTH_DEGRADED)
-                                     : (node.solves() == 0 ? msg::HEALTH_STARTING : msg::HEALTH_DEGRADED),
-                           r.solving ? "solving" : "waiting for the state");
-      heartbeat.set_counter("solves", static_cast<double>(node.solves()));
-      heartbeat.set_counter("failures", static_cast<double>(node.failures()));
-      heartbeat.set_counter("rate_hz", r.rate_hz);
-      heartbeat.set_counter("solve_ms_median", r.solve_ms_median);
+      if (r.solving) log::info(node.describe(r));
+      heartbeat.set(node.health(r));
       next_report_ns = now + kSecondNs;
     }
     heartbeat.maybe_publish(now);
@@ -129,8 +107,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   }
   service.stopping();
   log::info("stopping after ", node.solves(), " solves (", node.failures(), " failed)");
-  heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
-  heartbeat.maybe_publish(process::now_ns(), true);
+  heartbeat.publish_stopped(process::now_ns());
   return 0;
 }
 
@@ -149,12 +126,8 @@ int main(int argc, char** argv) {
       .option("--goal", "X[,Y]", "task-space goal until the supervisor sets one (the robot's own units; default: origin)", "")
       .flag("--no-prediction", "solve from the measured state itself (delta = 0), for comparisons")
       .option_repeated("--inject", "SPEC", "inject a fault, for tests (see below); repeatable or comma-separated")
-      .epilog("fault injection (off unless --inject is given; T in s after the loop starts):\n"
-              "  nan-gains@T          from T on, every published schedule's gains are NaN (continuously)\n"
-              "  stall@T:DURATION     at T, stop for DURATION s: no solve, no shared-memory heartbeat, no status\n"
-              "  crash@T              at T, abort(): dies with SIGABRT, no cleanup (the segment stays)\n"
-              "  slow-solve@T:FACTOR  from T on, each solve takes FACTOR times as long (sleeps the rest)\n"
-              "\n"
+      .epilog(std::string(mpc::fault_injection_help()) +
+              "\n\n"
               "exit status: 0 after SIGINT/SIGTERM, 1 when the solver, the segment or DDS cannot be set up,\n"
               "2 for bad arguments or a refused configuration; 134 (SIGABRT) after crash@T.");
   cl.parse(argc, argv);

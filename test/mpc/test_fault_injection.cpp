@@ -2,6 +2,7 @@
 // says what the spec needs; FaultSchedule says when each is active.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -81,4 +82,51 @@ TEST_CASE("FaultSchedule: when each fault is active, and each reported once", "[
   CHECK(s.crash(5.0));
   s.fired(10.0, fired);
   CHECK(fired == std::vector<int>{1, 2, 3, 4});
+}
+
+TEST_CASE("FaultInjector: the lines, the rest of a stall, the longer solve, the NaN gains", "[mpc][inject]") {
+  const double own[3] = {1.0, 2.0, 3.0};
+  FaultInjector none({}, 6);
+  CHECK(none.armed().empty());
+  CHECK(none.announce(100.0).empty());
+  CHECK_FALSE(none.crash(100.0));
+  CHECK(none.take_stall(100.0) < 0.0);
+  CHECK(none.extra_solve_ns(100.0, 2'000'000) == 0);
+  CHECK(none.gains(100.0, own) == own);
+
+  FaultInjector f(parseFaults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:4")), 6);
+  CHECK(f.armed() == std::vector<std::string>{"fault injection armed: nan-gains@1",
+                                              "fault injection armed: stall@2:0.5",
+                                              "fault injection armed: slow-solve@3:4"});
+  CHECK(f.announce(0.5).empty());
+  CHECK(f.gains(0.5, own) == own);
+  CHECK(f.announce(1.0) == std::vector<std::string>{"*** FAULT INJECTED: nan-gains@1 ***"});
+  CHECK(f.announce(1.5).empty());  // once
+  // From then on, NaN in place of every gain (as many as a full schedule has).
+  CHECK(f.nan_gains(1.0));
+  const double* g = f.gains(50.0, own);
+  REQUIRE(g != own);
+  for (int i = 0; i < 6; ++i) CHECK(std::isnan(g[i]));
+
+  // The stall: due at 2 s, 0.4 s of it left at 2.1 s; once.
+  CHECK(f.take_stall(1.9) < 0.0);
+  CHECK(f.take_stall(2.1) == Approx(0.4));
+  CHECK(f.take_stall(2.2) < 0.0);
+  // Met only after its end: over at once.
+  FaultInjector late(parseFaults(std::string_view("stall@2:0.5")), 0);
+  CHECK(late.take_stall(3.0) == 0.0);
+
+  // slow-solve@3:4: a 2 ms solve takes 8 ms in all, 6 ms more.
+  CHECK(f.extra_solve_ns(2.9, 2'000'000) == 0);
+  CHECK(f.extra_solve_ns(3.0, 2'000'000) == 6'000'000);
+  CHECK(f.announce(3.0) == std::vector<std::string>{"*** FAULT INJECTED: stall@2:0.5 ***",
+                                                    "*** FAULT INJECTED: slow-solve@3:4 ***"});
+  CHECK(std::string(FaultInjector::kStallOver) == "*** FAULT INJECTED: stall over ***");
+}
+
+TEST_CASE("the fault injection help lists every kind", "[mpc][inject]") {
+  const std::string help = fault_injection_help();
+  for (const char* spec : {"nan-gains@T ", "stall@T:DURATION ", "crash@T ", "slow-solve@T:FACTOR "}) {
+    CHECK_THAT(help, Catch::Matchers::Contains(std::string("\n  ") + spec));
+  }
 }

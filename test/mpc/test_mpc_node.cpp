@@ -109,3 +109,56 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
   CHECK(status.settings_version() == 5);
   CHECK(status.steps() == 100);
 }
+
+TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings", "[mpc][node]") {
+  const BallbotRobot robot;
+  Node node(robot, shippedConfig(), ballAt(0.0, 0.0));
+  auto check_counters = [](const amc::dds::ComponentHealth& h, double solves, double failures, double rate_hz,
+                           double solve_ms) {
+    REQUIRE(h.counters.size() == 4);
+    CHECK(h.counters[0].name == "solves");
+    CHECK(h.counters[0].value == solves);
+    CHECK(h.counters[1].name == "failures");
+    CHECK(h.counters[1].value == failures);
+    CHECK(h.counters[2].name == "rate_hz");
+    CHECK(h.counters[2].value == Approx(rate_hz));
+    CHECK(h.counters[3].name == "solve_ms_median");
+    CHECK(h.counters[3].value == Approx(solve_ms));
+  };
+  // Before the first state: starting.
+  amc::dds::ComponentHealth h = node.health(Node::Report{});
+  CHECK(h.health == amc::msg::HEALTH_STARTING);
+  CHECK(h.detail == "waiting for the state");
+  check_counters(h, 0, 0, 0, 0);
+
+  // Two solves of 4 ms in a 0.5 s window: solving, 4 per second.
+  amc::msg::MpcStatus status;
+  for (std::uint64_t k = 0; k < 2; ++k) {
+    REQUIRE(node.on_state(stateMessage(tiltedState(), kT0 + k * 20 * kMs)));
+    REQUIRE(node.solve().success);
+    node.finish(kT0 + k * 20 * kMs + 5 * kMs, 0.004, status);
+  }
+  const Node::Report r = node.report(0.5);
+  REQUIRE(r.solving);
+  h = node.health(r);
+  CHECK(h.health == amc::msg::HEALTH_OK);
+  CHECK(h.detail == "solving");
+  check_counters(h, 2, 0, 4, 4);
+  CHECK_THAT(node.describe(r), Catch::Matchers::StartsWith("4 solves/s, solve 4 ms median, "));
+  CHECK_THAT(node.describe(r), Catch::Matchers::EndsWith(" iterations; 2 solves, 0 failed"));
+  // Then a window without a solve: the states stopped coming.
+  h = node.health(node.report(1.0));
+  CHECK(h.health == amc::msg::HEALTH_DEGRADED);
+  CHECK(h.detail == "waiting for the state");
+  check_counters(h, 2, 0, 0, 0);
+
+  // Settings: a shorter horizon at a goal 1 m away (the initial LQR re-targeted), then refused ones.
+  const State g = robot.goal_state(ballAt(1.0, 0.0));
+  const std::vector<double> goal(g.data(), g.data() + 10);
+  amc::mpc::SettingsResult s = node.on_settings(settingsMessage(3, 2.0, goal));
+  REQUIRE(s.applied);
+  CHECK(node.describe(s) == "settings version 3 applied: horizon 2 s, new goal; initial LQR re-targeted");
+  s = node.on_settings(settingsMessage(4, 2.0, std::vector<double>(9, 0.0)));
+  REQUIRE_FALSE(s.applied);
+  CHECK(node.describe(s) == "settings version 4 refused: goal_state has the wrong dimension; keeping version 3");
+}

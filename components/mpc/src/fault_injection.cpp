@@ -1,9 +1,12 @@
 #include "amc/mpc/fault_injection.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace amc::mpc {
 
@@ -140,6 +143,14 @@ std::string describe(const Fault& f) {
   return s;
 }
 
+const char* fault_injection_help() {
+  return "fault injection (off unless --inject is given; T in s after the loop starts):\n"
+         "  nan-gains@T          from T on, every published schedule's gains are NaN (continuously)\n"
+         "  stall@T:DURATION     at T, stop for DURATION s: no solve, no shared-memory heartbeat, no status\n"
+         "  crash@T              at T, abort(): dies with SIGABRT, no cleanup (the segment stays)\n"
+         "  slow-solve@T:FACTOR  from T on, each solve takes FACTOR times as long (sleeps the rest)";
+}
+
 FaultSchedule::FaultSchedule(std::vector<Fault> faults)
     : faults_(std::move(faults)), reported_(faults_.size(), false), stalled_(faults_.size(), false) {}
 
@@ -183,6 +194,37 @@ double FaultSchedule::slowFactor(double t) const {
     if (f.kind == FaultKind::slow_solve && t >= f.at_s) factor *= f.factor;
   }
   return factor;
+}
+
+FaultInjector::FaultInjector(std::vector<Fault> faults, std::size_t gains_size)
+    : schedule_(std::move(faults)) {
+  // Only when asked for: a schedule's gains are many values.
+  if (!schedule_.empty()) nan_.assign(gains_size, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::vector<std::string> FaultInjector::armed() const {
+  std::vector<std::string> lines;
+  for (const Fault& f : schedule_.faults()) lines.push_back("fault injection armed: " + describe(f));
+  return lines;
+}
+
+std::vector<std::string> FaultInjector::announce(double t) {
+  std::vector<std::string> lines;
+  schedule_.fired(t, fired_);
+  for (const int i : fired_) {
+    lines.push_back("*** FAULT INJECTED: " + describe(schedule_.faults()[static_cast<std::size_t>(i)]) + " ***");
+  }
+  return lines;
+}
+
+double FaultInjector::take_stall(double t) {
+  const double end = schedule_.takeStall(t);
+  return end < 0.0 ? -1.0 : std::max(0.0, end - t);
+}
+
+std::uint64_t FaultInjector::extra_solve_ns(double t, std::uint64_t solve_ns) const {
+  const double factor = schedule_.slowFactor(t);
+  return factor > 1.0 ? static_cast<std::uint64_t>((factor - 1.0) * static_cast<double>(solve_ns)) : 0;
 }
 
 }  // namespace amc::mpc

@@ -14,6 +14,8 @@
 // error messages can be tested.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,6 +42,8 @@ std::vector<Fault> parseFaults(std::string_view specs);
 std::vector<Fault> parseFaults(const std::vector<std::string>& specs);
 // "stall@2:1.5", the spec that parses back into f.
 std::string describe(const Fault& f);
+// What amc-mpc --help says of --inject's specs.
+const char* fault_injection_help();
 
 // When each fault is active, at t seconds after the start. Plain state, no
 // clock; fired() tells the caller once per fault that it has just begun, so
@@ -65,6 +69,42 @@ class FaultSchedule {
  private:
   std::vector<Fault> faults_;
   std::vector<bool> reported_, stalled_;
+};
+
+// The faults as amc-mpc's loop meets them, t seconds after its start: the
+// lines that announce them, when to abort or stall, how much longer a solve
+// takes, the gains a solve hands over. No clock: the loop passes the time
+// and does the waiting itself.
+class FaultInjector {
+ public:
+  static constexpr const char* kStallOver = "*** FAULT INJECTED: stall over ***";
+  // MpcStatus.message of a solve whose gains were replaced.
+  static constexpr const char* kNanGainsMessage = "fault injected: the published gains are NaN";
+
+  // gains_size: the values of a full schedule's gains, which nan-gains
+  // publishes in their place (the nominal states stay).
+  FaultInjector(std::vector<Fault> faults, std::size_t gains_size);
+
+  const FaultSchedule& schedule() const { return schedule_; }
+  // "fault injection armed: stall@2:1", one line per fault, for the start.
+  std::vector<std::string> armed() const;
+  // "*** FAULT INJECTED: stall@2:1 ***" for each fault that has begun by t
+  // and was not announced yet: each once.
+  std::vector<std::string> announce(double t);
+  bool crash(double t) const { return schedule_.crash(t); }
+  // The time left (s, >= 0) of a stall due at t, each stall once; negative when none.
+  double take_stall(double t);
+  // How much longer a solve at t that took solve_ns is to take: slow-solve's
+  // FACTOR times as long in all. 0 when none is active.
+  std::uint64_t extra_solve_ns(double t, std::uint64_t solve_ns) const;
+  bool nan_gains(double t) const { return schedule_.nanGains(t); }
+  // The gains a successful solve at t hands over: NaN under nan-gains, else its own.
+  const double* gains(double t, const double* solved) const { return nan_gains(t) ? nan_.data() : solved; }
+
+ private:
+  FaultSchedule schedule_;
+  std::vector<double> nan_;
+  std::vector<int> fired_;
 };
 
 }  // namespace amc::mpc

@@ -11,7 +11,8 @@
 //     if (o.success) writer.publish(node.schedule() ...);   // the caller's hand-over
 //     node.finish(published_ns, compute_s, status_msg);     // status of that solve
 //   }
-//   node.report(now_ns, line)     once a second: a log line and the health
+//   node.report(window_s)         once a second: the window's figures, for
+//                                 describe(report) (a log line) and health(report) (the heartbeat)
 //
 // Everything is sized at construction; on_state, solve and finish allocate
 // nothing (the status message's trajectory is reserved for max_horizon).
@@ -22,7 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "amc/common/log.hpp"
 #include "amc/common/statistics.hpp"
+#include "amc/dds/component_health.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/types.hpp"
 #include "amc/mpc/mpc_solver.hpp"
@@ -64,6 +67,19 @@ class MpcNode {
     return solver_.apply(settings_);
   }
   const typename Solver::Settings& last_settings() const { return settings_; }
+  // The log line of on_settings' result: what the settings changed, or why
+  // they were refused and which version stays in force.
+  std::string describe(const SettingsResult& r) const {
+    if (!r.applied) {
+      return log::text("settings version ", settings_.version, " refused: ", r.error, "; keeping version ",
+                       solver_.settingsVersion());
+    }
+    const char* lqr = r.lqr_recomputed   ? "; initial LQR recomputed (Riccati)"
+                      : r.lqr_retargeted ? "; initial LQR re-targeted"
+                                         : "";
+    return log::text("settings version ", settings_.version, " applied: horizon ", solver_.horizon(), " s",
+                     r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "", lqr);
+  }
 
   // A measured state: false (ignored) when it has another dimension.
   bool on_state(const msg::State& m) {
@@ -127,6 +143,29 @@ class MpcNode {
     window_ms_.clear();
     window_solves_ = window_iterations_ = 0;
     return r;
+  }
+  // "200 solves/s, solve 1.9 ms median, 4 iterations; 1200 solves, 0 failed"
+  std::string describe(const Report& r) const {
+    return log::text(r.rate_hz, " solves/s, solve ", r.solve_ms_median, " ms median, ", r.iterations_mean,
+                     " iterations; ", solves_, " solves, ", failures_, " failed");
+  }
+  // The heartbeat after a report: solving (degraded once a solve has
+  // failed), or waiting for the state (starting before the first solve,
+  // degraded after it: the states stopped coming).
+  dds::ComponentHealth health(const Report& r) const {
+    dds::ComponentHealth h;
+    if (r.solving) {
+      h.health = failures_ == 0 ? msg::HEALTH_OK : msg::HEALTH_DEGRADED;
+      h.detail = "solving";
+    } else {
+      h.health = solves_ == 0 ? msg::HEALTH_STARTING : msg::HEALTH_DEGRADED;
+      h.detail = "waiting for the state";
+    }
+    h.counters = {{"solves", static_cast<double>(solves_)},
+                  {"failures", static_cast<double>(failures_)},
+                  {"rate_hz", r.rate_hz},
+                  {"solve_ms_median", r.solve_ms_median}};
+    return h;
   }
 
  private:
