@@ -8,7 +8,6 @@
 #include <cmath>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "amc/common/log.hpp"
 #include "amc/common/shutdown.hpp"
@@ -34,19 +33,12 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   const std::optional<ControlMode> initial_mode = parse_control_mode(cl.get("--mode"));
   if (!initial_mode) throw std::invalid_argument("--mode: '" + cl.get("--mode") + "' is not mpc, lqr or hold");
 
-  // The robot side (amc-sim or a driver) creates the port; give it a moment.
+  // The robot side (amc-sim or a driver) creates the port; give it 5 s.
   const std::string port_name = process::segment_name(system, "port");
-  std::unique_ptr<typename Node::Port> port;
-  for (int attempt = 0; !port; ++attempt) {
-    try {
-      port = std::make_unique<typename Node::Port>(port_name, shm::HardwarePortBase::Side::controller);
-    } catch (const shm::ShmError& e) {
-      if (attempt >= 100 || ShutdownSignal::wait_for(std::chrono::milliseconds(50))) {
-        if (ShutdownSignal::requested()) return 0;
-        throw;
-      }
-    }
-  }
+  const auto port = process::retry<shm::ShmError>(100, std::chrono::milliseconds(50), [&] {
+    return std::make_unique<typename Node::Port>(port_name, shm::HardwarePortBase::Side::controller);
+  });
+  if (!port) return 0;  // stopped while waiting
   rt_loop::ReaderHandover<typename Node::Reader> schedules;
   Node node(robot, config, mpc, goal, *port, schedules);
   node.request_mode(*initial_mode);
@@ -62,9 +54,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   log::info(R::kind, " RT loop at ", config.rate_hz, " Hz on ", port_name, ", schedule from ", gains_name, ", mode ",
             to_string(*initial_mode), ", LQR fallback about ", robots::to_string(goal), ", position error clipped at ",
             config.fallback_max_position_error_m, " m");
-  SpscRing<typename Node::Record> ring(1024);
-  rt_loop::RtThreadShared shared;
-  std::thread rt([&] { rt_loop::run_rt_thread(node, config.period_s(), config.realtime, ring, shared); });
+  rt_loop::RtThread<Node> rt(node, config.period_s(), config.realtime);
 
   msg::State state_msg;
   msg::AppliedInput input_msg;
@@ -82,26 +72,18 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   heartbeat.set_health(msg::HEALTH_OK, "ticking");
   while (!ShutdownSignal::wait_for(std::chrono::milliseconds(2))) {
     bool ticked = false;
-    while (ring.pop(r)) {
+    while (rt.pop(r)) {
       ticked = true;
       if (node.on_record(r, state_msg, input_msg, change)) {
         state_writer.write(state_msg);
         if (!service.is_ready()) service.ready("ticking at " + std::to_string(std::lround(config.rate_hz)) + " Hz");
       }
       input_writer.write(input_msg);
-      if (change) {
-        // When the tick made the switch: this thread may log it later (a DDS
-        // write to a stopped peer can hold it up for a second).
-        const std::string at = log::utc_stamp(std::chrono::system_clock::now() -
-                                              std::chrono::nanoseconds(process::now_ns() - change->tick_ns));
-        if (change->fallback == control::Fallback::none) log::info("mode ", to_string(change->mode), " (tick at ", at, ")");
-        else log::warn("mode ", to_string(change->mode), ": ", control::to_string(change->fallback), " (tick at ", at, ")");
-      }
+      if (change) log::message(change->level(), change->describe(process::now_ns(), std::chrono::system_clock::now()));
     }
     while (mode_reader.take(command)) {
       const auto mode = node.on_mode_command(command);
-      log::info("mode ", mode ? to_string(*mode) : "(unknown: ignored)", " requested by ", command.issuer().c_str(),
-                command.reason().size() == 0 ? "" : ": ", command.reason().c_str());
+      log::info(rt_loop::describe(command, mode));
     }
     while (settings_reader.take(settings_msg)) {
       if (const auto p = node.on_settings(settings_msg)) {
@@ -114,36 +96,21 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
       const std::string followed = rt_loop::follow_schedule_writer(schedules, gains_name, config.interpolation);
       if (!followed.empty()) log::info(followed);
     }
-    if (now >= next_status_ns && shared.statistics.update()) {
+    if (now >= next_status_ns && rt.update_statistics()) {
       next_status_ns = now + status_period_ns;
-      const rt_loop::PeriodStatistics& s = shared.statistics.front();
-      node.fill_status(s, status_msg);
+      node.fill_status(rt.statistics(), status_msg);
       status_writer.write(status_msg);
-      const std::uint64_t dropped = shared.dropped.load(std::memory_order_relaxed);
-      heartbeat.set_health(dropped == 0 && s.overruns() == 0 ? msg::HEALTH_OK : msg::HEALTH_DEGRADED,
-                           std::string("mode ") + to_string(node.mode()) +
-                               (node.fallback() == control::Fallback::none
-                                    ? std::string()
-                                    : std::string(" (") + control::to_string(node.fallback()) + ")"));
-      heartbeat.set_counter("ticks", static_cast<double>(s.ticks()));
-      heartbeat.set_counter("overruns", static_cast<double>(s.overruns()));
-      heartbeat.set_counter("fallbacks", static_cast<double>(node.fallbacks()));
-      heartbeat.set_counter("dropped_records", static_cast<double>(dropped));
+      heartbeat.set(node.health(rt.statistics(), rt.dropped()));
     }
     if (ticked) last_tick_seen_ns = now;
     heartbeat.maybe_publish(now);
     if (now - last_tick_seen_ns < tick_silence_ns) service.watchdog(now);
   }
   service.stopping();
-  shared.stop.store(true);
-  rt.join();
+  rt.stop();
   port->write_command(process::now_ns(), R::Model::Input::Zero());  // the motors off, not at the last torque
-  shared.statistics.update();
-  const rt_loop::PeriodStatistics& s = shared.statistics.front();
-  log::info("stopped after ", s.ticks(), " ticks: ", s.overruns(), " overruns, period error p50 ", s.quantile_us(0.5),
-            " us, p99 ", s.quantile_us(0.99), " us, max ", s.max_us(), " us; ", node.fallbacks(), " fallbacks");
-  heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
-  heartbeat.maybe_publish(process::now_ns(), true);
+  log::info("stopped after ", rt_loop::describe(rt.statistics()), "; ", node.fallbacks(), " fallbacks");
+  heartbeat.publish_stopped(process::now_ns());
   return 0;
 }
 

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -273,4 +274,62 @@ TEST_CASE("RtLoopNode: the settings' goal re-targets the fallback, only moves of
   // Empty (the supervisor's "keep the goal"): the same.
   CHECK_FALSE(node.on_settings(settings_with_goal({})).has_value());
   check_holds(0.06, 0.055);
+}
+
+TEST_CASE("RtLoopNode: the heartbeat and the log lines of mode changes, mode requests and tick statistics",
+          "[rt_loop][node]") {
+  Setup s("health");
+  Node& node = s.node;
+  msg::State state;
+  msg::AppliedInput input;
+  std::optional<Node::ModeChange> change;
+
+  // A state, no schedule: LQR because there is none, told as a warning at the tick's own time.
+  s.robot_side.write_state(kT0 - kMs, tilted());
+  node.on_record(node.tick(kT0), state, input, change);
+  REQUIRE(change);
+  CHECK(change->level() == log::Level::warn);
+  // Logged 1.5 s after the tick: the line names the tick's wall time.
+  const auto wall_now = std::chrono::system_clock::time_point(std::chrono::seconds(1'800'000'000));
+  CHECK(change->describe(kT0 + 1'500 * kMs, wall_now) ==
+        "mode LQR: no schedule (tick at " + log::utc_stamp(wall_now - std::chrono::milliseconds(1500)) + ")");
+  const Node::ModeChange mpc{ControlMode::mpc, control::Fallback::none, kT0};
+  CHECK(mpc.level() == log::Level::info);
+  CHECK(mpc.describe(kT0, wall_now) == "mode MPC (tick at " + log::utc_stamp(wall_now) + ")");
+
+  rt_loop::PeriodStatistics stats(20.0);
+  stats.record(15'000, false);
+  stats.record(35'000, false);
+  dds::ComponentHealth h = node.health(stats, 0);
+  CHECK(h.health == msg::HEALTH_OK);
+  CHECK(h.detail == "mode LQR (no schedule)");
+  REQUIRE(h.counters.size() == 4);
+  CHECK(h.counters[0].name == "ticks");
+  CHECK(h.counters[0].value == 2);
+  CHECK(h.counters[1].name == "overruns");
+  CHECK(h.counters[1].value == 0);
+  CHECK(h.counters[2].name == "fallbacks");
+  CHECK(h.counters[2].value == 0);
+  CHECK(h.counters[3].name == "dropped_records");
+  CHECK(h.counters[3].value == 0);
+  // A record the RT thread could not hand over, or an overrun: degraded.
+  h = node.health(stats, 3);
+  CHECK(h.health == msg::HEALTH_DEGRADED);
+  CHECK(h.counters[3].value == 3);
+  stats.record(6'000'000, true);
+  CHECK(node.health(stats, 0).health == msg::HEALTH_DEGRADED);
+  CHECK(rt_loop::describe(stats) == "3 ticks: 1 overruns, period error p50 40 us, p99 6000 us, max 6000 us");
+
+  // A mode request as the RT loop logs it: with its reason, or without; an unknown mode ignored.
+  msg::ModeCommand c = mode_command(msg::MODE_LQR);
+  c.reason("MPC silent for 0.1 s");
+  CHECK(rt_loop::describe(c, node.on_mode_command(c)) == "mode LQR requested by test: MPC silent for 0.1 s");
+  c = mode_command(static_cast<msg::ControlMode>(7));
+  CHECK(rt_loop::describe(c, node.on_mode_command(c)) == "mode (unknown: ignored) requested by test");
+
+  // Held: no fallback in the detail.
+  node.request_mode(ControlMode::hold);
+  s.robot_side.write_state(kT0 + 4 * kMs, tilted());
+  node.on_record(node.tick(kT0 + 5 * kMs), state, input, change);
+  CHECK(node.health(stats, 0).detail == "mode HOLD");
 }

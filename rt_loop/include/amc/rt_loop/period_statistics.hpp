@@ -4,6 +4,9 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+
+#include "amc/common/log.hpp"
 
 namespace amc::rt_loop {
 
@@ -49,5 +52,11 @@ class PeriodStatistics {
   std::uint64_t overruns_ = 0;
   double max_us_ = 0;
 };
+
+// "1200 ticks: 0 overruns, period error p50 10 us, p99 20 us, max 31.5 us"
+inline std::string describe(const PeriodStatistics& s) {
+  return log::text(s.ticks(), " ticks: ", s.overruns(), " overruns, period error p50 ", s.quantile_us(0.5), " us, p99 ",
+                   s.quantile_us(0.99), " us, max ", s.max_us(), " us");
+}
 
 }  // namespace amc::rt_loop

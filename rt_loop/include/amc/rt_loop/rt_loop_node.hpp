@@ -10,13 +10,17 @@
 // runs on one non-RT thread.
 #pragma once
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "amc/common/control_mode.hpp"
+#include "amc/common/log.hpp"
 #include "amc/control/controller.hpp"
 #include "amc/control/lqr_fallback.hpp"
+#include "amc/dds/component_health.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/types.hpp"
 #include "amc/optcon/mpc_config.hpp"
@@ -27,6 +31,13 @@
 #include "amc/rt_loop/rt_loop_config.hpp"
 
 namespace amc::rt_loop {
+
+// "mode MPC requested by supervisor: MPC healthy again", for the log; mode:
+// what RtLoopNode::on_mode_command made of the command.
+inline std::string describe(const msg::ModeCommand& m, const std::optional<ControlMode>& mode) {
+  return log::text("mode ", mode ? to_string(*mode) : "(unknown: ignored)", " requested by ", m.issuer().c_str(),
+                   m.reason().size() == 0 ? "" : ": ", m.reason().c_str());
+}
 
 template <robots::Robot R>
 class RtLoopNode {
@@ -45,6 +56,19 @@ class RtLoopNode {
     ControlMode mode;
     control::Fallback fallback;
     std::uint64_t tick_ns;
+
+    // A fallback is a warning.
+    log::Level level() const { return fallback == control::Fallback::none ? log::Level::info : log::Level::warn; }
+    // "mode LQR: MPC silent (tick at 2026-12-15T06:24:12.627Z)": the line
+    // names the tick's own time, since the non-RT thread may log it well
+    // after (a DDS write to a stopped peer can hold it up for a second).
+    // now_ns and wall_now: the monotonic and the wall clock, now.
+    std::string describe(std::uint64_t now_ns, std::chrono::system_clock::time_point wall_now) const {
+      const auto tick_at = wall_now - std::chrono::nanoseconds(now_ns - tick_ns);
+      const std::string at = " (tick at " + log::utc_stamp(tick_at) + ")";
+      if (fallback == control::Fallback::none) return log::text("mode ", to_string(mode), at);
+      return log::text("mode ", to_string(mode), ": ", control::to_string(fallback), at);
+    }
   };
 
   // The LQR about the goal at the tick period with the MPC cost's weights
@@ -132,6 +156,22 @@ class RtLoopNode {
   std::uint64_t fallbacks() const { return fallbacks_; }
   ControlMode mode() const { return last_mode_; }
   control::Fallback fallback() const { return last_fallback_; }
+
+  // The heartbeat from the tick statistics and the records the RT thread
+  // could not hand over (dropped_records): degraded by any overrun or drop.
+  dds::ComponentHealth health(const PeriodStatistics& s, std::uint64_t dropped_records) const {
+    dds::ComponentHealth h;
+    h.health = dropped_records == 0 && s.overruns() == 0 ? msg::HEALTH_OK : msg::HEALTH_DEGRADED;
+    h.detail = std::string("mode ") + to_string(last_mode_);
+    if (last_fallback_ != control::Fallback::none) {
+      h.detail += std::string(" (") + control::to_string(last_fallback_) + ")";
+    }
+    h.counters = {{"ticks", static_cast<double>(s.ticks())},
+                  {"overruns", static_cast<double>(s.overruns())},
+                  {"fallbacks", static_cast<double>(fallbacks_)},
+                  {"dropped_records", static_cast<double>(dropped_records)}};
+    return h;
+  }
 
   // The tick statistics as an RtLoopStatus.
   void fill_status(const PeriodStatistics& s, msg::RtLoopStatus& m) {

@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <thread>
 
 #include "amc/common/latest_value.hpp"
 #include "amc/common/log.hpp"
@@ -47,5 +49,43 @@ void run_rt_thread(Node& node, double period_s, const process::RealtimeRequest& 
   }
   shared.statistics.publish(stats);
 }
+
+// run_rt_thread on a thread of its own, with the ring and the shared state:
+// started at construction, stopped and joined by stop() or the destructor,
+// so no way out of the shell leaves it ticking. The non-RT side pops the
+// records and reads the statistics.
+template <class Node>
+class RtThread {
+ public:
+  using Record = typename Node::Record;
+
+  RtThread(Node& node, double period_s, const process::RealtimeRequest& realtime, std::size_t ring_capacity = 1024)
+      : ring_(ring_capacity),
+        thread_([this, &node, period_s, realtime] { run_rt_thread(node, period_s, realtime, ring_, shared_); }) {}
+  RtThread(const RtThread&) = delete;
+  RtThread& operator=(const RtThread&) = delete;
+  ~RtThread() { stop(); }
+
+  // The oldest record not popped yet: false when there is none.
+  bool pop(Record& r) { return ring_.pop(r); }
+  // True when the thread published statistics since the last call: statistics() has them.
+  bool update_statistics() { return shared_.statistics.update(); }
+  const PeriodStatistics& statistics() const { return shared_.statistics.front(); }
+  // Records the ring had no room for: the non-RT side did not pop them in time.
+  std::uint64_t dropped() const { return shared_.dropped.load(std::memory_order_relaxed); }
+
+  // Ends the ticks and waits for the thread; statistics() then counts every tick.
+  void stop() {
+    if (!thread_.joinable()) return;
+    shared_.stop.store(true);
+    thread_.join();
+    shared_.statistics.update();
+  }
+
+ private:
+  SpscRing<Record> ring_;
+  RtThreadShared shared_;
+  std::thread thread_;  // last: it starts once the ring and the shared state are made
+};
 
 }  // namespace amc::rt_loop
