@@ -1,10 +1,11 @@
 # amc_sim: the simulated robot for any robot description (scenario files,
-# Simulator, sim.toml), without DDS; amc_sim_node, the node between it and
-# the messages (for amc-sim and amc-experiment); amc-sim, the process that
-# paces it in real time on the hardware port.
-add_library(amc_sim src/scenario.cpp src/simulator.cpp)
+# Simulator, sim.toml, the pacing of its steps on the clock), without DDS;
+# amc_sim_node, the node between it and the messages (for amc-sim and
+# amc-experiment); amc-sim, the process that paces it in real time on the
+# hardware port.
+add_library(amc_sim src/scenario.cpp src/simulator.cpp src/step_pacing.cpp)
 target_include_directories(amc_sim PUBLIC include)
-target_link_libraries(amc_sim PUBLIC amc_robots amc_model amc_config Eigen3::Eigen Boost::headers)
+target_link_libraries(amc_sim PUBLIC amc_robots amc_model amc_config amc_common Eigen3::Eigen Boost::headers)
 
 add_library(amc_sim_node src/sim_node.cpp)
 target_link_libraries(amc_sim_node PUBLIC amc_sim amc_dds)

@@ -5,12 +5,10 @@
 // Each step: the latest input command from the port (held; zero before the
 // first), the scenario's pushes that are due (sim time 0 = process start) and
 // those arriving on the DDS topic sim/push, one simulator step, the new
-// state to the port stamped with the monotonic time it is valid for. The
-// ground truth also goes to sim/true_state at true_state_rate_hz. A loop that
-// fell behind makes up the missed steps at once (counted); after more than
-// kMaxCatchUp_s it gives up on them and shifts its time base instead (also
-// counted), so a stopped process (SIGSTOP, a debugger) does not come back
-// with a burst of seconds of simulation.
+// state to the port stamped with the monotonic time it is valid for
+// (StepPacing: a loop that fell behind makes up the missed steps, beyond
+// kMaxCatchUp_s it skips them). The ground truth also goes to
+// sim/true_state at true_state_rate_hz.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -48,27 +46,21 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   auto push_reader = participant.sample_reader(amc::dds::topics::push);
   process::StatusPublisher heartbeat(participant, "sim");
 
-  const auto step_ns = static_cast<std::uint64_t>(std::llround(config.step_s * 1e9));
   const std::uint64_t true_state_every =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (config.true_state_rate_hz * config.step_s))));
-  const auto max_catch_up_ns = static_cast<std::uint64_t>(kMaxCatchUp_s * 1e9);
   msg::State true_state;
-  std::uint64_t base_ns = process::now_ns();  // monotonic time of sim time 0 (shifted after a skip)
-  port.write_state(base_ns, sim.state());
-  node.true_state(base_ns, true_state);
+  sim::StepPacing pacing(process::now_ns(), config.step_s, kMaxCatchUp_s);
+  port.write_state(pacing.valid_ns(0), sim.state());
+  node.true_state(pacing.valid_ns(0), true_state);
   true_state_writer.write(true_state);
   log::info("simulating the ", R::kind, " at ", 1.0 / config.step_s, " Hz on ", port_name, ", ",
-            scenario.name.empty() ? std::string("no scenario")
-                                  : "scenario " + scenario.name + " (" + std::to_string(scenario.pushes.size()) +
-                                        " pushes over " + std::to_string(scenario.duration_s) + " s, goal " +
-                                        robots::to_string(scenario.goal_m) + ")");
-  heartbeat.set_health(msg::HEALTH_OK, scenario.name.empty() ? "running" : "running " + scenario.name);
+            sim::describe(scenario));
+  heartbeat.set(node.health(pacing));
   // The port exists and holds the first state, the participant is up: the RT loop may start.
   process::ServiceNotifier service;
   service.ready(scenario.name.empty() ? "simulating" : "simulating " + scenario.name);
 
-  std::uint64_t catch_up_steps = 0, skips = 0, skipped_steps = 0;
-  bool fall_logged = sim.fallen(), scenario_end_logged = scenario.name.empty(), had_command = false;
+  bool had_command = false;
   typename R::Model::Input u;
   std::uint64_t command_stamp = 0;
   msg::Push push_msg;
@@ -96,53 +88,28 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
       return 1;
     }
     // The new state is valid at t_k+1: publish it then, not before.
-    std::uint64_t valid_ns = base_ns + sim.steps() * step_ns;
     const std::uint64_t now = process::now_ns();
-    if (now > valid_ns + max_catch_up_ns) {
-      // Far behind: drop the missed time (sim time now lags the clock by more).
-      const std::uint64_t lag_steps = (now - valid_ns) / step_ns;
-      base_ns += lag_steps * step_ns;
-      valid_ns += lag_steps * step_ns;
-      ++skips;
-      skipped_steps += lag_steps;
-      log::warn("fell ", static_cast<double>(lag_steps) * config.step_s, " s behind the clock at t = ", sim.time_s(),
-                " s: skipped instead of made up (", skips, " times so far)");
-    } else if (now > valid_ns + step_ns) {
-      ++catch_up_steps;  // behind: no sleep, the next steps run back to back until the loop is on time
-    } else {
-      process::sleep_until(valid_ns);
-    }
-    port.write_state(valid_ns, sim.state());
+    const sim::StepPacing::Step paced = pacing.after_step(sim.steps(), now);
+    if (paced.skipped_steps > 0) log::warn(pacing.describe(paced, sim.time_s()));
+    if (paced.sleep) process::sleep_until(paced.valid_ns);
+    port.write_state(paced.valid_ns, sim.state());
     if (sim.steps() % true_state_every == 0) {
-      node.true_state(valid_ns, true_state);
+      node.true_state(paced.valid_ns, true_state);
       true_state_writer.write(true_state);
     }
-    if (sim.fallen() && !fall_logged) {
-      fall_logged = true;
-      log::warn("fallen: ", R::tilt_name, " ", sim.tilt_rad(), " rad > ", sim.fall_tilt_rad(), " rad at t = ", sim.time_s(), " s");
-      heartbeat.set_health(msg::HEALTH_DEGRADED, "fallen");
-    }
-    if (!scenario_end_logged && sim.time_s() >= scenario.duration_s) {
-      scenario_end_logged = true;
-      log::info("scenario ", scenario.name, " over at t = ", sim.time_s(), " s; simulating on");
-    }
+    if (const auto line = node.take_fall()) log::warn(*line);
+    if (const auto line = node.take_scenario_end()) log::info(*line);
     if (sim.steps() % 100 == 0) {
-      heartbeat.set_counter("sim_time_s", sim.time_s());
-      heartbeat.set_counter("steps", static_cast<double>(sim.steps()));
-      heartbeat.set_counter("catch_up_steps", static_cast<double>(catch_up_steps));
-      heartbeat.set_counter("skipped_steps", static_cast<double>(skipped_steps));
-      heartbeat.set_counter("pushes", static_cast<double>(node.pushes()));
-      heartbeat.set_counter("tilt_rad", sim.tilt_rad());
-      heartbeat.maybe_publish(valid_ns);
+      heartbeat.set(node.health(pacing));
+      heartbeat.maybe_publish(paced.valid_ns);
     }
     service.watchdog(now);
   }
   service.stopping();
-  log::info("stopped at t = ", sim.time_s(), " s after ", sim.steps(), " steps: ", catch_up_steps, " made up late, ",
-            skipped_steps, " skipped (", skips, " times), ", node.pushes(), " pushes, ", sim.fallen() ? "fallen" : "up",
-            "; signal ", ShutdownSignal::signal_number());
-  heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
-  heartbeat.maybe_publish(process::now_ns(), true);
+  log::info("stopped at t = ", sim.time_s(), " s after ", sim.steps(), " steps: ", pacing.catch_up_steps(),
+            " made up late, ", pacing.skipped_steps(), " skipped (", pacing.skips(), " times), ", node.pushes(),
+            " pushes, ", sim.fallen() ? "fallen" : "up", "; signal ", ShutdownSignal::signal_number());
+  heartbeat.publish_stopped(process::now_ns());
   return 0;
 }
 

@@ -13,6 +13,7 @@
 #include "amc/robots/cartpole_robot.hpp"
 #include "amc/sim/scenario.hpp"
 #include "amc/sim/sim_node.hpp"
+#include "amc/sim/step_pacing.hpp"
 #include "config_error.hpp"
 
 using amc::sim::load_scenario;
@@ -300,4 +301,81 @@ TEST_CASE("SimNode: a Push message as a PushEvent", "[sim][sim_node]") {
   // A kind this build does not know.
   m.kind(static_cast<amc::msg::PushKind>(7));
   CHECK_FALSE(amc::sim::from_message(m));
+}
+
+TEST_CASE("SimNode: the heartbeat, the scenario's end and the fall told once each", "[sim][sim_node]") {
+  Scenario sc;
+  sc.name = "short";
+  sc.duration_s = 0.0095;  // over with the 10th step
+  sc.goal_m = amc::robots::TaskPoint::Zero(1);
+  amc::sim::SimNode<amc::robots::CartPoleRobot> node(amc::robots::CartPoleRobot{}, noise_free(), sc);
+  amc::sim::StepPacing pacing(1'000'000'000, 0.001, 0.1);
+  amc::dds::ComponentHealth h = node.health(pacing);
+  CHECK(h.health == amc::msg::HEALTH_OK);
+  CHECK(h.detail == "running short");
+  REQUIRE(h.counters.size() == 6);
+  const char* names[] = {"sim_time_s", "steps", "catch_up_steps", "skipped_steps", "pushes", "tilt_rad"};
+  for (std::size_t i = 0; i < 6; ++i) {
+    CHECK(h.counters[i].name == names[i]);
+    CHECK(h.counters[i].value == 0.0);
+  }
+  CHECK_FALSE(node.take_fall());
+  CHECK_FALSE(node.take_scenario_end());
+
+  for (int k = 0; k < 9; ++k) node.sim().step();
+  CHECK_FALSE(node.take_scenario_end());
+  node.sim().step();
+  const auto end = node.take_scenario_end();
+  REQUIRE(end);
+  CHECK(*end == "scenario short over at t = 0.01 s; simulating on");
+  node.sim().step();
+  CHECK_FALSE(node.take_scenario_end());
+
+  // The pole pushed over: it falls, and that is told once.
+  PushEvent kick = push_at(0.0, PushEvent::Kind::body_rate, 0.0);
+  kick.y = 5.0;
+  std::string what;
+  REQUIRE(node.apply(kick, what));
+  for (int k = 0; k < 2000 && !node.sim().fallen(); ++k) {
+    CHECK_FALSE(node.take_fall());
+    node.sim().step();
+  }
+  REQUIRE(node.sim().fallen());
+  const auto fall = node.take_fall();
+  REQUIRE(fall);
+  CHECK_THAT(*fall, Catch::Matchers::StartsWith("fallen: pole angle from upright 0.6"));
+  CHECK_THAT(*fall, Catch::Matchers::Contains(" rad > 0.6 rad at t = "));
+  node.sim().step();
+  CHECK_FALSE(node.take_fall());
+
+  // Fallen: degraded; the pacing's counts and the node's own.
+  pacing.after_step(1, 1'000'000'000 + 60'000'000);      // 59 ms late: made up
+  pacing.after_step(2, 1'000'000'000 + 1'002'000'000);  // a second late: skipped
+  h = node.health(pacing);
+  CHECK(h.health == amc::msg::HEALTH_DEGRADED);
+  CHECK(h.detail == "fallen");
+  CHECK(h.counters[0].value == Approx(node.sim().time_s()));
+  CHECK(h.counters[1].value == static_cast<double>(node.sim().steps()));
+  CHECK(h.counters[2].value == 1);
+  CHECK(h.counters[3].value == 1000);
+  CHECK(h.counters[4].value == 1);
+  CHECK(h.counters[5].value > 0.6);
+
+  // Without a scenario: running, and no end to tell.
+  amc::sim::SimNode<amc::robots::CartPoleRobot> plain(amc::robots::CartPoleRobot{}, noise_free(), Scenario{});
+  CHECK(plain.health(pacing).detail == "running");
+  plain.sim().step();
+  CHECK_FALSE(plain.take_scenario_end());
+}
+
+TEST_CASE("a scenario described for the log", "[sim][scenario]") {
+  CHECK(amc::sim::describe(Scenario{}) == "no scenario");
+  Scenario sc;
+  sc.name = "kicks";
+  sc.duration_s = 12.5;
+  sc.goal_m = amc::robots::TaskPoint::Zero(2);
+  sc.goal_m[0] = 1.5;
+  sc.pushes = {push_at(1.0, PushEvent::Kind::body_rate, 0.1), push_at(2.0, PushEvent::Kind::body_rate, 0.1)};
+  CHECK(amc::sim::describe(sc) == "scenario kicks (2 pushes over 12.500000 s, goal " +
+                                      amc::robots::to_string(sc.goal_m) + ")");
 }

@@ -68,5 +68,10 @@ Scenario load_scenario(const std::filesystem::path& file, int nx, int task_dim) 
   });
 }
 
+std::string describe(const Scenario& s) {
+  if (s.name.empty()) return "no scenario";
+  return "scenario " + s.name + " (" + std::to_string(s.pushes.size()) + " pushes over " +
+         std::to_string(s.duration_s) + " s, goal " + robots::to_string(s.goal_m) + ")";
+}
 
 }  // namespace amc::sim

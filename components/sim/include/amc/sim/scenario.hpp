@@ -64,4 +64,8 @@ Scenario read_scenario(config::TableReader& root, int nx, int task_dim);
 // [experiment] and [sweep] tables are amc-experiment's, not checked here.
 Scenario load_scenario(const std::filesystem::path& file, int nx, int task_dim);
 
+// "scenario push_recovery (12 pushes over 60.000000 s, goal (0, 0))"; "no
+// scenario" for the empty one (no name).
+std::string describe(const Scenario& s);
+
 }  // namespace amc::sim

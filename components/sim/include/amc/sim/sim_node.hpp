@@ -9,11 +9,14 @@
 #include <optional>
 #include <string>
 
+#include "amc/common/log.hpp"
+#include "amc/dds/component_health.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/types.hpp"
 #include "amc/robots/robot.hpp"
 #include "amc/sim/scenario.hpp"
 #include "amc/sim/simulator.hpp"
+#include "amc/sim/step_pacing.hpp"
 
 namespace amc::sim {
 
@@ -31,7 +34,10 @@ class SimNode {
   // The scenario's initial state, or the robot's goal state at the task
   // space's origin (a scenario whose goal is elsewhere starts away from it).
   SimNode(const R& robot, const SimConfig& config, const Scenario& scenario)
-      : scenario_(scenario), sim_(robot, config, initial_state(robot, scenario)) {}
+      : scenario_(scenario),
+        sim_(robot, config, initial_state(robot, scenario)),
+        fall_told_(sim_.fallen()),
+        end_told_(scenario_.name.empty()) {}
 
   Sim& sim() { return sim_; }
   const Sim& sim() const { return sim_; }
@@ -61,8 +67,44 @@ class SimNode {
   }
   std::size_t pushes() const { return pushes_; }
 
+  // After the step in which the robot fell, once: "fallen: tilt 0.61 rad >
+  // 0.6 rad at t = 3.2 s", for the log (a warning); else nothing.
+  std::optional<std::string> take_fall() {
+    if (fall_told_ || !sim_.fallen()) return std::nullopt;
+    fall_told_ = true;
+    return log::text("fallen: ", R::tilt_name, " ", sim_.tilt_rad(), " rad > ", sim_.fall_tilt_rad(), " rad at t = ",
+                     sim_.time_s(), " s");
+  }
+  // Once sim time has reached the end of a (named) scenario, once:
+  // "scenario push_recovery over at t = 60 s; simulating on"; else nothing.
+  std::optional<std::string> take_scenario_end() {
+    if (end_told_ || sim_.time_s() < scenario_.duration_s) return std::nullopt;
+    end_told_ = true;
+    return log::text("scenario ", scenario_.name, " over at t = ", sim_.time_s(), " s; simulating on");
+  }
+
   // The true state as a State message stamped stamp_ns.
   void true_state(std::uint64_t stamp_ns, msg::State& m) const { dds::to_message(sim_.state(), stamp_ns, m); }
+
+  // The heartbeat: running (the scenario), degraded once the robot has
+  // fallen; pacing: how the steps kept up with the clock.
+  dds::ComponentHealth health(const StepPacing& pacing) const {
+    dds::ComponentHealth h;
+    if (sim_.fallen()) {
+      h.health = msg::HEALTH_DEGRADED;
+      h.detail = "fallen";
+    } else {
+      h.health = msg::HEALTH_OK;
+      h.detail = scenario_.name.empty() ? "running" : "running " + scenario_.name;
+    }
+    h.counters = {{"sim_time_s", sim_.time_s()},
+                  {"steps", static_cast<double>(sim_.steps())},
+                  {"catch_up_steps", static_cast<double>(pacing.catch_up_steps())},
+                  {"skipped_steps", static_cast<double>(pacing.skipped_steps())},
+                  {"pushes", static_cast<double>(pushes_)},
+                  {"tilt_rad", sim_.tilt_rad()}};
+    return h;
+  }
 
  private:
   static State initial_state(const R& robot, const Scenario& scenario) {
@@ -77,6 +119,7 @@ class SimNode {
   Sim sim_;
   std::size_t next_push_ = 0;
   std::size_t pushes_ = 0;
+  bool fall_told_, end_told_;
 };
 
 }  // namespace amc::sim
