@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "amc/common/log.hpp"
 #include "amc/common/shutdown.hpp"
@@ -56,8 +55,6 @@ int run(const process::CommandLine& cl) {
   process::StatusPublisher heartbeat(participant, "supervisor", 1.0 / config.status_rate_hz);
   heartbeat.set_health(msg::HEALTH_STARTING, "waiting for the state");
   log::info(robot->kind(), " supervisor: task ", supervisor::describe(node.task()), " from ", node.task().file.string());
-  std::vector<std::string> goal_counters;  // "goal_x_m": one per task axis
-  for (int i = 0; i < robot->task_dim(); ++i) goal_counters.push_back("goal_" + std::string(robot->task_axis(i)) + "_m");
 
   msg::State state;
   msg::MpcStatus status;
@@ -90,14 +87,7 @@ int run(const process::CommandLine& cl) {
     while (mode_reader.take(mode_in)) node.on_mode_command(mode_in);
     if (node.tick(now, mode_out)) mode_writer.write(mode_out);
 
-    heartbeat.set_health(node.fault().empty() ? msg::HEALTH_OK : msg::HEALTH_DEGRADED,
-                         node.fault().empty() ? node.task().name : node.fault());
-    heartbeat.set_counter("settings_version", static_cast<double>(node.settings_version()));
-    heartbeat.set_counter("horizon_s", node.horizon_s());
-    const robots::TaskPoint& goal = node.goal();
-    for (std::size_t i = 0; i < goal_counters.size(); ++i) heartbeat.set_counter(goal_counters[i], goal[static_cast<Eigen::Index>(i)]);
-    heartbeat.set_counter("faults", static_cast<double>(node.faults()));
-    heartbeat.set_counter("mode_commands", static_cast<double>(node.mode_commands()));
+    heartbeat.set(node.health());
     heartbeat.maybe_publish(now);
     service.watchdog(now);
     process::sleep_until(now + kLoopNs);
@@ -105,8 +95,7 @@ int run(const process::CommandLine& cl) {
   service.stopping();
   log::info("stopping: ", node.settings_version(), " settings published, ", node.faults(), " MPC faults, ",
             node.mode_commands(), " mode commands");
-  heartbeat.set_health(msg::HEALTH_STOPPING, "stopped");
-  heartbeat.maybe_publish(process::now_ns(), true);
+  heartbeat.publish_stopped(process::now_ns());
   return 0;
 }
 

@@ -48,6 +48,23 @@ SupervisorNode::SupervisorNode(const robots::RobotDescription& robot, const MpcL
       adaptation_(task, limits_, config.adaptation),
       watchdog_(config.watchdog) {
   settings_msg_.goal_state().resize(static_cast<std::size_t>(robot_.nx()));
+  for (int i = 0; i < robot_.task_dim(); ++i) {
+    goal_counters_.push_back("goal_" + std::string(robot_.task_axis(i)) + "_m");
+  }
+}
+
+dds::ComponentHealth SupervisorNode::health() const {
+  dds::ComponentHealth h;
+  h.health = fault().empty() ? msg::HEALTH_OK : msg::HEALTH_DEGRADED;
+  h.detail = fault().empty() ? task().name : fault();
+  h.counters = {{"settings_version", static_cast<double>(settings_version())}, {"horizon_s", horizon_s()}};
+  const robots::TaskPoint& g = goal();
+  for (std::size_t i = 0; i < goal_counters_.size(); ++i) {
+    h.counters.push_back({goal_counters_[i], g[static_cast<Eigen::Index>(i)]});
+  }
+  h.counters.push_back({"faults", static_cast<double>(faults())});
+  h.counters.push_back({"mode_commands", static_cast<double>(mode_commands_)});
+  return h;
 }
 
 const robots::TaskPoint& SupervisorNode::goal() const {

@@ -346,3 +346,60 @@ TEST_CASE("supervisor node: limits and tasks must be the robot's", "[supervisor]
   CHECK_THROWS_AS(SupervisorNode(*cartpole, limits_of(*cartpole), quick_watchdog(), two), std::invalid_argument);
   CHECK_NOTHROW(SupervisorNode(*ballbot, limits_of(*ballbot), quick_watchdog(), two));
 }
+
+TEST_CASE("supervisor node: the heartbeat says the task or the MPC's fault, the settings, a goal per task axis",
+          "[supervisor][node]") {
+  const auto robot = description("rezero.toml");
+  const MpcLimits limits = limits_of(*robot);
+  const TaskFile file("health.toml", fixed_task("holding", "[0.5, -0.25]"));
+  Lines log;
+  SupervisorNode node(*robot, limits, quick_watchdog(), load_task(file.path, limits), log.log());
+  auto names = [](const dds::ComponentHealth& h) {
+    std::vector<std::string> n;
+    for (const auto& c : h.counters) n.emplace_back(c.name);
+    return n;
+  };
+  const std::vector<std::string> expected{"settings_version", "horizon_s", "goal_x_m", "goal_y_m", "faults",
+                                          "mode_commands"};
+  // No MPC status yet: that is the fault.
+  dds::ComponentHealth h = node.health();
+  CHECK(h.health == msg::HEALTH_DEGRADED);
+  CHECK(h.detail == "no MPC status yet");
+  CHECK(names(h) == expected);
+  CHECK(h.counters[0].value == 0);
+  CHECK(h.counters[2].value == Approx(0.5));
+  CHECK(h.counters[3].value == Approx(-0.25));
+
+  // Healthy solves, a state: the task's name, the settings it made.
+  msg::ModeCommand out;
+  std::uint64_t t = 10 * s_ns;
+  for (std::uint64_t seq = 1; seq <= 3; ++seq) node.on_mpc_status(t += 5 * ms_ns, status_msg(seq, true));
+  REQUIRE(node.tick(t, out));
+  REQUIRE(node.on_state(state_msg(std::vector<double>(10, 0.0), t)));
+  h = node.health();
+  CHECK(h.health == msg::HEALTH_OK);
+  CHECK(h.detail == "holding");
+  CHECK(names(h) == expected);
+  CHECK(h.counters[0].value == static_cast<double>(node.settings_version()));
+  CHECK(h.counters[0].value >= 1);
+  CHECK(h.counters[1].value == Approx(node.horizon_s()));
+  CHECK(h.counters[4].value == 0);
+  CHECK(h.counters[5].value == 1);
+
+  // A failed solve: degraded with the watchdog's words, counted.
+  node.on_mpc_status(t += 5 * ms_ns, status_msg(4, false, "line search failed"));
+  REQUIRE(node.tick(t, out));
+  h = node.health();
+  CHECK(h.health == msg::HEALTH_DEGRADED);
+  CHECK(h.detail == node.fault());
+  CHECK(h.counters[4].value == 1);
+  CHECK(h.counters[5].value == 2);
+
+  // The cart-pole's one task axis: one goal counter.
+  const auto cart = description("cartpole.toml");
+  const MpcLimits cart_limits = limits_of(*cart);
+  const TaskFile cart_file("health_cart.toml", fixed_task("cart", "[0.8]"));
+  const SupervisorNode cart_node(*cart, cart_limits, quick_watchdog(), load_task(cart_file.path, cart_limits), log.log());
+  CHECK(names(cart_node.health()) ==
+        std::vector<std::string>{"settings_version", "horizon_s", "goal_x_m", "faults", "mode_commands"});
+}

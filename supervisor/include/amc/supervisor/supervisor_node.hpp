@@ -17,9 +17,11 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "amc/common/control_mode.hpp"
 #include "amc/common/log.hpp"
+#include "amc/dds/component_health.hpp"
 #include "amc/dds/types.hpp"
 #include "amc/robots/registry.hpp"
 #include "amc/supervisor/adaptation.hpp"
@@ -83,6 +85,10 @@ class SupervisorNode {
   const Adaptation& adaptation() const { return adaptation_; }
   const Watchdog& watchdog() const { return watchdog_; }
   const robots::RobotDescription& robot() const { return robot_; }
+  // The heartbeat: the running task, degraded with the watchdog's fault
+  // while the MPC is faulty; the settings in force, the goal (goal_<axis>_m)
+  // and the counts of faults and mode commands.
+  dds::ComponentHealth health() const;
 
  private:
   void switch_task(const Task& task, const char* how);
@@ -99,6 +105,7 @@ class SupervisorNode {
   std::uint64_t task_start_ns_ = 0;
   bool has_state_ = false;
   std::uint64_t mode_commands_ = 0;
+  std::vector<std::string> goal_counters_;  // "goal_x_m": one per task axis
 };
 
 }  // namespace amc::supervisor
