@@ -1,8 +1,9 @@
 # The simulated-clock runner (amc_experiment): determinism, the delay model,
-# the far-setpoint contrast, experiment files. SERIAL: its runs create
-# shared-memory segments, which the segment tests count.
+# the far-setpoint contrast, experiment files, the runs of a sweep and what
+# is written of them. SERIAL: its runs create shared-memory segments, which
+# the segment tests count.
 amc_add_test(NAME test_experiment
-  SOURCES test_experiment.cpp
+  SOURCES test_experiment.cpp test_output.cpp
   LIBS amc_experiment
   SERIAL)
 

@@ -280,6 +280,8 @@ TEST_CASE("experiment files: the shipped ones load, bad ones are refused at thei
   CHECK(e2.sweep.empty());
   // The files it names: the caller's robot and config folder unless the file names its own.
   CHECK(e1.robot_file == kRezero);
+  REQUIRE(e1.robot);
+  CHECK(e1.robot->kind() == "ballbot");
   CHECK(e1.mpc_file == fs::path("config") / "mpc.toml");
   CHECK(e1.sim_file == fs::path("config") / "sim.toml");
   const RunSetup setup = load_run_setup(e1, "");

@@ -1,7 +1,6 @@
 #include "amc/experiment/experiment_file.hpp"
 
 #include <cmath>
-#include <memory>
 #include <stdexcept>
 
 #include "amc/config/reader.hpp"
@@ -27,28 +26,19 @@ Controller controller_from_string(const std::string& s) {
 
 ExperimentFile load_experiment_file(const std::filesystem::path& file, const std::filesystem::path& config_dir,
                                     const std::filesystem::path& default_robot_file) {
-  // First the robot (its dimensions shape the scenario), then the whole file.
-  // (Not finished here: the second pass below refuses what no one reads.)
-  std::filesystem::path robot_file = default_robot_file;
-  {
-    config::TableReader root = config::open_file(file);
-    if (root.contains("experiment")) {
-      config::TableReader x = root.table("experiment");
-      if (x.contains("robot")) robot_file = x.resolve(x.required<std::string>("robot", config::non_empty()));
-    }
-  }
-  const std::unique_ptr<robots::RobotDescription> robot = robots::load_description(robot_file);
   return config::load_file(file, [&](config::TableReader& root) {
     ExperimentFile e;
     e.file = file;
-    e.robot_file = robot_file;
-    e.scenario = sim::read_scenario(root, robot->nx(), robot->task_dim());
     config::TableReader x = root.table("experiment");
+    // The robot first: its dimensions shape the scenario.
+    e.robot_file = x.contains("robot") ? x.resolve(x.required<std::string>("robot", config::non_empty()))
+                                       : default_robot_file;
+    e.robot = robots::load_description(e.robot_file);
+    e.scenario = sim::read_scenario(root, e.robot->nx(), e.robot->task_dim());
     const std::string task = x.required<std::string>("task", config::non_empty());
     e.task_file = x.resolve(task);
     e.controller = controller_from_string(
         x.optional<std::string>("controller", "mpc", config::one_of({"mpc", "lqr", "plain_lqr"})));
-    x.leave_to_others("robot");
     auto named = [&](const char* key) {
       const std::string given = x.optional<std::string>(key, "");
       return given.empty() ? config_dir / (std::string(key) + ".toml") : x.resolve(given);

@@ -261,7 +261,7 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
 RunSetup load_run_setup(const ExperimentFile& file, const std::filesystem::path& task_file) {
   RunSetup s;
   s.robot_file = file.robot_file;
-  s.robot = robots::load_description(file.robot_file);
+  s.robot = file.robot;
   s.scenario = file.scenario;
   s.sim = sim::load_sim_config(file.sim_file);
   s.rt_loop = rt_loop::load_rt_loop_config(file.rt_loop_file);

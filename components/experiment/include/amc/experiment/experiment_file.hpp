@@ -17,9 +17,11 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "amc/robots/registry.hpp"
 #include "amc/sim/scenario.hpp"
 #include "amc/supervisor/task.hpp"
 
@@ -42,6 +44,7 @@ struct Sweep {
 
 struct ExperimentFile {
   std::filesystem::path file;
+  std::shared_ptr<const robots::RobotDescription> robot;  // of robot_file
   sim::Scenario scenario;           // read for the robot's dimensions
   std::filesystem::path task_file;  // resolved against the experiment file's folder
   std::filesystem::path robot_file, mpc_file, sim_file, rt_loop_file, supervisor_file;
@@ -49,9 +52,10 @@ struct ExperimentFile {
   Sweep sweep;
 };
 
-// Reads the experiment file; the task and configuration files are only
-// named here (resolved: the file's own, else default_robot_file and
-// config_dir/<name>.toml). The scenario is read for the robot the file names.
+// Reads the experiment file, once; the task and configuration files are
+// only named here (resolved: the file's own, else default_robot_file and
+// config_dir/<name>.toml). The robot file is loaded: the scenario is read
+// for the robot's dimensions.
 ExperimentFile load_experiment_file(const std::filesystem::path& file, const std::filesystem::path& config_dir,
                                     const std::filesystem::path& default_robot_file);
 

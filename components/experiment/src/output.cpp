@@ -1,0 +1,96 @@
+#include "amc/experiment/output.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+
+namespace amc::experiment {
+
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<Run> plan_runs(const ExperimentFile& file, const RunSetup& setup, const RunOptions& options,
+                           std::optional<Controller> only, const std::filesystem::path& out) {
+  std::vector<Run> runs;
+  if (file.sweep.empty()) {
+    runs.push_back({file.scenario.name, out, setup, options, 0});
+  } else {
+    for (const Controller c : file.sweep.controllers) {
+      if (only && c != *only) continue;
+      for (const double d : file.sweep.distances_m) {
+        Run r{std::string(to_string(c)) + "_" + number(d) + "m", {}, setup, options, d};
+        r.dir = out / r.name;
+        r.setup.scenario.goal_m[0] += d;
+        r.options.controller = c;
+        runs.push_back(std::move(r));
+      }
+    }
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    runs[i].options.segment_prefix = options.segment_prefix + "_" + std::to_string(i);
+  }
+  return runs;
+}
+
+monitor::Json run_json(const Run& run, const RunResult& r) {
+  using monitor::rounded;
+  const RunSetup& setup = run.setup;
+  const RunOptions& o = run.options;
+  monitor::Json final_goal = monitor::Json::array();
+  for (Eigen::Index i = 0; i < r.final_goal.size(); ++i) final_goal.push_back(rounded(r.final_goal[i], "%.4f"));
+  return {{"run", run.name},
+          {"scenario", setup.scenario.name},
+          {"task", setup.task.name},
+          {"controller", to_string(o.controller)},
+          {"delay", o.delay == DelayModel::fixed ? "fixed" : "measured"},
+          {"fixed_delay_ms", rounded(o.fixed_delay_s * 1e3, "%.3f")},
+          {"state_latency_ms", rounded(o.state_latency_s * 1e3, "%.3f")},
+          {"mpc_threads", setup.mpc.ilqg.threads},
+          {"simulated_s", rounded(r.simulated_s, "%.3f")},
+          {"wall_s", rounded(r.wall_s, "%.3f")},
+          {"speed_factor", rounded(r.speed_factor, "%.2f")},
+          {"fell", r.fell},
+          {"settle_s", rounded(r.settle_s, "%.3f")},
+          {"robot", std::string(setup.robot->kind())},
+          {"final_goal_m", std::move(final_goal)},
+          {"mpc_compute_ms_median", rounded(r.compute_s_median * 1e3, "%.4f")},
+          {"mpc_solve_wall_ms_median", rounded(r.solve_wall_s_median * 1e3, "%.4f")},
+          {"settings_refused", r.settings_refused},
+          {"mode_requests", r.mode_requests},
+          {"summary", r.summary.json_value()}};
+}
+
+std::string describe(const Run& run, const RunResult& r) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s: %.1f s simulated in %.1f s, %.1fx real time; max tilt %.3f rad, %s, %.3f m from the goal at the "
+                "end, %s",
+                run.name.c_str(), r.simulated_s, r.wall_s, r.speed_factor, r.summary.max_tilt_rad,
+                r.fell ? "FELL" : "no fall", r.summary.final_goal_distance_m,
+                r.settle_s < 0 ? "not settled within 5 cm" : ("within 5 cm from " + number(r.settle_s) + " s on").c_str());
+  return buf;
+}
+
+std::string comparison_row(const Run& run, const RunResult& r) {
+  char row[256];
+  std::snprintf(row, sizeof row, "%s,%g,%d,%.5f,%.5f,%.3f,%.3f\n", to_string(run.options.controller), run.distance_m,
+                r.fell ? 1 : 0, r.summary.max_tilt_rad, r.summary.final_goal_distance_m, r.settle_s,
+                r.summary.fallback_s);
+  return row;
+}
+
+void write_text(const std::filesystem::path& file, const std::string& text) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  const bool ok = std::fputs(text.c_str(), f) >= 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(file.string() + ": cannot write");
+}
+
+}  // namespace amc::experiment
