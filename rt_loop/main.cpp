@@ -79,7 +79,9 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
         if (!service.is_ready()) service.ready("ticking at " + std::to_string(std::lround(config.rate_hz)) + " Hz");
       }
       input_writer.write(input_msg);
-      if (change) log::message(change->level(), change->describe(process::now_ns(), std::chrono::system_clock::now()));
+      if (change) {
+        log::message(change->level(), change->describe(process::now_ns(), std::chrono::system_clock::now()));
+      }
     }
     while (mode_reader.take(command)) {
       const auto mode = node.on_mode_command(command);
