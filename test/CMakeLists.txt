@@ -23,8 +23,11 @@ function(amc_add_test)
   if(T_SERIAL)
     set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm
   endif()
+  # --warn NoTests: a ctest entry whose name matches no test case fails
+  # rather than passing empty (a ';' in a name splits it into two such).
   catch_discover_tests(${T_NAME}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    EXTRA_ARGS --warn NoTests
     PROPERTIES LABELS ${T_LABEL} RUN_SERIAL ${serial}
     TEST_PREFIX "${T_NAME}: ")
 endfunction()

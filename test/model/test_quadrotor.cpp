@@ -129,7 +129,7 @@ TEST_CASE("quadrotor energy: its rate is the thrusts' power", "[model][quadrotor
   CHECK(model.energy(x) == Approx(m * g));
 }
 
-TEST_CASE("quadrotor hovers at m g / 2 per rotor; the hover is a controllable chain of integrators",
+TEST_CASE("quadrotor hovers at m g / 2 per rotor, the hover is a controllable chain of integrators",
           "[model][quadrotor]") {
   const QuadrotorModel model;
   const double hover = model.hover_thrust();

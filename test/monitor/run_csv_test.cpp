@@ -61,7 +61,7 @@ amc::msg::AppliedInput input(std::uint64_t stamp_ns, std::vector<double> u) {
 
 }  // namespace
 
-TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names; rows of another dimension skipped") {
+TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names, rows of another dimension skipped") {
   TempDir dir("ballbot");
   const std::uint64_t origin = 5'000'000'000ull;
   {

@@ -187,7 +187,7 @@ std::string subcommand_error_of(std::vector<const char*> args) {
 }
 }  // namespace
 
-TEST_CASE("command line: subcommands with their own arguments; the program's options before or after them") {
+TEST_CASE("command line: subcommands with their own arguments, the program's options before or after them") {
   Program p;
   p.parse({"go", "1", "-2"});
   CHECK(p.cl.subcommand_given() == "go");

@@ -460,7 +460,7 @@ SimConfig cartPoleNoiseFree() {
 
 }  // namespace
 
-TEST_CASE("cart-pole: without input and noise the energy is conserved; a force push changes it", "[sim][cartpole]") {
+TEST_CASE("cart-pole: without input and noise the energy is conserved, a force push changes it", "[sim][cartpole]") {
   const CartPoleRobot robot;
   const CP& model = robot.model();
   // m_p g l: the scale of the pole's potential energy (0.49 J).
@@ -527,7 +527,7 @@ TEST_CASE("cart-pole: a place push sets it down upright and at rest at x", "[sim
   CHECK(sim.tilt_rad() <= 1e-12);
 }
 
-TEST_CASE("cart-pole: a hanging pole has not fallen; once it was up, beyond 0.6 rad it has", "[sim][cartpole]") {
+TEST_CASE("cart-pole: a hanging pole has not fallen, once it was up, beyond 0.6 rad it has", "[sim][cartpole]") {
   const CartPoleRobot robot;
   CartPoleSim sim(robot, cartPoleNoiseFree(), CP::State::Zero());  // hanging down at rest
   CHECK(sim.fall_tilt_rad() == 0.6);  // the robot's: the config gave none

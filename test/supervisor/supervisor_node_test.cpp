@@ -211,7 +211,7 @@ TEST_CASE("supervisor node, cart-pole: task files with one number load, two are 
   CHECK(node.settings_message().goal_state()[0] == Approx(1.5).margin(1e-12));
 }
 
-TEST_CASE("supervisor node: task commands are answered; a new task's time starts at its first state",
+TEST_CASE("supervisor node: task commands are answered, a new task's time starts at its first state",
           "[supervisor][node]") {
   const auto robot = description("rezero.toml");
   const MpcLimits limits = limits_of(*robot);
@@ -279,7 +279,7 @@ TEST_CASE("supervisor node: reload_task re-reads the running task's file, keeps 
   CHECK(log.contains("SIGHUP: " + file.path.string() + ":9:14"));
 }
 
-TEST_CASE("supervisor node: the watchdog's mode changes as ModeCommands; unknown and own modes are ignored",
+TEST_CASE("supervisor node: the watchdog's mode changes as ModeCommands, unknown and own modes are ignored",
           "[supervisor][node][watchdog]") {
   const auto robot = description("rezero.toml");
   const MpcLimits limits = limits_of(*robot);
