@@ -24,7 +24,8 @@ function(amc_add_test)
     set(serial TRUE)   # for tests that inspect machine-wide state such as /dev/shm
   endif()
   # --warn NoTests: a ctest entry whose name matches no test case fails
-  # rather than passing empty (a ';' in a name splits it into two such).
+  # rather than passing empty (a ';' or ']' in a name garbles CMake's list of
+  # names into such entries).
   catch_discover_tests(${T_NAME}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     EXTRA_ARGS --warn NoTests

@@ -33,9 +33,9 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   const optcon::MpcConfig config = optcon::load_mpc_config(cl.get("--config"), R::Model::nx, R::Model::nu);
   const robots::TaskPoint goal = robots::parse_task_point(cl.get("--goal"), R::task_dim);
   mpc::MpcNode<R> node(robot, config, goal);
-  if (cl.given("--no-prediction")) node.solver().setPredictionEnabled(false);
+  if (cl.given("--no-prediction")) node.solver().set_prediction_enabled(false);
   const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
-  mpc::FaultInjector faults(mpc::parseFaults(cl.values("--inject")), capacity * R::Model::nu * (R::Model::nx + 1));
+  mpc::FaultInjector faults(mpc::parse_faults(cl.values("--inject")), capacity * R::Model::nu * (R::Model::nx + 1));
 
   const std::string gains_name = process::segment_name(system, "gains");
   shm::GainScheduleWriter writer(gains_name, {R::Model::nx, R::Model::nu, capacity});
@@ -47,7 +47,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   heartbeat.set(node.health({}));
   process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
   log::info(R::kind, " MPC: goal ", robots::to_string(goal), ", horizon ", node.solver().horizon(), " s in ",
-            node.solver().steps(), " steps, prediction ", node.solver().predictionEnabled() ? "on" : "off",
+            node.solver().steps(), " steps, prediction ", node.solver().prediction_enabled() ? "on" : "off",
             "; schedule to ", gains_name,
             writer.took_over() ? " (taken over from a dead writer)" : "");
   for (const std::string& line : faults.armed()) log::warn(line);

@@ -69,7 +69,7 @@ void usage(std::FILE* out) {
                "  Pin to one core for stable figures: taskset -c 1 amc-bench\n");
 }
 
-bool parseInt(const char* text, int& out) {
+bool parse_int(const char* text, int& out) {
   char* end = nullptr;
   const long v = std::strtol(text, &end, 10);
   if (end == text || *end != '\0' || v < 1 || v > 1000000) return false;
@@ -77,7 +77,7 @@ bool parseInt(const char* text, int& out) {
   return true;
 }
 
-bool parseOptions(int argc, char** argv, Options& o) {
+bool parse_options(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -89,7 +89,7 @@ bool parseOptions(int argc, char** argv, Options& o) {
     } else if (arg == "--states" || arg == "--repeats" || arg == "--seed" || arg == "--threads") {
       const char* v = value();
       int n = 0;
-      if (!v || !parseInt(v, n)) return false;
+      if (!v || !parse_int(v, n)) return false;
       if (arg == "--states") o.states = n;
       else if (arg == "--repeats") o.repeats = n;
       else if (arg == "--threads") o.threads = std::min(n, 64);
@@ -124,7 +124,7 @@ double percentile(std::vector<double> v, double p) {
 
 // Median ns per call of body(i) over batches of back-to-back calls.
 template <class Body>
-double nsPerCall(Body&& body, int calls = 2000, int batches = 51) {
+double ns_per_call(Body&& body, int calls = 2000, int batches = 51) {
   std::vector<double> per_call;
   for (int i = 0; i < 200; ++i) body(i);
   for (int b = 0; b < batches; ++b) {
@@ -143,7 +143,7 @@ struct Kernels {
 };
 
 // The kernels on the data of a real 3 s solve, cycling through its steps.
-Kernels timeKernels(Solver& solver, const BallbotModel::State& x0, const amc::optcon::AffineGain<10, 3>& lqr) {
+Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::optcon::AffineGain<10, 3>& lqr) {
   const int steps = std::min(150, solver.capacity());
   solver.solve(x0, steps, lqr);
   const auto& rk4 = solver.dynamics();
@@ -157,36 +157,36 @@ Kernels timeKernels(Solver& solver, const BallbotModel::State& x0, const amc::op
     const auto i = static_cast<std::size_t>(k);
     xs[i] = solver.state(k);
     us[i] = solver.input(k);
-    rk4.stepWithJacobians(xs[i], us[i], x_next, data[i].A, data[i].B, ws);
-    cost.runningDerivatives(xs[i], us[i], data[i].cost);
+    rk4.step_with_jacobians(xs[i], us[i], x_next, data[i].A, data[i].B, ws);
+    cost.running_derivatives(xs[i], us[i], data[i].cost);
   }
   xs.back() = solver.state(steps);
   amc::optcon::TerminalCostDerivatives<10> terminal;
-  cost.terminalDerivatives(xs.back(), terminal);
+  cost.terminal_derivatives(xs.back(), terminal);
   Solver::BackwardWorkspace bws;
   double dV1 = 0.0, dV2 = 0.0;
   auto at = [steps](int i) { return static_cast<std::size_t>(i % steps); };
 
   Kernels k;
-  k.rk4_jacobians_ns = nsPerCall([&](int i) {
-    rk4.stepWithJacobians(xs[at(i)], us[at(i)], x_next, data[at(i)].A, data[at(i)].B, ws);
+  k.rk4_jacobians_ns = ns_per_call([&](int i) {
+    rk4.step_with_jacobians(xs[at(i)], us[at(i)], x_next, data[at(i)].A, data[at(i)].B, ws);
     keep(x_next);
     keep(data[at(i)]);
   });
-  k.backward_step_ns = nsPerCall([&](int i) {
+  k.backward_step_ns = ns_per_call([&](int i) {
     const int j = steps - 1 - static_cast<int>(at(i));
     if (j == steps - 1) {
       bws.Vx = terminal.hx;
       bws.Vxx = terminal.hxx;
     }
-    Solver::backwardStep(data[static_cast<std::size_t>(j)], 0.0, bws, dV1, dV2);
+    Solver::backward_step(data[static_cast<std::size_t>(j)], 0.0, bws, dV1, dV2);
     keep(bws);
   });
   BallbotModel::Input u_new;
   std::vector<BallbotModel::State> x_trial(xs);
-  k.forward_step_ns = nsPerCall([&](int i) {
+  k.forward_step_ns = ns_per_call([&](int i) {
     const auto j = at(i);
-    double l = Solver::forwardStep(rk4, cost, data[j], xs[j], us[j], 1.0, x_trial[j], u_new, x_trial[j + 1]);
+    double l = Solver::forward_step(rk4, cost, data[j], xs[j], us[j], 1.0, x_trial[j], u_new, x_trial[j + 1]);
     keep(l);
     keep(x_trial[j + 1]);
   });
@@ -205,7 +205,7 @@ struct Row {
   int not_finished = 0;  // solves that ended by the regularization limit or a diverged initial rollout
 };
 
-std::string loadAverage() {
+std::string load_average() {
   std::ifstream f("/proc/loadavg");
   std::string a, b, c;
   f >> a >> b >> c;
@@ -216,7 +216,7 @@ std::string loadAverage() {
 
 int main(int argc, char** argv) {
   Options o;
-  if (!parseOptions(argc, argv, o)) {
+  if (!parse_options(argc, argv, o)) {
     usage(stderr);
     return 2;
   }
@@ -224,18 +224,18 @@ int main(int argc, char** argv) {
   const double dt = 0.02;
   const double r = model.parameters().ball_radius;
   const amc::model::Rk4Discretization<BallbotModel> rk4(model, dt);
-  const amc::optcon::BallbotCost cost = amc::optcon::paperBallbotCost(r);
+  const amc::optcon::BallbotCost cost = amc::optcon::paper_ballbot_cost(r);
 
-  // LQR at the goal, weights from the same cost (lqrWeightsFromCost).
+  // LQR at the goal, weights from the same cost (lqr_weights_from_cost).
   Eigen::Matrix<double, 10, 10> Q_lqr;
   Eigen::Matrix3d R_lqr;
-  amc::optcon::lqrWeightsFromCost(cost, dt, Q_lqr, R_lqr);
-  const auto lqr = amc::optcon::discreteLqr(rk4, cost.goal(), BallbotModel::Input::Zero(), Q_lqr, R_lqr);
+  amc::optcon::lqr_weights_from_cost(cost, dt, Q_lqr, R_lqr);
+  const auto lqr = amc::optcon::discrete_lqr(rk4, cost.goal(), BallbotModel::Input::Zero(), Q_lqr, R_lqr);
   if (!lqr.ok()) {
-    std::fprintf(stderr, "amc-bench: LQR failed: %s\n", amc::optcon::toString(lqr.status));
+    std::fprintf(stderr, "amc-bench: LQR failed: %s\n", amc::optcon::to_string(lqr.status));
     return 1;
   }
-  const amc::optcon::AffineGain<10, 3> lqr_policy = lqr.affineGain();
+  const amc::optcon::AffineGain<10, 3> lqr_policy = lqr.affine_gain();
 
   // Artificial initial states: pushed 0.5-2 m in a random direction, tilted up to 0.1 rad.
   std::mt19937 rng(o.seed);
@@ -260,7 +260,7 @@ int main(int argc, char** argv) {
   settings.threads = o.threads;
   Solver solver(rk4, cost, capacity, settings);
 
-  const Kernels kernels = timeKernels(solver, x0s.front(), lqr_policy);
+  const Kernels kernels = time_kernels(solver, x0s.front(), lqr_policy);
 
   std::vector<Row> rows;
   for (double h : o.horizons) {
@@ -269,7 +269,7 @@ int main(int argc, char** argv) {
     row.steps = static_cast<int>(std::lround(h / dt));
     row.iterations = settings.iterations;
     settings.profile = false;
-    solver.setSettings(settings);
+    solver.set_settings(settings);
     for (const auto& x0 : x0s) solver.solve(x0, row.steps, lqr_policy);  // warm-up
     std::vector<double> ms;
     for (int rep = 0; rep < o.repeats; ++rep) {
@@ -289,7 +289,7 @@ int main(int argc, char** argv) {
     row.floor_ratio = row.median_ms * 1e6 / (row.steps * row.iterations * kernels.sum());
 
     settings.profile = true;
-    solver.setSettings(settings);
+    solver.set_settings(settings);
     amc::optcon::IlqgPhaseTimes sum;
     for (const auto& x0 : x0s) {
       const auto& t = solver.solve(x0, row.steps, lqr_policy).times;
@@ -322,14 +322,14 @@ int main(int argc, char** argv) {
     std::printf("],\"kernels_ns\":{\"rk4_step_with_jacobians\":%.1f,\"backward_step\":%.1f,\"forward_step\":%.1f},"
                 "\"initial_states\":%d,\"repeats\":%d,\"seed\":%u,\"load_average\":\"%s\"}\n",
                 kernels.rk4_jacobians_ns, kernels.backward_step_ns, kernels.forward_step_ns, o.states, o.repeats,
-                o.seed, loadAverage().c_str());
+                o.seed, load_average().c_str());
     return 0;
   }
 
   std::printf("amc-bench: iLQG on the ballbot, paper cost, %d iterations, dt %.2f s, RK4, LQR init;\n"
               "%d initial states (seed %u) x %d solves per horizon; %d thread%s; load average %s\n\n",
               settings.iterations, dt, o.states, o.seed, o.repeats, settings.threads, settings.threads == 1 ? "" : "s",
-              loadAverage().c_str());
+              load_average().c_str());
   std::printf("| horizon (s) | steps | median (ms) | p90 (ms) | rate (Hz) | dyn+deriv | backward | forward+LS |"
               " cost  | rest  | floor_ratio |\n");
   std::printf("|-------------|-------|-------------|----------|-----------|-----------|----------|------------|"

@@ -36,7 +36,7 @@ struct Timing {
 };
 
 template <class Body>
-Timing timePerCall(const Settings& s, Body&& body) {
+Timing time_per_call(const Settings& s, Body&& body) {
   std::vector<double> per_call(static_cast<std::size_t>(s.batches));
   for (int i = 0; i < 20; ++i) body(i);  // warm caches and branch predictors
   for (int b = 0; b < s.batches; ++b) {
@@ -51,8 +51,8 @@ Timing timePerCall(const Settings& s, Body&& body) {
 }
 
 template <class Model, class RandomState, class RandomInput>
-void benchModel(const char* name, const Model& model, const Settings& s, RandomState randomState,
-                RandomInput randomInput) {
+void bench_model(const char* name, const Model& model, const Settings& s, RandomState random_state,
+                RandomInput random_input) {
   using State = typename Model::State;
   using Input = typename Model::Input;
   constexpr int ring = 64;  // varying inputs defeat caching of results across calls
@@ -60,8 +60,8 @@ void benchModel(const char* name, const Model& model, const Settings& s, RandomS
   std::vector<State> xs(ring);
   std::vector<Input> us(ring);
   for (int i = 0; i < ring; ++i) {
-    xs[static_cast<std::size_t>(i)] = randomState(rng);
-    us[static_cast<std::size_t>(i)] = randomInput(rng);
+    xs[static_cast<std::size_t>(i)] = random_state(rng);
+    us[static_cast<std::size_t>(i)] = random_input(rng);
   }
   const amc::model::Rk4Discretization<Model> rk4(model, 0.02);
   amc::model::Rk4Workspace<Model> ws;
@@ -70,22 +70,22 @@ void benchModel(const char* name, const Model& model, const Settings& s, RandomS
   typename Model::InputMatrix B;
   auto at = [](int i) { return static_cast<std::size_t>(i % ring); };
 
-  const Timing t_f = timePerCall(s, [&](int i) {
+  const Timing t_f = time_per_call(s, [&](int i) {
     model.dynamics(xs[at(i)], us[at(i)], out);
     keep(out);
   });
-  const Timing t_fab = timePerCall(s, [&](int i) {
+  const Timing t_fab = time_per_call(s, [&](int i) {
     model.jacobians(xs[at(i)], us[at(i)], out, A, B);
     keep(out);
     keep(A);
     keep(B);
   });
-  const Timing t_step = timePerCall(s, [&](int i) {
+  const Timing t_step = time_per_call(s, [&](int i) {
     rk4.step(xs[at(i)], us[at(i)], out);
     keep(out);
   });
-  const Timing t_step_jac = timePerCall(s, [&](int i) {
-    rk4.stepWithJacobians(xs[at(i)], us[at(i)], out, A, B, ws);
+  const Timing t_step_jac = time_per_call(s, [&](int i) {
+    rk4.step_with_jacobians(xs[at(i)], us[at(i)], out, A, B, ws);
     keep(out);
     keep(A);
     keep(B);
@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   std::printf("|-----------|-----|----|------------------|------------------|------------------|-------------------------|\n");
   using amc::model::BallbotModel;
   using amc::model::CartPoleModel;
-  benchModel(
+  bench_model(
       "ballbot", BallbotModel{}, s,
       [](std::mt19937& r) {
         BallbotModel::State x;
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
         return x;
       },
       [](std::mt19937& r) { return BallbotModel::Input(uniform(r, -5, 5), uniform(r, -5, 5), uniform(r, -5, 5)); });
-  benchModel(
+  bench_model(
       "cart-pole", CartPoleModel{}, s,
       [](std::mt19937& r) {
         return CartPoleModel::State(uniform(r, -1, 1), uniform(r, -1, 1), uniform(r, -3, 3), uniform(r, -2, 2));

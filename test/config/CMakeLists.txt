@@ -1,3 +1,3 @@
 amc_add_test(NAME test_config
-  SOURCES test_reader.cpp test_system_config.cpp
+  SOURCES reader_test.cpp system_config_test.cpp
   LIBS amc_config)

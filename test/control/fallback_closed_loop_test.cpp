@@ -90,7 +90,7 @@ Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_err
     const double r_ball = s.robot.parameters().ball_radius;
     const Eigen::Vector2d v(r_ball * x(Model::Index::phi_y_rate), -r_ball * x(Model::Index::phi_x_rate));
     r.max_speed = std::max(r.max_speed, v.norm());
-    const double d = (model.ballPosition(x) - goal_m).norm();
+    const double d = (model.ball_position(x) - goal_m).norm();
     if (d > kArrived) r.return_time = -1;
     else if (r.return_time < 0) r.return_time = sim.time_s();
     r.final_distance = d;

@@ -115,7 +115,7 @@ TEST_CASE("fallback law: re-targeting changes only the goal", "[control][fallbac
   CHECK(r.eval(x2).isApprox(l.eval(x), 1e-14));
 }
 
-TEST_CASE("fallback law: bad construction is refused, fromAffine and affine() round-trip", "[control][fallback]") {
+TEST_CASE("fallback law: bad construction is refused, from_affine and affine() round-trip", "[control][fallback]") {
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {{kPx, kPx, -1}, 1.0}), std::invalid_argument);
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {{kPx, kPy, kPx}, 1.0}), std::invalid_argument);
   CHECK_THROWS_AS(Law(feedback(), goal(), kFeedforward, {{kPx, 10, -1}, 1.0}), std::invalid_argument);
@@ -128,7 +128,7 @@ TEST_CASE("fallback law: bad construction is refused, fromAffine and affine() ro
   CHECK_NOTHROW(Law(feedback(), goal(), kFeedforward, {{kPx, -1, -1}, 1.0}));
   CHECK_NOTHROW(Law(feedback(), goal(), kFeedforward, {{kPx, kPy, 4}, 1.0}));
   const Law l = law(2.0);
-  const Law a = Law::fromAffine(l.affine());
+  const Law a = Law::from_affine(l.affine());
   const Law::State x = state_with_position_error(0.5, 0.5);
   CHECK(a.eval(x).isApprox(l.eval(x), 1e-13));
   CHECK_FALSE(a.has_position());
@@ -184,7 +184,7 @@ TEST_CASE("ballbot fallback: LQR about the goal, gains independent of the goal, 
   const Eigen::Vector2d g(2.0, -1.0);
   const FallbackOf<amc::robots::BallbotRobot> at_goal =
       lqr_fallback(robot, mpc, amc::robots::task_point<amc::robots::BallbotRobot>(g.x(), g.y()), 0.005, 0.5);
-  CHECK(model.ballPosition(at_goal.goal()).isApprox(g, 1e-14));
+  CHECK(model.ball_position(at_goal.goal()).isApprox(g, 1e-14));
   CHECK(at_goal.goal().norm() == Approx(g.norm() / model.parameters().ball_radius));
   CHECK(at_goal.feedforward().isZero());
   // The ball position is (r phi_y, -r phi_x): both ball angles, nothing else.

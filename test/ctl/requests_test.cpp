@@ -26,7 +26,7 @@ TEST_CASE("ctl: a goal of 1 to 3 coordinates, a task file by its absolute path")
   CHECK_THROWS_AS(ctl::task_request("config/tasks"), std::invalid_argument);  // a folder
 }
 
-TEST_CASE("ctl: pushes by body rate or by force for (0, 10] s, and what amc-ctl prints for them") {
+TEST_CASE("ctl: pushes by body rate or by force for more than 0 and up to 10 s, and what amc-ctl prints for them") {
   const msg::Push rate = ctl::push_request(0, 1.5, std::nullopt);
   CHECK(rate.kind() == msg::PUSH_BODY_RATE);
   CHECK(rate.x() == 0.0);

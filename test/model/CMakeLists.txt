@@ -1,5 +1,6 @@
-# Every test_*.cpp here: a new robot's model test joins by being there (README "Adding a robot").
-file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Every *_test.cpp here: a new robot's model test joins by being there (README "Adding a robot").
+file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+list(REMOVE_ITEM model_tests ${CMAKE_CURRENT_SOURCE_DIR}/amc_model_cli_test.cpp)  # a process test, below
 amc_add_test(NAME test_model
   SOURCES ${model_tests}
   LIBS amc_model amc_test_allocation_counter

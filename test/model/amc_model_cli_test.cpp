@@ -43,7 +43,7 @@ std::string slurp(const std::string& path) {
 
 // Runs amc-model with `args` (no shell, so no quoting), stdout and stderr
 // captured through temporary files (pipes could fill up and block).
-Run amcModel(const std::vector<std::string>& args) {
+Run amc_model(const std::vector<std::string>& args) {
   char out_path[] = "/tmp/amc_model_cli_out_XXXXXX";
   char err_path[] = "/tmp/amc_model_cli_err_XXXXXX";
   const int out_fd = ::mkstemp(out_path);
@@ -116,7 +116,7 @@ class JsonParser {
       if (peek() == ']') return ++i_, v;
       for (;;) {
         v.items.push_back(value());
-        if (expectOneOf(",]") == ']') return v;
+        if (expect_one_of(",]") == ']') return v;
       }
     }
     if (s_[i_] == '{') {
@@ -128,9 +128,9 @@ class JsonParser {
         REQUIRE(end != std::string::npos);
         std::string key = s_.substr(i_ + 1, end - i_ - 1);
         i_ = end + 1;
-        REQUIRE(expectOneOf(":") == ':');
+        REQUIRE(expect_one_of(":") == ':');
         v.members.emplace_back(std::move(key), value());
-        if (expectOneOf(",}") == '}') return v;
+        if (expect_one_of(",}") == '}') return v;
       }
     }
     const char* begin = s_.c_str() + i_;
@@ -141,7 +141,7 @@ class JsonParser {
     return v;
   }
   char peek() const { return i_ < s_.size() ? s_[i_] : '\0'; }
-  char expectOneOf(const char* allowed) {
+  char expect_one_of(const char* allowed) {
     const char c = peek();
     INFO("at offset " << i_ << " of " << s_);
     REQUIRE((c != '\0' && std::string(allowed).find(c) != std::string::npos));
@@ -154,7 +154,7 @@ class JsonParser {
 };
 
 template <int R, int C>
-Eigen::Matrix<double, R, C> matrixOf(const Json& j) {
+Eigen::Matrix<double, R, C> matrix_of(const Json& j) {
   REQUIRE(j.kind == Json::Kind::array);
   REQUIRE(j.items.size() == static_cast<std::size_t>(R));
   Eigen::Matrix<double, R, C> m;
@@ -167,7 +167,7 @@ Eigen::Matrix<double, R, C> matrixOf(const Json& j) {
 }
 
 template <int N>
-Eigen::Matrix<double, N, 1> vectorOf(const Json& j) {
+Eigen::Matrix<double, N, 1> vector_of(const Json& j) {
   REQUIRE(j.kind == Json::Kind::array);
   REQUIRE(j.items.size() == static_cast<std::size_t>(N));
   Eigen::Matrix<double, N, 1> v;
@@ -178,7 +178,7 @@ Eigen::Matrix<double, N, 1> vectorOf(const Json& j) {
 // Worst entry-wise error, relative to the reference entry; absolute where the
 // reference is exactly zero (structural zeros must print as zeros).
 template <class DA, class DB>
-double relativeError(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
+double relative_error(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
   double worst = 0.0;
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     const double ref = b.reshaped()(i), got = a.reshaped()(i);
@@ -188,7 +188,7 @@ double relativeError(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>
 }
 
 template <class Derived>
-std::string commaList(const Eigen::MatrixBase<Derived>& v) {
+std::string comma_list(const Eigen::MatrixBase<Derived>& v) {
   std::string text;
   char buffer[32];
   for (Eigen::Index i = 0; i < v.size(); ++i) {
@@ -203,7 +203,7 @@ const std::string kRezero = std::string(AMC_SOURCE_DIR) + "/config/robots/rezero
 const std::string kCartPole = std::string(AMC_SOURCE_DIR) + "/config/robots/cartpole.toml";
 const std::string kQuadrotor = std::string(AMC_SOURCE_DIR) + "/config/robots/quadrotor.toml";
 
-std::vector<double> sortedReals(const Json& eigenvalues) {
+std::vector<double> sorted_reals(const Json& eigenvalues) {
   std::vector<double> re;
   for (const Json& pair : eigenvalues.items) {
     REQUIRE(pair.items.size() == 2);
@@ -221,7 +221,7 @@ TEST_CASE("amc-model eval --json equals BallbotModel::jacobians at a general sta
   BallbotModel::State x;
   x << 0.3, -0.7, -0.2, 0.4, 1.1, 0.9, 2.5, -1.3, -4.0, 0.6;
   const BallbotModel::Input u(1.5, -2.25, 0.75);
-  const Run run = amcModel({"eval", "--robot", kRezero, "--x", commaList(x), "--u", commaList(u), "--json"});
+  const Run run = amc_model({"eval", "--robot", kRezero, "--x", comma_list(x), "--u", comma_list(u), "--json"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   REQUIRE(run.err.empty());
@@ -237,9 +237,9 @@ TEST_CASE("amc-model eval --json equals BallbotModel::jacobians at a general sta
   BallbotModel::StateMatrix A;
   BallbotModel::InputMatrix B;
   model.jacobians(x, u, xdot, A, B);
-  CHECK(relativeError(vectorOf<10>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relativeError(matrixOf<10, 10>(j["A"]), A) <= 1e-12);  // row-major: A(i, j) = d xdot_i / d x_j
-  CHECK(relativeError(matrixOf<10, 3>(j["B"]), B) <= 1e-12);
+  CHECK(relative_error(vector_of<10>(j["xdot"]), xdot) <= 1e-12);
+  CHECK(relative_error(matrix_of<10, 10>(j["A"]), A) <= 1e-12);  // row-major: A(i, j) = d xdot_i / d x_j
+  CHECK(relative_error(matrix_of<10, 3>(j["B"]), B) <= 1e-12);
   // A is not symmetric here, so a transposed print would not pass.
   REQUIRE(std::abs(A(1, 2) - A(2, 1)) > 1.0);
 }
@@ -247,7 +247,7 @@ TEST_CASE("amc-model eval --json equals BallbotModel::jacobians at a general sta
 TEST_CASE("amc-model eval takes its dimensions from the cart-pole file", "[model][cli]") {
   const CartPoleModel::State x(0.4, -1.2, 2.6, 0.8);
   const CartPoleModel::Input u(3.5);
-  const Run run = amcModel({"eval", "--robot", kCartPole, "--x", commaList(x), "--u", commaList(u), "--json"});
+  const Run run = amc_model({"eval", "--robot", kCartPole, "--x", comma_list(x), "--u", comma_list(u), "--json"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
@@ -256,13 +256,13 @@ TEST_CASE("amc-model eval takes its dimensions from the cart-pole file", "[model
   CartPoleModel::StateMatrix A;
   CartPoleModel::InputMatrix B;
   model.jacobians(x, u, xdot, A, B);
-  CHECK(relativeError(vectorOf<4>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relativeError(matrixOf<4, 4>(j["A"]), A) <= 1e-12);
-  CHECK(relativeError(matrixOf<4, 1>(j["B"]), B) <= 1e-12);
+  CHECK(relative_error(vector_of<4>(j["xdot"]), xdot) <= 1e-12);
+  CHECK(relative_error(matrix_of<4, 4>(j["A"]), A) <= 1e-12);
+  CHECK(relative_error(matrix_of<4, 1>(j["B"]), B) <= 1e-12);
 }
 
 TEST_CASE("amc-model eval without --json prints labelled values with units", "[model][cli]") {
-  const Run run = amcModel({"eval", "--robot", kRezero, "--x", "0.1,0,0,0,0,0,0,0,0,0", "--u=0.5,0,0"});
+  const Run run = amc_model({"eval", "--robot", kRezero, "--x", "0.1,0,0,0,0,0,0,0,0,0", "--u=0.5,0,0"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   // The names are the robot description's (BallbotRobot::state_names), the units its state_units.
@@ -274,11 +274,11 @@ TEST_CASE("amc-model eval without --json prints labelled values with units", "[m
 }
 
 TEST_CASE("amc-model linearize reports the ballbot's +-4.32 1/s pairs and full controllability", "[model][cli]") {
-  const Run json = amcModel({"linearize", "--robot", kRezero, "--json"});
+  const Run json = amc_model({"linearize", "--robot", kRezero, "--json"});
   INFO(json.err);
   REQUIRE(json.status == 0);
   const Json j = JsonParser(json.out).document();
-  const std::vector<double> re = sortedReals(j["eigenvalues"]);
+  const std::vector<double> re = sorted_reals(j["eigenvalues"]);
   REQUIRE(re.size() == 10);
   // +-4.3201 (tilt about x) and +-4.3160 (about y), six zeros (positions, yaw, and a double zero per plane).
   CHECK(re[0] == Approx(-4.3201).margin(1e-4));
@@ -295,10 +295,10 @@ TEST_CASE("amc-model linearize reports the ballbot's +-4.32 1/s pairs and full c
   BallbotModel::StateMatrix A;
   BallbotModel::InputMatrix B;
   model.jacobians(BallbotModel::State::Zero(), BallbotModel::Input::Zero(), xdot, A, B);
-  CHECK(relativeError(matrixOf<10, 10>(j["A"]), A) <= 1e-12);
-  CHECK(relativeError(matrixOf<10, 3>(j["B"]), B) <= 1e-12);
+  CHECK(relative_error(matrix_of<10, 10>(j["A"]), A) <= 1e-12);
+  CHECK(relative_error(matrix_of<10, 3>(j["B"]), B) <= 1e-12);
 
-  const Run plain = amcModel({"linearize", "--robot", kRezero});
+  const Run plain = amc_model({"linearize", "--robot", kRezero});
   REQUIRE(plain.status == 0);
   CHECK(plain.out.find("+4.32014") != std::string::npos);
   CHECK(plain.out.find("-4.32014") != std::string::npos);
@@ -307,12 +307,12 @@ TEST_CASE("amc-model linearize reports the ballbot's +-4.32 1/s pairs and full c
 }
 
 TEST_CASE("amc-model linearize linearizes the cart-pole at theta = pi", "[model][cli]") {
-  const Run run = amcModel({"linearize", "--robot", kCartPole, "--json"});
+  const Run run = amc_model({"linearize", "--robot", kCartPole, "--json"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
-  CHECK(vectorOf<4>(j["x"])(2) == std::numbers::pi);
-  const std::vector<double> re = sortedReals(j["eigenvalues"]);
+  CHECK(vector_of<4>(j["x"])(2) == std::numbers::pi);
+  const std::vector<double> re = sorted_reals(j["eigenvalues"]);
   const amc::model::CartPoleParameters p;
   const double lambda = std::sqrt(p.gravity * (p.cart_mass + p.pole_mass) / (p.cart_mass * p.pole_length));
   REQUIRE(re.size() == 4);
@@ -326,7 +326,7 @@ TEST_CASE("amc-model eval takes its dimensions from the quadrotor file", "[model
   QuadrotorModel::State x;
   x << 0.5, 1.2, 0.4, -0.3, 0.8, 1.5;
   const QuadrotorModel::Input u(3.1, 1.7);
-  const Run run = amcModel({"eval", "--robot", kQuadrotor, "--x", commaList(x), "--u", commaList(u), "--json"});
+  const Run run = amc_model({"eval", "--robot", kQuadrotor, "--x", comma_list(x), "--u", comma_list(u), "--json"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
@@ -335,11 +335,11 @@ TEST_CASE("amc-model eval takes its dimensions from the quadrotor file", "[model
   QuadrotorModel::StateMatrix A;
   QuadrotorModel::InputMatrix B;
   model.jacobians(x, u, xdot, A, B);
-  CHECK(relativeError(vectorOf<6>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relativeError(matrixOf<6, 6>(j["A"]), A) <= 1e-12);
-  CHECK(relativeError(matrixOf<6, 2>(j["B"]), B) <= 1e-12);
+  CHECK(relative_error(vector_of<6>(j["xdot"]), xdot) <= 1e-12);
+  CHECK(relative_error(matrix_of<6, 6>(j["A"]), A) <= 1e-12);
+  CHECK(relative_error(matrix_of<6, 2>(j["B"]), B) <= 1e-12);
 
-  const Run plain = amcModel({"eval", "--robot", kQuadrotor, "--x", commaList(x)});
+  const Run plain = amc_model({"eval", "--robot", kQuadrotor, "--x", comma_list(x)});
   REQUIRE(plain.status == 0);
   for (const char* label : {"quadrotor model", "nx = 6, nu = 2", "pitch_rate", "thrust_2", "m/s^2", "A = df/dx (6 x 6)"}) {
     INFO(label);
@@ -348,14 +348,14 @@ TEST_CASE("amc-model eval takes its dimensions from the quadrotor file", "[model
 }
 
 TEST_CASE("amc-model linearize linearizes the quadrotor at the hover, held by its hover thrust", "[model][cli]") {
-  const Run run = amcModel({"linearize", "--robot", kQuadrotor, "--json"});
+  const Run run = amc_model({"linearize", "--robot", kQuadrotor, "--json"});
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
   const QuadrotorModel model;
-  CHECK(vectorOf<6>(j["x"]) == QuadrotorModel::State::Zero());
-  CHECK(vectorOf<2>(j["u"]) == QuadrotorModel::Input::Constant(model.hover_thrust()));
-  CHECK(vectorOf<6>(j["xdot"]).cwiseAbs().maxCoeff() < 1e-14);  // an equilibrium
+  CHECK(vector_of<6>(j["x"]) == QuadrotorModel::State::Zero());
+  CHECK(vector_of<2>(j["u"]) == QuadrotorModel::Input::Constant(model.hover_thrust()));
+  CHECK(vector_of<6>(j["xdot"]).cwiseAbs().maxCoeff() < 1e-14);  // an equilibrium
   // Chains of integrators: A is nilpotent, its entries exact (0, 1, -g), so
   // the eigenvalue iteration finds the zeros it has.
   const Json& eigenvalues = j["eigenvalues"];
@@ -367,7 +367,7 @@ TEST_CASE("amc-model linearize linearizes the quadrotor at the hover, held by it
   CHECK(j["controllability_rank"].number == 6);
   CHECK(j["singular_value_ratio"].number > 1e-3);
 
-  const Run plain = amcModel({"linearize", "--robot", kQuadrotor});
+  const Run plain = amc_model({"linearize", "--robot", kQuadrotor});
   REQUIRE(plain.status == 0);
   CHECK(plain.out.find("u = (2.4525, 2.4525)") != std::string::npos);
   CHECK(plain.out.find("rank [B AB ... A^5 B] = 6 of 6 (controllable)") != std::string::npos);
@@ -376,20 +376,20 @@ TEST_CASE("amc-model linearize linearizes the quadrotor at the hover, held by it
 TEST_CASE("amc-model --help documents the tool and each command", "[model][cli]") {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--help"}, {"eval", "--help"}, {"linearize", "--help"}}) {
-    const Run run = amcModel(args);
+    const Run run = amc_model(args);
     INFO(args[0]);
     CHECK(run.status == 0);
     CHECK(run.err.empty());
   }
-  CHECK(amcModel({"--help"}).out.rfind("usage: amc-model COMMAND", 0) == 0);
-  const std::string eval = amcModel({"eval", "--help"}).out;
+  CHECK(amc_model({"--help"}).out.rfind("usage: amc-model COMMAND", 0) == 0);
+  const std::string eval = amc_model({"eval", "--help"}).out;
   CHECK(eval.find("Usage: amc-model eval") != std::string::npos);
   CHECK(eval.find("--x LIST") != std::string::npos);
   // Every registered robot's signals, in order, from its description.
   CHECK(eval.find("theta_x_rate [rad/s]") != std::string::npos);
   CHECK(eval.find("pole_angle [rad]") != std::string::npos);
   CHECK(eval.find("thrust_1 [N]") != std::string::npos);
-  const std::string linearize = amcModel({"linearize", "--help"}).out;
+  const std::string linearize = amc_model({"linearize", "--help"}).out;
   CHECK(linearize.find("Usage: amc-model linearize") != std::string::npos);
   CHECK(linearize.find("1e-10") != std::string::npos);
 }
@@ -428,7 +428,7 @@ TEST_CASE("amc-model refuses bad input with one line on stderr and exit status 2
       {{"linearize", "--robot", kRezero, "extra"}, "linearize: The following argument was not expected: extra"},
   };
   for (const auto& [args, expected] : cases) {
-    const Run run = amcModel(args);
+    const Run run = amc_model(args);
     INFO("amc-model " << (args.empty() ? "" : args[0]) << " ... -> " << run.err);
     INFO("expected: " << expected);
     CHECK(run.status == 2);
@@ -441,12 +441,12 @@ TEST_CASE("amc-model refuses bad input with one line on stderr and exit status 2
 
 TEST_CASE("amc-model eval --json refuses non-finite results with exit status 1", "[model][cli]") {
   // dtheta = 1e200 overflows dtheta^2 in the cart-pole's accelerations; JSON has no inf.
-  const Run json = amcModel({"eval", "--robot", kCartPole, "--x", "0,0,1,1e200", "--json"});
+  const Run json = amc_model({"eval", "--robot", kCartPole, "--x", "0,0,1,1e200", "--json"});
   CHECK(json.status == 1);
   CHECK(json.out.empty());
   CHECK(json.err.find("amc-model: xdot has non-finite entries") == 0);
   // The plain report still shows them.
-  const Run plain = amcModel({"eval", "--robot", kCartPole, "--x", "0,0,1,1e200"});
+  const Run plain = amc_model({"eval", "--robot", kCartPole, "--x", "0,0,1,1e200"});
   CHECK(plain.status == 0);
   CHECK(plain.out.find("inf m/s^2") != std::string::npos);
 }

@@ -18,7 +18,7 @@ namespace amc::model::test {
 // Largest |a_ij - b_ij| / max(|b_ij|, 1): relative for entries of size > 1,
 // absolute below (FD noise on entries that are exactly zero is ~1e-10).
 template <class DA, class DB>
-double maxRelativeError(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
+double max_relative_error(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
   double worst = 0.0;
   for (Eigen::Index i = 0; i < a.rows(); ++i)
     for (Eigen::Index j = 0; j < a.cols(); ++j)
@@ -32,7 +32,7 @@ double maxRelativeError(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<
 // errors are both ~1e-10 relative here, so a 1e-6 tolerance has a wide margin
 // (plain two-point differences at h = 1e-6 reach ~2e-7 on the ballbot from rounding).
 template <int NX, int NU, class G>
-void centralDifferences(const G& g, const Eigen::Matrix<double, NX, 1>& x, const Eigen::Matrix<double, NU, 1>& u,
+void central_differences(const G& g, const Eigen::Matrix<double, NX, 1>& x, const Eigen::Matrix<double, NU, 1>& u,
                         Eigen::Matrix<double, NX, NX>& dx, Eigen::Matrix<double, NX, NU>& du, double h = 1e-3) {
   Eigen::Matrix<double, NX, 1> m2, m1, p1, p2;
   auto stencil = [&]() -> Eigen::Matrix<double, NX, 1> { return (m2 - 8 * m1 + 8 * p1 - p2) / (12 * h); };
@@ -67,7 +67,7 @@ inline double uniform(std::mt19937& rng, double lo, double hi) {
 }
 
 // The test range of the issue: tilts up to 0.5 rad, any yaw and ball angles, rates up to 2 rad/s.
-inline BallbotModel::State randomBallbotState(std::mt19937& rng) {
+inline BallbotModel::State random_ballbot_state(std::mt19937& rng) {
   using I = BallbotModel::Index;
   BallbotModel::State x;
   x(I::theta_x) = uniform(rng, -0.5, 0.5);
@@ -80,14 +80,14 @@ inline BallbotModel::State randomBallbotState(std::mt19937& rng) {
   return x;
 }
 
-inline BallbotModel::Input randomBallbotInput(std::mt19937& rng) {
+inline BallbotModel::Input random_ballbot_input(std::mt19937& rng) {
   return BallbotModel::Input(uniform(rng, -10, 10), uniform(rng, -10, 10), uniform(rng, -10, 10));
 }
 
 // Controllability matrix [B AB ... A^(n-1) B] with every column scaled to unit
 // norm (the powers of A grow like lambda^k; scaling does not change the rank).
 template <int NX, int NU>
-Eigen::Matrix<double, NX, NX * NU> controllabilityMatrix(const Eigen::Matrix<double, NX, NX>& A,
+Eigen::Matrix<double, NX, NX * NU> controllability_matrix(const Eigen::Matrix<double, NX, NX>& A,
                                                          const Eigen::Matrix<double, NX, NU>& B) {
   Eigen::Matrix<double, NX, NX * NU> C;
   Eigen::Matrix<double, NX, NU> block = B;

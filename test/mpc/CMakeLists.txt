@@ -4,8 +4,8 @@
 # applied and refused, the cart-pole swung up in closed loop, MpcNode's
 # messages, and the --inject specs.
 amc_add_test(NAME test_mpc
-  SOURCES test_state_predictor.cpp test_prediction_error.cpp test_mpc_solver.cpp test_mpc_settings.cpp
-          test_cartpole_swingup.cpp test_mpc_node.cpp test_fault_injection.cpp
+  SOURCES state_predictor_test.cpp prediction_error_test.cpp mpc_solver_test.cpp mpc_settings_test.cpp
+          cartpole_swingup_test.cpp mpc_node_test.cpp fault_injection_test.cpp
   LIBS amc_mpc_node amc_test_allocation_counter
   LABEL unit)
 

@@ -63,7 +63,7 @@ struct TestSystem {
     return settings;
   }
   std::string segment() const { return "/amc_" + robot + "_gains"; }
-  std::vector<std::string> mpcArgs(std::vector<std::string> extra = {}) const {
+  std::vector<std::string> mpc_args(std::vector<std::string> extra = {}) const {
     std::vector<std::string> args{"--system", file.string(), "--config",
                                   std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", "--robot",
                                   std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml", "--goal", "0.5,-0.25"};
@@ -72,7 +72,7 @@ struct TestSystem {
   }
 };
 
-std::unique_ptr<amc::shm::GainScheduleReader<10, 3>> openGains(const std::string& segment) {
+std::unique_ptr<amc::shm::GainScheduleReader<10, 3>> open_gains(const std::string& segment) {
   std::unique_ptr<amc::shm::GainScheduleReader<10, 3>> gains;
   for (int i = 0; i < 500 && !gains; ++i) {
     try {
@@ -85,7 +85,7 @@ std::unique_ptr<amc::shm::GainScheduleReader<10, 3>> openGains(const std::string
 }
 
 // A tilted state as the RT loop would publish it.
-amc::msg::State tiltedState() {
+amc::msg::State tilted_state() {
   amc::msg::State state;
   state.x().assign(10, 0.0);
   state.x()[0] = 0.05;  // th_x
@@ -203,7 +203,7 @@ TEST_CASE("amc-mpc turns states into gain schedules and statuses, and stops clea
 TEST_CASE("amc-mpc applies MpcSettings: the new horizon and version reach MpcStatus and the schedule, "
           "refused settings keep them", "[mpc][process][settings]") {
   const TestSystem sys("mpcset" + std::to_string(getpid()), 160 + static_cast<int>(getpid() % 5));
-  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpcArgs());
+  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpc_args());
   {
     amc::dds::Participant p(sys.dds(), "test");
     auto state_writer = p.writer(amc::dds::topics::state);
@@ -212,10 +212,10 @@ TEST_CASE("amc-mpc applies MpcSettings: the new horizon and version reach MpcSta
     REQUIRE(state_writer.wait_for_matched(1, 10000ms));
     REQUIRE(settings_writer.wait_for_matched(1, 10000ms));
     REQUIRE(status_reader.wait_for_matched(1, 10000ms));
-    auto gains = openGains(sys.segment());
+    auto gains = open_gains(sys.segment());
     REQUIRE(gains);
 
-    amc::msg::State state = tiltedState();
+    amc::msg::State state = tilted_state();
     amc::msg::MpcStatus status;
     // Sends states at about 200 Hz until `done(status)` holds for a status or the time is up.
     auto run_until = [&](auto done, std::chrono::milliseconds limit) {
@@ -283,16 +283,16 @@ TEST_CASE("amc-mpc applies MpcSettings: the new horizon and version reach MpcSta
 TEST_CASE("amc-mpc --inject nan-gains@1 publishes non-finite gains from about 1 s on", "[mpc][process][inject]") {
   const TestSystem sys("mpcnan" + std::to_string(getpid()), 165 + static_cast<int>(getpid() % 5));
   const auto spawned = std::chrono::steady_clock::now();
-  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpcArgs({"--inject", "nan-gains@1"}));
+  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpc_args({"--inject", "nan-gains@1"}));
   {
     amc::dds::Participant p(sys.dds(), "test");
     auto state_writer = p.writer(amc::dds::topics::state);
     auto status_reader = p.latest_reader(amc::dds::topics::mpc_status);
     REQUIRE(state_writer.wait_for_matched(1, 10000ms));
-    auto gains = openGains(sys.segment());
+    auto gains = open_gains(sys.segment());
     REQUIRE(gains);
 
-    amc::msg::State state = tiltedState();
+    amc::msg::State state = tilted_state();
     amc::msg::MpcStatus status;
     int finite = 0, non_finite = 0, finite_after_nan = 0;
     bool status_says = false;
@@ -328,16 +328,16 @@ TEST_CASE("amc-mpc --inject nan-gains@1 publishes non-finite gains from about 1 
 TEST_CASE("amc-mpc --inject stall@1:1.5 stops the solves and the segment's heartbeat, then resumes",
           "[mpc][process][inject]") {
   const TestSystem sys("mpcstall" + std::to_string(getpid()), 160 + static_cast<int>((getpid() + 2) % 10));
-  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpcArgs({"--inject", "stall@1:1.5"}));
+  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpc_args({"--inject", "stall@1:1.5"}));
   {
     amc::dds::Participant p(sys.dds(), "test");
     auto state_writer = p.writer(amc::dds::topics::state);
     auto status_reader = p.latest_reader(amc::dds::topics::mpc_status);
     REQUIRE(state_writer.wait_for_matched(1, 10000ms));
-    auto gains = openGains(sys.segment());
+    auto gains = open_gains(sys.segment());
     REQUIRE(gains);
 
-    amc::msg::State state = tiltedState();
+    amc::msg::State state = tilted_state();
     amc::msg::MpcStatus status;
     double max_age_s = 0.0, longest_gap_s = 0.0;
     int statuses_after_gap = 0;
@@ -367,13 +367,13 @@ TEST_CASE("amc-mpc --inject stall@1:1.5 stops the solves and the segment's heart
 TEST_CASE("amc-mpc --inject slow-solve@1:4 makes each solve take about four times as long", "[mpc][process][inject]") {
   const TestSystem sys("mpcslow" + std::to_string(getpid()), 160 + static_cast<int>((getpid() + 7) % 10));
   const auto spawned = std::chrono::steady_clock::now();
-  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpcArgs({"--inject", "slow-solve@1:4"}));
+  amc::test::ChildProcess mpc(AMC_MPC_BIN, sys.mpc_args({"--inject", "slow-solve@1:4"}));
   {
     amc::dds::Participant p(sys.dds(), "test");
     auto state_writer = p.writer(amc::dds::topics::state);
     auto status_reader = p.latest_reader(amc::dds::topics::mpc_status);
     REQUIRE(state_writer.wait_for_matched(1, 10000ms));
-    amc::msg::State state = tiltedState();
+    amc::msg::State state = tilted_state();
     amc::msg::MpcStatus status;
     std::vector<double> early, late;  // solve times before 1 s after the spawn, and from 3 s on
     const auto end = std::chrono::steady_clock::now() + 15s;

@@ -28,14 +28,14 @@ using Gain = Eigen::Matrix<double, 3, 11>;
 constexpr std::uint64_t kMs = 1'000'000ull;
 constexpr std::uint64_t kT0 = 5'000'000'000'000ull;  // an arbitrary CLOCK_MONOTONIC time (5000 s)
 
-inline optcon::MpcConfig shippedConfig() {
+inline optcon::MpcConfig shipped_config() {
   return optcon::load_mpc_config(std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", 10, 3);
 }
 
 // The ballbot's task point: the ball's world position (m).
-inline robots::TaskPoint ballAt(double x, double y) { return robots::task_point<BallbotRobot>(x, y); }
+inline robots::TaskPoint ball_at(double x, double y) { return robots::task_point<BallbotRobot>(x, y); }
 
-inline std::string uniqueName(const char* what) { return "/amc_test_mpc_" + std::to_string(getpid()) + "_" + what; }
+inline std::string unique_name(const char* what) { return "/amc_test_mpc_" + std::to_string(getpid()) + "_" + what; }
 
 // x + h/6 (k1 + 2 k2 + 2 k3 + k4), written out.
 inline State rk4(const BallbotModel& m, const State& x, const Input& u, double h) {
@@ -48,7 +48,7 @@ inline State rk4(const BallbotModel& m, const State& x, const Input& u, double h
 }
 
 // Tilted, moving, 1 m from the origin: the state changes fast.
-inline State tiltedState() {
+inline State tilted_state() {
   using I = BallbotModel::Index;
   State x = State::Zero();
   x(I::theta_x) = 0.08;
@@ -62,7 +62,7 @@ inline State tiltedState() {
 }
 
 // Fills `s` with the given gains (a copy is kept for the hand-rolled law).
-inline void fillSchedule(Schedule<10, 3>& s, std::uint64_t id, std::uint64_t start_ns, double step_s,
+inline void fill_schedule(Schedule<10, 3>& s, std::uint64_t id, std::uint64_t start_ns, double step_s,
                          const std::vector<Gain>& gains) {
   s.reset(id, start_ns, step_s, static_cast<int>(gains.size()));
   for (std::size_t k = 0; k < gains.size(); ++k) {

@@ -9,7 +9,7 @@ target_link_libraries(amc_optcon_test_support PUBLIC amc_optcon)
 target_include_directories(amc_optcon_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(amc_optcon_test_support PRIVATE ${AMC_TEST_OPTIMIZATION})
 amc_add_test(NAME test_optcon
-  SOURCES test_cost.cpp test_lqr.cpp test_ilqg.cpp test_mpc_config.cpp
+  SOURCES cost_test.cpp lqr_test.cpp ilqg_test.cpp mpc_config_test.cpp
   LIBS amc_optcon amc_optcon_test_support amc_test_allocation_counter
   LABEL unit)
 target_compile_definitions(test_optcon PRIVATE AMC_SCIPY_PYTHON="${AMC_SCIPY_PYTHON}")
@@ -21,7 +21,7 @@ if(NOT AMC_UNIT_TESTS_ONLY)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
   amc_add_test(NAME test_optcon_ipopt
-    SOURCES test_ipopt.cpp
+    SOURCES ipopt_test.cpp
     LIBS amc_optcon amc_optcon_test_support PkgConfig::IPOPT
     LABEL integration)
 endif()

@@ -38,15 +38,15 @@ extern template struct Problem<model::BallbotModel>;
 extern template struct Problem<model::CartPoleModel>;
 
 // The paper's problem: Rezero, paper cost, goal x_d; LQR at the goal.
-Problem<model::BallbotModel> ballbotProblem();
+Problem<model::BallbotModel> ballbot_problem();
 
 // Pushed away from the goal (0.5 to 2 m) and tilted (up to 0.1 rad).
-std::array<model::BallbotModel::State, 3> ballbotInitialStates();
+std::array<model::BallbotModel::State, 3> ballbot_initial_states();
 
 // Cart-pole balancing upright (th = pi) at the rail's origin.
-Problem<model::CartPoleModel> cartPoleProblem();
+Problem<model::CartPoleModel> cartpole_problem();
 
-inline model::CartPoleModel::State cartPoleInitialState() { return {0.5, 0.0, M_PI - 0.3, 0.0}; }
+inline model::CartPoleModel::State cartpole_initial_state() { return {0.5, 0.0, M_PI - 0.3, 0.0}; }
 
 // First-order optimality, measured in closed loop: the derivative of J along
 // a perturbation of the feedforward of a time-varying affine policy,
@@ -56,7 +56,7 @@ inline model::CartPoleModel::State cartPoleInitialState() { return {0.5, 0.0, M_
 // horizon, about e^(7/s * 3 s) for the ballbot.) d_k is a fixed pseudo-random
 // direction with entries in [-1, 1].
 template <class Model, class Cost, class GainAt>
-double closedLoopDerivative(const model::Rk4Discretization<Model>& rk4, const Cost& cost,
+double closed_loop_derivative(const model::Rk4Discretization<Model>& rk4, const Cost& cost,
                             const typename Model::State& x0, int steps, GainAt&& gain_at, double eps = 1e-4) {
   auto J = [&](double e) {
     std::uint32_t seed = 12345;
@@ -68,9 +68,9 @@ double closedLoopDerivative(const model::Rk4Discretization<Model>& rk4, const Co
     typename Model::Input u;
     double total = 0.0;
     for (int k = 0; k < steps; ++k) {
-      applyAffineGain<Model::nx, Model::nu>(gain_at(k), x, u);
+      apply_affine_gain<Model::nx, Model::nu>(gain_at(k), x, u);
       for (int i = 0; i < Model::nu; ++i) u(i) += e * next();
-      total += rk4.stepLength() * cost.running(x, u);
+      total += rk4.step_length() * cost.running(x, u);
       rk4.step(x, u, x_next);
       x = x_next;
     }
@@ -83,11 +83,11 @@ double closedLoopDerivative(const model::Rk4Discretization<Model>& rk4, const Co
 // along (x, u), by the adjoint recursion lambda_N = h_x,
 // lambda_k = dt l_x + A_k^T lambda_{k+1}, dJ/du_k = dt l_u + B_k^T lambda_{k+1}.
 template <class Model, class Cost>
-double maxInputGradient(const model::Rk4Discretization<Model>& rk4, const Cost& cost,
+double max_input_gradient(const model::Rk4Discretization<Model>& rk4, const Cost& cost,
                         const std::vector<typename Model::State>& x, const std::vector<typename Model::Input>& u) {
   const int steps = static_cast<int>(u.size());
   TerminalCostDerivatives<Model::nx> t;
-  cost.terminalDerivatives(x.back(), t);
+  cost.terminal_derivatives(x.back(), t);
   typename Model::State lambda = t.hx;
   RunningCostDerivatives<Model::nx, Model::nu> d;
   model::Rk4Workspace<Model> ws;
@@ -97,11 +97,11 @@ double maxInputGradient(const model::Rk4Discretization<Model>& rk4, const Cost& 
   double max_gradient = 0.0;
   for (int k = steps - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
-    rk4.stepWithJacobians(x[i], u[i], x_next, A, B, ws);
-    cost.runningDerivatives(x[i], u[i], d);
-    const typename Model::Input g = rk4.stepLength() * d.lu + B.transpose() * lambda;
+    rk4.step_with_jacobians(x[i], u[i], x_next, A, B, ws);
+    cost.running_derivatives(x[i], u[i], d);
+    const typename Model::Input g = rk4.step_length() * d.lu + B.transpose() * lambda;
     max_gradient = std::max(max_gradient, g.cwiseAbs().maxCoeff());
-    lambda = rk4.stepLength() * d.lx + A.transpose() * lambda;
+    lambda = rk4.step_length() * d.lx + A.transpose() * lambda;
   }
   return max_gradient;
 }
@@ -115,7 +115,7 @@ void nominal(const Solver& s, std::vector<typename Solver::State>& x, std::vecto
   for (int k = 0; k < s.steps(); ++k) u[static_cast<std::size_t>(k)] = s.input(k);
 }
 
-inline IlqgSettings convergedSettings() {
+inline IlqgSettings converged_settings() {
   IlqgSettings s;
   s.mode = IterationMode::to_convergence;
   s.max_iterations = 200;

@@ -21,11 +21,11 @@ Model (conventions fixed by the project, see components/model/README.md):
   M(q) ddq = Q - h(q, dq)
 
 Generated (all straight-line code after common-subexpression elimination):
-  massMatrixAndRhs   M (5x5) and rhs = Q - h (5)
+  mass_matrix_and_rhs   M (5x5) and rhs = Q - h (5)
   derivatives        M, rhs, dM/dth_x, dM/dth_y, dM/dth_z, drhs/dq, drhs/ddq, drhs/dtau
                      (M and rhs do not depend on phi_x, phi_y: the generator asserts it)
   energy             kinetic + potential energy (potential zero at ground level)
-  wheelSpeeds        omega_1..3 (rad/s)
+  wheel_speeds        omega_1..3 (rad/s)
 The C++ side solves the 5x5 system with a fixed-size LLT and forms
   d ddq / dq = M^-1 (drhs/dq - dM/dq ddq), d ddq / ddq = M^-1 drhs/ddq, d ddq / dtau = M^-1 drhs/dtau.
 """
@@ -190,7 +190,7 @@ def generate():
     shaped = lambda outs: [(lhs, codegen.monomial_form(e, rates_and_torques, trig)) for lhs, e in outs]
     fn = lambda sig, outs, returns=None: codegen.function_code(sig, shaped(outs), PRELUDE, derived, returns)
     parts = [
-        fn("inline void massMatrixAndRhs(const Constants& c, %s, %s, %s M, %s rhs)" % (state_t, input_t, m55, v5),
+        fn("inline void mass_matrix_and_rhs(const Constants& c, %s, %s, %s M, %s rhs)" % (state_t, input_t, m55, v5),
            f_outputs),
         fn("inline void derivatives(const Constants& c, %s, %s, %s M, %s rhs,\n"
            "                        %s dM_dth_x, %s dM_dth_y, %s dM_dth_z,\n"
@@ -198,7 +198,7 @@ def generate():
            % (state_t, input_t, m55, v5, m55, m55, m55, m55, m55, m53), deriv_outputs),
         fn("inline double energy(const Constants& c, %s)" % state_t,
            [("const double energy", d["energy"])], returns="energy"),
-        fn("inline void wheelSpeeds(const Constants& c, %s, Eigen::Matrix<double, 3, 1>& omega)" % state_t,
+        fn("inline void wheel_speeds(const Constants& c, %s, Eigen::Matrix<double, 3, 1>& omega)" % state_t,
            vector_outputs("omega", d["omega_wheels"])),
     ]
     parts.insert(0, codegen.derived_function(derived))

@@ -56,7 +56,7 @@ def derive():
     assert sp.simplify(torque / inertia - ddth) == 0
 
     # Kinetic plus potential energy (potential zero at z = 0); its rate is the
-    # thrusts' power, checked here and in test/model/test_quadrotor.cpp.
+    # thrusts' power, checked here and in test/model/quadrotor_test.cpp.
     energy = m * (dx**2 + dz**2) / 2 + inertia * dth**2 / 2 + m * g * pz
     xdot = sp.Matrix([dx, dz, dth, ddx, ddz, ddth])
     power = (f1 + f2) * (-sp.sin(th) * dx + sp.cos(th) * dz) + l * (f1 - f2) * dth

@@ -18,7 +18,7 @@ using Vector5 = Eigen::Matrix<double, 5, 1>;
 constexpr int kPosition[5] = {BallbotModel::Index::phi_x, BallbotModel::Index::phi_y, BallbotModel::Index::theta_x,
                               BallbotModel::Index::theta_y, BallbotModel::Index::theta_z};
 
-gen::Constants constantsOf(const BallbotParameters& p) {
+gen::Constants constants_of(const BallbotParameters& p) {
   const double alpha = p.wheel_zenith_angle_deg * std::numbers::pi / 180.0;
   gen::Constants c{};
   c.r_k = p.ball_radius;
@@ -33,11 +33,11 @@ gen::Constants constantsOf(const BallbotParameters& p) {
   c.cos_alpha = std::cos(alpha);
   c.sin_alpha = std::sin(alpha);
   c.g = p.gravity;
-  gen::computeDerivedConstants(c);
+  gen::compute_derived_constants(c);
   return c;
 }
 
-void writeStateDerivative(const BallbotModel::State& x, const Vector5& qdd, BallbotModel::State& xdot) {
+void write_state_derivative(const BallbotModel::State& x, const Vector5& qdd, BallbotModel::State& xdot) {
   for (int i = 0; i < 5; ++i) {
     xdot(kPosition[i]) = x(kPosition[i] + 1);
     xdot(kPosition[i] + 1) = qdd(i);
@@ -47,16 +47,16 @@ void writeStateDerivative(const BallbotModel::State& x, const Vector5& qdd, Ball
 }  // namespace
 
 BallbotModel::BallbotModel(const BallbotParameters& parameters)
-    : parameters_(parameters), constants_(constantsOf(parameters)) {}
+    : parameters_(parameters), constants_(constants_of(parameters)) {}
 
 void BallbotModel::dynamics(const State& x, const Input& u, State& xdot) const {
   Matrix5 M;
   Vector5 rhs;
-  gen::massMatrixAndRhs(constants_, x, u, M, rhs);
+  gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
   // M is symmetric positive definite (kinetic energy), so LDL^T needs no pivoting.
   Vector5 qdd = rhs;
   detail::SmallLdlt<5>(M).solveInPlace(qdd);
-  writeStateDerivative(x, qdd, xdot);
+  write_state_derivative(x, qdd, xdot);
 }
 
 void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateMatrix& A, InputMatrix& B) const {
@@ -93,17 +93,17 @@ void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateM
     }
     for (int k = 0; k < 3; ++k) B(pos + 1, k) = D(i, 10 + k);
   }
-  writeStateDerivative(x, qdd, xdot);
+  write_state_derivative(x, qdd, xdot);
 }
 
-void BallbotModel::dynamicsWithBodyForce(const State& x, const Input& u, const Eigen::Vector2d& force_world,
+void BallbotModel::dynamics_with_body_force(const State& x, const Input& u, const Eigen::Vector2d& force_world,
                                          State& xdot) const {
   Matrix5 M;
   Vector5 rhs;
-  gen::massMatrixAndRhs(constants_, x, u, M, rhs);
-  Vector5 qdd = rhs + bodyForceGeneralized(x, force_world);
+  gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
+  Vector5 qdd = rhs + body_force_generalized(x, force_world);
   detail::SmallLdlt<5>(M).solveInPlace(qdd);
-  writeStateDerivative(x, qdd, xdot);
+  write_state_derivative(x, qdd, xdot);
 }
 
 // The body CoM is p_com = c + l b with the ball centre c = (r phi_y, -r phi_x, r)
@@ -117,7 +117,7 @@ void BallbotModel::dynamicsWithBodyForce(const State& x, const Input& u, const E
 //   d/d th_z  = l (-sz sy cx + cz sx,   cz sy cx + sz sx,   0)
 // For a horizontal force only the first two rows matter.
 namespace {
-Eigen::Matrix<double, 3, 5> comJacobian(const BallbotParameters& p, const BallbotModel::State& x) {
+Eigen::Matrix<double, 3, 5> com_jacobian(const BallbotParameters& p, const BallbotModel::State& x) {
   using I = BallbotModel::Index;
   const double r = p.ball_radius, l = p.body_com_height;
   const double sx = std::sin(x(I::theta_x)), cx = std::cos(x(I::theta_x));
@@ -133,11 +133,11 @@ Eigen::Matrix<double, 3, 5> comJacobian(const BallbotParameters& p, const Ballbo
 }
 }  // namespace
 
-Eigen::Matrix<double, 5, 1> BallbotModel::bodyForceGeneralized(const State& x, const Eigen::Vector2d& force_world) const {
-  return comJacobian(parameters_, x).topRows<2>().transpose() * force_world;
+Eigen::Matrix<double, 5, 1> BallbotModel::body_force_generalized(const State& x, const Eigen::Vector2d& force_world) const {
+  return com_jacobian(parameters_, x).topRows<2>().transpose() * force_world;
 }
 
-Eigen::Vector3d BallbotModel::comPosition(const State& x) const {
+Eigen::Vector3d BallbotModel::com_position(const State& x) const {
   const double r = parameters_.ball_radius, l = parameters_.body_com_height;
   const double sx = std::sin(x(Index::theta_x)), cx = std::cos(x(Index::theta_x));
   const double sy = std::sin(x(Index::theta_y)), cy = std::cos(x(Index::theta_y));
@@ -146,17 +146,17 @@ Eigen::Vector3d BallbotModel::comPosition(const State& x) const {
                          -r * x(Index::phi_x) + l * (sz * sy * cx - cz * sx), r + l * cy * cx);
 }
 
-Eigen::Vector3d BallbotModel::comVelocity(const State& x) const {
+Eigen::Vector3d BallbotModel::com_velocity(const State& x) const {
   Vector5 dq;
   for (int i = 0; i < 5; ++i) dq(i) = x(kPosition[i] + 1);
-  return comJacobian(parameters_, x) * dq;
+  return com_jacobian(parameters_, x) * dq;
 }
 
-Eigen::Vector2d BallbotModel::ballPosition(const State& x) const {
+Eigen::Vector2d BallbotModel::ball_position(const State& x) const {
   return Eigen::Vector2d(parameters_.ball_radius * x(Index::phi_y), -parameters_.ball_radius * x(Index::phi_x));
 }
 
-void BallbotModel::setBallPosition(State& x, const Eigen::Vector2d& p) const {
+void BallbotModel::set_ball_position(State& x, const Eigen::Vector2d& p) const {
   x(Index::phi_y) = p.x() / parameters_.ball_radius;
   x(Index::phi_x) = -p.y() / parameters_.ball_radius;
 }
@@ -171,9 +171,9 @@ double BallbotModel::tilt(const State& x) {
 
 double BallbotModel::energy(const State& x) const { return gen::energy(constants_, x); }
 
-Eigen::Vector3d BallbotModel::wheelSpeeds(const State& x) const {
+Eigen::Vector3d BallbotModel::wheel_speeds(const State& x) const {
   Eigen::Vector3d omega;
-  gen::wheelSpeeds(constants_, x, omega);
+  gen::wheel_speeds(constants_, x, omega);
   return omega;
 }
 

@@ -7,20 +7,20 @@ namespace {
 
 namespace gen = generated::cartpole;
 
-gen::Constants constantsOf(const CartPoleParameters& p) {
+gen::Constants constants_of(const CartPoleParameters& p) {
   gen::Constants c{};
   c.m_c = p.cart_mass;
   c.m_p = p.pole_mass;
   c.l = p.pole_length;
   c.g = p.gravity;
-  gen::computeDerivedConstants(c);
+  gen::compute_derived_constants(c);
   return c;
 }
 
 }  // namespace
 
 CartPoleModel::CartPoleModel(const CartPoleParameters& parameters)
-    : parameters_(parameters), constants_(constantsOf(parameters)) {}
+    : parameters_(parameters), constants_(constants_of(parameters)) {}
 
 void CartPoleModel::dynamics(const State& x, const Input& u, State& xdot) const {
   gen::dynamics(constants_, x, u, xdot);

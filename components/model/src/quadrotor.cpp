@@ -11,20 +11,20 @@ namespace {
 
 namespace gen = generated::quadrotor;
 
-gen::Constants constantsOf(const QuadrotorParameters& p) {
+gen::Constants constants_of(const QuadrotorParameters& p) {
   gen::Constants c{};
   c.m = p.mass;
   c.I = p.inertia;
   c.l = p.arm_length;
   c.g = p.gravity;
-  gen::computeDerivedConstants(c);
+  gen::compute_derived_constants(c);
   return c;
 }
 
 }  // namespace
 
 QuadrotorModel::QuadrotorModel(const QuadrotorParameters& parameters)
-    : parameters_(parameters), constants_(constantsOf(parameters)) {}
+    : parameters_(parameters), constants_(constants_of(parameters)) {}
 
 void QuadrotorModel::dynamics(const State& x, const Input& u, State& xdot) const {
   gen::dynamics(constants_, x, u, xdot);

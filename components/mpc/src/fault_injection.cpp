@@ -33,7 +33,7 @@ constexpr KindInfo kKinds[] = {
   throw std::invalid_argument(m);
 }
 
-bool parseNumber(std::string_view text, double& out) {
+bool parse_number(std::string_view text, double& out) {
   const std::string s(text);
   char* end = nullptr;
   errno = 0;
@@ -41,7 +41,7 @@ bool parseNumber(std::string_view text, double& out) {
   return !s.empty() && end == s.c_str() + s.size() && errno != ERANGE && std::isfinite(out);
 }
 
-Fault parseOne(std::string_view spec) {
+Fault parse_one(std::string_view spec) {
   const auto at = spec.find('@');
   const std::string_view name = spec.substr(0, at);
   const KindInfo* info = nullptr;
@@ -67,12 +67,12 @@ Fault parseOne(std::string_view spec) {
 
   Fault f;
   f.kind = info->kind;
-  if (!parseNumber(rest.substr(0, colon), f.at_s) || f.at_s < 0.0) {
+  if (!parse_number(rest.substr(0, colon), f.at_s) || f.at_s < 0.0) {
     fail(spec, "T must be a number of seconds >= 0");
   }
   if (info->second) {
     double v = 0.0;
-    const bool number = parseNumber(rest.substr(colon + 1), v);
+    const bool number = parse_number(rest.substr(colon + 1), v);
     if (f.kind == FaultKind::stall) {
       if (!number || !(v > 0.0)) fail(spec, "DURATION must be a number of seconds > 0");
       f.duration_s = v;
@@ -86,7 +86,7 @@ Fault parseOne(std::string_view spec) {
 
 }  // namespace
 
-const char* toString(FaultKind kind) {
+const char* to_string(FaultKind kind) {
   switch (kind) {
     case FaultKind::nan_gains: return "nan-gains";
     case FaultKind::stall: return "stall";
@@ -96,7 +96,7 @@ const char* toString(FaultKind kind) {
   return "unknown";
 }
 
-std::vector<Fault> parseFaults(std::string_view specs) {
+std::vector<Fault> parse_faults(std::string_view specs) {
   std::vector<Fault> out;
   std::size_t begin = 0;
   while (true) {
@@ -108,17 +108,17 @@ std::vector<Fault> parseFaults(std::string_view specs) {
       m += "'";
       throw std::invalid_argument(m);
     }
-    out.push_back(parseOne(one));
+    out.push_back(parse_one(one));
     if (comma == std::string_view::npos) break;
     begin = comma + 1;
   }
   return out;
 }
 
-std::vector<Fault> parseFaults(const std::vector<std::string>& specs) {
+std::vector<Fault> parse_faults(const std::vector<std::string>& specs) {
   std::vector<Fault> out;
   for (const std::string& s : specs) {
-    for (const Fault& f : parseFaults(std::string_view(s))) out.push_back(f);
+    for (const Fault& f : parse_faults(std::string_view(s))) out.push_back(f);
   }
   return out;
 }
@@ -130,7 +130,7 @@ std::string describe(const Fault& f) {
     if (s.ends_with('.')) s.pop_back();
     return s;
   };
-  std::string s = toString(f.kind);
+  std::string s = to_string(f.kind);
   s += "@";
   s += number(f.at_s);
   if (f.kind == FaultKind::stall) {
@@ -164,7 +164,7 @@ void FaultSchedule::fired(double t, std::vector<int>& out) {
   }
 }
 
-bool FaultSchedule::nanGains(double t) const {
+bool FaultSchedule::nan_gains(double t) const {
   for (const Fault& f : faults_) {
     if (f.kind == FaultKind::nan_gains && t >= f.at_s) return true;
   }
@@ -178,7 +178,7 @@ bool FaultSchedule::crash(double t) const {
   return false;
 }
 
-double FaultSchedule::takeStall(double t) {
+double FaultSchedule::take_stall(double t) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     if (faults_[i].kind == FaultKind::stall && !stalled_[i] && t >= faults_[i].at_s) {
       stalled_[i] = true;
@@ -188,7 +188,7 @@ double FaultSchedule::takeStall(double t) {
   return -1.0;
 }
 
-double FaultSchedule::slowFactor(double t) const {
+double FaultSchedule::slow_factor(double t) const {
   double factor = 1.0;
   for (const Fault& f : faults_) {
     if (f.kind == FaultKind::slow_solve && t >= f.at_s) factor *= f.factor;
@@ -218,12 +218,12 @@ std::vector<std::string> FaultInjector::announce(double t) {
 }
 
 double FaultInjector::take_stall(double t) {
-  const double end = schedule_.takeStall(t);
+  const double end = schedule_.take_stall(t);
   return end < 0.0 ? -1.0 : std::max(0.0, end - t);
 }
 
 std::uint64_t FaultInjector::extra_solve_ns(double t, std::uint64_t solve_ns) const {
-  const double factor = schedule_.slowFactor(t);
+  const double factor = schedule_.slow_factor(t);
   return factor > 1.0 ? static_cast<std::uint64_t>((factor - 1.0) * static_cast<double>(solve_ns)) : 0;
 }
 

@@ -12,7 +12,7 @@ using config::Length;
 using config::TableReader;
 
 // Steps of `seconds` at `dt`, or -1 when it is not a whole number of steps.
-int wholeSteps(double seconds, double dt) {
+int whole_steps(double seconds, double dt) {
   const double n = std::round(seconds / dt);
   if (!(std::abs(n * dt - seconds) <= 1e-9 * std::max(1.0, seconds)) || n > 1e7) return -1;
   return static_cast<int>(n);
@@ -73,8 +73,8 @@ PredictionConfig read_prediction(TableReader& r) {
 
 }  // namespace
 
-int MpcConfig::steps() const { return wholeSteps(horizon, step_length); }
-int MpcConfig::capacity() const { return wholeSteps(max_horizon, step_length); }
+int MpcConfig::steps() const { return whole_steps(horizon, step_length); }
+int MpcConfig::capacity() const { return whole_steps(max_horizon, step_length); }
 
 MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
   using config::greater_than;
@@ -84,9 +84,9 @@ MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
     TableReader mpc = root.table("mpc");
     c.step_length = mpc.required<double>("step_length", greater_than(0.0), config::at_most(1.0));
     c.horizon = mpc.required<double>("horizon", greater_than(0.0));
-    if (wholeSteps(c.horizon, c.step_length) < 1) mpc.fail("horizon", "must be a whole number of steps of step_length");
+    if (whole_steps(c.horizon, c.step_length) < 1) mpc.fail("horizon", "must be a whole number of steps of step_length");
     c.max_horizon = mpc.required<double>("max_horizon", config::at_least(c.horizon));
-    if (wholeSteps(c.max_horizon, c.step_length) < 1) {
+    if (whole_steps(c.max_horizon, c.step_length) < 1) {
       mpc.fail("max_horizon", "must be a whole number of steps of step_length, at most 1e7 steps");
     }
     c.warm_start = mpc.optional<bool>("warm_start", c.warm_start);

@@ -35,7 +35,7 @@ struct EvaluationError : std::runtime_error {
 // largest count as zero. The scaled matrix has entries of order one, so
 // rounding leaves ~1e-15 in a truly rank-deficient direction (the ballbot
 // restricted to tilt-plane torques, structurally unable to reach yaw, stays
-// below 1e-12 in test_ballbot.cpp), while the shipped robots' smallest/largest
+// below 1e-12 in ballbot_test.cpp), while the shipped robots' smallest/largest
 // ratios are 0.11, 0.21 and 0.067: 1e-10 leaves wide margins both ways.
 inline constexpr double kRankTolerance = 1e-10;
 

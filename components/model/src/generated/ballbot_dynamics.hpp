@@ -14,7 +14,7 @@
 namespace amc::model::generated::ballbot {
 
 // Fills c.k[] from the raw constants; call once after setting them.
-inline void computeDerivedConstants(Constants& c) {
+inline void compute_derived_constants(Constants& c) {
     const double t0 = (c.r_k*c.r_k);
     const double t1 = c.I_k + c.m_a*t0 + c.m_k*t0;
     const double t2 = c.l*c.m_a;
@@ -93,7 +93,7 @@ inline void computeDerivedConstants(Constants& c) {
     c.k[49] = c.g*c.r_k*(c.m_a + c.m_k);
 }
 
-inline void massMatrixAndRhs(const Constants& c, const Eigen::Matrix<double, 10, 1>& x, const Eigen::Matrix<double, 3, 1>& u, Eigen::Matrix<double, 5, 5>& M, Eigen::Matrix<double, 5, 1>& rhs) {
+inline void mass_matrix_and_rhs(const Constants& c, const Eigen::Matrix<double, 10, 1>& x, const Eigen::Matrix<double, 3, 1>& u, Eigen::Matrix<double, 5, 5>& M, Eigen::Matrix<double, 5, 1>& rhs) {
     const double dth_x = x[1];
     const double dth_y = x[3];
     const double dth_z = x[5];
@@ -642,7 +642,7 @@ inline double energy(const Constants& c, const Eigen::Matrix<double, 10, 1>& x) 
     return energy;
 }
 
-inline void wheelSpeeds(const Constants& c, const Eigen::Matrix<double, 10, 1>& x, Eigen::Matrix<double, 3, 1>& omega) {
+inline void wheel_speeds(const Constants& c, const Eigen::Matrix<double, 10, 1>& x, Eigen::Matrix<double, 3, 1>& omega) {
     const double dth_x = x[1];
     const double dth_y = x[3];
     const double dth_z = x[5];

@@ -12,7 +12,7 @@
 namespace amc::model::generated::cartpole {
 
 // Fills c.k[] from the raw constants; call once after setting them.
-inline void computeDerivedConstants(Constants& c) {
+inline void compute_derived_constants(Constants& c) {
     const double t0 = c.m_c + c.m_p;
     const double t1 = c.l*c.m_p;
     const double t2 = (1.0/(c.l));

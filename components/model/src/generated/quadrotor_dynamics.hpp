@@ -12,7 +12,7 @@
 namespace amc::model::generated::quadrotor {
 
 // Fills c.k[] from the raw constants; call once after setting them.
-inline void computeDerivedConstants(Constants& c) {
+inline void compute_derived_constants(Constants& c) {
     const double t0 = (1.0/(c.m));
     const double t1 = c.l/c.I;
     c.k[0] = t0;

@@ -71,7 +71,7 @@ class RtController {
       : settings_(settings), fallback_(fallback), staged_(fallback), u_min_(u_min), u_max_(u_max) {}
   // An affine LQR gain u = G [1; x] as the fallback, without clipping (as before SaturatedLqr).
   RtController(const ControllerSettings& settings, const Gain& fallback, const Input& u_min, const Input& u_max)
-      : RtController(settings, FallbackLaw::fromAffine(fallback), u_min, u_max) {}
+      : RtController(settings, FallbackLaw::from_affine(fallback), u_min, u_max) {}
 
   // From any non-RT thread: the mode the supervisor or the operator asks for.
   void request_mode(Mode m) noexcept { requested_.store(m, std::memory_order_relaxed); }
@@ -82,7 +82,7 @@ class RtController {
     staged_ = law;
     fallback_box_.publish(staged_);
   }
-  void set_fallback(const Gain& g) { set_fallback(FallbackLaw::fromAffine(g)); }
+  void set_fallback(const Gain& g) { set_fallback(FallbackLaw::from_affine(g)); }
   // Re-targeting: the newest fallback (constructed or set) with another goal
   // state, same gains and position limit (no Riccati solve; right for a
   // position-invariant robot, see SaturatedLqr::set_goal).

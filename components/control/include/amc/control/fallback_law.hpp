@@ -65,7 +65,7 @@ class SaturatedLqr {
 
   // The law u = G [1; x] as it is, without clipping (x_g = 0, u_g = G [1; 0]):
   // what an affine LQR gain was before this class.
-  static SaturatedLqr fromAffine(const Gain& G) {
+  static SaturatedLqr from_affine(const Gain& G) {
     return SaturatedLqr(G.template rightCols<NX>(), State::Zero(), G.col(0));
   }
 

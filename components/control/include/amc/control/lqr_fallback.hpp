@@ -41,8 +41,8 @@ typename FallbackOf<R>::Position position_limit(const R& robot, double max_posit
   return p;
 }
 
-// discreteLqr of the RK4 model at period_s about robot.goal_state(goal) with
-// lqrWeightsFromCost(cost, period_s), clipped at max_position_error_m. Throws
+// discrete_lqr of the RK4 model at period_s about robot.goal_state(goal) with
+// lqr_weights_from_cost(cost, period_s), clipped at max_position_error_m. Throws
 // std::runtime_error when the LQR fails, std::invalid_argument for a limit
 // not > 0.
 template <robots::Robot R>
@@ -51,15 +51,15 @@ FallbackOf<R> lqr_fallback(const R& robot, const optcon::QuadraticCost<R::Model:
   using Model = typename R::Model;
   Eigen::Matrix<double, Model::nx, Model::nx> Q;
   Eigen::Matrix<double, Model::nu, Model::nu> Rw;
-  optcon::lqrWeightsFromCost(cost, period_s, Q, Rw);
+  optcon::lqr_weights_from_cost(cost, period_s, Q, Rw);
   const model::Rk4Discretization<Model> rk4(robot.model(), period_s);
-  const auto lqr = optcon::discreteLqr(rk4, robot.goal_state(goal), robot.equilibrium_input(), Q, Rw);
+  const auto lqr = optcon::discrete_lqr(rk4, robot.goal_state(goal), robot.equilibrium_input(), Q, Rw);
   if (!lqr.ok()) {
     std::string what("LQR fallback: ");
-    what += optcon::toString(lqr.status);
+    what += optcon::to_string(lqr.status);
     throw std::runtime_error(what);
   }
-  // discreteLqr's law is u = u_eq - K (x - x_eq).
+  // discrete_lqr's law is u = u_eq - K (x - x_eq).
   return FallbackOf<R>(-lqr.K, lqr.x_eq, lqr.u_eq, position_limit(robot, max_position_error_m));
 }
 
@@ -68,7 +68,7 @@ template <robots::Robot R>
 FallbackOf<R> lqr_fallback(const R& robot, const optcon::MpcConfig& mpc, const robots::TaskPoint& goal,
                            double period_s, double max_position_error_m) {
   optcon::QuadraticCost<R::Model::nx, R::Model::nu> cost;
-  optcon::applyCostConfig(mpc.cost, cost);
+  optcon::apply_cost_config(mpc.cost, cost);
   return lqr_fallback(robot, cost, goal, period_s, max_position_error_m);
 }
 

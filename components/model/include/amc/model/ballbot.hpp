@@ -67,7 +67,7 @@ class BallbotModel : public ModelTypes<10, 3> {
 
   // Omniwheel speeds omega_1..3 (rad/s), relative to the body; the motor power
   // is tau^T omega, which is also dE/dt along f (tested).
-  Eigen::Vector3d wheelSpeeds(const State& x) const;
+  Eigen::Vector3d wheel_speeds(const State& x) const;
 
   // f with a horizontal world force F = (F_x, F_y, 0) (N) on the body's centre
   // of mass (a push): M(q) ddq = Q - h + J_com(q)^T F, where
@@ -75,20 +75,20 @@ class BallbotModel : public ModelTypes<10, 3> {
   //   J_com = d p_com / dq, q = (phi_x, phi_y, th_x, th_y, th_z),
   // written out in ballbot.cpp. By virtual power the push adds F . v_com to
   // dE/dt (tested). A zero force gives exactly dynamics(). Allocation-free.
-  void dynamicsWithBodyForce(const State& x, const Input& u, const Eigen::Vector2d& force_world, State& xdot) const;
+  void dynamics_with_body_force(const State& x, const Input& u, const Eigen::Vector2d& force_world, State& xdot) const;
 
   // Generalized force J_com(q)^T (F_x, F_y, 0) of a horizontal force on the
   // body CoM, in q order (phi_x, phi_y, th_x, th_y, th_z).
-  Eigen::Matrix<double, 5, 1> bodyForceGeneralized(const State& x, const Eigen::Vector2d& force_world) const;
+  Eigen::Matrix<double, 5, 1> body_force_generalized(const State& x, const Eigen::Vector2d& force_world) const;
 
   // World position of the body CoM, p_com above, and its velocity J_com dq.
-  Eigen::Vector3d comPosition(const State& x) const;
-  Eigen::Vector3d comVelocity(const State& x) const;
+  Eigen::Vector3d com_position(const State& x) const;
+  Eigen::Vector3d com_velocity(const State& x) const;
 
   // World (X, Y) of the ball centre (= its ground contact point): (r_k phi_y, -r_k phi_x).
-  Eigen::Vector2d ballPosition(const State& x) const;
-  // The inverse: sets phi_x, phi_y of x so that ballPosition(x) == p; nothing else changes.
-  void setBallPosition(State& x, const Eigen::Vector2d& p) const;
+  Eigen::Vector2d ball_position(const State& x) const;
+  // The inverse: sets phi_x, phi_y of x so that ball_position(x) == p; nothing else changes.
+  void set_ball_position(State& x, const Eigen::Vector2d& p) const;
 
   // Angle between the body z axis and the world z axis (rad, in [0, pi]):
   // acos((R e_z)_z) = acos(cos th_x cos th_y), computed without acos's loss near 0.

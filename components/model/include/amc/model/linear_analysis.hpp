@@ -55,7 +55,7 @@ bool eigenvalues(const Eigen::Matrix<double, N, N>& A, Eigenvalues<N>& lambda) {
 
 // max |lambda_i(A)|; NaN if the eigenvalue iteration did not converge.
 template <int N>
-double spectralRadius(const Eigen::Matrix<double, N, N>& A) {
+double spectral_radius(const Eigen::Matrix<double, N, N>& A) {
   Eigenvalues<N> lambda;
   if (!eigenvalues<N>(A, lambda)) return std::numeric_limits<double>::quiet_NaN();
   return lambda.cwiseAbs().maxCoeff();

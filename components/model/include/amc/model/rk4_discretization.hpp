@@ -20,7 +20,7 @@
 
 namespace amc::model {
 
-// Preallocated scratch for stepWithJacobians; one per thread.
+// Preallocated scratch for step_with_jacobians; one per thread.
 template <DynamicsModel Model>
 struct Rk4Workspace {
   typename Model::State stage_state;
@@ -47,7 +47,7 @@ class Rk4Discretization {
   }
 
   const Model& model() const { return model_; }
-  double stepLength() const { return step_length_; }
+  double step_length() const { return step_length_; }
 
   void step(const State& x, const Input& u, State& x_next) const {
     const double h = step_length_;
@@ -63,7 +63,7 @@ class Rk4Discretization {
   }
 
   // x_next = F(x, u), dF_dx = dF/dx, dF_du = dF/du (exact).
-  void stepWithJacobians(const State& x, const Input& u, State& x_next, StateMatrix& dF_dx, InputMatrix& dF_du,
+  void step_with_jacobians(const State& x, const Input& u, State& x_next, StateMatrix& dF_dx, InputMatrix& dF_du,
                          Rk4Workspace<Model>& ws) const {
     const double h = step_length_;
     StateMatrix* Kprev = &ws.stage_dk_dx[0];

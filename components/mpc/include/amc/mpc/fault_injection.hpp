@@ -24,7 +24,7 @@ namespace amc::mpc {
 
 enum class FaultKind { nan_gains, stall, crash, slow_solve };
 
-const char* toString(FaultKind kind);
+const char* to_string(FaultKind kind);
 
 struct Fault {
   FaultKind kind = FaultKind::nan_gains;
@@ -37,9 +37,9 @@ struct Fault {
 
 // One or more comma-separated specs. Throws std::invalid_argument naming the
 // spec and what it needs, e.g. "stall@2: stall needs @T:DURATION".
-std::vector<Fault> parseFaults(std::string_view specs);
+std::vector<Fault> parse_faults(std::string_view specs);
 // Every --inject value, in order.
-std::vector<Fault> parseFaults(const std::vector<std::string>& specs);
+std::vector<Fault> parse_faults(const std::vector<std::string>& specs);
 // "stall@2:1.5", the spec that parses back into f.
 std::string describe(const Fault& f);
 // What amc-mpc --help says of --inject's specs.
@@ -58,13 +58,13 @@ class FaultSchedule {
   // Faults whose time has come and that were not reported yet; marks them reported.
   // Fills `out` (cleared first) with their indices.
   void fired(double t, std::vector<int>& out);
-  bool nanGains(double t) const;
+  bool nan_gains(double t) const;
   bool crash(double t) const;
   // The end (in s after the start) of a stall that is due at t and has not
   // run yet; marks it run. Negative when none.
-  double takeStall(double t);
+  double take_stall(double t);
   // The product of the factors of the slow-solve faults active at t (1: none).
-  double slowFactor(double t) const;
+  double slow_factor(double t) const;
 
  private:
   std::vector<Fault> faults_;
@@ -97,7 +97,7 @@ class FaultInjector {
   // How much longer a solve at t that took solve_ns is to take: slow-solve's
   // FACTOR times as long in all. 0 when none is active.
   std::uint64_t extra_solve_ns(double t, std::uint64_t solve_ns) const;
-  bool nan_gains(double t) const { return schedule_.nanGains(t); }
+  bool nan_gains(double t) const { return schedule_.nan_gains(t); }
   // The gains a successful solve at t hands over: NaN under nan-gains, else its own.
   const double* gains(double t, const double* solved) const { return nan_gains(t) ? nan_.data() : solved; }
 

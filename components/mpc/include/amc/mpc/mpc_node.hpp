@@ -45,7 +45,7 @@ class MpcNode {
 
   MpcNode(const R& robot, const optcon::MpcConfig& config, const robots::TaskPoint& goal)
       : solver_(robot, config) {
-    solver_.setGoal(goal);
+    solver_.set_goal(goal);
     status_trajectory_capacity_ = static_cast<std::size_t>((solver_.schedule().capacity() + 1) * nx);
     window_ms_.reserve(4096);
   }
@@ -72,7 +72,7 @@ class MpcNode {
   std::string describe(const SettingsResult& r) const {
     if (!r.applied) {
       return log::text("settings version ", settings_.version, " refused: ", r.error, "; keeping version ",
-                       solver_.settingsVersion());
+                       solver_.settings_version());
     }
     const char* lqr = r.lqr_recomputed   ? "; initial LQR recomputed (Riccati)"
                       : r.lqr_retargeted ? "; initial LQR re-targeted"
@@ -88,7 +88,7 @@ class MpcNode {
       ++bad_states_;
       return false;
     }
-    solver_.feedState(m.stamp_ns(), x);
+    solver_.feed_state(m.stamp_ns(), x);
     if (m.stamp_ns() > last_solved_stamp_) {
       x_new_ = x;
       new_stamp_ = m.stamp_ns();
@@ -106,7 +106,7 @@ class MpcNode {
   const SolveOutcome& solve() {
     have_new_ = false;
     last_solved_stamp_ = new_stamp_;
-    return solver_.solve(x_new_, new_stamp_, solver_.predictionDelay(last_compute_s_));
+    return solver_.solve(x_new_, new_stamp_, solver_.prediction_delay(last_compute_s_));
   }
   // The solve's schedule reached the RT loop at published_ns (when it
   // succeeded) after compute_s of computation and hand-over, the delay the
@@ -172,14 +172,14 @@ class MpcNode {
   void fill_status(const SolveOutcome& o, double solve_ms, msg::MpcStatus& s) {
     s.stamp_ns(0);  // the writer stamps it
     s.solve_seq(o.seq);
-    s.settings_version(solver_.settingsVersion());  // 0: as configured
+    s.settings_version(solver_.settings_version());  // 0: as configured
     s.success(o.success);
     s.message(o.message);
     s.solve_time_ms(solve_ms);
     s.iterations(static_cast<std::uint32_t>(o.result.iterations));
     s.cost(o.result.cost);
     s.horizon_s(solver_.horizon());
-    s.step_s(solver_.stepLength());
+    s.step_s(solver_.step_length());
     s.steps(static_cast<std::uint32_t>(solver_.steps()));
     s.measured_stamp_ns(o.measured_ns);
     s.predicted_delay_s(o.delta_s);
@@ -187,17 +187,17 @@ class MpcNode {
     auto& trajectory = s.predicted_trajectory();
     if (trajectory.capacity() < status_trajectory_capacity_) trajectory.reserve(status_trajectory_capacity_);
     if (o.success) {
-      const int states = solver_.nominalSteps() + 1;
+      const int states = solver_.nominal_steps() + 1;
       trajectory.resize(static_cast<std::size_t>(states * nx));
       for (int k = 0; k < states; ++k) {
-        const State& x = solver_.nominalState(k);
+        const State& x = solver_.nominal_state(k);
         for (int i = 0; i < nx; ++i) trajectory[static_cast<std::size_t>(k * nx + i)] = x[i];
       }
     } else {
       trajectory.clear();
     }
     PredictionError e;
-    if (solver_.takePredictionError(e)) {
+    if (solver_.take_prediction_error(e)) {
       s.prediction_for_seq(e.seq);
       s.prediction_error(e.error);
       s.prediction_error_without(e.error_without);

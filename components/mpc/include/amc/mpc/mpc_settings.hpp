@@ -21,7 +21,7 @@ struct SettingsVector {
   Eigen::Matrix<double, N, 1> values = Eigen::Matrix<double, N, 1>::Zero();  // the first min(size, N)
 
   bool empty() const { return size == 0; }
-  bool hasDimension() const { return size == static_cast<std::size_t>(N); }
+  bool has_dimension() const { return size == static_cast<std::size_t>(N); }
   void assign(std::span<const double> v) {
     size = v.size();
     const std::size_t n = std::min(v.size(), static_cast<std::size_t>(N));

@@ -7,19 +7,19 @@
 // states keep arriving, how good each prediction was.
 //
 // Plain class, no clock and no transport: the caller passes the measurement
-// time, the prediction horizon delta (predictionDelay() of the last solve's
+// time, the prediction horizon delta (prediction_delay() of the last solve's
 // measured duration) and the states it sees, and publishes the schedule it
 // gets (Schedule's layout is GainScheduleWriter::publish's). Everything is
 // sized at construction by max_horizon; solve() and apply() allocate nothing.
 //
 //   MpcSolver<R> mpc(robot, config);             // R: a robots::Robot (components/robots)
-//   mpc.setGoal(p);                            // a task point (robots::TaskPoint)
+//   mpc.set_goal(p);                            // a task point (robots::TaskPoint)
 //   SettingsResult r = mpc.apply(settings);   // between solves; r.error says why when refused
-//   const SolveOutcome& o = mpc.solve(x_m, t_m_ns, mpc.predictionDelay(last_solve_s));
+//   const SolveOutcome& o = mpc.solve(x_m, t_m_ns, mpc.prediction_delay(last_solve_s));
 //   if (o.success) { writer.publish(mpc.schedule().meta(), mpc.schedule().gains(), mpc.schedule().states(), now);
 //                    mpc.published(now); }
-//   mpc.feedState(stamp_ns, x);            // every measured state
-//   PredictionError e; if (mpc.takePredictionError(e)) ...
+//   mpc.feed_state(stamp_ns, x);            // every measured state
+//   PredictionError e; if (mpc.take_prediction_error(e)) ...
 #pragma once
 
 #include <cmath>
@@ -80,21 +80,21 @@ class MpcSolver {
 
   // --- the problem ---------------------------------------------------------
   // Goal: the robot's goal state at task point p (terminal cost's x_d).
-  void setGoal(const robots::TaskPoint& p) { setGoalState(robot_.goal_state(p)); }
+  void set_goal(const robots::TaskPoint& p) { set_goal_state(robot_.goal_state(p)); }
   // Any goal state; the initial LQR policy and the fallback follow it.
   // Not allocation-free (it solves two Riccati equations): between solves.
-  void setGoalState(const State& goal);
+  void set_goal_state(const State& goal);
   const State& goal() const { return solver_.cost().goal(); }
   // Horizon in seconds: a whole number of steps, at most max_horizon.
-  void setHorizon(double horizon_s);
+  void set_horizon(double horizon_s);
   int steps() const { return steps_; }
-  double stepLength() const { return solver_.dynamics().stepLength(); }
-  double horizon() const { return steps_ * stepLength(); }
+  double step_length() const { return solver_.dynamics().step_length(); }
+  double horizon() const { return steps_ * step_length(); }
   // The adaptation layer's settings, all or nothing, for the next solve:
   // horizon (rounded to whole steps), goal, weight scales over the configured
   // diagonals, iterations. Anything out of range, non-finite or of the wrong
   // dimension, or a problem without a stabilizing LQR, is refused and nothing
-  // changes (settingsVersion() included). The initial LQR policy follows: a
+  // changes (settings_version() included). The initial LQR policy follows: a
   // goal that moves only the robot's position coordinates re-targets it (the
   // dynamics do not depend on them, robot.hpp, so the gain K is the same);
   // new weights, or a goal that differs in any other coordinate, solve one
@@ -106,27 +106,27 @@ class MpcSolver {
   // only while the RT loop is in LQR.
   SettingsResult apply(const Settings& settings);
   // The version of the settings in force; 0: as configured.
-  std::uint64_t settingsVersion() const { return settings_version_; }
-  void setWarmStart(bool on) { warm_start_ = on; }
-  bool warmStart() const { return warm_start_; }
+  std::uint64_t settings_version() const { return settings_version_; }
+  void set_warm_start(bool on) { warm_start_ = on; }
+  bool warm_start() const { return warm_start_; }
 
   // delta for the next solve: the fixed delay plus the last solve's measured
   // duration (the paper assumes it constant over two solves); 0 when
   // prediction is off.
-  double predictionDelay(double last_solve_s) const;
-  bool predictionEnabled() const { return prediction_.enabled; }
-  void setPredictionEnabled(bool on) { prediction_.enabled = on; }
+  double prediction_delay(double last_solve_s) const;
+  bool prediction_enabled() const { return prediction_.enabled; }
+  void set_prediction_enabled(bool on) { prediction_.enabled = on; }
 
   // The time-constant LQR about the goal at the MPC's step: the initial policy
   // (with initial_policy = "lqr") and what pads a warm start.
   const optcon::LqrController<Model>& lqr() const { return lqr_; }
-  const Gain& initialPolicy() const { return initial_policy_ == optcon::InitialPolicy::zero ? zero_gain_ : lqr_gain_; }
+  const Gain& initial_policy() const { return initial_policy_ == optcon::InitialPolicy::zero ? zero_gain_ : lqr_gain_; }
   // The RT loop's LQR fallback the predictor assumes outside a schedule. By
   // default the LQR about the goal designed for the RT loop's period
   // (prediction.step_s) with the same weights; an RT loop configured
   // otherwise is told here.
-  const Gain& fallbackGain() const { return fallback_gain_; }
-  void setFallbackGain(const Gain& fallback);
+  const Gain& fallback_gain() const { return fallback_gain_; }
+  void set_fallback_gain(const Gain& fallback);
 
   // --- one MPC step --------------------------------------------------------
   // Predict x_m (measured at t_m_ns) forward by delta_s, solve from there, and
@@ -140,23 +140,23 @@ class MpcSolver {
   // The schedule of the last successful solve (empty before one).
   const ScheduleType& schedule() const { return schedules_[current_]; }
   // Its nominal trajectory: steps() + 1 states (the noiseless rollout of the policy).
-  const State& nominalState(int k) const { return solver_.state(k); }
-  int nominalSteps() const { return solver_.steps(); }
+  const State& nominal_state(int k) const { return solver_.state(k); }
+  int nominal_steps() const { return solver_.steps(); }
   const Solver& solver() const { return solver_; }
   const StatePredictor<Model>& predictor() const { return predictor_; }
   const R& robot() const { return robot_; }
 
   // --- prediction quality --------------------------------------------------
-  void feedState(std::uint64_t stamp_ns, const State& x) { tracker_.feed(stamp_ns, x); }
-  bool takePredictionError(PredictionError& out) { return tracker_.take(out); }
+  void feed_state(std::uint64_t stamp_ns, const State& x) { tracker_.feed(stamp_ns, x); }
+  bool take_prediction_error(PredictionError& out) { return tracker_.take(out); }
   const PredictionErrorTracker<nx>& tracker() const { return tracker_; }
 
  private:
-  void buildWarmStart(std::uint64_t start_ns);
+  void build_warm_start(std::uint64_t start_ns);
   // The running cost's state reference for a goal: as configured, with the
   // robot's position coordinates moved to the goal's (the running cost
   // follows the goal along the task space; elsewhere it is what mpc.toml says).
-  State runningReferenceFor(const State& goal) const;
+  State running_reference_for(const State& goal) const;
 
   R robot_;
   optcon::PredictionConfig prediction_;
@@ -188,13 +188,13 @@ class MpcSolver {
 namespace detail {
 
 template <int NX, int NU>
-optcon::QuadraticCost<NX, NU> configuredCost(const optcon::MpcConfig& config) {
+optcon::QuadraticCost<NX, NU> configured_cost(const optcon::MpcConfig& config) {
   optcon::QuadraticCost<NX, NU> cost;
-  optcon::applyCostConfig(config.cost, cost);
+  optcon::apply_cost_config(config.cost, cost);
   return cost;
 }
 
-inline int checkedSteps(const optcon::MpcConfig& config, int (optcon::MpcConfig::*count)() const, const char* what) {
+inline int checked_steps(const optcon::MpcConfig& config, int (optcon::MpcConfig::*count)() const, const char* what) {
   const int n = (config.*count)();
   if (n < 1) throw std::invalid_argument(std::string("MpcSolver: ") + what + " is not a whole number of steps");
   return n;
@@ -203,29 +203,29 @@ inline int checkedSteps(const optcon::MpcConfig& config, int (optcon::MpcConfig:
 // The LQR about `goal` (an equilibrium under u_eq) for steps of dt, with the
 // weights iLQG's cost implies.
 template <class Model, class Cost>
-optcon::LqrController<Model> goalLqr(const Model& model, const Cost& cost, const typename Model::State& goal,
+optcon::LqrController<Model> goal_lqr(const Model& model, const Cost& cost, const typename Model::State& goal,
                                      const typename Model::Input& u_eq, double dt) {
   Eigen::Matrix<double, Model::nx, Model::nx> Q;
   Eigen::Matrix<double, Model::nu, Model::nu> R;
-  optcon::lqrWeightsFromCost(cost, dt, Q, R);
-  auto lqr = optcon::discreteLqr(model::Rk4Discretization<Model>(model, dt), goal, u_eq, Q, R);
+  optcon::lqr_weights_from_cost(cost, dt, Q, R);
+  auto lqr = optcon::discrete_lqr(model::Rk4Discretization<Model>(model, dt), goal, u_eq, Q, R);
   if (!lqr.ok()) {
     throw std::runtime_error(std::string("MpcSolver: no LQR about the goal for steps of ") + std::to_string(dt) +
-                             " s: " + optcon::toString(lqr.status));
+                             " s: " + optcon::to_string(lqr.status));
   }
   return lqr;
 }
 
 // diag = configured .* scales (empty scales: as configured); nullptr or why not.
 template <int N>
-const char* scaledWeights(const SettingsVector<N>& scales, const Eigen::Matrix<double, N, 1>& configured,
+const char* scaled_weights(const SettingsVector<N>& scales, const Eigen::Matrix<double, N, 1>& configured,
                           bool positive, Eigen::Matrix<double, N, 1>& out, const char* wrong_dimension,
                           const char* bad_value) {
   if (scales.empty()) {
     out = configured;
     return nullptr;
   }
-  if (!scales.hasDimension()) return wrong_dimension;
+  if (!scales.has_dimension()) return wrong_dimension;
   for (int i = 0; i < N; ++i) {
     const double v = scales.values[i];
     if (!std::isfinite(v) || v < 0.0 || (positive && v == 0.0)) return bad_value;
@@ -235,7 +235,7 @@ const char* scaledWeights(const SettingsVector<N>& scales, const Eigen::Matrix<d
 }
 
 template <int NX, int NU>
-bool finiteSchedule(const Schedule<NX, NU>& s) {
+bool finite_schedule(const Schedule<NX, NU>& s) {
   for (int k = 0; k < s.steps(); ++k) {
     if (!s.gain(k).allFinite() || !s.state(k).allFinite()) return false;
   }
@@ -248,28 +248,28 @@ template <robots::Robot R>
 MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
     : robot_(robot),
       prediction_(config.prediction),
-      solver_(model::Rk4Discretization<Model>(robot.model(), config.step_length), detail::configuredCost<nx, nu>(config),
-              detail::checkedSteps(config, &optcon::MpcConfig::capacity, "max_horizon"), config.ilqg),
-      steps_(detail::checkedSteps(config, &optcon::MpcConfig::steps, "horizon")),
+      solver_(model::Rk4Discretization<Model>(robot.model(), config.step_length), detail::configured_cost<nx, nu>(config),
+              detail::checked_steps(config, &optcon::MpcConfig::capacity, "max_horizon"), config.ilqg),
+      steps_(detail::checked_steps(config, &optcon::MpcConfig::steps, "horizon")),
       warm_start_(config.warm_start),
       initial_policy_(config.initial_policy),
-      lqr_(detail::goalLqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
+      lqr_(detail::goal_lqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
                            config.step_length)),
-      lqr_gain_(lqr_.affineGain()),
-      fallback_gain_(detail::goalLqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
+      lqr_gain_(lqr_.affine_gain()),
+      fallback_gain_(detail::goal_lqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
                                      config.prediction.step_s)
-                         .affineGain()),
+                         .affine_gain()),
       predictor_(robot.model(), PredictorSettings{config.prediction.step_s}, fallback_gain_, robot.input_lower(),
                  robot.input_upper()),
       warm_(static_cast<std::size_t>(solver_.capacity())),
       tracker_(32),
-      configured_q_(solver_.cost().runningStateWeight().diagonal()),
-      configured_h_(solver_.cost().terminalWeight().diagonal()),
-      configured_x_ref_(solver_.cost().runningStateReference()),
-      configured_r_(solver_.cost().runningInputWeight().diagonal()),
+      configured_q_(solver_.cost().running_state_weight().diagonal()),
+      configured_h_(solver_.cost().terminal_weight().diagonal()),
+      configured_x_ref_(solver_.cost().running_state_reference()),
+      configured_r_(solver_.cost().running_input_weight().diagonal()),
       configured_ilqg_(config.ilqg) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
-  solver_.cost().setRunningReference(runningReferenceFor(solver_.cost().goal()), solver_.cost().runningInputReference());
+  solver_.cost().set_running_reference(running_reference_for(solver_.cost().goal()), solver_.cost().running_input_reference());
   schedules_.reserve(3);
   for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
   outcome_.x_measured.setZero();
@@ -277,22 +277,22 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
 }
 
 template <robots::Robot R>
-void MpcSolver<R>::setGoalState(const State& goal) {
-  if (!goal.allFinite()) throw std::invalid_argument("MpcSolver::setGoalState: goal not finite");
+void MpcSolver<R>::set_goal_state(const State& goal) {
+  if (!goal.allFinite()) throw std::invalid_argument("MpcSolver::set_goal_state: goal not finite");
   // Both LQRs first, so a failure leaves the solver as it was.
-  auto lqr = detail::goalLqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), stepLength());
+  auto lqr = detail::goal_lqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), step_length());
   const Gain fallback =
-      detail::goalLqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), predictor_.settings().step_s)
-          .affineGain();
-  solver_.cost().setGoal(goal);
-  solver_.cost().setRunningReference(runningReferenceFor(goal), solver_.cost().runningInputReference());
+      detail::goal_lqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), predictor_.settings().step_s)
+          .affine_gain();
+  solver_.cost().set_goal(goal);
+  solver_.cost().set_running_reference(running_reference_for(goal), solver_.cost().running_input_reference());
   lqr_ = std::move(lqr);
-  lqr_gain_ = lqr_.affineGain();
-  setFallbackGain(fallback);
+  lqr_gain_ = lqr_.affine_gain();
+  set_fallback_gain(fallback);
 }
 
 template <robots::Robot R>
-typename MpcSolver<R>::State MpcSolver<R>::runningReferenceFor(const State& goal) const {
+typename MpcSolver<R>::State MpcSolver<R>::running_reference_for(const State& goal) const {
   State ref = configured_x_ref_;
   const robots::PositionCoordinates position = robot_.position();
   for (int k = 0; k < position.count; ++k) {
@@ -303,17 +303,17 @@ typename MpcSolver<R>::State MpcSolver<R>::runningReferenceFor(const State& goal
 }
 
 template <robots::Robot R>
-void MpcSolver<R>::setFallbackGain(const Gain& fallback) {
+void MpcSolver<R>::set_fallback_gain(const Gain& fallback) {
   fallback_gain_ = fallback;
-  predictor_.setFallback(fallback);
+  predictor_.set_fallback(fallback);
 }
 
 template <robots::Robot R>
-void MpcSolver<R>::setHorizon(double horizon_s) {
-  const double n = std::round(horizon_s / stepLength());
-  if (!(std::abs(n * stepLength() - horizon_s) <= 1e-9 * std::max(1.0, horizon_s)) || n < 1 ||
+void MpcSolver<R>::set_horizon(double horizon_s) {
+  const double n = std::round(horizon_s / step_length());
+  if (!(std::abs(n * step_length() - horizon_s) <= 1e-9 * std::max(1.0, horizon_s)) || n < 1 ||
       n > solver_.capacity()) {
-    throw std::invalid_argument("MpcSolver::setHorizon: not a whole number of steps in [1, max_horizon]");
+    throw std::invalid_argument("MpcSolver::set_horizon: not a whole number of steps in [1, max_horizon]");
   }
   steps_ = static_cast<int>(n);
 }
@@ -327,30 +327,30 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   };
   // Everything is checked and computed first, then committed: a refusal leaves all as it was.
   if (!std::isfinite(s.horizon_s)) return refuse("horizon_s not finite");
-  const double n = std::round(s.horizon_s / stepLength());
+  const double n = std::round(s.horizon_s / step_length());
   if (n < 1.0) return refuse("horizon_s below one step");
   if (n > solver_.capacity()) return refuse("horizon_s beyond max_horizon");
 
   State goal = solver_.cost().goal();
   if (!s.goal_state.empty()) {
-    if (!s.goal_state.hasDimension()) return refuse("goal_state has the wrong dimension");
+    if (!s.goal_state.has_dimension()) return refuse("goal_state has the wrong dimension");
     if (!s.goal_state.values.allFinite()) return refuse("goal_state not finite");
     goal = s.goal_state.values;
   }
 
   State q, h;
   Input rw;
-  if (const char* e = detail::scaledWeights(s.state_weight_scales, configured_q_, false, q,
+  if (const char* e = detail::scaled_weights(s.state_weight_scales, configured_q_, false, q,
                                     "state_weight_scales has the wrong dimension",
                                     "state_weight_scales must be finite and >= 0")) {
     return refuse(e);
   }
-  if (const char* e = detail::scaledWeights(s.input_weight_scales, configured_r_, true, rw,
+  if (const char* e = detail::scaled_weights(s.input_weight_scales, configured_r_, true, rw,
                                     "input_weight_scales has the wrong dimension",
                                     "input_weight_scales must be finite and > 0")) {
     return refuse(e);
   }
-  if (const char* e = detail::scaledWeights(s.terminal_weight_scales, configured_h_, false, h,
+  if (const char* e = detail::scaled_weights(s.terminal_weight_scales, configured_h_, false, h,
                                     "terminal_weight_scales has the wrong dimension",
                                     "terminal_weight_scales must be finite and >= 0")) {
     return refuse(e);
@@ -370,8 +370,8 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   const Cost& cost = solver_.cost();
   r.horizon_changed = static_cast<int>(n) != steps_;
   r.goal_changed = goal != cost.goal();
-  r.weights_changed = q != cost.runningStateWeight().diagonal() || rw != cost.runningInputWeight().diagonal() ||
-                      h != cost.terminalWeight().diagonal();
+  r.weights_changed = q != cost.running_state_weight().diagonal() || rw != cost.running_input_weight().diagonal() ||
+                      h != cost.terminal_weight().diagonal();
   const optcon::IlqgSettings& now = solver_.settings();
   r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations;
 
@@ -385,17 +385,17 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   for (int k = 0; k < position.count; ++k) moved(position.index[static_cast<std::size_t>(k)]) = 0.0;
   const bool riccati = r.weights_changed || !(moved.array() == 0.0).all();
   Cost next = cost;  // fixed-size: a copy on the stack
-  next.setRunningStateWeight(q.asDiagonal());
-  next.setRunningInputWeight(rw.asDiagonal());
-  next.setTerminalWeight(h.asDiagonal());
-  next.setGoal(goal);
-  next.setRunningReference(runningReferenceFor(goal), cost.runningInputReference());
+  next.set_running_state_weight(q.asDiagonal());
+  next.set_running_input_weight(rw.asDiagonal());
+  next.set_terminal_weight(h.asDiagonal());
+  next.set_goal(goal);
+  next.set_running_reference(running_reference_for(goal), cost.running_input_reference());
   optcon::LqrController<Model> lqr;
   if (riccati) {
     Eigen::Matrix<double, nx, nx> Q_lqr;
     Eigen::Matrix<double, nu, nu> R_lqr;
-    optcon::lqrWeightsFromCost(next, stepLength(), Q_lqr, R_lqr);
-    lqr = optcon::discreteLqr(solver_.dynamics(), goal, robot_.equilibrium_input(), Q_lqr, R_lqr);
+    optcon::lqr_weights_from_cost(next, step_length(), Q_lqr, R_lqr);
+    lqr = optcon::discrete_lqr(solver_.dynamics(), goal, robot_.equilibrium_input(), Q_lqr, R_lqr);
     if (!lqr.ok()) {
       r.lqr_status = lqr.status;
       return refuse(lqr.status == optcon::LqrStatus::not_an_equilibrium
@@ -407,7 +407,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   // Commit.
   steps_ = static_cast<int>(n);
   solver_.cost() = next;
-  solver_.setSettings(ilqg);
+  solver_.set_settings(ilqg);
   if (riccati) {
     lqr_ = lqr;
     r.lqr_recomputed = true;
@@ -415,14 +415,14 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
     lqr_.x_eq = goal;
     r.lqr_retargeted = true;
   }
-  lqr_gain_ = lqr_.affineGain();
+  lqr_gain_ = lqr_.affine_gain();
   settings_version_ = s.version;
   r.applied = true;
   return r;
 }
 
 template <robots::Robot R>
-double MpcSolver<R>::predictionDelay(double last_solve_s) const {
+double MpcSolver<R>::prediction_delay(double last_solve_s) const {
   if (!prediction_.enabled) return 0.0;
   return prediction_.fixed_delay_s + (last_solve_s > 0.0 && std::isfinite(last_solve_s) ? last_solve_s : 0.0);
 }
@@ -433,11 +433,11 @@ void MpcSolver<R>::published(std::uint64_t publish_ns) {
 }
 
 template <robots::Robot R>
-void MpcSolver<R>::buildWarmStart(std::uint64_t start_ns) {
+void MpcSolver<R>::build_warm_start(std::uint64_t start_ns) {
   // The schedule in force, sampled where the new steps lie (as the RT loop
   // would interpolate it), then the LQR beyond its end.
   const ScheduleType& in_force = schedules_[current_];
-  const auto dt_ns = stepLength() * 1e9;
+  const auto dt_ns = step_length() * 1e9;
   typename ScheduleType::Sample sample;
   for (int k = 0; k < steps_; ++k) {
     const std::uint64_t t = start_ns + static_cast<std::uint64_t>(std::llround(k * dt_ns));
@@ -481,9 +481,9 @@ const typename MpcSolver<R>::SolveOutcome& MpcSolver<R>::solve(const State& x_m,
   }
 
   const bool warm = warm_start_ && !cur.empty();
-  if (warm) buildWarmStart(outcome_.start_ns);
+  if (warm) build_warm_start(outcome_.start_ns);
   outcome_.result = warm ? solver_.solve(outcome_.x_predicted, steps_, warm_.data())
-                         : solver_.solve(outcome_.x_predicted, steps_, initialPolicy());
+                         : solver_.solve(outcome_.x_predicted, steps_, initial_policy());
   const optcon::IlqgStatus status = outcome_.result.status;
   if (status == optcon::IlqgStatus::initial_rollout_diverged) {
     outcome_.message = "initial rollout diverged";
@@ -495,12 +495,12 @@ const typename MpcSolver<R>::SolveOutcome& MpcSolver<R>::solve(const State& x_m,
   }
 
   ScheduleType& next = schedules_[spare_];
-  next.reset(outcome_.seq, outcome_.start_ns, stepLength(), steps_);
+  next.reset(outcome_.seq, outcome_.start_ns, step_length(), steps_);
   for (int k = 0; k < steps_; ++k) {
     next.gain(k) = solver_.policy(k);
     next.state(k) = solver_.state(k);
   }
-  if (!detail::finiteSchedule(next)) {
+  if (!detail::finite_schedule(next)) {
     outcome_.message = "schedule not finite";
     return outcome_;
   }
@@ -512,7 +512,7 @@ const typename MpcSolver<R>::SolveOutcome& MpcSolver<R>::solve(const State& x_m,
   current_from_ns_ = 0;
   outcome_.success = true;
   if (status == optcon::IlqgStatus::regularization_limit || status == optcon::IlqgStatus::iteration_limit) {
-    outcome_.message = optcon::toString(status);
+    outcome_.message = optcon::to_string(status);
   }
   tracker_.expect(outcome_.seq, outcome_.start_ns, t_m_ns, outcome_.x_predicted, x_m);
   return outcome_;

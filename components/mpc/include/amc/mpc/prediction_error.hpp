@@ -93,7 +93,7 @@ class PredictionErrorTracker {
 
   void resolve() {
     for (std::size_t i = 0; i < pending_.size();) {
-      if (resolveOne(pending_[i])) {
+      if (resolve_one(pending_[i])) {
         pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(i));
       } else {
         ++i;
@@ -101,7 +101,7 @@ class PredictionErrorTracker {
     }
   }
 
-  bool resolveOne(const Pending& p) {
+  bool resolve_one(const Pending& p) {
     // The first measurement at or after the start, and the newest one before it.
     std::size_t up = 0;
     while (up < history_.size() && history_[up].stamp_ns < p.start_ns) ++up;

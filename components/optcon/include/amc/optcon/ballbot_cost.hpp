@@ -33,6 +33,6 @@ namespace amc::optcon {
 using BallbotCost = QuadraticCost<10, 3>;
 
 // The paper's cost, goal included, for a ball of radius r (m).
-BallbotCost paperBallbotCost(double ball_radius);
+BallbotCost paper_ballbot_cost(double ball_radius);
 
 }  // namespace amc::optcon

@@ -37,7 +37,7 @@ struct TerminalCostDerivatives {
 
 // A cost for NX states and NU inputs:
 //   running(x, u) -> l                running derivatives(x, u, d): d.l and all derivatives
-//   terminal(x) -> h                  terminalDerivatives(x, t):    t.h, t.hx, t.hxx
+//   terminal(x) -> h                  terminal_derivatives(x, t):    t.h, t.hx, t.hxx
 template <class C>
 concept CostFunction =
     requires {
@@ -47,9 +47,9 @@ concept CostFunction =
     requires(const C& cost, const Eigen::Matrix<double, C::nx, 1>& x, const Eigen::Matrix<double, C::nu, 1>& u,
              RunningCostDerivatives<C::nx, C::nu>& d, TerminalCostDerivatives<C::nx>& t) {
       { cost.running(x, u) } -> std::convertible_to<double>;
-      cost.runningDerivatives(x, u, d);
+      cost.running_derivatives(x, u, d);
       { cost.terminal(x) } -> std::convertible_to<double>;
-      cost.terminalDerivatives(x, t);
+      cost.terminal_derivatives(x, t);
     };
 
 // l = (x - x_r)^T Q (x - x_r) + (u - u_r)^T R (u - u_r)
@@ -77,22 +77,22 @@ class QuadraticCost {
         u_ref_(Input::Zero()),
         goal_(State::Zero()) {}
 
-  void setRunningStateWeight(const StateWeight& Q) { Q_ = 0.5 * (Q + Q.transpose()); }
-  void setRunningInputWeight(const InputWeight& R) { R_ = 0.5 * (R + R.transpose()); }
-  void setRunningReference(const State& x_ref, const Input& u_ref) {
+  void set_running_state_weight(const StateWeight& Q) { Q_ = 0.5 * (Q + Q.transpose()); }
+  void set_running_input_weight(const InputWeight& R) { R_ = 0.5 * (R + R.transpose()); }
+  void set_running_reference(const State& x_ref, const Input& u_ref) {
     x_ref_ = x_ref;
     u_ref_ = u_ref;
   }
-  void setTerminalWeight(const StateWeight& H) { H_ = 0.5 * (H + H.transpose()); }
-  void setTerminalScale(double s) { scale_ = s; }
-  void setGoal(const State& x_d) { goal_ = x_d; }
+  void set_terminal_weight(const StateWeight& H) { H_ = 0.5 * (H + H.transpose()); }
+  void set_terminal_scale(double s) { scale_ = s; }
+  void set_goal(const State& x_d) { goal_ = x_d; }
 
-  const StateWeight& runningStateWeight() const { return Q_; }
-  const InputWeight& runningInputWeight() const { return R_; }
-  const State& runningStateReference() const { return x_ref_; }
-  const Input& runningInputReference() const { return u_ref_; }
-  const StateWeight& terminalWeight() const { return H_; }
-  double terminalScale() const { return scale_; }
+  const StateWeight& running_state_weight() const { return Q_; }
+  const InputWeight& running_input_weight() const { return R_; }
+  const State& running_state_reference() const { return x_ref_; }
+  const Input& running_input_reference() const { return u_ref_; }
+  const StateWeight& terminal_weight() const { return H_; }
+  double terminal_scale() const { return scale_; }
   const State& goal() const { return goal_; }
 
   double running(const State& x, const Input& u) const {
@@ -101,7 +101,7 @@ class QuadraticCost {
     return dx.dot(Q_.lazyProduct(dx)) + du.dot(R_.lazyProduct(du));
   }
 
-  void runningDerivatives(const State& x, const Input& u, RunningCostDerivatives<NX, NU>& d) const {
+  void running_derivatives(const State& x, const Input& u, RunningCostDerivatives<NX, NU>& d) const {
     const State dx = x - x_ref_;
     const Input du = u - u_ref_;
     d.lx.noalias() = 2.0 * Q_.lazyProduct(dx);
@@ -117,7 +117,7 @@ class QuadraticCost {
     return scale_ * dx.dot(H_.lazyProduct(dx));
   }
 
-  void terminalDerivatives(const State& x, TerminalCostDerivatives<NX>& t) const {
+  void terminal_derivatives(const State& x, TerminalCostDerivatives<NX>& t) const {
     const State dx = x - goal_;
     t.hx.noalias() = (2.0 * scale_) * H_.lazyProduct(dx);
     t.h = 0.5 * dx.dot(t.hx);

@@ -92,7 +92,7 @@ enum class IlqgStatus {
   initial_rollout_diverged  // the initial policy's rollout is not finite; policy = initial policy
 };
 
-inline const char* toString(IlqgStatus status);
+inline const char* to_string(IlqgStatus status);
 
 // Wall time per phase of one solve (seconds); filled only with settings.profile.
 struct IlqgPhaseTimes {
@@ -166,41 +166,41 @@ class Ilqg {
     u_.resize(n);
     u_trial_.resize(n);
     policy_.resize(n);
-    makeTeam();
+    make_team();
   }
 
   // --- the description; changes take effect at the next solve -------------
   Cost& cost() { return cost_; }
   const Cost& cost() const { return cost_; }
   const Dynamics& dynamics() const { return dynamics_; }
-  void setDynamics(const Dynamics& dynamics) { dynamics_ = dynamics; }
+  void set_dynamics(const Dynamics& dynamics) { dynamics_ = dynamics; }
   const IlqgSettings& settings() const { return settings_; }
   // A new thread count starts a new team (threads, allocation): between solves.
-  void setSettings(const IlqgSettings& settings) {
+  void set_settings(const IlqgSettings& settings) {
     validate(settings);
     const bool new_team = settings.threads != settings_.threads;
     settings_ = settings;
-    if (new_team) makeTeam();
+    if (new_team) make_team();
   }
   int capacity() const { return capacity_; }
 
-  // Optimize the policy over `steps` steps of dynamics().stepLength() from x0,
+  // Optimize the policy over `steps` steps of dynamics().step_length() from x0,
   // starting from the rollout of a time-constant affine policy (e.g. LQR).
   const IlqgResult& solve(const State& x0, int steps, const Gain& initial_policy) {
-    return solveFrom(x0, steps, [&](int) -> const Gain& { return initial_policy; });
+    return solve_from(x0, steps, [&](int) -> const Gain& { return initial_policy; });
   }
 
   // The same from a time-varying affine policy u_k = G_k [1; x], G_k =
   // initial_policy[k] for k < steps (e.g. the previous solve's policy, shifted:
   // a warm start). The array must not be this solver's own policy storage.
   const IlqgResult& solve(const State& x0, int steps, const Gain* initial_policy) {
-    return solveFrom(x0, steps, [&](int k) -> const Gain& { return initial_policy[k]; });
+    return solve_from(x0, steps, [&](int k) -> const Gain& { return initial_policy[k]; });
   }
 
  private:
   // policy_at(k) -> const Gain&: the initial policy's gain at step k.
   template <class PolicyAt>
-  const IlqgResult& solveFrom(const State& x0, int steps, PolicyAt&& policy_at) {
+  const IlqgResult& solve_from(const State& x0, int steps, PolicyAt&& policy_at) {
     if (steps < 1 || steps > capacity_) throw std::invalid_argument("Ilqg::solve: steps must be in [1, capacity]");
     using Clock = std::chrono::steady_clock;
     const bool profile = settings_.profile;
@@ -230,7 +230,7 @@ class Ilqg {
       s.K = policy_at(k).template rightCols<nx>();
       s.k.setZero();
     }
-    double J = rolloutAffine(policy_at);
+    double J = rollout_affine(policy_at);
     result_.initial_cost = J;
     lap(times.forward);
     if (!std::isfinite(J)) {
@@ -244,11 +244,11 @@ class Ilqg {
     double mu = settings_.mu_initial;
     double delta = 1.0;
     const double f0 = settings_.mu_factor;
-    auto increaseMu = [&] {
+    auto increase_mu = [&] {
       delta = std::max(f0, delta * f0);
       mu = std::max(settings_.mu_min, mu * delta);
     };
-    auto decreaseMu = [&] {
+    auto decrease_mu = [&] {
       delta = std::min(1.0 / f0, delta / f0);
       mu = mu * delta > settings_.mu_min ? mu * delta : 0.0;
     };
@@ -260,14 +260,14 @@ class Ilqg {
       ++result_.iterations;
       linearize();
       lap(times.dynamics);
-      expandCost();
+      expand_cost();
       lap(times.cost);
 
       double dV1 = 0.0, dV2 = 0.0;
-      bool backward_ok = backwardPass(mu, dV1, dV2);
+      bool backward_ok = backward_pass(mu, dV1, dV2);
       while (!backward_ok && mu <= settings_.mu_max) {
-        increaseMu();
-        backward_ok = mu <= settings_.mu_max && backwardPass(mu, dV1, dV2);
+        increase_mu();
+        backward_ok = mu <= settings_.mu_max && backward_pass(mu, dV1, dV2);
       }
       lap(times.backward);
       if (!backward_ok) {
@@ -286,7 +286,7 @@ class Ilqg {
       bool accepted = false;
       double alpha = 1.0;
       for (int trial = 0; trial < settings_.line_search_steps; ++trial, alpha *= settings_.line_search_factor) {
-        const double J_new = forwardPass(alpha);
+        const double J_new = forward_pass(alpha);
         const double expected = -alpha * (dV1 + alpha * dV2);
         const double actual = J - J_new;
         const double ratio = expected > 0.0 ? actual / expected : (actual > 0.0 ? 1.0 : -1.0);
@@ -302,9 +302,9 @@ class Ilqg {
         std::swap(u_, u_trial_);
         ++result_.accepted_steps;
         result_.last_step_size = alpha;
-        decreaseMu();
+        decrease_mu();
       } else {
-        increaseMu();
+        increase_mu();
         if (mu > settings_.mu_max) {
           result_.status = IlqgStatus::regularization_limit;
           break;
@@ -317,7 +317,7 @@ class Ilqg {
     // from x0 is the nominal trajectory (the accepted step, alpha included).
     for (int k = 0; k < steps; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      affineGainAround<nx, nu>(steps_data_[i].K, x_[i], u_[i], policy_[i]);
+      affine_gain_around<nx, nu>(steps_data_[i].K, x_[i], u_[i], policy_[i]);
     }
     result_.cost = J;
     result_.mu = mu;
@@ -334,8 +334,8 @@ class Ilqg {
   const IlqgResult& result() const { return result_; }
 
   // J = h(x_N) + sum dt l(x_k, u_k) of a trajectory (steps() steps, as the solver counts it).
-  double trajectoryCost(const State* x, const Input* u, int steps) const {
-    const double dt = dynamics_.stepLength();
+  double trajectory_cost(const State* x, const Input* u, int steps) const {
+    const double dt = dynamics_.step_length();
     double J = 0.0;
     for (int k = 0; k < steps; ++k) J += dt * cost_.running(x[k], u[k]);
     return J + cost_.terminal(x[steps]);
@@ -345,7 +345,7 @@ class Ilqg {
   // One backward step: from V_x, V_xx of step k+1 in ws to those of step k;
   // writes K, k into s and adds to the expected-reduction terms. False when
   // Q_uu + mu I is not positive definite.
-  static bool backwardStep(StepData& s, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
+  static bool backward_step(StepData& s, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
     // lazyProduct throughout: Eigen's default product would send these small
     // fixed-size products to its GEMM kernel, about twice as slow here.
     ws.VxxA.noalias() = ws.Vxx.lazyProduct(s.A);
@@ -389,32 +389,32 @@ class Ilqg {
 
   // One forward step: u_new = u + alpha k + K (x_new - x), x_next = F(x_new, u_new);
   // returns dt l(x_new, u_new).
-  static double forwardStep(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
+  static double forward_step(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
                             const Input& u, double alpha, const State& x_new, Input& u_new, State& x_next) {
     const State dx = x_new - x;
     u_new = u;
     u_new += alpha * s.k;
     u_new.noalias() += s.K.lazyProduct(dx);
     dynamics.step(x_new, u_new, x_next);
-    return dynamics.stepLength() * cost.running(x_new, u_new);
+    return dynamics.step_length() * cost.running(x_new, u_new);
   }
 
  private:
   // x_k, u_k from x_0 under u = G_k [1; x], G_k = policy_at(k); returns J.
   template <class PolicyAt>
-  double rolloutAffine(PolicyAt& policy_at) {
-    const double dt = dynamics_.stepLength();
+  double rollout_affine(PolicyAt& policy_at) {
+    const double dt = dynamics_.step_length();
     double J = 0.0;
     for (int k = 0; k < steps_; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      applyAffineGain<nx, nu>(policy_at(k), x_[i], u_[i]);
+      apply_affine_gain<nx, nu>(policy_at(k), x_[i], u_[i]);
       dynamics_.step(x_[i], u_[i], x_[i + 1]);
       J += dt * cost_.running(x_[i], u_[i]);
     }
     return J + cost_.terminal(x_[static_cast<std::size_t>(steps_)]);
   }
 
-  void makeTeam() {
+  void make_team() {
     team_ = std::make_unique<StepTeam>(settings_.threads);
     rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
   }
@@ -427,18 +427,18 @@ class Ilqg {
       for (int k = begin; k < end; ++k) {
         const auto i = static_cast<std::size_t>(k);
         StepData& s = steps_data_[i];
-        dynamics_.stepWithJacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
+        dynamics_.step_with_jacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
       }
     };
     team_->run(steps_, chunk);
   }
 
-  void expandCost() {
-    const double dt = dynamics_.stepLength();
+  void expand_cost() {
+    const double dt = dynamics_.step_length();
     for (int k = 0; k < steps_; ++k) {
       const auto i = static_cast<std::size_t>(k);
       RunningCostDerivatives<nx, nu>& d = steps_data_[i].cost;
-      cost_.runningDerivatives(x_[i], u_[i], d);
+      cost_.running_derivatives(x_[i], u_[i], d);
       d.l *= dt;
       d.lx *= dt;
       d.lu *= dt;
@@ -446,27 +446,27 @@ class Ilqg {
       d.luu *= dt;
       d.lux *= dt;
     }
-    cost_.terminalDerivatives(x_[static_cast<std::size_t>(steps_)], terminal_);
+    cost_.terminal_derivatives(x_[static_cast<std::size_t>(steps_)], terminal_);
   }
 
-  bool backwardPass(double mu, double& dV1, double& dV2) {
+  bool backward_pass(double mu, double& dV1, double& dV2) {
     dV1 = 0.0;
     dV2 = 0.0;
     bws_.Vx = terminal_.hx;
     bws_.Vxx = terminal_.hxx;
     for (int k = steps_ - 1; k >= 0; --k) {
-      if (!backwardStep(steps_data_[static_cast<std::size_t>(k)], mu, bws_, dV1, dV2)) return false;
+      if (!backward_step(steps_data_[static_cast<std::size_t>(k)], mu, bws_, dV1, dV2)) return false;
     }
     return true;
   }
 
   // Trial trajectory into x_trial_, u_trial_; returns its J (inf/NaN when it diverges).
-  double forwardPass(double alpha) {
+  double forward_pass(double alpha) {
     x_trial_[0] = x_[0];
     double J = 0.0;
     for (int k = 0; k < steps_; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      J += forwardStep(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
+      J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
                        x_trial_[i + 1]);
     }
     return J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
@@ -504,7 +504,7 @@ inline void validate(const IlqgSettings& s) {
   if (s.threads < 1 || s.threads > 64) fail("threads must be in [1, 64]");
 }
 
-inline const char* toString(IlqgStatus status) {
+inline const char* to_string(IlqgStatus status) {
   switch (status) {
     case IlqgStatus::iterations_done: return "iterations done";
     case IlqgStatus::converged: return "converged";

@@ -8,7 +8,7 @@
 // Every solution's residual is checked; a failure is reported, never returned
 // as a controller.
 //
-// discreteLqr() linearizes an RK4-discretized model at an equilibrium (for a
+// discrete_lqr() linearizes an RK4-discretized model at an equilibrium (for a
 // ballbot: upright, at rest, at a goal position) and gives the policy
 // u = u_eq - K (x - x_eq), which initializes iLQG (paper, Sec. III-E/F) and is
 // the fallback controller.
@@ -43,7 +43,7 @@ enum class LqrStatus {
   unstable_closed_loop,    // spectral radius of A - B K not below 1 (no stabilizing solution)
 };
 
-inline const char* toString(LqrStatus status) {
+inline const char* to_string(LqrStatus status) {
   switch (status) {
     case LqrStatus::ok: return "ok";
     case LqrStatus::not_an_equilibrium: return "not an equilibrium";
@@ -66,7 +66,7 @@ struct DareSolution {
 };
 
 template <int NX, int NU>
-DareSolution<NX, NU> solveDare(const Eigen::Matrix<double, NX, NX>& A, const Eigen::Matrix<double, NX, NU>& B,
+DareSolution<NX, NU> solve_dare(const Eigen::Matrix<double, NX, NX>& A, const Eigen::Matrix<double, NX, NU>& B,
                                const Eigen::Matrix<double, NX, NX>& Q, const Eigen::Matrix<double, NU, NU>& R,
                                const DareOptions& options = {}) {
   using MatX = Eigen::Matrix<double, NX, NX>;
@@ -106,7 +106,7 @@ DareSolution<NX, NU> solveDare(const Eigen::Matrix<double, NX, NX>& A, const Eig
     return out;
   }
   const MatX closed_loop = A - B * out.K;
-  out.closed_loop_spectral_radius = model::spectralRadius<NX>(closed_loop);  // NaN (unstable) if it did not converge
+  out.closed_loop_spectral_radius = model::spectral_radius<NX>(closed_loop);  // NaN (unstable) if it did not converge
   if (!(out.residual < options.tolerance)) {
     out.status = LqrStatus::residual_too_large;
   } else if (!(out.closed_loop_spectral_radius < 1.0 - kUnitCircleMargin)) {
@@ -143,9 +143,9 @@ struct LqrController {
   }
 
   // The same law as the augmented matrix of eq. (2).
-  AffineGain<nx, nu> affineGain() const {
+  AffineGain<nx, nu> affine_gain() const {
     AffineGain<nx, nu> G;
-    affineGainAround<nx, nu>(-K, x_eq, u_eq, G);
+    affine_gain_around<nx, nu>(-K, x_eq, u_eq, G);
     return G;
   }
 };
@@ -157,16 +157,16 @@ struct LqrController {
 // and is added as a per-second weight. dt matches the problem J = h + sum dt l,
 // so P is on the scale of iLQG's cost-to-go.
 template <int NX, int NU>
-void lqrWeightsFromCost(const QuadraticCost<NX, NU>& cost, double dt, Eigen::Matrix<double, NX, NX>& Q,
+void lqr_weights_from_cost(const QuadraticCost<NX, NU>& cost, double dt, Eigen::Matrix<double, NX, NX>& Q,
                         Eigen::Matrix<double, NU, NU>& R) {
-  Q = dt * (cost.runningStateWeight() + cost.terminalScale() * cost.terminalWeight());
-  R = dt * cost.runningInputWeight();
+  Q = dt * (cost.running_state_weight() + cost.terminal_scale() * cost.terminal_weight());
+  R = dt * cost.running_input_weight();
 }
 
 // Linearize F at (x_eq, u_eq) with the exact RK4 Jacobians and solve the DARE.
 // equilibrium_tolerance bounds max |F(x_eq, u_eq) - x_eq| (per step).
 template <model::DynamicsModel Model>
-LqrController<Model> discreteLqr(const model::Rk4Discretization<Model>& dynamics, const typename Model::State& x_eq,
+LqrController<Model> discrete_lqr(const model::Rk4Discretization<Model>& dynamics, const typename Model::State& x_eq,
                                  const typename Model::Input& u_eq,
                                  const Eigen::Matrix<double, Model::nx, Model::nx>& Q,
                                  const Eigen::Matrix<double, Model::nu, Model::nu>& R,
@@ -176,13 +176,13 @@ LqrController<Model> discreteLqr(const model::Rk4Discretization<Model>& dynamics
   c.u_eq = u_eq;
   model::Rk4Workspace<Model> ws;
   typename Model::State x_next;
-  dynamics.stepWithJacobians(x_eq, u_eq, x_next, c.A, c.B, ws);
+  dynamics.step_with_jacobians(x_eq, u_eq, x_next, c.A, c.B, ws);
   c.K.setZero();
   if (!((x_next - x_eq).cwiseAbs().maxCoeff() <= equilibrium_tolerance)) {
     c.status = LqrStatus::not_an_equilibrium;
     return c;
   }
-  c.dare = solveDare<Model::nx, Model::nu>(c.A, c.B, Q, R, options);
+  c.dare = solve_dare<Model::nx, Model::nu>(c.A, c.B, Q, R, options);
   c.K = c.dare.K;
   c.status = c.dare.status;
   return c;

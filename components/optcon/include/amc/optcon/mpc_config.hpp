@@ -71,9 +71,9 @@ MpcConfig load_mpc_config(const std::filesystem::path& file, int nx, int nu);
 // nothing, so it can run between solves. Throws std::invalid_argument when the
 // vectors do not have the cost's dimensions.
 template <int NX, int NU>
-void applyCostConfig(const CostConfig& c, QuadraticCost<NX, NU>& cost) {
+void apply_cost_config(const CostConfig& c, QuadraticCost<NX, NU>& cost) {
   auto check = [](const std::vector<double>& v, int n) {
-    if (v.size() != static_cast<std::size_t>(n)) throw std::invalid_argument("applyCostConfig: dimension mismatch");
+    if (v.size() != static_cast<std::size_t>(n)) throw std::invalid_argument("apply_cost_config: dimension mismatch");
   };
   check(c.running_state_weights, NX);
   check(c.running_input_weights, NU);
@@ -83,13 +83,13 @@ void applyCostConfig(const CostConfig& c, QuadraticCost<NX, NU>& cost) {
   check(c.goal, NX);
   using State = Eigen::Matrix<double, NX, 1>;
   using Input = Eigen::Matrix<double, NU, 1>;
-  cost.setRunningStateWeight(Eigen::Map<const State>(c.running_state_weights.data()).asDiagonal());
-  cost.setRunningInputWeight(Eigen::Map<const Input>(c.running_input_weights.data()).asDiagonal());
-  cost.setRunningReference(Eigen::Map<const State>(c.running_state_reference.data()),
+  cost.set_running_state_weight(Eigen::Map<const State>(c.running_state_weights.data()).asDiagonal());
+  cost.set_running_input_weight(Eigen::Map<const Input>(c.running_input_weights.data()).asDiagonal());
+  cost.set_running_reference(Eigen::Map<const State>(c.running_state_reference.data()),
                            Eigen::Map<const Input>(c.running_input_reference.data()));
-  cost.setTerminalWeight(Eigen::Map<const State>(c.terminal_state_weights.data()).asDiagonal());
-  cost.setTerminalScale(c.terminal_scale);
-  cost.setGoal(Eigen::Map<const State>(c.goal.data()));
+  cost.set_terminal_weight(Eigen::Map<const State>(c.terminal_state_weights.data()).asDiagonal());
+  cost.set_terminal_scale(c.terminal_scale);
+  cost.set_goal(Eigen::Map<const State>(c.goal.data()));
 }
 
 }  // namespace amc::optcon

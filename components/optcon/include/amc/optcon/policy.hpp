@@ -15,7 +15,7 @@ using AffineGain = Eigen::Matrix<double, NU, NX + 1>;
 
 // u = G [1; x]
 template <int NX, int NU>
-void applyAffineGain(const AffineGain<NX, NU>& G, const Eigen::Matrix<double, NX, 1>& x,
+void apply_affine_gain(const AffineGain<NX, NU>& G, const Eigen::Matrix<double, NX, 1>& x,
                      Eigen::Matrix<double, NU, 1>& u) {
   u = G.col(0);
   u.noalias() += G.template rightCols<NX>().lazyProduct(x);
@@ -23,7 +23,7 @@ void applyAffineGain(const AffineGain<NX, NU>& G, const Eigen::Matrix<double, NX
 
 // The affine form of u = u_ref + K (x - x_ref): feedback K, feedforward u_ref - K x_ref.
 template <int NX, int NU>
-void affineGainAround(const Eigen::Matrix<double, NU, NX>& K, const Eigen::Matrix<double, NX, 1>& x_ref,
+void affine_gain_around(const Eigen::Matrix<double, NU, NX>& K, const Eigen::Matrix<double, NX, 1>& x_ref,
                       const Eigen::Matrix<double, NU, 1>& u_ref, AffineGain<NX, NU>& G) {
   G.col(0) = u_ref;
   G.col(0).noalias() -= K.lazyProduct(x_ref);

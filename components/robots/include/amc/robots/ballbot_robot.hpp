@@ -46,12 +46,12 @@ class BallbotRobot {
   // Upright, at rest, ball centre at p = (X, Y).
   State goal_state(const TaskPoint& p) const {
     State x = State::Zero();
-    model_.setBallPosition(x, Eigen::Vector2d(p[0], p[1]));
+    model_.set_ball_position(x, Eigen::Vector2d(p[0], p[1]));
     return x;
   }
   Input equilibrium_input() const { return Input::Zero(); }
   TaskPoint task_position(const State& x) const {
-    const Eigen::Vector2d b = model_.ballPosition(x);
+    const Eigen::Vector2d b = model_.ball_position(x);
     TaskPoint p(2);
     p << b.x(), b.y();
     return p;
@@ -67,13 +67,13 @@ class BallbotRobot {
   Input input_upper() const { return Input::Constant(parameters().max_motor_torque); }
 
   // velocity: the body's world angular velocity changes by (x, y, 0) rad/s
-  //   (eulerRateChangeForWorldRate); angles and ball rates are unchanged.
+  //   (euler_rate_change_for_world_rate); angles and ball rates are unchanged.
   // place: the ball moves to (x, y) m, the robot upright and at rest there, its yaw kept.
   // Throws std::domain_error for a velocity push at gimbal lock.
   void push(PushKind kind, double x, double y, State& state) const;
   // A horizontal world force (x, y) N on the body's centre of mass.
   void dynamics_with_force(const State& x, const Input& u, const Eigen::Vector2d& f, State& xdot) const {
-    model_.dynamicsWithBodyForce(x, u, f, xdot);
+    model_.dynamics_with_body_force(x, u, f, xdot);
   }
 
  private:
@@ -88,7 +88,7 @@ class BallbotRobot {
 //   dth_x = (cz dw_x + sz dw_y) / cy,  dth_y = -sz dw_x + cz dw_y,  dth_z = sy dth_x
 // (the yaw rate takes up sy dth_x so that the world z component stays as it
 // was). Throws std::domain_error at cy ~ 0 (th_y = +-90 deg, gimbal lock).
-Eigen::Vector3d eulerRateChangeForWorldRate(const model::BallbotModel::State& x, const Eigen::Vector2d& dw_world);
+Eigen::Vector3d euler_rate_change_for_world_rate(const model::BallbotModel::State& x, const Eigen::Vector2d& dw_world);
 
 static_assert(Robot<BallbotRobot>);
 

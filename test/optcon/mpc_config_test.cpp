@@ -31,7 +31,7 @@ terminal_scale = 2.0
 goal = [1, 0]
 )";
 
-amc::optcon::MpcConfig loadText(const std::string& text) {
+amc::optcon::MpcConfig load_text(const std::string& text) {
   return amc::config::load_string(text, "test.toml", [](amc::config::TableReader& root) {
     return amc::optcon::read_mpc_config(root, 2, 1);
   });
@@ -40,7 +40,7 @@ amc::optcon::MpcConfig loadText(const std::string& text) {
 // The error of loading `text`, which must be refused.
 amc::config::ConfigError refusal(const std::string& text) {
   try {
-    loadText(text);
+    load_text(text);
   } catch (const amc::config::ConfigError& e) {
     return e;
   }
@@ -75,19 +75,19 @@ TEST_CASE("config/mpc.toml is the paper's setup for Rezero", "[optcon][config]")
   REQUIRE(r == 0.125);
 
   amc::optcon::BallbotCost from_file;
-  amc::optcon::applyCostConfig(c.cost, from_file);
-  const amc::optcon::BallbotCost paper = amc::optcon::paperBallbotCost(r);
-  CHECK(from_file.runningStateWeight() == paper.runningStateWeight());
-  CHECK(from_file.runningInputWeight() == paper.runningInputWeight());
-  CHECK(from_file.runningStateReference() == paper.runningStateReference());
-  CHECK(from_file.runningInputReference() == paper.runningInputReference());
-  CHECK(from_file.terminalWeight() == paper.terminalWeight());
-  CHECK(from_file.terminalScale() == paper.terminalScale());
+  amc::optcon::apply_cost_config(c.cost, from_file);
+  const amc::optcon::BallbotCost paper = amc::optcon::paper_ballbot_cost(r);
+  CHECK(from_file.running_state_weight() == paper.running_state_weight());
+  CHECK(from_file.running_input_weight() == paper.running_input_weight());
+  CHECK(from_file.running_state_reference() == paper.running_state_reference());
+  CHECK(from_file.running_input_reference() == paper.running_input_reference());
+  CHECK(from_file.terminal_weight() == paper.terminal_weight());
+  CHECK(from_file.terminal_scale() == paper.terminal_scale());
   CHECK(from_file.goal() == paper.goal());
 }
 
 TEST_CASE("an MPC file of another model size loads with that size", "[optcon][config]") {
-  const amc::optcon::MpcConfig c = loadText(kGood);
+  const amc::optcon::MpcConfig c = load_text(kGood);
   CHECK(c.steps() == 50);
   CHECK(c.capacity() == 100);
   CHECK(c.ilqg.mode == amc::optcon::IterationMode::to_convergence);
@@ -95,24 +95,24 @@ TEST_CASE("an MPC file of another model size loads with that size", "[optcon][co
   CHECK_FALSE(c.warm_start);
   CHECK(c.prediction == amc::optcon::PredictionConfig{});  // absent table: defaults
   amc::optcon::QuadraticCost<2, 1> cost;
-  amc::optcon::applyCostConfig(c.cost, cost);
-  CHECK(cost.runningStateWeight() == Eigen::Matrix2d(Eigen::Vector2d(1, 2).asDiagonal()));
-  CHECK(cost.runningStateReference() == Eigen::Vector2d(0, 3.14));
+  amc::optcon::apply_cost_config(c.cost, cost);
+  CHECK(cost.running_state_weight() == Eigen::Matrix2d(Eigen::Vector2d(1, 2).asDiagonal()));
+  CHECK(cost.running_state_reference() == Eigen::Vector2d(0, 3.14));
   CHECK(cost.goal() == Eigen::Vector2d(1, 0));
-  CHECK(cost.terminalScale() == 2.0);
+  CHECK(cost.terminal_scale() == 2.0);
   amc::optcon::QuadraticCost<3, 1> wrong_size;
-  CHECK_THROWS_AS(amc::optcon::applyCostConfig(c.cost, wrong_size), std::invalid_argument);
+  CHECK_THROWS_AS(amc::optcon::apply_cost_config(c.cost, wrong_size), std::invalid_argument);
 }
 
 TEST_CASE("the prediction table and warm_start are read", "[optcon][config]") {
-  const amc::optcon::MpcConfig c = loadText(
+  const amc::optcon::MpcConfig c = load_text(
       replaced(kGood, "max_horizon = 2.0", "max_horizon = 2.0\nwarm_start = true") +
       "\n[prediction]\nenabled = false\nfixed_delay_s = 0.0\nstep_s = 0.001\n");
   CHECK(c.warm_start);
   CHECK_FALSE(c.prediction.enabled);
   CHECK(c.prediction.fixed_delay_s == 0.0);
   CHECK(c.prediction.step_s == 0.001);
-  const amc::optcon::MpcConfig partial = loadText(std::string(kGood) + "\n[prediction]\nfixed_delay_s = 0.004\n");
+  const amc::optcon::MpcConfig partial = load_text(std::string(kGood) + "\n[prediction]\nfixed_delay_s = 0.004\n");
   CHECK(partial.prediction.enabled);
   CHECK(partial.prediction.fixed_delay_s == 0.004);
   CHECK(partial.prediction.step_s == 0.005);

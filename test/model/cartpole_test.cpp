@@ -21,7 +21,7 @@ using I = CartPoleModel::Index;
 
 namespace {
 
-State randomCartPoleState(std::mt19937& rng) {
+State random_cartpole_state(std::mt19937& rng) {
   using amc::model::test::uniform;
   return State(uniform(rng, -2, 2), uniform(rng, -2, 2), uniform(rng, -std::numbers::pi, std::numbers::pi),
                uniform(rng, -4, 4));
@@ -37,7 +37,7 @@ TEST_CASE("cart-pole f equals Tedrake's closed-form equations", "[model][cartpol
   const CartPoleModel model(p);
   std::mt19937 rng(11);
   for (int n = 0; n < 100; ++n) {
-    const State x = randomCartPoleState(rng);
+    const State x = random_cartpole_state(rng);
     const Input u(amc::model::test::uniform(rng, -10, 10));
     const double s = std::sin(x(I::angle)), c = std::cos(x(I::angle)), w = x(I::angle_rate), f = u(0);
     const double den = p.cart_mass + p.pole_mass * s * s;
@@ -58,7 +58,7 @@ TEST_CASE("cart-pole A and B match central finite differences", "[model][cartpol
   std::mt19937 rng(12);
   const auto f = [&](const State& x, const Input& u, State& xdot) { model.dynamics(x, u, xdot); };
   for (int n = 0; n < 100; ++n) {
-    const State x = randomCartPoleState(rng);
+    const State x = random_cartpole_state(rng);
     const Input u(amc::model::test::uniform(rng, -10, 10));
     State xdot, xdot_ref;
     CartPoleModel::StateMatrix A, A_fd;
@@ -66,9 +66,9 @@ TEST_CASE("cart-pole A and B match central finite differences", "[model][cartpol
     model.jacobians(x, u, xdot, A, B);
     model.dynamics(x, u, xdot_ref);
     REQUIRE((xdot - xdot_ref).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + xdot_ref.cwiseAbs().maxCoeff()));
-    amc::model::test::centralDifferences<4, 1>(f, x, u, A_fd, B_fd);
-    REQUIRE(amc::model::test::maxRelativeError(A, A_fd) < 1e-6);
-    REQUIRE(amc::model::test::maxRelativeError(B, B_fd) < 1e-6);
+    amc::model::test::central_differences<4, 1>(f, x, u, A_fd, B_fd);
+    REQUIRE(amc::model::test::max_relative_error(A, A_fd) < 1e-6);
+    REQUIRE(amc::model::test::max_relative_error(B, B_fd) < 1e-6);
   }
 }
 
@@ -78,7 +78,7 @@ TEST_CASE("cart-pole energy: conserved without force, dE/dt = f dp with force", 
   std::mt19937 rng(13);
   double worst = 0.0;
   for (int n = 0; n < 10; ++n) {
-    State x = randomCartPoleState(rng);
+    State x = random_cartpole_state(rng);
     const double e0 = model.energy(x);
     // Energy can pass through zero (potential zero at the pivot): scale by the kinetic and potential sizes.
     const double scale = std::abs(e0) + model.parameters().pole_mass * model.parameters().gravity * model.parameters().pole_length;
@@ -90,7 +90,7 @@ TEST_CASE("cart-pole energy: conserved without force, dE/dt = f dp with force", 
   }
   WARN("cart-pole worst relative energy drift over 10 s: " << worst);
   for (int n = 0; n < 50; ++n) {
-    const State x = randomCartPoleState(rng);
+    const State x = random_cartpole_state(rng);
     const Input u(amc::model::test::uniform(rng, -10, 10));
     State xdot;
     model.dynamics(x, u, xdot);
@@ -122,7 +122,7 @@ TEST_CASE("cart-pole upright is unstable with +-sqrt(g (m_c + m_p) / (m_c l)) an
   REQUIRE(std::abs(re[1]) < 1e-6);
   REQUIRE(std::abs(re[2]) < 1e-6);
   REQUIRE(re[3] == Approx(lambda).epsilon(1e-9));
-  const auto C = amc::model::test::controllabilityMatrix<4, 1>(A, B);
+  const auto C = amc::model::test::controllability_matrix<4, 1>(A, B);
   const auto sv = amc::model::singularValues<4, 4>(C);
   REQUIRE(sv(3) / sv(0) > 1e-8);
   // Hanging down the pendulum is stable: a purely imaginary pair +-i sqrt(g / l) (m_c -> cart coupling scales it).

@@ -13,9 +13,9 @@ using namespace amc::mpc;
 
 namespace {
 
-std::string errorOf(const std::string& spec) {
+std::string error_of(const std::string& spec) {
   try {
-    parseFaults(std::string_view(spec));
+    parse_faults(std::string_view(spec));
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -25,59 +25,59 @@ std::string errorOf(const std::string& spec) {
 }  // namespace
 
 TEST_CASE("inject specs parse into faults", "[mpc][inject]") {
-  CHECK(parseFaults(std::string_view("nan-gains@1")) == std::vector<Fault>{{FaultKind::nan_gains, 1.0, 0.0, 1.0}});
-  CHECK(parseFaults(std::string_view("stall@2:1.5")) == std::vector<Fault>{{FaultKind::stall, 2.0, 1.5, 1.0}});
-  CHECK(parseFaults(std::string_view("crash@0")) == std::vector<Fault>{{FaultKind::crash, 0.0, 0.0, 1.0}});
-  CHECK(parseFaults(std::string_view("slow-solve@0.5:3")) ==
+  CHECK(parse_faults(std::string_view("nan-gains@1")) == std::vector<Fault>{{FaultKind::nan_gains, 1.0, 0.0, 1.0}});
+  CHECK(parse_faults(std::string_view("stall@2:1.5")) == std::vector<Fault>{{FaultKind::stall, 2.0, 1.5, 1.0}});
+  CHECK(parse_faults(std::string_view("crash@0")) == std::vector<Fault>{{FaultKind::crash, 0.0, 0.0, 1.0}});
+  CHECK(parse_faults(std::string_view("slow-solve@0.5:3")) ==
         std::vector<Fault>{{FaultKind::slow_solve, 0.5, 0.0, 3.0}});
-  const std::vector<Fault> several = parseFaults(std::vector<std::string>{"nan-gains@4,crash@6", "stall@1:2"});
+  const std::vector<Fault> several = parse_faults(std::vector<std::string>{"nan-gains@4,crash@6", "stall@1:2"});
   REQUIRE(several.size() == 3);
   CHECK(several[0].kind == FaultKind::nan_gains);
   CHECK(several[1].kind == FaultKind::crash);
   CHECK(several[1].at_s == 6.0);
   CHECK(several[2].kind == FaultKind::stall);
-  CHECK(parseFaults(std::vector<std::string>{}).empty());
-  for (const Fault& f : several) CHECK(parseFaults(std::string_view(describe(f))) == std::vector<Fault>{f});
+  CHECK(parse_faults(std::vector<std::string>{}).empty());
+  for (const Fault& f : several) CHECK(parse_faults(std::string_view(describe(f))) == std::vector<Fault>{f});
   CHECK(describe(several[2]) == "stall@1:2");
 }
 
 TEST_CASE("inject specs that are wrong say what they need", "[mpc][inject]") {
-  CHECK(errorOf("stall@2") == "stall@2: stall needs @T:DURATION");
-  CHECK(errorOf("stall") == "stall: stall needs @T:DURATION");
-  CHECK(errorOf("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR");
-  CHECK(errorOf("nan-gains") == "nan-gains: nan-gains needs @T");
-  CHECK(errorOf("crash@1:2") == "crash@1:2: crash needs @T, nothing after T");
-  CHECK(errorOf("nan-gains@soon") == "nan-gains@soon: T must be a number of seconds >= 0");
-  CHECK(errorOf("nan-gains@-1") == "nan-gains@-1: T must be a number of seconds >= 0");
-  CHECK(errorOf("nan-gains@inf") == "nan-gains@inf: T must be a number of seconds >= 0");
-  CHECK(errorOf("stall@1:0") == "stall@1:0: DURATION must be a number of seconds > 0");
-  CHECK(errorOf("slow-solve@1:0.5") == "slow-solve@1:0.5: FACTOR must be a number >= 1");
-  CHECK(errorOf("hang@1") ==
+  CHECK(error_of("stall@2") == "stall@2: stall needs @T:DURATION");
+  CHECK(error_of("stall") == "stall: stall needs @T:DURATION");
+  CHECK(error_of("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR");
+  CHECK(error_of("nan-gains") == "nan-gains: nan-gains needs @T");
+  CHECK(error_of("crash@1:2") == "crash@1:2: crash needs @T, nothing after T");
+  CHECK(error_of("nan-gains@soon") == "nan-gains@soon: T must be a number of seconds >= 0");
+  CHECK(error_of("nan-gains@-1") == "nan-gains@-1: T must be a number of seconds >= 0");
+  CHECK(error_of("nan-gains@inf") == "nan-gains@inf: T must be a number of seconds >= 0");
+  CHECK(error_of("stall@1:0") == "stall@1:0: DURATION must be a number of seconds > 0");
+  CHECK(error_of("slow-solve@1:0.5") == "slow-solve@1:0.5: FACTOR must be a number >= 1");
+  CHECK(error_of("hang@1") ==
         "hang@1: unknown injection 'hang' (known: nan-gains@T, stall@T:DURATION, crash@T, slow-solve@T:FACTOR)");
-  CHECK(errorOf("nan-gains@1,") == "empty injection in 'nan-gains@1,'");
-  CHECK(errorOf("") == "empty injection in ''");
+  CHECK(error_of("nan-gains@1,") == "empty injection in 'nan-gains@1,'");
+  CHECK(error_of("") == "empty injection in ''");
 }
 
 TEST_CASE("FaultSchedule: when each fault is active, and each reported once", "[mpc][inject]") {
-  FaultSchedule s(parseFaults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:2,slow-solve@4:1.5,crash@5")));
+  FaultSchedule s(parse_faults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:2,slow-solve@4:1.5,crash@5")));
   std::vector<int> fired;
   s.fired(0.5, fired);
   CHECK(fired.empty());
-  CHECK_FALSE(s.nanGains(0.5));
-  CHECK(s.takeStall(0.5) < 0.0);
-  CHECK(s.slowFactor(0.5) == 1.0);
+  CHECK_FALSE(s.nan_gains(0.5));
+  CHECK(s.take_stall(0.5) < 0.0);
+  CHECK(s.slow_factor(0.5) == 1.0);
 
   s.fired(1.0, fired);
   CHECK(fired == std::vector<int>{0});
   s.fired(1.1, fired);
   CHECK(fired.empty());
-  CHECK(s.nanGains(1.0));
-  CHECK(s.nanGains(100.0));  // continuously
+  CHECK(s.nan_gains(1.0));
+  CHECK(s.nan_gains(100.0));  // continuously
 
-  CHECK(s.takeStall(2.1) == Approx(2.5));
-  CHECK(s.takeStall(2.6) < 0.0);  // once
-  CHECK(s.slowFactor(3.5) == 2.0);
-  CHECK(s.slowFactor(4.5) == 3.0);
+  CHECK(s.take_stall(2.1) == Approx(2.5));
+  CHECK(s.take_stall(2.6) < 0.0);  // once
+  CHECK(s.slow_factor(3.5) == 2.0);
+  CHECK(s.slow_factor(4.5) == 3.0);
   CHECK_FALSE(s.crash(4.9));
   CHECK(s.crash(5.0));
   s.fired(10.0, fired);
@@ -94,7 +94,7 @@ TEST_CASE("FaultInjector: the lines, the rest of a stall, the longer solve, the 
   CHECK(none.extra_solve_ns(100.0, 2'000'000) == 0);
   CHECK(none.gains(100.0, own) == own);
 
-  FaultInjector f(parseFaults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:4")), 6);
+  FaultInjector f(parse_faults(std::string_view("nan-gains@1,stall@2:0.5,slow-solve@3:4")), 6);
   CHECK(f.armed() == std::vector<std::string>{"fault injection armed: nan-gains@1",
                                               "fault injection armed: stall@2:0.5",
                                               "fault injection armed: slow-solve@3:4"});
@@ -113,7 +113,7 @@ TEST_CASE("FaultInjector: the lines, the rest of a stall, the longer solve, the 
   CHECK(f.take_stall(2.1) == Approx(0.4));
   CHECK(f.take_stall(2.2) < 0.0);
   // Met only after its end: over at once.
-  FaultInjector late(parseFaults(std::string_view("stall@2:0.5")), 0);
+  FaultInjector late(parse_faults(std::string_view("stall@2:0.5")), 0);
   CHECK(late.take_stall(3.0) == 0.0);
 
   // slow-solve@3:4: a 2 ms solve takes 8 ms in all, 6 ms more.

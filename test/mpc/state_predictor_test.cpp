@@ -23,20 +23,20 @@ namespace {
 constexpr double kRtStep = 0.005;
 constexpr double kTorque = 10.0;
 
-Gain lqrGain(const BallbotModel& m) {
-  const auto cost = amc::optcon::paperBallbotCost(m.parameters().ball_radius);
+Gain lqr_gain(const BallbotModel& m) {
+  const auto cost = amc::optcon::paper_ballbot_cost(m.parameters().ball_radius);
   Eigen::Matrix<double, 10, 10> Q;
   Eigen::Matrix<double, 3, 3> R;
-  amc::optcon::lqrWeightsFromCost(cost, kRtStep, Q, R);
-  const auto lqr = amc::optcon::discreteLqr(amc::model::Rk4Discretization<BallbotModel>(m, kRtStep), State::Zero(),
+  amc::optcon::lqr_weights_from_cost(cost, kRtStep, Q, R);
+  const auto lqr = amc::optcon::discrete_lqr(amc::model::Rk4Discretization<BallbotModel>(m, kRtStep), State::Zero(),
                                             Input::Zero(), Q, R);
   REQUIRE(lqr.ok());
-  return lqr.affineGain();
+  return lqr.affine_gain();
 }
 
 // Gains around `base` that vary from step to step, with feedforward large
 // enough that some inputs saturate.
-std::vector<Gain> varyingGains(const Gain& base, int steps, unsigned seed) {
+std::vector<Gain> varying_gains(const Gain& base, int steps, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> d(-1.0, 1.0);
   std::vector<Gain> out;
@@ -59,7 +59,7 @@ struct HandSchedule {
 // The RT loop's gain at time t (s after t_m), written out: the schedule in
 // force -- `cur` from `cur_from` on, `prev` before -- linearly interpolated,
 // step 0 before its start; outside it (or older than max_age) the fallback.
-Gain handGain(double t, const HandSchedule* cur, double cur_from, const HandSchedule* prev, const Gain& fallback,
+Gain hand_gain(double t, const HandSchedule* cur, double cur_from, const HandSchedule* prev, const Gain& fallback,
               double max_age = 0.1, bool* from_schedule = nullptr) {
   const HandSchedule* s = cur && t >= cur_from ? cur : prev;
   if (from_schedule) *from_schedule = false;
@@ -75,14 +75,14 @@ Gain handGain(double t, const HandSchedule* cur, double cur_from, const HandSche
 }
 
 // The closed loop over delta: ticks every kRtStep, input held, saturated, the last step shortened.
-State handPredict(const BallbotModel& m, State x, double delta, const HandSchedule* cur, double cur_from,
+State hand_predict(const BallbotModel& m, State x, double delta, const HandSchedule* cur, double cur_from,
                   const HandSchedule* prev, const Gain& fallback, int* saturated = nullptr) {
   double t = 0.0;
   int i = 0;
   if (saturated) *saturated = 0;
   while (t < delta - 1e-12) {
     const double h = std::min(kRtStep, delta - t);
-    const Gain G = handGain(t, cur, cur_from, prev, fallback);
+    const Gain G = hand_gain(t, cur, cur_from, prev, fallback);
     Input u = G.col(0) + G.rightCols<10>() * x;
     const Input clamped = u.cwiseMax(-kTorque).cwiseMin(kTorque);
     if (saturated && clamped != u) ++*saturated;
@@ -101,18 +101,18 @@ std::uint64_t at(double seconds_after_t0) {
 
 TEST_CASE("the prediction is the RT loop's closed loop, tick by tick", "[mpc][prediction]") {
   const BallbotModel m;
-  const Gain fallback = lqrGain(m);
+  const Gain fallback = lqr_gain(m);
   StatePredictor<BallbotModel> predictor(m, PredictorSettings{kRtStep}, fallback, Input::Constant(kTorque));
-  const State x_m = tiltedState();
+  const State x_m = tilted_state();
 
   // The previous schedule started 23.3 ms before t_m; the current one was
   // published 2 ms after t_m and starts at t_m + 8 ms (its first step applies
   // before that). delta = 13.7 ms: ticks at 0, 5, 10 ms, the last one 3.7 ms long.
-  const std::vector<Gain> prev_gains = varyingGains(fallback, 40, 1);
-  const std::vector<Gain> cur_gains = varyingGains(fallback, 40, 2);
+  const std::vector<Gain> prev_gains = varying_gains(fallback, 40, 1);
+  const std::vector<Gain> cur_gains = varying_gains(fallback, 40, 2);
   Schedule<10, 3> prev(50), cur(50);
-  fillSchedule(prev, 7, at(-0.0233), 0.02, prev_gains);
-  fillSchedule(cur, 8, at(0.008), 0.02, cur_gains);
+  fill_schedule(prev, 7, at(-0.0233), 0.02, prev_gains);
+  fill_schedule(cur, 8, at(0.008), 0.02, cur_gains);
   const HandSchedule hand_prev{&prev_gains, -0.0233, 0.02};
   const HandSchedule hand_cur{&cur_gains, 0.008, 0.02};
 
@@ -121,7 +121,7 @@ TEST_CASE("the prediction is the RT loop's closed loop, tick by tick", "[mpc][pr
     SchedulesInForce<10, 3> in_force{&cur, at(0.002), &prev};
     const State predicted = predictor.predict(x_m, kT0, delta, in_force);
     int saturated = 0;
-    const State expected = handPredict(m, x_m, delta, &hand_cur, 0.002, &hand_prev, fallback, &saturated);
+    const State expected = hand_predict(m, x_m, delta, &hand_cur, 0.002, &hand_prev, fallback, &saturated);
     INFO("predicted " << predicted.transpose() << "\nexpected  " << expected.transpose());
     CHECK((predicted - expected).cwiseAbs().maxCoeff() < 1e-12);
     CHECK((predicted - x_m).norm() > 1e-3);  // it did move
@@ -135,17 +135,17 @@ TEST_CASE("the prediction is the RT loop's closed loop, tick by tick", "[mpc][pr
   const State only_prev = predictor.predict(x_m, kT0, 0.0333, {&prev, 0, nullptr});
   CHECK((with_switch - only_prev).norm() > 1e-4);
   int saturated = 0;
-  handPredict(m, x_m, 0.0333, &hand_cur, 0.002, &hand_prev, fallback, &saturated);
+  hand_predict(m, x_m, 0.0333, &hand_cur, 0.002, &hand_prev, fallback, &saturated);
   CHECK(saturated > 0);
 }
 
 TEST_CASE("delta = 0 returns the measured state unchanged", "[mpc][prediction]") {
   const BallbotModel m;
-  const Gain fallback = lqrGain(m);
+  const Gain fallback = lqr_gain(m);
   StatePredictor<BallbotModel> predictor(m, PredictorSettings{kRtStep}, fallback, Input::Constant(kTorque));
-  const State x_m = tiltedState();
+  const State x_m = tilted_state();
   Schedule<10, 3> s(10);
-  fillSchedule(s, 1, kT0, 0.02, varyingGains(fallback, 10, 3));
+  fill_schedule(s, 1, kT0, 0.02, varying_gains(fallback, 10, 3));
   CHECK(predictor.predict(x_m, kT0, 0.0, {&s, 0, nullptr}) == x_m);
   CHECK(predictor.stats().steps == 0);
   CHECK(predictor.predict(x_m, kT0, -0.01, {}) == x_m);  // negative: no prediction either
@@ -153,11 +153,11 @@ TEST_CASE("delta = 0 returns the measured state unchanged", "[mpc][prediction]")
 
 TEST_CASE("without a usable schedule the prediction uses the LQR fallback", "[mpc][prediction]") {
   const BallbotModel m;
-  const Gain fallback = lqrGain(m);
+  const Gain fallback = lqr_gain(m);
   StatePredictor<BallbotModel> predictor(m, PredictorSettings{kRtStep}, fallback, Input::Constant(kTorque));
-  const State x_m = tiltedState();
+  const State x_m = tilted_state();
   const double delta = 0.0137;
-  const State expected = handPredict(m, x_m, delta, nullptr, 0.0, nullptr, fallback);
+  const State expected = hand_predict(m, x_m, delta, nullptr, 0.0, nullptr, fallback);
 
   SECTION("no schedule yet") {
     const State p = predictor.predict(x_m, kT0, delta, {});
@@ -166,27 +166,27 @@ TEST_CASE("without a usable schedule the prediction uses the LQR fallback", "[mp
     CHECK(predictor.stats().schedule_ticks == 0);
   }
   SECTION("an expired schedule") {
-    const std::vector<Gain> gains = varyingGains(fallback, 5, 4);
+    const std::vector<Gain> gains = varying_gains(fallback, 5, 4);
     Schedule<10, 3> s(10);
-    fillSchedule(s, 3, at(-0.1001), 0.02, gains);  // ended 0.1 ms before t_m
+    fill_schedule(s, 3, at(-0.1001), 0.02, gains);  // ended 0.1 ms before t_m
     const State p = predictor.predict(x_m, kT0, delta, {&s, 0, nullptr});
     CHECK((p - expected).cwiseAbs().maxCoeff() < 1e-12);
     CHECK(predictor.stats().fallback_ticks == 3);
   }
   SECTION("a stale schedule (started longer ago than the RT loop accepts)") {
     Schedule<10, 3> s(50);
-    fillSchedule(s, 3, at(-0.15), 0.02, varyingGains(fallback, 40, 5));  // not over, but 150 ms old
+    fill_schedule(s, 3, at(-0.15), 0.02, varying_gains(fallback, 40, 5));  // not over, but 150 ms old
     const State p = predictor.predict(x_m, kT0, delta, {&s, 0, nullptr});
     CHECK((p - expected).cwiseAbs().maxCoeff() < 1e-12);
     CHECK(predictor.stats().fallback_ticks == 3);
   }
   SECTION("a schedule that expires during the prediction") {
-    const std::vector<Gain> gains = varyingGains(fallback, 2, 6);
+    const std::vector<Gain> gains = varying_gains(fallback, 2, 6);
     Schedule<10, 3> s(10);
-    fillSchedule(s, 3, at(-0.0336), 0.02, gains);  // ends 6.4 ms after t_m: ticks 0 and 5 ms on it
+    fill_schedule(s, 3, at(-0.0336), 0.02, gains);  // ends 6.4 ms after t_m: ticks 0 and 5 ms on it
     const HandSchedule hand{&gains, -0.0336, 0.02};
     const State p = predictor.predict(x_m, kT0, delta, {&s, 0, nullptr});
-    const State e = handPredict(m, x_m, delta, &hand, 0.0, nullptr, fallback);
+    const State e = hand_predict(m, x_m, delta, &hand, 0.0, nullptr, fallback);
     CHECK((p - e).cwiseAbs().maxCoeff() < 1e-12);
     CHECK(predictor.stats().schedule_ticks == 2);
     CHECK(predictor.stats().fallback_ticks == 1);
@@ -194,19 +194,19 @@ TEST_CASE("without a usable schedule the prediction uses the LQR fallback", "[mp
   }
   SECTION("a new fallback law is used from the next prediction") {
     const Gain other = 0.5 * fallback;
-    predictor.setFallback(other);
+    predictor.set_fallback(other);
     const State p = predictor.predict(x_m, kT0, delta, {});
-    const State e = handPredict(m, x_m, delta, nullptr, 0.0, nullptr, other);
+    const State e = hand_predict(m, x_m, delta, nullptr, 0.0, nullptr, other);
     CHECK((p - e).cwiseAbs().maxCoeff() < 1e-12);
   }
 }
 
 TEST_CASE("Schedule::sample is what the RT loop's reader reads from the published copy", "[mpc][prediction][shm]") {
   const BallbotModel m;
-  const std::vector<Gain> gains = varyingGains(lqrGain(m), 30, 7);
+  const std::vector<Gain> gains = varying_gains(lqr_gain(m), 30, 7);
   Schedule<10, 3> s(40);
-  fillSchedule(s, 42, kT0, 0.02, gains);
-  const std::string name = uniqueName("sample");
+  fill_schedule(s, 42, kT0, 0.02, gains);
+  const std::string name = unique_name("sample");
   amc::shm::GainScheduleWriter writer(name, {10, 3, 40});
   writer.publish(s.meta(), s.gains(), s.states(), kT0);
   amc::shm::GainScheduleReader<10, 3> reader(name, amc::shm::Interpolation::linear);

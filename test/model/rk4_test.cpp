@@ -23,7 +23,7 @@ static_assert(amc::model::DynamicsModel<CartPoleModel>);
 namespace {
 
 template <class Model, class RandomState, class RandomInput>
-void checkDiscretization(const Model& model, double h, RandomState randomState, RandomInput randomInput,
+void check_discretization(const Model& model, double h, RandomState random_state, RandomInput random_input,
                          std::mt19937& rng) {
   using State = typename Model::State;
   using Input = typename Model::Input;
@@ -33,20 +33,20 @@ void checkDiscretization(const Model& model, double h, RandomState randomState, 
   const auto F = [&](const State& x, const Input& u, State& x_next) { rk4.step(x, u, x_next); };
   double worst_jacobian = 0.0;
   for (int n = 0; n < 100; ++n) {
-    const State x = randomState(rng);
-    const Input u = randomInput(rng);
+    const State x = random_state(rng);
+    const Input u = random_input(rng);
     State x_next, x_next_lin, x_odeint = x;
     typename Model::StateMatrix Fx, Fx_fd;
     typename Model::InputMatrix Fu, Fu_fd;
     rk4.step(x, u, x_next);
-    rk4.stepWithJacobians(x, u, x_next_lin, Fx, Fu, ws);
+    rk4.step_with_jacobians(x, u, x_next_lin, Fx, Fu, ws);
     odeint.step(x_odeint, u, h);
     const double scale = 1.0 + x.cwiseAbs().maxCoeff();
     // The Jacobian path evaluates f through other generated expressions: equal up to rounding.
     REQUIRE((x_next_lin - x_next).cwiseAbs().maxCoeff() <= 1e-13 * scale);
     REQUIRE((x_next - x_odeint).cwiseAbs().maxCoeff() <= 1e-12 * scale);
-    amc::model::test::centralDifferences<Model::nx, Model::nu>(F, x, u, Fx_fd, Fu_fd);
-    const double err = std::max(amc::model::test::maxRelativeError(Fx, Fx_fd), amc::model::test::maxRelativeError(Fu, Fu_fd));
+    amc::model::test::central_differences<Model::nx, Model::nu>(F, x, u, Fx_fd, Fu_fd);
+    const double err = std::max(amc::model::test::max_relative_error(Fx, Fx_fd), amc::model::test::max_relative_error(Fu, Fu_fd));
     worst_jacobian = std::max(worst_jacobian, err);
     INFO("sample " << n);
     REQUIRE(err < 1e-6);
@@ -58,14 +58,14 @@ void checkDiscretization(const Model& model, double h, RandomState randomState, 
 
 TEST_CASE("ballbot RK4 step equals odeint runge_kutta4 and its Jacobians are exact", "[model][rk4]") {
   std::mt19937 rng(21);
-  checkDiscretization(BallbotModel{}, 0.02, amc::model::test::randomBallbotState, amc::model::test::randomBallbotInput,
+  check_discretization(BallbotModel{}, 0.02, amc::model::test::random_ballbot_state, amc::model::test::random_ballbot_input,
                       rng);
 }
 
 TEST_CASE("cart-pole RK4 step equals odeint runge_kutta4 and its Jacobians are exact", "[model][rk4]") {
   std::mt19937 rng(22);
   using amc::model::test::uniform;
-  checkDiscretization(
+  check_discretization(
       CartPoleModel{}, 0.02,
       [](std::mt19937& r) { return CartPoleModel::State(uniform(r, -2, 2), uniform(r, -2, 2), uniform(r, -3, 3), uniform(r, -4, 4)); },
       [](std::mt19937& r) { return CartPoleModel::Input(uniform(r, -10, 10)); }, rng);
@@ -78,7 +78,7 @@ TEST_CASE("odeint rollout over a horizon equals repeated discrete steps", "[mode
   OdeintRk4Integrator<BallbotModel> odeint(model);
   std::mt19937 rng(23);
   std::vector<BallbotModel::Input> inputs(50);
-  for (auto& u : inputs) u = 0.2 * amc::model::test::randomBallbotInput(rng);
+  for (auto& u : inputs) u = 0.2 * amc::model::test::random_ballbot_input(rng);
   std::vector<BallbotModel::State> states(51);
   BallbotModel::State x = BallbotModel::State::Zero();
   x(BallbotModel::Index::theta_x) = 0.05;

@@ -61,7 +61,7 @@ std::string ballbot_file_error(const std::string& name) {
 }
 
 template <class P, std::size_t N>
-void requireDefaults(const P& loaded, const std::array<std::pair<const char*, double P::*>, N>& fields) {
+void require_defaults(const P& loaded, const std::array<std::pair<const char*, double P::*>, N>& fields) {
   const P defaults;
   for (const auto& [key, member] : fields) {
     INFO(key);
@@ -72,7 +72,7 @@ void requireDefaults(const P& loaded, const std::array<std::pair<const char*, do
 // A table with every key set to a value of its own (0.5, 1.5, 2.5, ...: all
 // positive, the zenith angle lands at 9.5 deg), none equal to a default.
 template <class P, std::size_t N>
-std::string distinctValuesTable(const char* table, const std::array<std::pair<const char*, double P::*>, N>& fields) {
+std::string distinct_values_table(const char* table, const std::array<std::pair<const char*, double P::*>, N>& fields) {
   std::string text = std::string("[") + table + "]\n";
   for (std::size_t i = 0; i < N; ++i) text += std::string(fields[i].first) + " = " + std::to_string(0.5 + i) + "\n";
   return text;
@@ -81,18 +81,18 @@ std::string distinctValuesTable(const char* table, const std::array<std::pair<co
 }  // namespace
 
 TEST_CASE("config/robots/rezero.toml loads and equals the BallbotParameters defaults", "[model][config]") {
-  requireDefaults(amc::model::load_ballbot_parameters(shipped("rezero.toml")), kBallbotFields);
+  require_defaults(amc::model::load_ballbot_parameters(shipped("rezero.toml")), kBallbotFields);
 }
 
 TEST_CASE("config/robots/cartpole.toml loads and equals the CartPoleParameters defaults", "[model][config]") {
-  requireDefaults(amc::model::load_cartpole_parameters(shipped("cartpole.toml")), kCartPoleFields);
+  require_defaults(amc::model::load_cartpole_parameters(shipped("cartpole.toml")), kCartPoleFields);
 }
 
 TEST_CASE("every key of a robot table fills the field of its name", "[model][config]") {
   // Equal-to-default checks cannot see a field the loader forgets to assign;
   // distinct values can, and also a key read into the wrong field.
   const BallbotParameters b = amc::config::load_string(
-      distinctValuesTable("ballbot", kBallbotFields), "ballbot.toml", [](TableReader& root) {
+      distinct_values_table("ballbot", kBallbotFields), "ballbot.toml", [](TableReader& root) {
         TableReader table = root.table("ballbot");
         return amc::model::read_ballbot_parameters(table);
       });
@@ -101,7 +101,7 @@ TEST_CASE("every key of a robot table fills the field of its name", "[model][con
     REQUIRE(b.*kBallbotFields[i].second == 0.5 + static_cast<double>(i));
   }
   const CartPoleParameters c = amc::config::load_string(
-      distinctValuesTable("cartpole", kCartPoleFields), "cartpole.toml", [](TableReader& root) {
+      distinct_values_table("cartpole", kCartPoleFields), "cartpole.toml", [](TableReader& root) {
         TableReader table = root.table("cartpole");
         return amc::model::read_cartpole_parameters(table);
       });
@@ -114,7 +114,7 @@ TEST_CASE("every key of a robot table fills the field of its name", "[model][con
 TEST_CASE("a robot table can sit inside a larger file", "[model][config]") {
   // read_*_parameters refuses unknown keys of its own table only, so the
   // keys of the surrounding document stay the caller's to read.
-  const std::string text = "[experiment]\nname = \"push\"\n\n" + distinctValuesTable("ballbot", kBallbotFields);
+  const std::string text = "[experiment]\nname = \"push\"\n\n" + distinct_values_table("ballbot", kBallbotFields);
   const auto [name, p] = amc::config::load_string(text, "experiment.toml", [](TableReader& root) {
     TableReader table = root.table("ballbot");
     BallbotParameters parameters = amc::model::read_ballbot_parameters(table);
@@ -157,7 +157,7 @@ TEST_CASE("the typed loaders refuse the other model's file and the zenith angle'
         bad("no_such_file.toml") + ": cannot open file: No such file or directory");
   // The open range (0, 90): both ends refused, values just inside accepted.
   auto with_zenith = [](const std::string& value) {
-    std::string text = distinctValuesTable("ballbot", kBallbotFields);
+    std::string text = distinct_values_table("ballbot", kBallbotFields);
     const std::string key = "wheel_zenith_angle_deg = ";
     const std::size_t at = text.find(key) + key.size();
     text.replace(at, text.find('\n', at) - at, value);

@@ -20,7 +20,7 @@ namespace {
 
 // The setting a study found to swing up reliably: 2 s of 20 ms steps, 4
 // iLQG iterations, the pole upright weighted as much as the cart at the origin.
-amc::optcon::MpcConfig swingUpConfig() {
+amc::optcon::MpcConfig swing_up_config() {
   const double pi = std::numbers::pi;
   amc::optcon::MpcConfig c;
   c.step_length = 0.02;
@@ -48,11 +48,11 @@ TEST_CASE("MpcSolver<CartPoleRobot>: from the zero policy, warm-started, it swin
   using State = CartPoleMpc::State;
   using Input = CartPoleMpc::Input;
   const CartPoleRobot robot;
-  CartPoleMpc mpc(robot, swingUpConfig());
-  mpc.setGoal(amc::robots::task_point<CartPoleRobot>(0.0));
+  CartPoleMpc mpc(robot, swing_up_config());
+  mpc.set_goal(amc::robots::task_point<CartPoleRobot>(0.0));
   REQUIRE(mpc.goal() == State(0.0, 0.0, std::numbers::pi, 0.0));
-  REQUIRE(mpc.initialPolicy().isZero());
-  REQUIRE(mpc.warmStart());
+  REQUIRE(mpc.initial_policy().isZero());
+  REQUIRE(mpc.warm_start());
   REQUIRE(mpc.steps() == 100);
 
   // Plant: odeint's RK4 at 1 ms. Feedback: every 5 ms, u = K_k [1; x] from

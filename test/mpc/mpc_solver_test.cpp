@@ -20,8 +20,8 @@ using namespace amc::mpc::test;
 
 namespace {
 
-amc::optcon::MpcConfig testConfig(double horizon = 2.0) {
-  amc::optcon::MpcConfig c = shippedConfig();
+amc::optcon::MpcConfig test_config(double horizon = 2.0) {
+  amc::optcon::MpcConfig c = shipped_config();
   c.horizon = horizon;
   return c;
 }
@@ -33,34 +33,34 @@ TEST_CASE("the goal is the ball at a world position, upright and at rest", "[mpc
   const BallbotRobot robot;
   const BallbotModel& m = robot.model();
   const double r = m.parameters().ball_radius;
-  const State g = robot.goal_state(ballAt(1.5, -0.5));
+  const State g = robot.goal_state(ball_at(1.5, -0.5));
   CHECK(g(I::phi_y) == Approx(1.5 / r));
   CHECK(g(I::phi_x) == Approx(0.5 / r));
   CHECK(g.norm() == Approx(std::hypot(1.5, 0.5) / r));  // nothing else set
 
-  BallbotMpc mpc(robot, testConfig());
-  mpc.setGoal(ballAt(1.5, -0.5));
+  BallbotMpc mpc(robot, test_config());
+  mpc.set_goal(ball_at(1.5, -0.5));
   CHECK(mpc.goal() == g);
   CHECK(mpc.lqr().x_eq == g);  // the initial policy is about the goal
   CHECK(mpc.lqr().ok());
   // u = G [1; x] is zero at the goal, for the initial policy and the fallback.
   Eigen::Matrix<double, 11, 1> xa;
   xa << 1.0, g;
-  CHECK((mpc.initialPolicy() * xa).norm() < 1e-9);
-  CHECK((mpc.fallbackGain() * xa).norm() < 1e-9);
+  CHECK((mpc.initial_policy() * xa).norm() < 1e-9);
+  CHECK((mpc.fallback_gain() * xa).norm() < 1e-9);
   CHECK(mpc.steps() == 100);
-  mpc.setHorizon(3.0);
+  mpc.set_horizon(3.0);
   CHECK(mpc.steps() == 150);
-  CHECK_THROWS_AS(mpc.setHorizon(5.02), std::invalid_argument);  // beyond max_horizon
-  CHECK_THROWS_AS(mpc.setHorizon(0.03), std::invalid_argument);  // not whole steps
+  CHECK_THROWS_AS(mpc.set_horizon(5.02), std::invalid_argument);  // beyond max_horizon
+  CHECK_THROWS_AS(mpc.set_horizon(0.03), std::invalid_argument);  // not whole steps
 }
 
 TEST_CASE("a solve from a tilted state makes a finite schedule from the predicted state", "[mpc][solver]") {
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, testConfig(3.0));
-  mpc.setGoal(ballAt(1.0, 0.0));
-  const State x_m = tiltedState();
-  const double delta = mpc.predictionDelay(0.003);
+  BallbotMpc mpc(robot, test_config(3.0));
+  mpc.set_goal(ball_at(1.0, 0.0));
+  const State x_m = tilted_state();
+  const double delta = mpc.prediction_delay(0.003);
   CHECK(delta == Approx(0.005));  // fixed 2 ms + the last solve's 3 ms
 
   const BallbotMpc::SolveOutcome& o = mpc.solve(x_m, kT0, delta);
@@ -85,24 +85,24 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
     REQUIRE(s.gain(k).allFinite());
     REQUIRE(s.state(k).allFinite());
     CHECK(s.gain(k) == mpc.solver().policy(k));
-    CHECK(s.state(k) == mpc.nominalState(k));
+    CHECK(s.state(k) == mpc.nominal_state(k));
   }
-  CHECK(mpc.nominalSteps() == 150);
+  CHECK(mpc.nominal_steps() == 150);
   // The policy reproduces its nominal trajectory: u_0 = G_0 [1; x_0].
   Eigen::Matrix<double, 11, 1> xa;
   xa << 1.0, s.state(0);
   CHECK((s.gain(0) * xa - mpc.solver().input(0)).norm() < 1e-9);
 
   // The next solve predicts with this schedule in force.
-  const BallbotMpc::SolveOutcome& o2 = mpc.solve(mpc.nominalState(1), kT0 + 20 * kMs, delta);
+  const BallbotMpc::SolveOutcome& o2 = mpc.solve(mpc.nominal_state(1), kT0 + 20 * kMs, delta);
   REQUIRE(o2.success);
   CHECK(o2.seq == 2);
   CHECK(o2.prediction.schedule_ticks == 1);
   CHECK(o2.prediction.fallback_ticks == 0);
 
   // --no-prediction: delta 0, the solve starts from the measurement.
-  mpc.setPredictionEnabled(false);
-  CHECK(mpc.predictionDelay(0.003) == 0.0);
+  mpc.set_prediction_enabled(false);
+  CHECK(mpc.prediction_delay(0.003) == 0.0);
   const BallbotMpc::SolveOutcome& o3 = mpc.solve(x_m, kT0 + 40 * kMs, 0.0);
   REQUIRE(o3.success);
   CHECK(o3.x_predicted == x_m);
@@ -121,18 +121,18 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
 TEST_CASE("a warm start begins from the previous policy, shifted, and starts better than the LQR",
           "[mpc][solver]") {
   const BallbotRobot robot;
-  amc::optcon::MpcConfig config = testConfig(2.0);
+  amc::optcon::MpcConfig config = test_config(2.0);
   BallbotMpc cold(robot, config);
   config.warm_start = true;
   BallbotMpc warm(robot, config);
-  CHECK(warm.warmStart());
-  cold.setGoal(ballAt(1.0, 0.0));
-  warm.setGoal(ballAt(1.0, 0.0));
-  const State x_m = tiltedState();
+  CHECK(warm.warm_start());
+  cold.set_goal(ball_at(1.0, 0.0));
+  warm.set_goal(ball_at(1.0, 0.0));
+  const State x_m = tilted_state();
 
   REQUIRE(warm.solve(x_m, kT0, 0.0).success);
   // One step later (amc-mpc re-solves every few ms), from where the plan said the robot would be.
-  const State x_next = warm.nominalState(1);
+  const State x_next = warm.nominal_state(1);
   const BallbotMpc::SolveOutcome& w = warm.solve(x_next, kT0 + 20 * kMs, 0.0);
   const BallbotMpc::SolveOutcome& c = cold.solve(x_next, kT0 + 20 * kMs, 0.0);
   REQUIRE(w.success);
@@ -152,7 +152,7 @@ struct ClosedLoop {
   State x_final;
 };
 
-ClosedLoop runClosedLoop(double noise_sigma) {
+ClosedLoop run_closed_loop(double noise_sigma) {
   // The test plays plant and RT loop. The plant: the ballbot integrated by
   // RK4 at 1 ms with Gaussian input noise (per tick). The RT
   // loop: ticks every 5 ms, reads the schedule from shared memory (the real
@@ -163,14 +163,14 @@ ClosedLoop runClosedLoop(double noise_sigma) {
   // delta = 2 ms + the last solve's duration, as amc-mpc computes it.
   const BallbotRobot robot;
   const BallbotModel& m = robot.model();
-  const amc::optcon::MpcConfig config = testConfig(2.0);
+  const amc::optcon::MpcConfig config = test_config(2.0);
   BallbotMpc mpc(robot, config);
-  mpc.setGoal(ballAt(1.0, 0.5));
-  const std::string name = uniqueName("closed_loop");
+  mpc.set_goal(ball_at(1.0, 0.5));
+  const std::string name = unique_name("closed_loop");
   amc::shm::GainScheduleWriter writer(name, {10, 3, static_cast<std::uint32_t>(mpc.schedule().capacity())});
   amc::shm::GainScheduleReader<10, 3> reader(name, amc::shm::Interpolation::linear);
   const Input u_max = Input::Constant(m.parameters().max_motor_torque);
-  amc::control::RtController<10, 3> rt({}, mpc.fallbackGain(), -u_max, u_max);
+  amc::control::RtController<10, 3> rt({}, mpc.fallback_gain(), -u_max, u_max);
 
   const amc::model::Rk4Discretization<BallbotModel> plant_step(m, 0.001);
   std::mt19937 rng(11);
@@ -179,7 +179,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
   constexpr std::uint64_t kTick = 5 * kMs;
   constexpr std::uint64_t kComm = 2 * kMs;
 
-  State x = tiltedState();
+  State x = tilted_state();
   std::uint64_t t = kT0;
   Input u_held = Input::Zero();
   // Integrates the plant to `until` with the held input.
@@ -227,9 +227,9 @@ ClosedLoop runClosedLoop(double noise_sigma) {
       mpc_idle = true;
     }
     if (t == next_tick) {
-      mpc.feedState(t, x);  // the RT loop's measured state, as amc-mpc takes it
+      mpc.feed_state(t, x);  // the RT loop's measured state, as amc-mpc takes it
       if (mpc_idle) {
-        const double delta = mpc.predictionDelay(last_solve_s);
+        const double delta = mpc.prediction_delay(last_solve_s);
         const BallbotMpc::SolveOutcome& o = mpc.solve(x, t, delta);
         REQUIRE(o.success);
         ++solves;
@@ -246,7 +246,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
       if (tick.mode == amc::control::Mode::mpc) ++mpc_ticks;
       // One result per published schedule, taken as they come (amc-mpc puts one into each MpcStatus).
       PredictionError e;
-      while (mpc.takePredictionError(e)) {
+      while (mpc.take_prediction_error(e)) {
         tracked_with += e.error;
         tracked_without += e.error_without;
         ++tracked;
@@ -270,7 +270,7 @@ ClosedLoop runClosedLoop(double noise_sigma) {
   return out;
 }
 
-void checkClosedLoop(const ClosedLoop& c, double max_ratio) {
+void check_closed_loop(const ClosedLoop& c, double max_ratio) {
   INFO(c.solves << " solves, " << c.mpc_ticks << " ticks on the MPC's schedule; mean |x_pred - x(start)| = "
                 << c.with << ", mean |x_m - x(start)| = " << c.without << "; tracker: " << c.tracked_with << " / "
                 << c.tracked_without << " over " << c.tracked);
@@ -297,12 +297,12 @@ void checkClosedLoop(const ClosedLoop& c, double max_ratio) {
 TEST_CASE("against a plant with a real delay, prediction makes the start state far more accurate",
           "[mpc][solver][closed_loop]") {
   SECTION("no input noise: the prediction is the plant's own closed loop, up to integration") {
-    const ClosedLoop c = runClosedLoop(0.0);
-    checkClosedLoop(c, 0.01);
+    const ClosedLoop c = run_closed_loop(0.0);
+    check_closed_loop(c, 0.01);
   }
   SECTION("Gaussian input noise of 0.1 N m per tick, which no prediction can foresee") {
-    const ClosedLoop c = runClosedLoop(0.1);
-    checkClosedLoop(c, 0.2);
+    const ClosedLoop c = run_closed_loop(0.1);
+    check_closed_loop(c, 0.2);
   }
 }
 
@@ -313,14 +313,14 @@ TEST_CASE("a solve allocates nothing after the first", "[mpc][solver][allocation
   REQUIRE(amc::test::allocations() == probe_before + 1);
 
   const BallbotRobot robot;
-  amc::optcon::MpcConfig config = testConfig(2.0);
+  amc::optcon::MpcConfig config = test_config(2.0);
   config.warm_start = true;
   BallbotMpc mpc(robot, config);
-  mpc.setGoal(ballAt(1.0, 0.0));
-  State x = tiltedState();
+  mpc.set_goal(ball_at(1.0, 0.0));
+  State x = tilted_state();
   std::uint64_t t = kT0;
-  mpc.feedState(t, x);
-  REQUIRE(mpc.solve(x, t, mpc.predictionDelay(0.003)).success);  // the first
+  mpc.feed_state(t, x);
+  REQUIRE(mpc.solve(x, t, mpc.prediction_delay(0.003)).success);  // the first
 
   const long before = amc::test::allocations();
   int ok = 0;
@@ -329,12 +329,12 @@ TEST_CASE("a solve allocates nothing after the first", "[mpc][solver][allocation
   for (int i = 0; i < 6; ++i) {
     mpc.published(t + 5 * kMs);
     t += 10 * kMs;
-    x = mpc.nominalState(1);
-    mpc.feedState(t, x);
-    while (mpc.takePredictionError(e)) ++errors;
-    if (i == 3) mpc.setWarmStart(false);
-    if (i == 4) mpc.setHorizon(3.0);
-    ok += mpc.solve(x, t, mpc.predictionDelay(0.004)).success;
+    x = mpc.nominal_state(1);
+    mpc.feed_state(t, x);
+    while (mpc.take_prediction_error(e)) ++errors;
+    if (i == 3) mpc.set_warm_start(false);
+    if (i == 4) mpc.set_horizon(3.0);
+    ok += mpc.solve(x, t, mpc.prediction_delay(0.004)).success;
   }
   const long allocations = amc::test::allocations() - before;
   CHECK(ok == 6);

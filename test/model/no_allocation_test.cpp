@@ -12,7 +12,7 @@
 namespace {
 
 template <class Model>
-long allocationsDuringEvaluation(const Model& model, const typename Model::State& x, const typename Model::Input& u) {
+long allocations_during_evaluation(const Model& model, const typename Model::State& x, const typename Model::Input& u) {
   // Everything the calls use is created before counting starts.
   const amc::model::Rk4Discretization<Model> rk4(model, 0.02);
   amc::model::Rk4Workspace<Model> ws;
@@ -25,7 +25,7 @@ long allocationsDuringEvaluation(const Model& model, const typename Model::State
     model.dynamics(x, u, xdot);
     model.jacobians(x, u, xdot, A, B);
     rk4.step(x, u, x_next);
-    rk4.stepWithJacobians(x, u, x_next, A, B, ws);
+    rk4.step_with_jacobians(x, u, x_next, A, B, ws);
     odeint.step(x_sim, u, 1e-3);
   }
   return amc::test::allocations() - before;
@@ -41,17 +41,17 @@ TEST_CASE("model evaluation, RK4 with Jacobians and odeint steps do not allocate
   REQUIRE(amc::test::allocations() == before + 1);
 
   amc::model::BallbotModel::State x = amc::model::BallbotModel::State::Constant(0.1);
-  REQUIRE(allocationsDuringEvaluation(amc::model::BallbotModel{}, x, amc::model::BallbotModel::Input(1, 2, 3)) == 0);
-  REQUIRE(allocationsDuringEvaluation(amc::model::CartPoleModel{}, amc::model::CartPoleModel::State(0, 1, 2, 3),
+  REQUIRE(allocations_during_evaluation(amc::model::BallbotModel{}, x, amc::model::BallbotModel::Input(1, 2, 3)) == 0);
+  REQUIRE(allocations_during_evaluation(amc::model::CartPoleModel{}, amc::model::CartPoleModel::State(0, 1, 2, 3),
                                       amc::model::CartPoleModel::Input(1.0)) == 0);
   amc::model::BallbotModel ballbot;
   REQUIRE(ballbot.energy(x) > 0.0);
   const long before_energy = amc::test::allocations();
   (void)ballbot.energy(x);
-  (void)ballbot.wheelSpeeds(x);
+  (void)ballbot.wheel_speeds(x);
   amc::model::BallbotModel::State xdot;
-  ballbot.dynamicsWithBodyForce(x, amc::model::BallbotModel::Input(1, 2, 3), Eigen::Vector2d(10, -20), xdot);
-  (void)ballbot.comVelocity(x);
+  ballbot.dynamics_with_body_force(x, amc::model::BallbotModel::Input(1, 2, 3), Eigen::Vector2d(10, -20), xdot);
+  (void)ballbot.com_velocity(x);
   (void)ballbot.tilt(x);
   REQUIRE(amc::test::allocations() == before_energy);
 }

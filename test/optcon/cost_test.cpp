@@ -14,7 +14,7 @@ using amc::optcon::QuadraticCost;
 namespace {
 
 template <int N>
-Eigen::Matrix<double, N, N> randomSpd(std::mt19937& rng) {
+Eigen::Matrix<double, N, N> random_spd(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Matrix<double, N, N> M;
   for (int i = 0; i < N; ++i)
@@ -23,7 +23,7 @@ Eigen::Matrix<double, N, N> randomSpd(std::mt19937& rng) {
 }
 
 template <int N>
-Eigen::Matrix<double, N, 1> randomVector(std::mt19937& rng) {
+Eigen::Matrix<double, N, 1> random_vector(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) v(i) = n(rng);
@@ -36,19 +36,19 @@ TEST_CASE("quadratic cost derivatives match central finite differences", "[optco
   constexpr int NX = 5, NU = 2;
   std::mt19937 rng(7);
   QuadraticCost<NX, NU> c;
-  c.setRunningStateWeight(randomSpd<NX>(rng));
-  c.setRunningInputWeight(randomSpd<NU>(rng));
-  c.setRunningReference(randomVector<NX>(rng), randomVector<NU>(rng));
-  c.setTerminalWeight(randomSpd<NX>(rng));
-  c.setTerminalScale(3.0);
-  c.setGoal(randomVector<NX>(rng));
-  const Eigen::Matrix<double, NX, 1> x = randomVector<NX>(rng);
-  const Eigen::Matrix<double, NU, 1> u = randomVector<NU>(rng);
+  c.set_running_state_weight(random_spd<NX>(rng));
+  c.set_running_input_weight(random_spd<NU>(rng));
+  c.set_running_reference(random_vector<NX>(rng), random_vector<NU>(rng));
+  c.set_terminal_weight(random_spd<NX>(rng));
+  c.set_terminal_scale(3.0);
+  c.set_goal(random_vector<NX>(rng));
+  const Eigen::Matrix<double, NX, 1> x = random_vector<NX>(rng);
+  const Eigen::Matrix<double, NU, 1> u = random_vector<NU>(rng);
 
   amc::optcon::RunningCostDerivatives<NX, NU> d;
-  c.runningDerivatives(x, u, d);
+  c.running_derivatives(x, u, d);
   amc::optcon::TerminalCostDerivatives<NX> t;
-  c.terminalDerivatives(x, t);
+  c.terminal_derivatives(x, t);
   CHECK(d.l == Approx(c.running(x, u)).epsilon(1e-14));
   CHECK(t.h == Approx(c.terminal(x)).epsilon(1e-14));
 
@@ -60,13 +60,13 @@ TEST_CASE("quadratic cost derivatives match central finite differences", "[optco
     CHECK((c.running(x + dx, u) - c.running(x - dx, u)) / (2 * e) == Approx(d.lx(i)).epsilon(1e-8));
     CHECK((c.terminal(x + dx) - c.terminal(x - dx)) / (2 * e) == Approx(t.hx(i)).epsilon(1e-8));
     amc::optcon::RunningCostDerivatives<NX, NU> dp, dm;
-    c.runningDerivatives(x + dx, u, dp);
-    c.runningDerivatives(x - dx, u, dm);
+    c.running_derivatives(x + dx, u, dp);
+    c.running_derivatives(x - dx, u, dm);
     CHECK(((dp.lx - dm.lx) / (2 * e) - d.lxx.col(i)).cwiseAbs().maxCoeff() < 1e-7);
     CHECK(((dp.lu - dm.lu) / (2 * e) - d.lux.col(i)).cwiseAbs().maxCoeff() < 1e-7);
     amc::optcon::TerminalCostDerivatives<NX> tp, tm;
-    c.terminalDerivatives(x + dx, tp);
-    c.terminalDerivatives(x - dx, tm);
+    c.terminal_derivatives(x + dx, tp);
+    c.terminal_derivatives(x - dx, tm);
     CHECK(((tp.hx - tm.hx) / (2 * e) - t.hxx.col(i)).cwiseAbs().maxCoeff() < 1e-7);
   }
   for (int i = 0; i < NU; ++i) {
@@ -74,8 +74,8 @@ TEST_CASE("quadratic cost derivatives match central finite differences", "[optco
     du(i) = e;
     CHECK((c.running(x, u + du) - c.running(x, u - du)) / (2 * e) == Approx(d.lu(i)).epsilon(1e-8));
     amc::optcon::RunningCostDerivatives<NX, NU> dp, dm;
-    c.runningDerivatives(x, u + du, dp);
-    c.runningDerivatives(x, u - du, dm);
+    c.running_derivatives(x, u + du, dp);
+    c.running_derivatives(x, u - du, dm);
     CHECK(((dp.lu - dm.lu) / (2 * e) - d.luu.col(i)).cwiseAbs().maxCoeff() < 1e-7);
   }
 }
@@ -84,9 +84,9 @@ TEST_CASE("quadratic cost setters symmetrize the weights", "[optcon][cost]") {
   QuadraticCost<2, 1> c;
   Eigen::Matrix2d Q;
   Q << 1.0, 2.0, 0.0, 3.0;
-  c.setRunningStateWeight(Q);
-  CHECK(c.runningStateWeight()(0, 1) == 1.0);
-  CHECK(c.runningStateWeight()(1, 0) == 1.0);
+  c.set_running_state_weight(Q);
+  CHECK(c.running_state_weight()(0, 1) == 1.0);
+  CHECK(c.running_state_weight()(1, 0) == 1.0);
   // x^T Q x is the same for Q and its symmetric part.
   const Eigen::Vector2d x(0.3, -0.7);
   CHECK(c.running(x, Eigen::Matrix<double, 1, 1>::Zero()) == Approx(x.dot(Q * x)).epsilon(1e-15));
@@ -95,8 +95,8 @@ TEST_CASE("quadratic cost setters symmetrize the weights", "[optcon][cost]") {
 TEST_CASE("the paper's ballbot cost puts Q's nine values on all states but the yaw rate", "[optcon][cost]") {
   using I = amc::model::BallbotModel::Index;
   const double r = 0.125;
-  const amc::optcon::BallbotCost c = amc::optcon::paperBallbotCost(r);
-  const auto& Q = c.runningStateWeight();
+  const amc::optcon::BallbotCost c = amc::optcon::paper_ballbot_cost(r);
+  const auto& Q = c.running_state_weight();
   // Off-diagonal entries are zero: all weights are diagonal.
   CHECK((Q - Eigen::Matrix<double, 10, 10>(Q.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0);
   CHECK(Q(I::theta_x, I::theta_x) == 0.05);
@@ -109,13 +109,13 @@ TEST_CASE("the paper's ballbot cost puts Q's nine values on all states but the y
   CHECK(Q(I::phi_y, I::phi_y) == 0.0);
   CHECK(Q(I::phi_x_rate, I::phi_x_rate) == 0.0025);
   CHECK(Q(I::phi_y_rate, I::phi_y_rate) == 0.0025);
-  CHECK(c.runningInputWeight() == Eigen::Matrix3d(Eigen::Vector3d::Constant(1.75).asDiagonal()));
-  CHECK(c.runningStateReference().isZero(0.0));
+  CHECK(c.running_input_weight() == Eigen::Matrix3d(Eigen::Vector3d::Constant(1.75).asDiagonal()));
+  CHECK(c.running_state_reference().isZero(0.0));
 
   Eigen::Matrix<double, 10, 1> h;
   h << 1, 2, 1, 2, 1, 2, 10 * r * r, 4 * r * r, 10 * r * r, 4 * r * r;
-  CHECK(c.terminalWeight().diagonal() == h);
-  CHECK(c.terminalScale() == 10.0);
+  CHECK(c.terminal_weight().diagonal() == h);
+  CHECK(c.terminal_scale() == 10.0);
   Eigen::Matrix<double, 10, 1> goal = Eigen::Matrix<double, 10, 1>::Zero();
   goal(I::phi_x) = 3 / r;
   goal(I::phi_y) = 1 / r;
@@ -130,5 +130,5 @@ TEST_CASE("the paper's ballbot cost puts Q's nine values on all states but the y
   CHECK(c.running(goal, u) == Approx(2 * 1.75));
   CHECK(c.terminal(x) == Approx(100.0));
   CHECK(c.terminal(goal) == 0.0);
-  CHECK_THROWS_AS(amc::optcon::paperBallbotCost(0.0), std::invalid_argument);
+  CHECK_THROWS_AS(amc::optcon::paper_ballbot_cost(0.0), std::invalid_argument);
 }

@@ -57,42 +57,42 @@ class ShootingNlp : public Ipopt::TNLP {
 
   bool get_starting_point(Index, bool, Number* w, bool, Number*, Number*, Index, bool, Number*) override {
     for (int k = 0; k < steps_; ++k) {
-      stateAt(w, k) = x_guess_[static_cast<std::size_t>(k)];
-      inputAt(w, k) = u_guess_[static_cast<std::size_t>(k)];
+      state_at(w, k) = x_guess_[static_cast<std::size_t>(k)];
+      input_at(w, k) = u_guess_[static_cast<std::size_t>(k)];
     }
-    stateAt(w, steps_) = x_guess_[static_cast<std::size_t>(steps_)];
+    state_at(w, steps_) = x_guess_[static_cast<std::size_t>(steps_)];
     return true;
   }
 
   bool eval_f(Index, const Number* w, bool, Number& f) override {
     f = 0.0;
-    for (int k = 0; k < steps_; ++k) f += rk4_.stepLength() * cost_.running(stateAt(w, k), inputAt(w, k));
-    f += cost_.terminal(stateAt(w, steps_));
+    for (int k = 0; k < steps_; ++k) f += rk4_.step_length() * cost_.running(state_at(w, k), input_at(w, k));
+    f += cost_.terminal(state_at(w, steps_));
     return true;
   }
 
   bool eval_grad_f(Index, const Number* w, bool, Number* grad) override {
     RunningCostDerivatives<nx, nu> d;
     for (int k = 0; k < steps_; ++k) {
-      cost_.runningDerivatives(stateAt(w, k), inputAt(w, k), d);
-      stateAt(grad, k) = rk4_.stepLength() * d.lx;
-      inputAt(grad, k) = rk4_.stepLength() * d.lu;
+      cost_.running_derivatives(state_at(w, k), input_at(w, k), d);
+      state_at(grad, k) = rk4_.step_length() * d.lx;
+      input_at(grad, k) = rk4_.step_length() * d.lu;
     }
     TerminalCostDerivatives<nx> t;
-    cost_.terminalDerivatives(stateAt(w, steps_), t);
-    stateAt(grad, steps_) = t.hx;
+    cost_.terminal_derivatives(state_at(w, steps_), t);
+    state_at(grad, steps_) = t.hx;
     return true;
   }
 
   // g_0 = x_0 - x0, g_{k+1} = x_{k+1} - F(x_k, u_k).
   bool eval_g(Index, const Number* w, bool, Index, Number* g) override {
     Eigen::Map<State> g0(g);
-    g0 = stateAt(w, 0) - x0_;
+    g0 = state_at(w, 0) - x0_;
     State x_next;
     for (int k = 0; k < steps_; ++k) {
-      rk4_.step(stateAt(w, k), inputAt(w, k), x_next);
+      rk4_.step(state_at(w, k), input_at(w, k), x_next);
       Eigen::Map<State> gk(g + (k + 1) * nx);
-      gk = stateAt(w, k + 1) - x_next;
+      gk = state_at(w, k + 1) - x_next;
     }
     return true;
   }
@@ -125,7 +125,7 @@ class ShootingNlp : public Ipopt::TNLP {
     typename Model::StateMatrix A;
     typename Model::InputMatrix B;
     for (int k = 0; k < steps_; ++k) {
-      rk4_.stepWithJacobians(stateAt(w, k), inputAt(w, k), x_next, A, B, ws);
+      rk4_.step_with_jacobians(state_at(w, k), input_at(w, k), x_next, A, B, ws);
       for (int i = 0; i < nx; ++i) {
         for (int j = 0; j < nx; ++j) values[e++] = -A(i, j);
         for (int j = 0; j < nu; ++j) values[e++] = -B(i, j);
@@ -143,10 +143,10 @@ class ShootingNlp : public Ipopt::TNLP {
     x_.resize(static_cast<std::size_t>(steps_) + 1);
     u_.resize(static_cast<std::size_t>(steps_));
     for (int k = 0; k < steps_; ++k) {
-      x_[static_cast<std::size_t>(k)] = stateAt(w, k);
-      u_[static_cast<std::size_t>(k)] = inputAt(w, k);
+      x_[static_cast<std::size_t>(k)] = state_at(w, k);
+      u_[static_cast<std::size_t>(k)] = input_at(w, k);
     }
-    x_.back() = stateAt(w, steps_);
+    x_.back() = state_at(w, steps_);
   }
 
   Ipopt::SolverReturn status() const { return status_; }
@@ -155,10 +155,10 @@ class ShootingNlp : public Ipopt::TNLP {
   const std::vector<Input>& inputs() const { return u_; }
 
  private:
-  static Eigen::Map<const State> stateAt(const Number* w, int k) { return Eigen::Map<const State>(w + k * block); }
-  static Eigen::Map<State> stateAt(Number* w, int k) { return Eigen::Map<State>(w + k * block); }
-  static Eigen::Map<const Input> inputAt(const Number* w, int k) { return Eigen::Map<const Input>(w + k * block + nx); }
-  static Eigen::Map<Input> inputAt(Number* w, int k) { return Eigen::Map<Input>(w + k * block + nx); }
+  static Eigen::Map<const State> state_at(const Number* w, int k) { return Eigen::Map<const State>(w + k * block); }
+  static Eigen::Map<State> state_at(Number* w, int k) { return Eigen::Map<State>(w + k * block); }
+  static Eigen::Map<const Input> input_at(const Number* w, int k) { return Eigen::Map<const Input>(w + k * block + nx); }
+  static Eigen::Map<Input> input_at(Number* w, int k) { return Eigen::Map<Input>(w + k * block + nx); }
 
   amc::model::Rk4Discretization<Model> rk4_;
   Cost cost_;
@@ -188,9 +188,9 @@ Comparison compare(const test::Problem<Model>& p, const typename Model::State& x
   using Input = typename Model::Input;
   Comparison c;
 
-  Ilqg<Model, QuadraticCost<Model::nx, Model::nu>> ilqg(p.rk4, p.cost, steps, test::convergedSettings());
-  const IlqgResult& r = ilqg.solve(x0, steps, p.lqr.affineGain());
-  INFO("iLQG status " << toString(r.status));
+  Ilqg<Model, QuadraticCost<Model::nx, Model::nu>> ilqg(p.rk4, p.cost, steps, test::converged_settings());
+  const IlqgResult& r = ilqg.solve(x0, steps, p.lqr.affine_gain());
+  INFO("iLQG status " << to_string(r.status));
   REQUIRE(r.status == IlqgStatus::converged);
   c.cost_ilqg = r.cost;
   c.ilqg_iterations = r.iterations;
@@ -237,7 +237,7 @@ void report(const char* name, const Comparison& c) {
               c.max_state_difference, c.max_input_difference);
 }
 
-void checkAgreement(const Comparison& c) {
+void check_agreement(const Comparison& c) {
   CHECK(c.relative_cost_difference < 1e-6);
   CHECK(c.max_state_difference < 1e-4);
   CHECK(c.max_input_difference < 1e-4);
@@ -246,28 +246,28 @@ void checkAgreement(const Comparison& c) {
 }  // namespace
 
 TEST_CASE("iLQG reaches IPOPT's optimum on the ballbot, 1 s horizon", "[optcon][ipopt]") {
-  const auto p = test::ballbotProblem();
-  const auto x0s = test::ballbotInitialStates();
+  const auto p = test::ballbot_problem();
+  const auto x0s = test::ballbot_initial_states();
   for (std::size_t i = 0; i < x0s.size(); ++i) {
     const Comparison c = compare(p, x0s[i], 50);
     report(("ballbot 1 s, state " + std::to_string(i)).c_str(), c);
-    checkAgreement(c);
+    check_agreement(c);
   }
 }
 
 TEST_CASE("iLQG reaches IPOPT's optimum on the ballbot, 3 s horizon", "[optcon][ipopt]") {
-  const auto p = test::ballbotProblem();
-  const auto x0s = test::ballbotInitialStates();
+  const auto p = test::ballbot_problem();
+  const auto x0s = test::ballbot_initial_states();
   for (std::size_t i = 0; i < x0s.size(); ++i) {
     const Comparison c = compare(p, x0s[i], 150);
     report(("ballbot 3 s, state " + std::to_string(i)).c_str(), c);
-    checkAgreement(c);
+    check_agreement(c);
   }
 }
 
 TEST_CASE("iLQG reaches IPOPT's optimum on the cart-pole", "[optcon][ipopt]") {
-  const auto p = test::cartPoleProblem();
-  const Comparison c = compare(p, test::cartPoleInitialState(), 100);
+  const auto p = test::cartpole_problem();
+  const Comparison c = compare(p, test::cartpole_initial_state(), 100);
   report("cart-pole 2 s", c);
-  checkAgreement(c);
+  check_agreement(c);
 }

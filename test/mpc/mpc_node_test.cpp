@@ -12,14 +12,14 @@ using Node = amc::mpc::MpcNode<BallbotRobot>;
 
 namespace {
 
-amc::msg::State stateMessage(const State& x, std::uint64_t stamp_ns) {
+amc::msg::State state_message(const State& x, std::uint64_t stamp_ns) {
   amc::msg::State m;
   m.x().assign(x.data(), x.data() + 10);
   m.stamp_ns(stamp_ns);
   return m;
 }
 
-amc::msg::MpcSettings settingsMessage(std::uint64_t version, double horizon_s, const std::vector<double>& goal) {
+amc::msg::MpcSettings settings_message(std::uint64_t version, double horizon_s, const std::vector<double>& goal) {
   amc::msg::MpcSettings m;
   m.version(version);
   m.horizon_s(horizon_s);
@@ -32,8 +32,8 @@ amc::msg::MpcSettings settingsMessage(std::uint64_t version, double horizon_s, c
 
 TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong dimension refused", "[mpc][node]") {
   const BallbotRobot robot;
-  Node node(robot, shippedConfig(), ballAt(0.5, -0.25));  // shipped: 3 s of 20 ms steps, 2 ms fixed delay
-  CHECK(node.solver().goal() == robot.goal_state(ballAt(0.5, -0.25)));
+  Node node(robot, shipped_config(), ball_at(0.5, -0.25));  // shipped: 3 s of 20 ms steps, 2 ms fixed delay
+  CHECK(node.solver().goal() == robot.goal_state(ball_at(0.5, -0.25)));
   CHECK_FALSE(node.ready());
 
   // A state of another robot is ignored.
@@ -44,8 +44,8 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
   CHECK(node.bad_states() == 1);
   CHECK_FALSE(node.ready());
 
-  const State x = tiltedState();
-  REQUIRE(node.on_state(stateMessage(x, kT0)));
+  const State x = tilted_state();
+  REQUIRE(node.on_state(state_message(x, kT0)));
   REQUIRE(node.ready());
   const Node::SolveOutcome& o = node.solve();
   CHECK_FALSE(node.ready());
@@ -67,21 +67,21 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
   for (int i = 0; i < 10; ++i) {
     CHECK(status.start_state()[static_cast<std::size_t>(i)] == o.x_predicted[i]);
     CHECK(status.predicted_trajectory()[static_cast<std::size_t>(i)] == o.x_predicted[i]);  // the rollout's start
-    CHECK(status.predicted_trajectory()[static_cast<std::size_t>(150 * 10 + i)] == node.solver().nominalState(150)[i]);
+    CHECK(status.predicted_trajectory()[static_cast<std::size_t>(150 * 10 + i)] == node.solver().nominal_state(150)[i]);
   }
   CHECK(node.solves() == 1);
   CHECK(node.failures() == 0);
   // The same stamp again is nothing new to solve from.
-  REQUIRE(node.on_state(stateMessage(x, kT0)));
+  REQUIRE(node.on_state(state_message(x, kT0)));
   CHECK_FALSE(node.ready());
 
   // New settings: 2 s, the same goal; the next status says so.
-  const State g = robot.goal_state(ballAt(0.5, -0.25));
-  const amc::mpc::SettingsResult r = node.on_settings(settingsMessage(5, 2.0, std::vector<double>(g.data(), g.data() + 10)));
+  const State g = robot.goal_state(ball_at(0.5, -0.25));
+  const amc::mpc::SettingsResult r = node.on_settings(settings_message(5, 2.0, std::vector<double>(g.data(), g.data() + 10)));
   INFO(r.error);
   REQUIRE(r.applied);
   CHECK(r.horizon_changed);
-  REQUIRE(node.on_state(stateMessage(node.solver().nominalState(1), kT0 + 20 * kMs)));
+  REQUIRE(node.on_state(state_message(node.solver().nominal_state(1), kT0 + 20 * kMs)));
   REQUIRE(node.ready());
   REQUIRE(node.solve().success);
   node.finish(kT0 + 26 * kMs, 0.003, status);
@@ -95,14 +95,14 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
   // A goal of the task's dimension (2) or any other but nx: refused, nothing changes.
   for (const std::size_t n : {std::size_t{2}, std::size_t{9}, std::size_t{11}}) {
     CAPTURE(n);
-    const amc::mpc::SettingsResult bad = node.on_settings(settingsMessage(6, 3.0, std::vector<double>(n, 0.0)));
+    const amc::mpc::SettingsResult bad = node.on_settings(settings_message(6, 3.0, std::vector<double>(n, 0.0)));
     CHECK_FALSE(bad.applied);
     CHECK(std::string(bad.error) == "goal_state has the wrong dimension");
-    CHECK(node.solver().settingsVersion() == 5);
+    CHECK(node.solver().settings_version() == 5);
     CHECK(node.solver().steps() == 100);
     CHECK(node.solver().goal() == g);
   }
-  REQUIRE(node.on_state(stateMessage(node.solver().nominalState(1), kT0 + 40 * kMs)));
+  REQUIRE(node.on_state(state_message(node.solver().nominal_state(1), kT0 + 40 * kMs)));
   REQUIRE(node.solve().success);
   node.finish(kT0 + 46 * kMs, 0.003, status);
   CHECK(status.solve_seq() == 3);
@@ -112,7 +112,7 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
 
 TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings", "[mpc][node]") {
   const BallbotRobot robot;
-  Node node(robot, shippedConfig(), ballAt(0.0, 0.0));
+  Node node(robot, shipped_config(), ball_at(0.0, 0.0));
   auto check_counters = [](const amc::dds::ComponentHealth& h, double solves, double failures, double rate_hz,
                            double solve_ms) {
     REQUIRE(h.counters.size() == 4);
@@ -134,7 +134,7 @@ TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings"
   // Two solves of 4 ms in a 0.5 s window: solving, 4 per second.
   amc::msg::MpcStatus status;
   for (std::uint64_t k = 0; k < 2; ++k) {
-    REQUIRE(node.on_state(stateMessage(tiltedState(), kT0 + k * 20 * kMs)));
+    REQUIRE(node.on_state(state_message(tilted_state(), kT0 + k * 20 * kMs)));
     REQUIRE(node.solve().success);
     node.finish(kT0 + k * 20 * kMs + 5 * kMs, 0.004, status);
   }
@@ -153,12 +153,12 @@ TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings"
   check_counters(h, 2, 0, 0, 0);
 
   // Settings: a shorter horizon at a goal 1 m away (the initial LQR re-targeted), then refused ones.
-  const State g = robot.goal_state(ballAt(1.0, 0.0));
+  const State g = robot.goal_state(ball_at(1.0, 0.0));
   const std::vector<double> goal(g.data(), g.data() + 10);
-  amc::mpc::SettingsResult s = node.on_settings(settingsMessage(3, 2.0, goal));
+  amc::mpc::SettingsResult s = node.on_settings(settings_message(3, 2.0, goal));
   REQUIRE(s.applied);
   CHECK(node.describe(s) == "settings version 3 applied: horizon 2 s, new goal; initial LQR re-targeted");
-  s = node.on_settings(settingsMessage(4, 2.0, std::vector<double>(9, 0.0)));
+  s = node.on_settings(settings_message(4, 2.0, std::vector<double>(9, 0.0)));
   REQUIRE_FALSE(s.applied);
   CHECK(node.describe(s) == "settings version 4 refused: goal_state has the wrong dimension; keeping version 3");
 }

@@ -30,9 +30,9 @@ using Eigen::Vector3d;
 
 namespace {
 
-Matrix3d rotX(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
-Matrix3d rotY(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitY()).toRotationMatrix(); }
-Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
+Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
+Matrix3d rot_y(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitY()).toRotationMatrix(); }
+Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
 Matrix3d skew(const Vector3d& v) {
   Matrix3d s;
   s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
@@ -40,12 +40,12 @@ Matrix3d skew(const Vector3d& v) {
 }
 Vector3d vee(const Matrix3d& s) { return Vector3d(s(2, 1), s(0, 2), s(1, 0)); }
 
-Matrix3d orientation(const State& x) { return rotZ(x(I::theta_z)) * rotY(x(I::theta_y)) * rotX(x(I::theta_x)); }
+Matrix3d orientation(const State& x) { return rot_z(x(I::theta_z)) * rot_y(x(I::theta_y)) * rot_x(x(I::theta_x)); }
 
 // Body angular velocity in body axes from [w]x = R^T dR/dt, with dR/dt by the
 // product rule (d/da Rk(a) = Rk(a) [e_k]x) -- independent of the generator's Euler-rate formula.
-Vector3d bodyAngularVelocity(const State& x) {
-  const Matrix3d Rx = rotX(x(I::theta_x)), Ry = rotY(x(I::theta_y)), Rz = rotZ(x(I::theta_z));
+Vector3d body_angular_velocity(const State& x) {
+  const Matrix3d Rx = rot_x(x(I::theta_x)), Ry = rot_y(x(I::theta_y)), Rz = rot_z(x(I::theta_z));
   const Matrix3d dR = Rz * skew(Vector3d::UnitZ()) * Ry * Rx * x(I::theta_z_rate) +
                       Rz * Ry * skew(Vector3d::UnitY()) * Rx * x(I::theta_y_rate) +
                       Rz * Ry * Rx * skew(Vector3d::UnitX()) * x(I::theta_x_rate);
@@ -53,7 +53,7 @@ Vector3d bodyAngularVelocity(const State& x) {
 }
 
 // Euler-rate matrix E(theta): omega_body = E theta_dot (Z-Y-X angles).
-Matrix3d eulerRateMatrix(double thx, double thy) {
+Matrix3d euler_rate_matrix(double thx, double thy) {
   Matrix3d E;
   E << 1, 0, -std::sin(thy), 0, std::cos(thx), std::sin(thx) * std::cos(thy), 0, -std::sin(thx),
       std::cos(thx) * std::cos(thy);
@@ -61,7 +61,7 @@ Matrix3d eulerRateMatrix(double thx, double thy) {
 }
 
 // d(omega_body)/dt from angles, rates and angular accelerations (derivative of E theta_dot).
-Vector3d bodyAngularAcceleration(const State& x, const State& xdot) {
+Vector3d body_angular_acceleration(const State& x, const State& xdot) {
   const double sx = std::sin(x(I::theta_x)), cx = std::cos(x(I::theta_x));
   const double sy = std::sin(x(I::theta_y)), cy = std::cos(x(I::theta_y));
   const double dx = x(I::theta_x_rate), dy = x(I::theta_y_rate), dz = x(I::theta_z_rate);
@@ -72,11 +72,11 @@ Vector3d bodyAngularAcceleration(const State& x, const State& xdot) {
 }
 
 // Kinetic + potential energy from the geometric definitions of the model.
-double firstPrinciplesEnergy(const BallbotParameters& p, const State& x) {
+double first_principles_energy(const BallbotParameters& p, const State& x) {
   const Matrix3d R = orientation(x);
   const Vector3d w_ball(x(I::phi_x_rate), x(I::phi_y_rate), 0.0);
   const Vector3d v_ball(p.ball_radius * x(I::phi_y_rate), -p.ball_radius * x(I::phi_x_rate), 0.0);
-  const Vector3d w_body = bodyAngularVelocity(x);
+  const Vector3d w_body = body_angular_velocity(x);
   // d/dt (R l e_z) = R [w_body]x l e_z
   const Vector3d v_body = v_ball + R * w_body.cross(Vector3d(0, 0, p.body_com_height));
   const Vector3d inertia(p.body_inertia_x, p.body_inertia_y, p.body_inertia_z);
@@ -87,10 +87,10 @@ double firstPrinciplesEnergy(const BallbotParameters& p, const State& x) {
   return kinetic + p.gravity * (p.body_mass * com_height + p.ball_mass * p.ball_radius);
 }
 
-Vector3d firstPrinciplesWheelSpeeds(const BallbotParameters& p, const State& x) {
+Vector3d first_principles_wheel_speeds(const BallbotParameters& p, const State& x) {
   const double alpha = p.wheel_zenith_angle_deg * std::numbers::pi / 180.0;
   const Vector3d w_ball(x(I::phi_x_rate), x(I::phi_y_rate), 0.0);
-  const Vector3d relative = orientation(x).transpose() * w_ball - bodyAngularVelocity(x);
+  const Vector3d relative = orientation(x).transpose() * w_ball - body_angular_velocity(x);
   Vector3d omega;
   for (int i = 0; i < 3; ++i) {
     const double beta = i * 2.0 * std::numbers::pi / 3.0;
@@ -100,7 +100,7 @@ Vector3d firstPrinciplesWheelSpeeds(const BallbotParameters& p, const State& x) 
   return omega;
 }
 
-double maxTilt(const State& x) { return std::max(std::abs(x(I::theta_x)), std::abs(x(I::theta_y))); }
+double max_tilt(const State& x) { return std::max(std::abs(x(I::theta_x)), std::abs(x(I::theta_y))); }
 
 }  // namespace
 
@@ -110,16 +110,16 @@ TEST_CASE("ballbot A and B match central finite differences on 100 random states
   const auto f = [&](const State& x, const Input& u, State& xdot) { model.dynamics(x, u, xdot); };
   double worst = 0.0;
   for (int n = 0; n < 100; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
-    const Input u = amc::model::test::randomBallbotInput(rng);
+    const State x = amc::model::test::random_ballbot_state(rng);
+    const Input u = amc::model::test::random_ballbot_input(rng);
     State xdot, xdot_ref;
     BallbotModel::StateMatrix A, A_fd;
     BallbotModel::InputMatrix B, B_fd;
     model.jacobians(x, u, xdot, A, B);
     model.dynamics(x, u, xdot_ref);
     REQUIRE((xdot - xdot_ref).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + xdot_ref.cwiseAbs().maxCoeff()));
-    amc::model::test::centralDifferences<10, 3>(f, x, u, A_fd, B_fd);
-    const double err = std::max(amc::model::test::maxRelativeError(A, A_fd), amc::model::test::maxRelativeError(B, B_fd));
+    amc::model::test::central_differences<10, 3>(f, x, u, A_fd, B_fd);
+    const double err = std::max(amc::model::test::max_relative_error(A, A_fd), amc::model::test::max_relative_error(B, B_fd));
     worst = std::max(worst, err);
     INFO("state " << n << ": " << x.transpose());
     REQUIRE(err < 1e-6);
@@ -137,11 +137,11 @@ TEST_CASE("ballbot energy and wheel speeds equal first-principles geometry", "[m
   const BallbotModel model(p);
   std::mt19937 rng(2);
   for (int n = 0; n < 50; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
-    const double e_ref = firstPrinciplesEnergy(p, x);
+    const State x = amc::model::test::random_ballbot_state(rng);
+    const double e_ref = first_principles_energy(p, x);
     REQUIRE(std::abs(model.energy(x) - e_ref) <= 1e-12 * std::abs(e_ref));
-    const Vector3d w_ref = firstPrinciplesWheelSpeeds(p, x);
-    REQUIRE((model.wheelSpeeds(x) - w_ref).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + w_ref.cwiseAbs().maxCoeff()));
+    const Vector3d w_ref = first_principles_wheel_speeds(p, x);
+    REQUIRE((model.wheel_speeds(x) - w_ref).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + w_ref.cwiseAbs().maxCoeff()));
   }
 }
 
@@ -150,13 +150,13 @@ TEST_CASE("ballbot power balance: dE/dt along f equals motor power tau^T omega",
   const BallbotModel model;
   std::mt19937 rng(3);
   for (int n = 0; n < 50; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
-    const Input u = amc::model::test::randomBallbotInput(rng);
+    const State x = amc::model::test::random_ballbot_state(rng);
+    const Input u = amc::model::test::random_ballbot_input(rng);
     State xdot;
     model.dynamics(x, u, xdot);
     const double eps = 1e-6;
     const double dE_dt = (model.energy(x + eps * xdot) - model.energy(x - eps * xdot)) / (2 * eps);
-    const Vector3d omega = model.wheelSpeeds(x);
+    const Vector3d omega = model.wheel_speeds(x);
     const double power = u.dot(omega);
     INFO("dE/dt " << dE_dt << " motor power " << power);
     REQUIRE(std::abs(dE_dt - power) <= 1e-6 * (u.cwiseAbs().dot(omega.cwiseAbs()) + 1.0));
@@ -170,10 +170,10 @@ TEST_CASE("ballbot energy is conserved without input (RK4 at 1 kHz)", "[model][b
   const Input zero = Input::Zero();
   double worst = 0.0;
   for (int n = 0; n < 10; ++n) {
-    State x = amc::model::test::randomBallbotState(rng);
+    State x = amc::model::test::random_ballbot_state(rng);
     const double e0 = model.energy(x);
     double t = 0.0;
-    for (; t < 10.0 && maxTilt(x) < 1.2; t += 1e-3) {
+    for (; t < 10.0 && max_tilt(x) < 1.2; t += 1e-3) {
       integrator.step(x, zero, 1e-3);
       worst = std::max(worst, std::abs(model.energy(x) - e0) / std::abs(e0));
     }
@@ -207,15 +207,15 @@ TEST_CASE("ballbot mirror symmetry x <-> y with I_ax = I_ay and zero torque", "[
   std::mt19937 rng(5);
   const Input zero = Input::Zero();
   for (int n = 0; n < 50; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
+    const State x = amc::model::test::random_ballbot_state(rng);
     // Mirrored state: orientation through the rotation matrix, rates through w_body.
     const Matrix3d Rm = S * orientation(x) * S;
     State xm;
     xm(I::theta_y) = std::asin(-Rm(2, 0));
     xm(I::theta_x) = std::atan2(Rm(2, 1), Rm(2, 2));
     xm(I::theta_z) = std::atan2(Rm(1, 0), Rm(0, 0));
-    const Vector3d w_mirrored = -S * bodyAngularVelocity(x);
-    const Vector3d rates = eulerRateMatrix(xm(I::theta_x), xm(I::theta_y)).inverse() * w_mirrored;
+    const Vector3d w_mirrored = -S * body_angular_velocity(x);
+    const Vector3d rates = euler_rate_matrix(xm(I::theta_x), xm(I::theta_y)).inverse() * w_mirrored;
     xm(I::theta_x_rate) = rates(0);
     xm(I::theta_y_rate) = rates(1);
     xm(I::theta_z_rate) = rates(2);
@@ -224,7 +224,7 @@ TEST_CASE("ballbot mirror symmetry x <-> y with I_ax = I_ay and zero torque", "[
     xm(I::phi_x_rate) = -x(I::phi_y_rate);
     xm(I::phi_y_rate) = -x(I::phi_x_rate);
     REQUIRE((orientation(xm) - Rm).cwiseAbs().maxCoeff() < 1e-12);
-    REQUIRE((bodyAngularVelocity(xm) - w_mirrored).cwiseAbs().maxCoeff() < 1e-12);
+    REQUIRE((body_angular_velocity(xm) - w_mirrored).cwiseAbs().maxCoeff() < 1e-12);
 
     State xdot, xdot_m;
     model.dynamics(x, zero, xdot);
@@ -232,8 +232,8 @@ TEST_CASE("ballbot mirror symmetry x <-> y with I_ax = I_ay and zero torque", "[
     const double scale = 1.0 + xdot.cwiseAbs().maxCoeff();
     REQUIRE(std::abs(xdot_m(I::phi_x_rate) + xdot(I::phi_y_rate)) < 1e-10 * scale);
     REQUIRE(std::abs(xdot_m(I::phi_y_rate) + xdot(I::phi_x_rate)) < 1e-10 * scale);
-    const Vector3d dw = bodyAngularAcceleration(x, xdot);
-    const Vector3d dw_m = bodyAngularAcceleration(xm, xdot_m);
+    const Vector3d dw = body_angular_acceleration(x, xdot);
+    const Vector3d dw_m = body_angular_acceleration(xm, xdot_m);
     REQUIRE((dw_m + S * dw).cwiseAbs().maxCoeff() < 1e-10 * scale);
   }
   // With I_ax != I_ay the same construction must break the symmetry.
@@ -252,7 +252,7 @@ TEST_CASE("ballbot mirror symmetry x <-> y with I_ax = I_ay and zero torque", "[
   State xdot, xdot_m;
   asymmetric.dynamics(x, zero, xdot);
   asymmetric.dynamics(xm, zero, xdot_m);
-  const Vector3d dw = bodyAngularAcceleration(x, xdot), dw_m = bodyAngularAcceleration(xm, xdot_m);
+  const Vector3d dw = body_angular_acceleration(x, xdot), dw_m = body_angular_acceleration(xm, xdot_m);
   REQUIRE((dw_m + S * dw).cwiseAbs().maxCoeff() > 1e-3);
 }
 
@@ -271,8 +271,8 @@ TEST_CASE("ballbot mirror symmetry y -> -y holds in coordinates, with torque", "
   Pu << -1, 0, 0, 0, 0, -1, 0, -1, 0;
   std::mt19937 rng(6);
   for (int n = 0; n < 50; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
-    const Input u = amc::model::test::randomBallbotInput(rng);
+    const State x = amc::model::test::random_ballbot_state(rng);
+    const Input u = amc::model::test::random_ballbot_input(rng);
     State xdot, xdot_m;
     BallbotModel::StateMatrix A, A_m;
     BallbotModel::InputMatrix B, B_m;
@@ -291,26 +291,26 @@ TEST_CASE("ballbot dynamics are invariant under yaw rotation", "[model][ballbot]
   const BallbotModel model;
   std::mt19937 rng(7);
   for (int n = 0; n < 50; ++n) {
-    const State x = amc::model::test::randomBallbotState(rng);
-    const Input u = amc::model::test::randomBallbotInput(rng);
+    const State x = amc::model::test::random_ballbot_state(rng);
+    const Input u = amc::model::test::random_ballbot_input(rng);
     const double c = amc::model::test::uniform(rng, -3.0, 3.0);
     const Eigen::Matrix2d Rc = Eigen::Rotation2Dd(c).toRotationMatrix();
     // Ball position (r phi_y, -r phi_x) rotates; (phi_x, phi_y) = (-y, x) / r.
-    auto rotateBall = [&](double phx, double phy, double& out_x, double& out_y) {
+    auto rotate_ball = [&](double phx, double phy, double& out_x, double& out_y) {
       const Eigen::Vector2d pos = Rc * Eigen::Vector2d(phy, -phx);
       out_x = -pos.y();
       out_y = pos.x();
     };
     State xr = x;
     xr(I::theta_z) += c;
-    rotateBall(x(I::phi_x), x(I::phi_y), xr(I::phi_x), xr(I::phi_y));
-    rotateBall(x(I::phi_x_rate), x(I::phi_y_rate), xr(I::phi_x_rate), xr(I::phi_y_rate));
+    rotate_ball(x(I::phi_x), x(I::phi_y), xr(I::phi_x), xr(I::phi_y));
+    rotate_ball(x(I::phi_x_rate), x(I::phi_y_rate), xr(I::phi_x_rate), xr(I::phi_y_rate));
     State xdot, xdot_r, expected;
     model.dynamics(x, u, xdot);
     model.dynamics(xr, u, xdot_r);
     expected = xdot;  // tilts, yaw and their rates are unchanged
-    rotateBall(xdot(I::phi_x), xdot(I::phi_y), expected(I::phi_x), expected(I::phi_y));
-    rotateBall(xdot(I::phi_x_rate), xdot(I::phi_y_rate), expected(I::phi_x_rate), expected(I::phi_y_rate));
+    rotate_ball(xdot(I::phi_x), xdot(I::phi_y), expected(I::phi_x), expected(I::phi_y));
+    rotate_ball(xdot(I::phi_x_rate), xdot(I::phi_y_rate), expected(I::phi_x_rate), expected(I::phi_y_rate));
     REQUIRE((xdot_r - expected).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + xdot.cwiseAbs().maxCoeff()));
   }
 }
@@ -338,7 +338,7 @@ TEST_CASE("ballbot motion restricted to a plane stays in the plane", "[model][ba
        {I::theta_x, I::theta_x_rate, I::theta_z, I::theta_z_rate, I::phi_x, I::phi_x_rate},
        Input(0, 1, -1)},
   };
-  auto outOfPlane = [](const State& x, const Plane& plane) {
+  auto out_of_plane = [](const State& x, const Plane& plane) {
     double m = 0.0;
     for (int i : plane.out_of_plane) m = std::max(m, std::abs(x(i)));
     return m;
@@ -354,17 +354,17 @@ TEST_CASE("ballbot motion restricted to a plane stays in the plane", "[model][ba
       const double gain = amc::model::test::uniform(rng, 0.5, 2.0);
       for (bool with_torque : {false, true}) {
         State x = x0;
-        for (int k = 0; k < 2000 && maxTilt(x) < 1.2; ++k) {
+        for (int k = 0; k < 2000 && max_tilt(x) < 1.2; ++k) {
           // A time-varying in-plane torque, a crude tilt feedback.
           const Input u = with_torque ? Input(gain * x(plane.in_plane[0]) * plane.in_plane_torque) : Input::Zero();
           integrator.step(x, u, 1e-3);
-          REQUIRE(outOfPlane(x, plane) < 1e-12);
+          REQUIRE(out_of_plane(x, plane) < 1e-12);
         }
       }
       // A torque on wheel 1 alone acts out of the plane (it yaws the body): the check can fail.
       State x = x0;
       for (int k = 0; k < 200; ++k) integrator.step(x, Input(1, 0, 0), 1e-3);
-      REQUIRE(outOfPlane(x, plane) > 1e-4);
+      REQUIRE(out_of_plane(x, plane) > 1e-4);
     }
   }
 }
@@ -382,14 +382,14 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
   model.jacobians(State::Zero(), Input::Zero(), xdot, A, B);
   REQUIRE(xdot.cwiseAbs().maxCoeff() == 0.0);  // upright is an equilibrium
 
-  auto planarLambda = [&](double body_inertia) {
+  auto planar_lambda = [&](double body_inertia) {
     const double r = p.ball_radius, l = p.body_com_height;
     const double m11 = (p.ball_mass + p.body_mass) * r * r + p.ball_inertia;
     const double m12 = p.body_mass * r * l;
     const double m22 = p.body_mass * l * l + body_inertia;
     return std::sqrt(p.body_mass * p.gravity * l * m11 / (m11 * m22 - m12 * m12));
   };
-  const double lambda_x = planarLambda(p.body_inertia_x), lambda_y = planarLambda(p.body_inertia_y);
+  const double lambda_x = planar_lambda(p.body_inertia_x), lambda_y = planar_lambda(p.body_inertia_y);
 
   amc::model::Eigenvalues<10> ev;
   REQUIRE(amc::model::eigenvalues<10>(A, ev));
@@ -415,7 +415,7 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
 
   // Controllability: rank of [B AB ... A^9 B] (columns normalized), threshold
   // well above rounding (~1e-14) and well below the smallest true singular value.
-  const auto C = amc::model::test::controllabilityMatrix<10, 3>(A, B);
+  const auto C = amc::model::test::controllability_matrix<10, 3>(A, B);
   const auto sv = amc::model::singularValues<10, 30>(C);
   const double ratio = sv(9) / sv(0);
   WARN("controllability: smallest/largest singular value " << ratio);
@@ -431,7 +431,7 @@ TEST_CASE("ballbot upright equilibrium: unstable real pair per tilt axis, contro
   Eigen::Matrix<double, 3, 2> planar_torques;
   planar_torques << 2, 0, -1, 1, -1, -1;
   const Eigen::Matrix<double, 10, 2> B_planar = B * planar_torques;
-  const auto C_planar = amc::model::test::controllabilityMatrix<10, 2>(A, B_planar);
+  const auto C_planar = amc::model::test::controllability_matrix<10, 2>(A, B_planar);
   const auto sv_planar = amc::model::singularValues<10, 20>(C_planar);
   REQUIRE(sv_planar(9) / sv_planar(0) < 1e-12);
 }

@@ -40,7 +40,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-SimConfig noiseFree() {
+SimConfig ballbot_noise_free() {
   SimConfig c;
   c.step_s = 0.001;
   c.input_noise_sigma = {0.0, 0.0, 0.0};
@@ -56,7 +56,7 @@ Matrix3d rotation(double thx, double thy, double thz) {
 
 // World angular velocity of the body from [w]x = dR/dt R^T, dR/dt by central
 // differences along the Euler rates -- independent of any Euler-rate formula.
-Vector3d worldAngularVelocity(const State& x) {
+Vector3d world_angular_velocity(const State& x) {
   const double h = 1e-6;
   const Vector3d th(x(I::theta_x), x(I::theta_y), x(I::theta_z));
   const Vector3d dth(x(I::theta_x_rate), x(I::theta_y_rate), x(I::theta_z_rate));
@@ -66,12 +66,12 @@ Vector3d worldAngularVelocity(const State& x) {
   return Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2;
 }
 
-PushEvent bodyRate(double x, double y) { return PushEvent{0.0, PushEvent::Kind::body_rate, x, y, 0.0}; }
+PushEvent body_rate(double x, double y) { return PushEvent{0.0, PushEvent::Kind::body_rate, x, y, 0.0}; }
 PushEvent force(double x, double y, double duration) { return PushEvent{0.0, PushEvent::Kind::force, x, y, duration}; }
 
 // Motor plus push power at x: the rate of change of the model's energy.
 double power(const BallbotModel& m, const State& x, const Input& u, const Vector2d& F) {
-  return u.dot(m.wheelSpeeds(x)) + Vector3d(F.x(), F.y(), 0).dot(m.comVelocity(x));
+  return u.dot(m.wheel_speeds(x)) + Vector3d(F.x(), F.y(), 0).dot(m.com_velocity(x));
 }
 
 }  // namespace
@@ -82,9 +82,9 @@ TEST_CASE("noise-free, push-free simulator step equals one odeint RK4 and one Rk
   const BallbotModel& model = robot.model();
   std::mt19937 rng(21);
   for (int n = 0; n < 20; ++n) {
-    const State x0 = amc::model::test::randomBallbotState(rng);
-    const Input u = amc::model::test::randomBallbotInput(rng);
-    BallbotSimulator sim(robot, noiseFree(), x0);
+    const State x0 = amc::model::test::random_ballbot_state(rng);
+    const Input u = amc::model::test::random_ballbot_input(rng);
+    BallbotSimulator sim(robot, ballbot_noise_free(), x0);
     sim.set_torque(u);
     amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
     const amc::model::Rk4Discretization<BallbotModel> rk4(model, 0.001);
@@ -107,10 +107,10 @@ TEST_CASE("noise-free, push-free simulator step equals one odeint RK4 and one Rk
 TEST_CASE("torques are held until changed, and the noise enters as input noise", "[sim][simulator]") {
   const BallbotRobot robot;
   const BallbotModel& model = robot.model();
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.input_noise_sigma = {0.3, 0.3, 0.3};
   std::mt19937 rng(22);
-  const State x0 = amc::model::test::randomBallbotState(rng);
+  const State x0 = amc::model::test::random_ballbot_state(rng);
   BallbotSimulator sim(robot, c, x0);
   CHECK(sim.commanded_torque() == Input::Zero());  // zero before the first command
   sim.set_torque(Input(1, 2, 3));
@@ -130,12 +130,12 @@ TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0
   const BallbotRobot robot;
   std::mt19937 rng(23);
   for (int n = 0; n < 50; ++n) {
-    const State x0 = amc::model::test::randomBallbotState(rng);
-    BallbotSimulator sim(robot, noiseFree(), x0);
+    const State x0 = amc::model::test::random_ballbot_state(rng);
+    BallbotSimulator sim(robot, ballbot_noise_free(), x0);
     const Vector2d dw(amc::model::test::uniform(rng, -1, 1), amc::model::test::uniform(rng, -1, 1));
-    sim.push(bodyRate(dw.x(), dw.y()));
+    sim.push(body_rate(dw.x(), dw.y()));
     const State& x1 = sim.state();
-    const Vector3d change = worldAngularVelocity(x1) - worldAngularVelocity(x0);
+    const Vector3d change = world_angular_velocity(x1) - world_angular_velocity(x0);
     INFO("attitude " << x0.segment<1>(I::theta_x) << " " << x0(I::theta_y) << " " << x0(I::theta_z));
     // Central differences of R at h = 1e-6: rounding ~1e-10.
     REQUIRE((change - Vector3d(dw.x(), dw.y(), 0.0)).norm() <= 1e-8);
@@ -144,8 +144,8 @@ TEST_CASE("body-rate push changes the world angular velocity by exactly (x, y, 0
     CHECK(sim.time_s() == 0.0);  // instantaneous
   }
   // Upright it is a plain change of the tilt rates: about world x is th_x, about world y is th_y.
-  BallbotSimulator upright(robot, noiseFree(), State::Zero());
-  upright.push(bodyRate(0.3, -0.2));
+  BallbotSimulator upright(robot, ballbot_noise_free(), State::Zero());
+  upright.push(body_rate(0.3, -0.2));
   CHECK(upright.state()(I::theta_x_rate) == Approx(0.3).epsilon(1e-15));
   CHECK(upright.state()(I::theta_y_rate) == Approx(-0.2).epsilon(1e-15));
   CHECK(upright.state()(I::theta_z_rate) == 0.0);
@@ -155,22 +155,22 @@ TEST_CASE("place push: the ball set down at (x, y), upright and at rest, yaw kep
   const BallbotRobot robot;
   const BallbotModel& model = robot.model();
   std::mt19937 rng(5);
-  const State x0 = amc::model::test::randomBallbotState(rng);
-  BallbotSimulator sim(robot, noiseFree(), x0);
+  const State x0 = amc::model::test::random_ballbot_state(rng);
+  BallbotSimulator sim(robot, ballbot_noise_free(), x0);
   amc::sim::PushEvent p;
   p.kind = amc::sim::PushEvent::Kind::place;
   p.x = 2.0;
   p.y = -1.5;
   sim.push(p);
   const State& x = sim.state();
-  CHECK((model.ballPosition(x) - Vector2d(2.0, -1.5)).norm() <= 1e-12);
+  CHECK((model.ball_position(x) - Vector2d(2.0, -1.5)).norm() <= 1e-12);
   CHECK(x(I::theta_z) == x0(I::theta_z));
   for (int i : {I::theta_x, I::theta_x_rate, I::theta_y, I::theta_y_rate, I::theta_z_rate, I::phi_x_rate, I::phi_y_rate})
     CHECK(x(i) == 0.0);
   CHECK(sim.time_s() == 0.0);
   // Set down at rest with no torque, it stays there.
   for (int k = 0; k < 100; ++k) sim.step();
-  CHECK((model.ballPosition(sim.state()) - Vector2d(2.0, -1.5)).norm() <= 1e-9);
+  CHECK((model.ball_position(sim.state()) - Vector2d(2.0, -1.5)).norm() <= 1e-9);
 }
 
 TEST_CASE("force push: a zero force is no push, the impulse is exact, energy grows by tau.omega + F.v_com",
@@ -178,13 +178,13 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   const BallbotRobot robot;
   const BallbotModel& model = robot.model();
   std::mt19937 rng(24);
-  State x0 = amc::model::test::randomBallbotState(rng);
+  State x0 = amc::model::test::random_ballbot_state(rng);
   x0(I::theta_x) = 0.05;  // near upright so that 0.3 s of free fall stays far from falling over
   x0(I::theta_y) = -0.04;
   const Input u(0.5, -0.3, 0.2);
 
   SECTION("zero force equals the plain dynamics, bit for bit") {
-    BallbotSimulator pushed(robot, noiseFree(), x0), plain(robot, noiseFree(), x0);
+    BallbotSimulator pushed(robot, ballbot_noise_free(), x0), plain(robot, ballbot_noise_free(), x0);
     pushed.set_torque(u);
     plain.set_torque(u);
     pushed.push(force(0.0, 0.0, 0.05));
@@ -196,7 +196,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   }
 
   SECTION("the force acts from now for duration_s, a partly covered step by its fraction") {
-    BallbotSimulator sim(robot, noiseFree(), x0);
+    BallbotSimulator sim(robot, ballbot_noise_free(), x0);
     for (int k = 0; k < 3; ++k) sim.step();
     sim.push(force(20.0, -10.0, 0.0125));  // 12.5 steps
     Vector2d impulse = Vector2d::Zero();
@@ -212,7 +212,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
   }
 
   SECTION("energy balance over a 0.2 s push") {
-    BallbotSimulator sim(robot, noiseFree(), x0);
+    BallbotSimulator sim(robot, ballbot_noise_free(), x0);
     sim.set_torque(u);
     const Vector2d F(30.0, 40.0);
     sim.push(force(F.x(), F.y(), 0.2));
@@ -240,7 +240,7 @@ TEST_CASE("force push: a zero force is no push, the impulse is exact, energy gro
 
 TEST_CASE("the plant's input saturates at the robot's actuator limits, noise included", "[sim][simulator]") {
   const BallbotRobot robot;
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.input_noise_sigma = {0.5, 0.5, 0.5};
   BallbotSimulator sim(robot, c, State::Zero());
   const double limit = robot.parameters().max_motor_torque;
@@ -267,7 +267,7 @@ TEST_CASE("the plant's input saturates at the robot's actuator limits, noise inc
 TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, repeatable by seed",
           "[sim][simulator]") {
   const BallbotRobot robot;
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.input_noise_sigma = {0.1, 0.2, 0.5};
   c.seed = 12345;
   BallbotSimulator sim(robot, c, State::Zero()), same(robot, c, State::Zero());
@@ -319,13 +319,13 @@ TEST_CASE("input noise: zero mean, the configured sigma per motor, independent, 
 
 TEST_CASE("fallen() trips beyond fall_tilt_rad once the robot was up, and stays set", "[sim][simulator]") {
   const BallbotRobot robot;
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.fall_tilt_rad = 0.2;
   BallbotSimulator sim(robot, c, State::Zero());
   CHECK(sim.fall_tilt_rad() == 0.2);
   CHECK(sim.been_up());
   CHECK(!sim.fallen());
-  sim.push(bodyRate(0.5, 0.0));  // tips the top towards -y, uncontrolled
+  sim.push(body_rate(0.5, 0.0));  // tips the top towards -y, uncontrolled
   int k = 0;
   while (!sim.fallen() && k < 5000) {
     REQUIRE(sim.tilt_rad() <= 0.2);
@@ -336,7 +336,7 @@ TEST_CASE("fallen() trips beyond fall_tilt_rad once the robot was up, and stays 
   CHECK(sim.tilt_rad() > 0.2);
   CHECK(sim.tilt_rad() < 0.21);  // it tripped at the first step beyond
   // Bring it back (a strong push the other way): it stays fallen.
-  sim.push(bodyRate(-3.0, 0.0));
+  sim.push(body_rate(-3.0, 0.0));
   int back = 0;
   while (sim.tilt_rad() > 0.1 && back < 5000) {
     sim.step();
@@ -357,26 +357,26 @@ TEST_CASE("fallen() trips beyond fall_tilt_rad once the robot was up, and stays 
   tilted(I::theta_y) = 0.05;
   CHECK(BallbotSimulator(robot, c, tilted).been_up());
   // Without a limit of its own the simulator takes the robot's.
-  CHECK(BallbotSimulator(robot, noiseFree(), State::Zero()).fall_tilt_rad() == BallbotRobot::fall_tilt_rad);
+  CHECK(BallbotSimulator(robot, ballbot_noise_free(), State::Zero()).fall_tilt_rad() == BallbotRobot::fall_tilt_rad);
 }
 
 TEST_CASE("simulator push and step do not allocate", "[sim][simulator]") {
   const BallbotRobot robot;
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.input_noise_sigma = {0.1, 0.1, 0.1};
   BallbotSimulator sim(robot, c, State::Zero());
   const long before = amc::test::allocations();
   sim.set_torque(Input(0.1, 0.2, 0.3));
   sim.push(force(10, 0, 0.01));
-  sim.push(bodyRate(0.1, 0.1));
+  sim.push(body_rate(0.1, 0.1));
   for (int k = 0; k < 100; ++k) sim.step();
   REQUIRE(amc::test::allocations() == before);
 }
 
 TEST_CASE("push refuses what it cannot apply", "[sim][simulator]") {
   const BallbotRobot robot;
-  BallbotSimulator sim(robot, noiseFree(), State::Zero());
-  CHECK_THROWS_AS(sim.push(bodyRate(NAN, 0)), std::invalid_argument);
+  BallbotSimulator sim(robot, ballbot_noise_free(), State::Zero());
+  CHECK_THROWS_AS(sim.push(body_rate(NAN, 0)), std::invalid_argument);
   CHECK_THROWS_AS(sim.push(force(1, 0, 0)), std::invalid_argument);
   CHECK_THROWS_AS(sim.push(force(1, INFINITY, 1)), std::invalid_argument);
   for (int i = 0; i < BallbotSimulator::kMaxActiveForces; ++i) sim.push(force(1, 0, 1));
@@ -423,7 +423,7 @@ TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
 
 TEST_CASE("input_noise_sigma of another length than the robot's inputs is refused when the simulator is made",
           "[sim][simulator]") {
-  SimConfig c = noiseFree();
+  SimConfig c = ballbot_noise_free();
   c.input_noise_sigma = {0.1, 0.1};
   CHECK_THROWS_WITH(BallbotSimulator(BallbotRobot{}, c, State::Zero()),
                     "Simulator: input_noise_sigma needs one value per input (3)");
@@ -450,7 +450,7 @@ using CartPoleSim = amc::sim::Simulator<CartPoleRobot>;
 using CP = amc::model::CartPoleModel;
 using CI = CP::Index;
 
-SimConfig cartPoleNoiseFree() {
+SimConfig cartpole_noise_free() {
   SimConfig c;
   c.step_s = 0.001;
   c.input_noise_sigma = {0.0};
@@ -467,7 +467,7 @@ TEST_CASE("cart-pole: without input and noise the energy is conserved, a force p
   const double scale = robot.parameters().pole_mass * robot.parameters().gravity * robot.parameters().pole_length;
   // The largest energy drift over 10 s (several swings; the second start spins over the top).
   auto drift_over_10s = [&](const CP::State& x0, double step_s) {
-    SimConfig c = cartPoleNoiseFree();
+    SimConfig c = cartpole_noise_free();
     c.step_s = step_s;
     CartPoleSim sim(robot, c, x0);
     const double e0 = model.energy(x0);
@@ -491,7 +491,7 @@ TEST_CASE("cart-pole: without input and noise the energy is conserved, a force p
     if (x0[CI::angle_rate] != 0.0) CHECK(coarse > 1e-8 * scale);
   }
   // The same start under a 2 N push on the cart for 0.1 s: work F dx is done, the check sees it.
-  CartPoleSim pushed(robot, cartPoleNoiseFree(), CP::State(0.0, 0.3, 1.0, 0.5));
+  CartPoleSim pushed(robot, cartpole_noise_free(), CP::State(0.0, 0.3, 1.0, 0.5));
   pushed.push(PushEvent{0.0, PushEvent::Kind::force, 2.0, 0.0, 0.1});
   for (int k = 0; k < 200; ++k) pushed.step();
   CHECK(std::abs(model.energy(pushed.state()) - model.energy(CP::State(0.0, 0.3, 1.0, 0.5))) > 1e-3 * scale);
@@ -501,8 +501,8 @@ TEST_CASE("cart-pole: a velocity push adds x to the cart's velocity and y to the
           "[sim][cartpole]") {
   const CartPoleRobot robot;
   const CP::State x0(0.4, -0.2, 2.5, 0.7);
-  CartPoleSim sim(robot, cartPoleNoiseFree(), x0);
-  sim.push(bodyRate(0.3, -1.5));
+  CartPoleSim sim(robot, cartpole_noise_free(), x0);
+  sim.push(body_rate(0.3, -1.5));
   const CP::State& x = sim.state();
   CHECK(x[CI::position] == x0[CI::position]);
   CHECK(x[CI::angle] == x0[CI::angle]);
@@ -513,7 +513,7 @@ TEST_CASE("cart-pole: a velocity push adds x to the cart's velocity and y to the
 
 TEST_CASE("cart-pole: a place push sets it down upright and at rest at x", "[sim][cartpole]") {
   const CartPoleRobot robot;
-  CartPoleSim sim(robot, cartPoleNoiseFree(), CP::State(0.4, -0.2, 0.3, 0.7));
+  CartPoleSim sim(robot, cartpole_noise_free(), CP::State(0.4, -0.2, 0.3, 0.7));
   PushEvent p;
   p.kind = PushEvent::Kind::place;
   p.x = -1.25;
@@ -529,11 +529,11 @@ TEST_CASE("cart-pole: a place push sets it down upright and at rest at x", "[sim
 
 TEST_CASE("cart-pole: a hanging pole has not fallen, once it was up, beyond 0.6 rad it has", "[sim][cartpole]") {
   const CartPoleRobot robot;
-  CartPoleSim sim(robot, cartPoleNoiseFree(), CP::State::Zero());  // hanging down at rest
+  CartPoleSim sim(robot, cartpole_noise_free(), CP::State::Zero());  // hanging down at rest
   CHECK(sim.fall_tilt_rad() == 0.6);  // the robot's: the config gave none
   CHECK(sim.tilt_rad() == Approx(std::numbers::pi));
   // Swinging below (an uncontrolled push of the pole) is not a fall.
-  sim.push(bodyRate(0.0, 3.0));
+  sim.push(body_rate(0.0, 3.0));
   for (int k = 0; k < 3000; ++k) {
     sim.step();
     REQUIRE(!sim.fallen());
@@ -546,7 +546,7 @@ TEST_CASE("cart-pole: a hanging pole has not fallen, once it was up, beyond 0.6 
   sim.step();
   CHECK(sim.been_up());
   CHECK(!sim.fallen());
-  sim.push(bodyRate(0.0, 0.5));
+  sim.push(body_rate(0.0, 0.5));
   int k = 0;
   while (!sim.fallen() && k < 5000) {
     REQUIRE(sim.tilt_rad() <= 0.6);

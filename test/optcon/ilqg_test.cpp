@@ -24,12 +24,12 @@ using BallbotIlqg = Ilqg<BallbotModel, BallbotCost>;
 
 // Max deviation of the rollout of the solver's policy from its nominal trajectory.
 template <class Solver>
-double policyRolloutMismatch(const Solver& s) {
+double policy_rollout_mismatch(const Solver& s) {
   typename Solver::State x = s.state(0), x_next;
   typename Solver::Input u;
   double worst = 0.0;
   for (int k = 0; k < s.steps(); ++k) {
-    applyAffineGain<Solver::nx, Solver::nu>(s.policy(k), x, u);
+    apply_affine_gain<Solver::nx, Solver::nu>(s.policy(k), x, u);
     worst = std::max(worst, (u - s.input(k)).cwiseAbs().maxCoeff());
     s.dynamics().step(x, u, x_next);
     x = x_next;
@@ -41,25 +41,25 @@ double policyRolloutMismatch(const Solver& s) {
 }  // namespace
 
 TEST_CASE("iLQG converges on the ballbot to a stationary point of the discrete problem", "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
-  BallbotIlqg solver(p.rk4, p.cost, 150, test::convergedSettings());
+  const auto p = test::ballbot_problem();
+  BallbotIlqg solver(p.rk4, p.cost, 150, test::converged_settings());
   std::vector<BallbotModel::State> x;
   std::vector<BallbotModel::Input> u;
-  for (const auto& x0 : test::ballbotInitialStates()) {
-    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
-    INFO("status " << toString(r.status) << ", iterations " << r.iterations << ", J " << r.cost);
+  for (const auto& x0 : test::ballbot_initial_states()) {
+    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affine_gain());
+    INFO("status " << to_string(r.status) << ", iterations " << r.iterations << ", J " << r.cost);
     REQUIRE(r.status == IlqgStatus::converged);
     CHECK(r.iterations <= 20);
     CHECK(r.cost < r.initial_cost);
     CHECK(r.mu == 0.0);
     test::nominal(solver, x, u);
-    CHECK(solver.trajectoryCost(x.data(), u.data(), 150) == Approx(r.cost).epsilon(1e-13));
+    CHECK(solver.trajectory_cost(x.data(), u.data(), 150) == Approx(r.cost).epsilon(1e-13));
     // dJ/du = 0 at the optimum, in closed loop; the LQR guess's derivative is O(1) (next test).
     const double derivative =
-        test::closedLoopDerivative(p.rk4, p.cost, x0, 150, [&](int k) -> const auto& { return solver.policy(k); });
+        test::closed_loop_derivative(p.rk4, p.cost, x0, 150, [&](int k) -> const auto& { return solver.policy(k); });
     INFO("closed-loop dJ/deps " << derivative);
     CHECK(std::abs(derivative) < 1e-6);
-    CHECK(policyRolloutMismatch(solver) < 1e-12);
+    CHECK(policy_rollout_mismatch(solver) < 1e-12);
     // The robot actually goes to the goal (terminal ball position within 10 cm).
     const double r_ball = p.model.parameters().ball_radius;
     CHECK(r_ball * std::abs(x.back()(6) - p.cost.goal()(6)) < 0.1);
@@ -68,14 +68,14 @@ TEST_CASE("iLQG converges on the ballbot to a stationary point of the discrete p
 }
 
 TEST_CASE("the LQR initial guess is far from optimal, so the optimality check can fail", "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
-  IlqgSettings one = test::convergedSettings();
+  const auto p = test::ballbot_problem();
+  IlqgSettings one = test::converged_settings();
   one.mode = IterationMode::fixed_iterations;
   one.iterations = 1;
   BallbotIlqg solver(p.rk4, p.cost, 150, one);
-  const auto x0 = test::ballbotInitialStates()[2];
-  const AffineGain<10, 3> G = p.lqr.affineGain();
-  const double derivative = test::closedLoopDerivative(p.rk4, p.cost, x0, 150, [&](int) -> const auto& { return G; });
+  const auto x0 = test::ballbot_initial_states()[2];
+  const AffineGain<10, 3> G = p.lqr.affine_gain();
+  const double derivative = test::closed_loop_derivative(p.rk4, p.cost, x0, 150, [&](int) -> const auto& { return G; });
   INFO("closed-loop dJ/deps of the LQR policy " << derivative);
   CHECK(std::abs(derivative) > 1e-2);
   // The initial cost the solver reports is the LQR rollout's.
@@ -86,24 +86,24 @@ TEST_CASE("the LQR initial guess is far from optimal, so the optimality check ca
     p.lqr.input(x[k], u[k]);
     p.rk4.step(x[k], u[k], x[k + 1]);
   }
-  const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
+  const IlqgResult& r = solver.solve(x0, 150, p.lqr.affine_gain());
   CHECK(r.iterations == 1);
-  CHECK(r.initial_cost == Approx(solver.trajectoryCost(x.data(), u.data(), 150)).epsilon(1e-13));
+  CHECK(r.initial_cost == Approx(solver.trajectory_cost(x.data(), u.data(), 150)).epsilon(1e-13));
 }
 
 TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged, and the cost never increases",
           "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
+  const auto p = test::ballbot_problem();
   IlqgSettings s;
   BallbotIlqg solver(p.rk4, p.cost, 150, s);
-  const auto x0 = test::ballbotInitialStates()[1];
+  const auto x0 = test::ballbot_initial_states()[1];
   double previous = INFINITY;
   int converged_after = 0;
   for (int iterations = 1; iterations <= 12; ++iterations) {
     s.iterations = iterations;
-    solver.setSettings(s);
-    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affineGain());
-    INFO(iterations << " iterations: " << toString(r.status) << " after " << r.iterations);
+    solver.set_settings(s);
+    const IlqgResult& r = solver.solve(x0, 150, p.lqr.affine_gain());
+    INFO(iterations << " iterations: " << to_string(r.status) << " after " << r.iterations);
     if (r.status == IlqgStatus::converged) {
       if (converged_after == 0) converged_after = r.iterations;
       CHECK(r.iterations == converged_after);  // the same point each time: the test looks at the same numbers
@@ -114,7 +114,7 @@ TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged, and t
       CHECK(converged_after == 0);
     }
     CHECK(r.cost <= previous);
-    CHECK(policyRolloutMismatch(solver) < 1e-12);
+    CHECK(policy_rollout_mismatch(solver) < 1e-12);
     previous = r.cost;
   }
   // From 0.5-2 m away the paper's 4 do not converge yet; 12 do.
@@ -122,67 +122,67 @@ TEST_CASE("fixed-iteration mode runs its iterations, fewer once converged, and t
   CHECK(converged_after <= 12);
   // At the goal there is nothing to improve: one iteration finds that out.
   s.iterations = 4;
-  solver.setSettings(s);
-  const IlqgResult& at_goal = solver.solve(p.cost.goal(), 150, p.lqr.affineGain());
+  solver.set_settings(s);
+  const IlqgResult& at_goal = solver.solve(p.cost.goal(), 150, p.lqr.affine_gain());
   CHECK(at_goal.status == IlqgStatus::converged);
   CHECK(at_goal.iterations == 1);
   // The paper's 4 iterations come within 1e-6 of the converged cost (paper V-C: converges in <= 3).
   s.iterations = 4;
-  solver.setSettings(s);
-  const double four = solver.solve(x0, 150, p.lqr.affineGain()).cost;
-  solver.setSettings(test::convergedSettings());
-  const double converged = solver.solve(x0, 150, p.lqr.affineGain()).cost;
+  solver.set_settings(s);
+  const double four = solver.solve(x0, 150, p.lqr.affine_gain()).cost;
+  solver.set_settings(test::converged_settings());
+  const double converged = solver.solve(x0, 150, p.lqr.affine_gain()).cost;
   CHECK((four - converged) / converged < 1e-6);
 }
 
 TEST_CASE("the horizon changes per solve up to the capacity", "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
-  BallbotIlqg solver(p.rk4, p.cost, 250, test::convergedSettings());
+  const auto p = test::ballbot_problem();
+  BallbotIlqg solver(p.rk4, p.cost, 250, test::converged_settings());
   CHECK(solver.capacity() == 250);
-  const auto x0 = test::ballbotInitialStates()[0];
+  const auto x0 = test::ballbot_initial_states()[0];
   for (int steps : {150, 25, 250, 1, 50}) {
-    const IlqgResult& r = solver.solve(x0, steps, p.lqr.affineGain());
+    const IlqgResult& r = solver.solve(x0, steps, p.lqr.affine_gain());
     CHECK(r.status == IlqgStatus::converged);
     CHECK(solver.steps() == steps);
-    CHECK(policyRolloutMismatch(solver) < 1e-12);
+    CHECK(policy_rollout_mismatch(solver) < 1e-12);
   }
-  CHECK_THROWS_AS(solver.solve(x0, 251, p.lqr.affineGain()), std::invalid_argument);
-  CHECK_THROWS_AS(solver.solve(x0, 0, p.lqr.affineGain()), std::invalid_argument);
+  CHECK_THROWS_AS(solver.solve(x0, 251, p.lqr.affine_gain()), std::invalid_argument);
+  CHECK_THROWS_AS(solver.solve(x0, 0, p.lqr.affine_gain()), std::invalid_argument);
   CHECK_THROWS_AS(BallbotIlqg(p.rk4, p.cost, 0), std::invalid_argument);
 }
 
 TEST_CASE("a new goal and new weights take effect at the next solve", "[optcon][ilqg]") {
   using I = BallbotModel::Index;
-  const auto p = test::ballbotProblem();
-  BallbotIlqg solver(p.rk4, p.cost, 150, test::convergedSettings());
+  const auto p = test::ballbot_problem();
+  BallbotIlqg solver(p.rk4, p.cost, 150, test::converged_settings());
   const double r = p.model.parameters().ball_radius;
   const BallbotModel::State start = p.cost.goal();  // at rest at the old goal
   BallbotModel::State goal = p.cost.goal();
   goal(I::phi_y) += 1.0 / r;  // 1 m further
-  solver.cost().setGoal(goal);
-  REQUIRE(solver.solve(start, 150, p.lqr.affineGain()).status == IlqgStatus::converged);
+  solver.cost().set_goal(goal);
+  REQUIRE(solver.solve(start, 150, p.lqr.affine_gain()).status == IlqgStatus::converged);
   CHECK(r * std::abs(solver.state(150)(I::phi_y) - goal(I::phi_y)) < 0.1);
   const double moved_cost = solver.result().cost;
   // Ten times the input weight: the same task costs more.
-  solver.cost().setRunningInputWeight(10.0 * p.cost.runningInputWeight());
-  REQUIRE(solver.solve(start, 150, p.lqr.affineGain()).status == IlqgStatus::converged);
+  solver.cost().set_running_input_weight(10.0 * p.cost.running_input_weight());
+  REQUIRE(solver.solve(start, 150, p.lqr.affine_gain()).status == IlqgStatus::converged);
   CHECK(solver.result().cost > moved_cost);
 }
 
 TEST_CASE("iLQG converges on the cart-pole", "[optcon][ilqg]") {
-  const auto p = test::cartPoleProblem();
-  Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100, test::convergedSettings());
-  const IlqgResult& r = solver.solve(test::cartPoleInitialState(), 100, p.lqr.affineGain());
+  const auto p = test::cartpole_problem();
+  Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100, test::converged_settings());
+  const IlqgResult& r = solver.solve(test::cartpole_initial_state(), 100, p.lqr.affine_gain());
   REQUIRE(r.status == IlqgStatus::converged);
   CHECK(r.cost < r.initial_cost);
   std::vector<CartPoleModel::State> x;
   std::vector<CartPoleModel::Input> u;
   test::nominal(solver, x, u);
-  const double derivative = test::closedLoopDerivative(p.rk4, p.cost, test::cartPoleInitialState(), 100,
+  const double derivative = test::closed_loop_derivative(p.rk4, p.cost, test::cartpole_initial_state(), 100,
                                                        [&](int k) -> const auto& { return solver.policy(k); });
   CHECK(std::abs(derivative) < 1e-6);
   // The open-loop gradient is well conditioned on this short, mildly unstable problem.
-  CHECK(test::maxInputGradient(p.rk4, p.cost, x, u) < 1e-7);
+  CHECK(test::max_input_gradient(p.rk4, p.cost, x, u) < 1e-7);
   CHECK(std::abs(x.back()(2) - M_PI) < 0.05);
 }
 
@@ -201,20 +201,20 @@ TEST_CASE("the backward step refuses an indefinite Q_uu until regularized", "[op
   ws.Vx.setZero();
   ws.Vxx.setIdentity();  // B^T Vxx B = 0.01
   double dV1 = 0.0, dV2 = 0.0;
-  CHECK_FALSE(Solver::backwardStep(s, 0.0, ws, dV1, dV2));
+  CHECK_FALSE(Solver::backward_step(s, 0.0, ws, dV1, dV2));
   ws.Vx.setZero();
   ws.Vxx.setIdentity();
-  REQUIRE(Solver::backwardStep(s, 2.0, ws, dV1, dV2));
+  REQUIRE(Solver::backward_step(s, 2.0, ws, dV1, dV2));
   // k = -(Q_uu + mu)^-1 Q_u with Q_uu = -0.99: -(1 / 1.01).
   CHECK(s.k(0) == Approx(-1.0 / 1.01));
 }
 
 TEST_CASE("an initial policy whose rollout diverges is reported", "[optcon][ilqg]") {
-  const auto p = test::cartPoleProblem();
+  const auto p = test::cartpole_problem();
   Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100);
   AffineGain<4, 1> runaway = AffineGain<4, 1>::Zero();
   runaway(0, 2) = 1e200;  // u = 1e200 th
-  const IlqgResult& r = solver.solve(test::cartPoleInitialState(), 100, runaway);
+  const IlqgResult& r = solver.solve(test::cartpole_initial_state(), 100, runaway);
   CHECK(r.status == IlqgStatus::initial_rollout_diverged);
   CHECK(r.iterations == 0);
   CHECK(solver.policy(0) == runaway);
@@ -237,31 +237,31 @@ TEST_CASE("bad solver settings are refused", "[optcon][ilqg]") {
 }
 
 TEST_CASE("profiling fills the phase times of a solve", "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
+  const auto p = test::ballbot_problem();
   IlqgSettings s;
   s.profile = true;
   BallbotIlqg solver(p.rk4, p.cost, 50, s);
-  const IlqgPhaseTimes t = solver.solve(test::ballbotInitialStates()[0], 50, p.lqr.affineGain()).times;
+  const IlqgPhaseTimes t = solver.solve(test::ballbot_initial_states()[0], 50, p.lqr.affine_gain()).times;
   CHECK(t.dynamics > 0.0);
   CHECK(t.cost > 0.0);
   CHECK(t.backward > 0.0);
   CHECK(t.forward > 0.0);
   CHECK(t.total >= t.dynamics + t.cost + t.backward + t.forward);
   s.profile = false;
-  solver.setSettings(s);
-  CHECK(solver.solve(test::ballbotInitialStates()[0], 50, p.lqr.affineGain()).times.total == 0.0);
+  solver.set_settings(s);
+  CHECK(solver.solve(test::ballbot_initial_states()[0], 50, p.lqr.affine_gain()).times.total == 0.0);
 }
 
 TEST_CASE("the linearization's threads change nothing in the result, to the bit", "[optcon][ilqg]") {
-  const auto p = test::ballbotProblem();
+  const auto p = test::ballbot_problem();
   IlqgSettings one, three;
   three.threads = 3;
   BallbotIlqg a(p.rk4, p.cost, 150, one), b(p.rk4, p.cost, 150, three);
   for (const int steps : {150, 25, 5}) {  // 5 steps: fewer than two per thread, the caller alone
-    for (const auto& x0 : test::ballbotInitialStates()) {
+    for (const auto& x0 : test::ballbot_initial_states()) {
       INFO(steps << " steps");
-      const IlqgResult& ra = a.solve(x0, steps, p.lqr.affineGain());
-      const IlqgResult& rb = b.solve(x0, steps, p.lqr.affineGain());
+      const IlqgResult& ra = a.solve(x0, steps, p.lqr.affine_gain());
+      const IlqgResult& rb = b.solve(x0, steps, p.lqr.affine_gain());
       REQUIRE(ra.cost == rb.cost);
       REQUIRE(ra.iterations == rb.iterations);
       for (int k = 0; k < steps; ++k) {
@@ -272,9 +272,9 @@ TEST_CASE("the linearization's threads change nothing in the result, to the bit"
   }
   // A new thread count between solves: a new team, the same answer.
   three.threads = 2;
-  b.setSettings(three);
-  const auto x0 = test::ballbotInitialStates()[1];
-  CHECK(a.solve(x0, 100, p.lqr.affineGain()).cost == b.solve(x0, 100, p.lqr.affineGain()).cost);
+  b.set_settings(three);
+  const auto x0 = test::ballbot_initial_states()[1];
+  CHECK(a.solve(x0, 100, p.lqr.affine_gain()).cost == b.solve(x0, 100, p.lqr.affine_gain()).cost);
 }
 
 TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
@@ -285,12 +285,12 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
   REQUIRE(amc::test::allocations() == probe_before + 1);
 
   // Everything is created before counting starts: the problem, the solver, the configuration.
-  const auto p = test::ballbotProblem();
+  const auto p = test::ballbot_problem();
   const MpcConfig config = load_mpc_config(std::string(AMC_SOURCE_DIR) + "/config/mpc.toml", 10, 3);
   Ilqg<amc::model::BallbotModel, BallbotCost> solver(p.rk4, p.cost, config.capacity(), config.ilqg);
-  const auto x0s = test::ballbotInitialStates();
-  const AffineGain<10, 3> lqr = p.lqr.affineGain();
-  IlqgSettings converge = test::convergedSettings();
+  const auto x0s = test::ballbot_initial_states();
+  const AffineGain<10, 3> lqr = p.lqr.affine_gain();
+  IlqgSettings converge = test::converged_settings();
   converge.profile = true;
   amc::model::BallbotModel::State goal = p.cost.goal();
   goal(6) += 4.0;
@@ -303,13 +303,13 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
   int statuses_ok = 0;
   statuses_ok += ran(solver.solve(x0s[0], config.steps(), lqr));
   statuses_ok += ran(solver.solve(x0s[1], 25, lqr));  // shorter horizon
-  solver.cost().setGoal(goal);
-  solver.cost().setRunningInputWeight(2.0 * p.cost.runningInputWeight());
+  solver.cost().set_goal(goal);
+  solver.cost().set_running_input_weight(2.0 * p.cost.running_input_weight());
   statuses_ok += ran(solver.solve(x0s[2], config.capacity(), lqr));
-  applyCostConfig(config.cost, solver.cost());  // back to the file's weights and goal
-  solver.setSettings(converge);
+  apply_cost_config(config.cost, solver.cost());  // back to the file's weights and goal
+  solver.set_settings(converge);
   statuses_ok += solver.solve(x0s[2], 100, lqr).status == IlqgStatus::converged;
-  solver.setDynamics(p.rk4);
+  solver.set_dynamics(p.rk4);
   statuses_ok += solver.solve(x0s[0], 50, lqr).status == IlqgStatus::converged;
   const long allocations = amc::test::allocations() - before;
 

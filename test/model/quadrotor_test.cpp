@@ -26,25 +26,25 @@ using amc::model::test::uniform;
 namespace {
 
 // Any pitch (the model is valid upside down too), positions far from the origin.
-State randomQuadrotorState(std::mt19937& rng) {
+State random_quadrotor_state(std::mt19937& rng) {
   State x;
   x << uniform(rng, -5, 5), uniform(rng, -5, 5), uniform(rng, -std::numbers::pi, std::numbers::pi),
       uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, -6, 6);
   return x;
 }
 
-Input randomThrust(std::mt19937& rng) { return Input(uniform(rng, 0, 5), uniform(rng, 0, 5)); }
+Input random_thrust(std::mt19937& rng) { return Input(uniform(rng, 0, 5), uniform(rng, 0, 5)); }
 
-QuadrotorParameters loadTable(const std::string& text) {
+QuadrotorParameters load_table(const std::string& text) {
   return amc::config::load_string(text, "quadrotor.toml", [](amc::config::TableReader& root) {
     amc::config::TableReader table = root.table("quadrotor");
     return amc::model::read_quadrotor_parameters(table);
   });
 }
 
-std::string loadError(const std::string& text) {
+std::string load_error(const std::string& text) {
   try {
-    loadTable(text);
+    load_table(text);
   } catch (const amc::config::ConfigError& e) {
     return e.what();
   }
@@ -62,8 +62,8 @@ TEST_CASE("quadrotor f equals the planar rigid-body equations", "[model][quadrot
   const QuadrotorModel model(p);
   std::mt19937 rng(21);
   for (int n = 0; n < 100; ++n) {
-    const State x = randomQuadrotorState(rng);
-    const Input u = randomThrust(rng);
+    const State x = random_quadrotor_state(rng);
+    const Input u = random_thrust(rng);
     const double th = x(I::pitch), sum = u(0) + u(1);
     State xdot;
     model.dynamics(x, u, xdot);
@@ -90,17 +90,17 @@ TEST_CASE("quadrotor A and B match central finite differences", "[model][quadrot
   std::mt19937 rng(22);
   const auto f = [&](const State& x, const Input& u, State& xdot) { model.dynamics(x, u, xdot); };
   for (int n = 0; n < 100; ++n) {
-    const State x = randomQuadrotorState(rng);
-    const Input u = randomThrust(rng);
+    const State x = random_quadrotor_state(rng);
+    const Input u = random_thrust(rng);
     State xdot, xdot_ref;
     QuadrotorModel::StateMatrix A, A_fd;
     QuadrotorModel::InputMatrix B, B_fd;
     model.jacobians(x, u, xdot, A, B);
     model.dynamics(x, u, xdot_ref);
     REQUIRE((xdot - xdot_ref).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + xdot_ref.cwiseAbs().maxCoeff()));
-    amc::model::test::centralDifferences<6, 2>(f, x, u, A_fd, B_fd);
-    REQUIRE(amc::model::test::maxRelativeError(A, A_fd) < 1e-6);
-    REQUIRE(amc::model::test::maxRelativeError(B, B_fd) < 1e-6);
+    amc::model::test::central_differences<6, 2>(f, x, u, A_fd, B_fd);
+    REQUIRE(amc::model::test::max_relative_error(A, A_fd) < 1e-6);
+    REQUIRE(amc::model::test::max_relative_error(B, B_fd) < 1e-6);
     // Translation invariance (robot.hpp's position coordinates): no column for x, z.
     REQUIRE(A.col(I::x).isZero(0.0));
     REQUIRE(A.col(I::z).isZero(0.0));
@@ -112,8 +112,8 @@ TEST_CASE("quadrotor energy: its rate is the thrusts' power", "[model][quadrotor
   const double m = model.parameters().mass, g = model.parameters().gravity, l = model.parameters().arm_length;
   std::mt19937 rng(23);
   for (int n = 0; n < 50; ++n) {
-    const State x = randomQuadrotorState(rng);
-    const Input u = randomThrust(rng);
+    const State x = random_quadrotor_state(rng);
+    const Input u = random_thrust(rng);
     State xdot;
     model.dynamics(x, u, xdot);
     const double eps = 1e-6;
@@ -152,7 +152,7 @@ TEST_CASE("quadrotor hovers at m g / 2 per rotor, the hover is a controllable ch
   REQUIRE(A4.isZero(0.0));
   REQUIRE(!(A * A * A).isZero(0.0));
   CHECK(A(I::x_rate, I::pitch) == Approx(-model.parameters().gravity));
-  const auto C = amc::model::test::controllabilityMatrix<6, 2>(A, B);
+  const auto C = amc::model::test::controllability_matrix<6, 2>(A, B);
   Eigen::JacobiSVD<Eigen::Matrix<double, 6, 12>> svd(C);
   REQUIRE(svd.singularValues()(5) / svd.singularValues()(0) > 1e-8);
 }
@@ -160,21 +160,21 @@ TEST_CASE("quadrotor hovers at m g / 2 per rotor, the hover is a controllable ch
 TEST_CASE("quadrotor parameter table: every key read, checked, unknown and missing keys refused",
           "[model][quadrotor][config]") {
   const std::string all = "[quadrotor]\nmass = 0.6\ninertia = 0.007\narm_length = 0.2\ngravity = 9.8\nmax_thrust = 4.5\n";
-  const QuadrotorParameters p = loadTable(all);
+  const QuadrotorParameters p = load_table(all);
   // Distinct from the defaults, so a key read into the wrong field shows.
   CHECK(p.mass == 0.6);
   CHECK(p.inertia == 0.007);
   CHECK(p.arm_length == 0.2);
   CHECK(p.gravity == 9.8);
   CHECK(p.max_thrust == 4.5);
-  CHECK_THAT(loadError("[quadrotor]\nmass = 0.6\ninertia = 0.007\ngravity = 9.8\nmax_thrust = 4.5\n"),
+  CHECK_THAT(load_error("[quadrotor]\nmass = 0.6\ninertia = 0.007\ngravity = 9.8\nmax_thrust = 4.5\n"),
              Catch::Contains("arm_length: missing required key"));
-  CHECK_THAT(loadError("[quadrotor]\nmas = 0.6\ninertia = 0.007\narm_length = 0.2\ngravity = 9.8\nmax_thrust = 4.5\n"),
+  CHECK_THAT(load_error("[quadrotor]\nmas = 0.6\ninertia = 0.007\narm_length = 0.2\ngravity = 9.8\nmax_thrust = 4.5\n"),
              Catch::Contains("did you mean \"mass\""));
-  CHECK_THAT(loadError("[quadrotor]\nmass = -0.6\ninertia = 0.007\narm_length = 0.2\ngravity = 9.8\nmax_thrust = 4.5\n"),
+  CHECK_THAT(load_error("[quadrotor]\nmass = -0.6\ninertia = 0.007\narm_length = 0.2\ngravity = 9.8\nmax_thrust = 4.5\n"),
              Catch::Contains("quadrotor.toml:2:") && Catch::Contains("mass"));
   // 2 x 2 N cannot carry 0.5 kg: refused at max_thrust.
-  CHECK_THAT(loadError("[quadrotor]\nmass = 0.5\ninertia = 0.005\narm_length = 0.15\ngravity = 9.81\nmax_thrust = 2.0\n"),
+  CHECK_THAT(load_error("[quadrotor]\nmass = 0.5\ninertia = 0.005\narm_length = 0.15\ngravity = 9.81\nmax_thrust = 2.0\n"),
              Catch::Contains("max_thrust: must exceed the hover thrust"));
 }
 

@@ -23,7 +23,7 @@ using I = BallbotModel::Index;
 namespace {
 
 // The settings that keep everything as configured (shipped mpc.toml: 3 s, 4 iterations).
-BallbotMpc::Settings asConfigured(std::uint64_t version, const State& goal) {
+BallbotMpc::Settings as_configured(std::uint64_t version, const State& goal) {
   BallbotMpc::Settings s;
   s.version = version;
   s.horizon_s = 3.0;
@@ -35,20 +35,20 @@ BallbotMpc::Settings asConfigured(std::uint64_t version, const State& goal) {
 std::vector<double> constant(std::size_t n, double v) { return std::vector<double>(n, v); }
 
 // The ball's world position of a state.
-Eigen::Vector2d ball(const BallbotModel& m, const State& x) { return m.ballPosition(x); }
+Eigen::Vector2d ball(const BallbotModel& m, const State& x) { return m.ball_position(x); }
 
 }  // namespace
 
 TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's length", "[mpc][settings]") {
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(0.0, 0.0));
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(0.0, 0.0));
   REQUIRE(mpc.steps() == 150);
-  CHECK(mpc.settingsVersion() == 0);
-  REQUIRE(mpc.solve(tiltedState(), kT0, 0.005).success);
+  CHECK(mpc.settings_version() == 0);
+  REQUIRE(mpc.solve(tilted_state(), kT0, 0.005).success);
   CHECK(mpc.schedule().steps() == 150);
 
-  BallbotMpc::Settings s = asConfigured(7, mpc.goal());
+  BallbotMpc::Settings s = as_configured(7, mpc.goal());
   s.horizon_s = 2.0;
   const SettingsResult r = mpc.apply(s);
   INFO(r.error);
@@ -58,13 +58,13 @@ TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's lengt
   CHECK_FALSE(r.weights_changed);
   CHECK_FALSE(r.iterations_changed);
   CHECK_FALSE(r.lqr_recomputed);
-  CHECK(mpc.settingsVersion() == 7);
+  CHECK(mpc.settings_version() == 7);
   CHECK(mpc.steps() == 100);
   CHECK(mpc.horizon() == Approx(2.0));
   CHECK(mpc.schedule().steps() == 150);  // the schedule in force was made before
-  REQUIRE(mpc.solve(tiltedState(), kT0 + 20 * kMs, 0.005).success);
+  REQUIRE(mpc.solve(tilted_state(), kT0 + 20 * kMs, 0.005).success);
   CHECK(mpc.schedule().steps() == 100);
-  CHECK(mpc.nominalSteps() == 100);
+  CHECK(mpc.nominal_steps() == 100);
 
   // Rounded to whole steps of 20 ms; the whole of max_horizon (5 s) and a single step are allowed.
   s.version = 8;
@@ -77,7 +77,7 @@ TEST_CASE("MpcSettings: a new horizon changes the steps and the schedule's lengt
   s.horizon_s = 0.02;
   REQUIRE(mpc.apply(s).applied);
   CHECK(mpc.steps() == 1);
-  REQUIRE(mpc.solve(tiltedState(), kT0 + 40 * kMs, 0.005).success);
+  REQUIRE(mpc.solve(tilted_state(), kT0 + 40 * kMs, 0.005).success);
   CHECK(mpc.schedule().steps() == 1);
 }
 
@@ -85,12 +85,12 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
           "[mpc][settings]") {
   const BallbotRobot robot;
   const BallbotModel& m = robot.model();
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(0.0, 0.0));
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(0.0, 0.0));
   const auto K_before = mpc.lqr().K;
 
-  const State goal = robot.goal_state(ballAt(0.5, -0.25));
-  BallbotMpc::Settings s = asConfigured(3, goal);
+  const State goal = robot.goal_state(ball_at(0.5, -0.25));
+  BallbotMpc::Settings s = as_configured(3, goal);
   const SettingsResult r = mpc.apply(s);
   INFO(r.error);
   REQUIRE(r.applied);
@@ -105,15 +105,15 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
   {
     Eigen::Matrix<double, 10, 10> Q;
     Eigen::Matrix<double, 3, 3> R;
-    amc::optcon::lqrWeightsFromCost(mpc.solver().cost(), mpc.stepLength(), Q, R);
-    const auto fresh = amc::optcon::discreteLqr(mpc.solver().dynamics(), goal, Input::Zero(), Q, R);
+    amc::optcon::lqr_weights_from_cost(mpc.solver().cost(), mpc.step_length(), Q, R);
+    const auto fresh = amc::optcon::discrete_lqr(mpc.solver().dynamics(), goal, Input::Zero(), Q, R);
     REQUIRE(fresh.ok());
     CHECK((fresh.K - K_before).cwiseAbs().maxCoeff() <= 1e-9 * K_before.cwiseAbs().maxCoeff());
   }
   // The initial policy holds the new goal: u = 0 there.
   Eigen::Matrix<double, 11, 1> xa;
   xa << 1.0, goal;
-  CHECK((mpc.initialPolicy() * xa).norm() < 1e-9);
+  CHECK((mpc.initial_policy() * xa).norm() < 1e-9);
 
   // From rest at the origin: the nominal trajectory heads for the new goal,
   // and the closed loop (the schedule applied to the model for 0.1 s, then
@@ -122,7 +122,7 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
   State x = State::Zero();
   std::uint64_t t = kT0;
   REQUIRE(mpc.solve(x, t, 0.0).success);
-  const Eigen::Vector2d first_end = ball(m, mpc.nominalState(mpc.nominalSteps()));
+  const Eigen::Vector2d first_end = ball(m, mpc.nominal_state(mpc.nominal_steps()));
   INFO("nominal end of the first solve " << first_end.transpose());
   CHECK((first_end - Eigen::Vector2d(0.5, -0.25)).norm() < 0.1);
   for (int solve = 0; solve < 50; ++solve) {
@@ -148,7 +148,7 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
   // Riccati solve. One that is no equilibrium (moving) is refused.
   State yawed = goal;
   yawed(I::theta_z) = 0.3;
-  s = asConfigured(4, yawed);
+  s = as_configured(4, yawed);
   const SettingsResult r2 = mpc.apply(s);
   INFO(r2.error);
   REQUIRE(r2.applied);
@@ -156,28 +156,28 @@ TEST_CASE("MpcSettings: a new goal moves where the closed loop and the nominal t
   CHECK(mpc.lqr().x_eq == yawed);
   State moving = goal;
   moving(I::theta_x_rate) = 0.5;
-  s = asConfigured(5, moving);
+  s = as_configured(5, moving);
   const SettingsResult r3 = mpc.apply(s);
   CHECK_FALSE(r3.applied);
   CHECK(r3.lqr_status == amc::optcon::LqrStatus::not_an_equilibrium);
   CHECK(std::string(r3.error).find("equilibrium") != std::string::npos);
-  CHECK(mpc.settingsVersion() == 4);
+  CHECK(mpc.settings_version() == 4);
   CHECK(mpc.goal() == yawed);
 }
 
 TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and change the cost", "[mpc][settings]") {
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(1.0, 0.0));
-  const auto configured_Q = mpc.solver().cost().runningStateWeight();
-  const auto configured_R = mpc.solver().cost().runningInputWeight();
-  const auto configured_H = mpc.solver().cost().terminalWeight();
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(1.0, 0.0));
+  const auto configured_Q = mpc.solver().cost().running_state_weight();
+  const auto configured_R = mpc.solver().cost().running_input_weight();
+  const auto configured_H = mpc.solver().cost().terminal_weight();
   const auto K_configured = mpc.lqr().K;
-  const State x = tiltedState();
+  const State x = tilted_state();
   const double cost = mpc.solve(x, kT0, 0.0).result.cost;
 
   // Every weight twice as large: the same problem, twice the cost, the same LQR gain.
-  BallbotMpc::Settings s = asConfigured(1, mpc.goal());
+  BallbotMpc::Settings s = as_configured(1, mpc.goal());
   const std::vector<double> two10 = constant(10, 2.0), two3 = constant(3, 2.0);
   s.state_weight_scales.assign(two10);
   s.input_weight_scales.assign(two3);
@@ -187,9 +187,9 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
   REQUIRE(r.applied);
   CHECK(r.weights_changed);
   CHECK(r.lqr_recomputed);
-  CHECK(mpc.solver().cost().runningStateWeight() == 2.0 * configured_Q);
-  CHECK(mpc.solver().cost().runningInputWeight() == 2.0 * configured_R);
-  CHECK(mpc.solver().cost().terminalWeight() == 2.0 * configured_H);
+  CHECK(mpc.solver().cost().running_state_weight() == 2.0 * configured_Q);
+  CHECK(mpc.solver().cost().running_input_weight() == 2.0 * configured_R);
+  CHECK(mpc.solver().cost().terminal_weight() == 2.0 * configured_H);
   CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() < 1e-8 * K_configured.cwiseAbs().maxCoeff());
   const double doubled = mpc.solve(x, kT0, 0.0).result.cost;
   CHECK(doubled == Approx(2.0 * cost).epsilon(1e-6));
@@ -204,9 +204,9 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
   r = mpc.apply(s);
   REQUIRE(r.applied);
   CHECK(r.lqr_recomputed);
-  CHECK(mpc.solver().cost().runningStateWeight()(I::theta_x, I::theta_x) == 10.0 * configured_Q(0, 0));
-  CHECK(mpc.solver().cost().runningInputWeight() == 5.0 * configured_R);
-  CHECK(mpc.solver().cost().terminalWeight() == configured_H);
+  CHECK(mpc.solver().cost().running_state_weight()(I::theta_x, I::theta_x) == 10.0 * configured_Q(0, 0));
+  CHECK(mpc.solver().cost().running_input_weight() == 5.0 * configured_R);
+  CHECK(mpc.solver().cost().terminal_weight() == configured_H);
   CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() > 1e-3);
   const double tilted_cost = mpc.solve(x, kT0, 0.0).result.cost;
   CHECK(tilted_cost > cost * 1.1);
@@ -217,8 +217,8 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
   r = mpc.apply(s);
   REQUIRE(r.applied);
   CHECK(r.weights_changed);
-  CHECK(mpc.solver().cost().runningStateWeight() == configured_Q);
-  CHECK(mpc.solver().cost().terminalWeight() == configured_H);
+  CHECK(mpc.solver().cost().running_state_weight() == configured_Q);
+  CHECK(mpc.solver().cost().terminal_weight() == configured_H);
   CHECK((mpc.lqr().K - K_configured).cwiseAbs().maxCoeff() < 1e-12 * K_configured.cwiseAbs().maxCoeff());
   CHECK(mpc.solve(x, kT0, 0.0).result.cost == Approx(cost).epsilon(1e-12));
   // The same settings again: nothing to recompute.
@@ -230,16 +230,16 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
 
 TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(1.0, 0.0));
-  BallbotMpc::Settings s = asConfigured(1, mpc.goal());
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(1.0, 0.0));
+  BallbotMpc::Settings s = as_configured(1, mpc.goal());
   s.iterations = 2;
   REQUIRE(mpc.apply(s).iterations_changed);
-  CHECK(mpc.solve(tiltedState(), kT0, 0.0).result.iterations == 2);
+  CHECK(mpc.solve(tilted_state(), kT0, 0.0).result.iterations == 2);
   s.iterations = 0;
   REQUIRE(mpc.apply(s).applied);
   CHECK(mpc.solver().settings().mode == amc::optcon::IterationMode::to_convergence);
-  const BallbotMpc::SolveOutcome& o = mpc.solve(tiltedState(), kT0, 0.0);
+  const BallbotMpc::SolveOutcome& o = mpc.solve(tilted_state(), kT0, 0.0);
   CHECK(o.result.status == amc::optcon::IlqgStatus::converged);
   CHECK(o.result.iterations > 2);
   CHECK(o.result.iterations < 100);
@@ -247,12 +247,12 @@ TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
 
 TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][settings]") {
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(1.0, 0.0));
-  BallbotMpc::Settings good = asConfigured(5, mpc.goal());
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(1.0, 0.0));
+  BallbotMpc::Settings good = as_configured(5, mpc.goal());
   good.horizon_s = 2.0;
   REQUIRE(mpc.apply(good).applied);
-  const auto Q = mpc.solver().cost().runningStateWeight();
+  const auto Q = mpc.solver().cost().running_state_weight();
   const auto K = mpc.lqr().K;
   const State goal = mpc.goal();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -311,10 +311,10 @@ TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][setting
     INFO("error: " << r.error);
     CHECK_FALSE(r.applied);
     CHECK(std::string(r.error).find(b.error_part) != std::string::npos);
-    CHECK(mpc.settingsVersion() == 5);
+    CHECK(mpc.settings_version() == 5);
     CHECK(mpc.steps() == 100);
     CHECK(mpc.goal() == goal);
-    CHECK(mpc.solver().cost().runningStateWeight() == Q);
+    CHECK(mpc.solver().cost().running_state_weight() == Q);
     CHECK(mpc.lqr().K == K);
     CHECK(mpc.solver().settings().iterations == 4);
     CHECK(mpc.solver().settings().mode == amc::optcon::IterationMode::fixed_iterations);
@@ -328,16 +328,16 @@ TEST_CASE("MpcSettings: apply and solve allocate nothing, a Riccati apply includ
   REQUIRE(amc::test::allocations() == probe_before + 1);
 
   const BallbotRobot robot;
-  BallbotMpc mpc(robot, shippedConfig());
-  mpc.setGoal(ballAt(0.0, 0.0));
-  State x = tiltedState();
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(0.0, 0.0));
+  State x = tilted_state();
   std::uint64_t t = kT0;
   REQUIRE(mpc.solve(x, t, 0.005).success);  // the first
 
   // The messages as the process would hold them, converted before counting.
   std::vector<BallbotMpc::Settings> settings;
   for (int i = 0; i < 6; ++i) {
-    BallbotMpc::Settings s = asConfigured(static_cast<std::uint64_t>(10 + i), robot.goal_state(ballAt(0.1 * i, 0.0)));
+    BallbotMpc::Settings s = as_configured(static_cast<std::uint64_t>(10 + i), robot.goal_state(ball_at(0.1 * i, 0.0)));
     s.horizon_s = 2.0 + 0.2 * i;
     s.iterations = static_cast<std::uint32_t>(1 + i % 4);
     if (i % 2 == 1) s.state_weight_scales.assign(constant(10, 1.0 + 0.5 * i));  // a Riccati solve
@@ -353,7 +353,7 @@ TEST_CASE("MpcSettings: apply and solve allocate nothing, a Riccati apply includ
     applied += r.applied;
     riccati += r.lqr_recomputed;
     ok += mpc.solve(x, t, 0.005).success;
-    x = mpc.nominalState(1);
+    x = mpc.nominal_state(1);
     t += 20 * kMs;
   }
   const bool refused_ok = !mpc.apply(refused).applied;
