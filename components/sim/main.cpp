@@ -2,8 +2,8 @@
 // the robot its robot file describes.
 //
 // One thread, paced on CLOCK_MONOTONIC with absolute deadlines every step_s.
-// Each step: the latest input command from the port (held; zero before the
-// first), the scenario's pushes that are due (sim time 0 = process start) and
+// Each step: the latest input command from the port (held; the robot's
+// equilibrium input before the first), the scenario's pushes that are due (sim time 0 = process start) and
 // those arriving on the DDS topic sim/push, one simulator step, the new
 // state to the port stamped with the monotonic time it is valid for
 // (StepPacing: a loop that fell behind makes up the missed steps, beyond

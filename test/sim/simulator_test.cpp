@@ -23,6 +23,7 @@
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/robots/ballbot_robot.hpp"
 #include "amc/robots/cartpole_robot.hpp"
+#include "amc/robots/quadrotor_robot.hpp"
 #include "amc/sim/simulator.hpp"
 #include "config_error.hpp"
 
@@ -112,7 +113,7 @@ TEST_CASE("torques are held until changed, and the noise enters as input noise",
   std::mt19937 rng(22);
   const State x0 = amc::model::test::random_ballbot_state(rng);
   BallbotSimulator sim(robot, c, x0);
-  CHECK(sim.commanded_torque() == Input::Zero());  // zero before the first command
+  CHECK(sim.commanded_torque() == robot.equilibrium_input());  // zero for the ballbot
   sim.set_torque(Input(1, 2, 3));
   amc::model::OdeintRk4Integrator<BallbotModel> odeint(model);
   State x = x0;
@@ -559,4 +560,23 @@ TEST_CASE("cart-pole: a hanging pole has not fallen, once it was up, beyond 0.6 
   // Hanging again afterwards: still fallen.
   for (int i = 0; i < 2000; ++i) sim.step();
   CHECK(sim.fallen());
+}
+
+TEST_CASE("before its first command the robot holds its equilibrium input: a quadrotor in the air hovers",
+          "[sim][quadrotor]") {
+  using amc::robots::QuadrotorRobot;
+  const QuadrotorRobot robot;
+  SimConfig c;
+  c.step_s = 0.001;
+  QuadrotorRobot::Model::State x0 = QuadrotorRobot::Model::State::Zero();
+  x0(1) = 1.0;  // z: 1 m up, level, at rest
+  amc::sim::Simulator<QuadrotorRobot> sim(robot, c, x0);
+  const double hover = 0.5 * robot.parameters().mass * robot.parameters().gravity;
+  REQUIRE(sim.commanded_torque().isApproxToConstant(hover));
+  for (int k = 0; k < 500; ++k) sim.step();  // 0.5 s with no command
+  // Zero thrust would have dropped it g t^2 / 2 = 1.2 m; in hover it stays put.
+  CHECK((sim.state() - x0).cwiseAbs().maxCoeff() < 1e-9);
+  sim.set_torque(QuadrotorRobot::Model::Input::Zero());
+  for (int k = 0; k < 100; ++k) sim.step();
+  CHECK(sim.state()(1) == Approx(1.0 - 0.5 * robot.parameters().gravity * 0.01).epsilon(1e-6));
 }

@@ -30,13 +30,15 @@ int summary_command(int argc, const char* const* argv) {
   cl.option("--robot", "FILE", "robot file (what tilt and position mean for it); default: the system file's robot_file", "")
       .option("--goal", "X[,Y]", "task-space goal the run should hold or reach until the settings move it (default: origin)", "")
       .option("--duration", "S", "stop after S seconds of the run; 0: at SIGINT/SIGTERM", "0")
+      .numeric(0)
       .option("--json", "FILE", "also write the summary there as JSON", "")
       .option("--csv", "DIR",
               "also write every sample seen to DIR (created): state.csv (true state), applied_input.csv, mpc_status.csv, "
               "mpc_settings.csv (columns: amc/monitor/run_csv.hpp); times are the publishers' CLOCK_MONOTONIC stamps in "
               "ns, modes 0 MPC 1 LQR 2 HOLD",
               "")
-      .option("--fall-tilt", "RAD", "tilt beyond which the robot counts as fallen; default: the robot's", "-1")
+      .option("--fall-tilt", "RAD", "tilt beyond which the robot counts as fallen; default (< 0): the robot's", "-1")
+      .numeric()
       .flag("--quiet", "no status lines, only the summary");
   cl.parse(argc, argv);
   return process::run_component([&] {
@@ -47,7 +49,6 @@ int summary_command(int argc, const char* const* argv) {
     settings.goal = robots::parse_task_point(cl.get("--goal"), settings.robot->task_dim());
     settings.fall_tilt_rad = cl.number("--fall-tilt");
     const double duration_s = cl.number("--duration");
-    if (duration_s < 0) throw std::invalid_argument("--duration must be >= 0");
     // The CSV files, when asked for; made before the participant so a bad folder fails early.
     std::unique_ptr<RunCsv> csv;
     if (!cl.get("--csv").empty()) csv = std::make_unique<RunCsv>(cl.get("--csv"), settings.robot);

@@ -61,6 +61,7 @@ class Simulator {
         x_(x0),
         lower_(robot_.input_lower()),
         upper_(robot_.input_upper()),
+        commanded_(robot_.equilibrium_input()),
         rng_(config.seed) {
     if (!(step_s_ > 0.0) || !std::isfinite(step_s_)) throw std::invalid_argument("Simulator: step_s must be > 0");
     sigma_.setZero();
@@ -77,7 +78,10 @@ class Simulator {
     update_fall();
   }
 
-  // The commanded input, held until changed.
+  // The commanded input, held until changed. Before the first one the robot
+  // holds its equilibrium input (zero for the ballbot and the cart-pole; the
+  // hover thrust for a quadrotor that starts in the air), so the start does
+  // not depend on how soon the controller's first command comes.
   void set_torque(const Input& u) { commanded_ = u; }
 
   // Applies a push now (its time_s is not looked at; the caller decides when):
@@ -178,7 +182,7 @@ class Simulator {
   double fall_tilt_rad_;
   State x_;
   Input lower_, upper_;
-  Input commanded_ = Input::Zero();
+  Input commanded_;
   Input applied_ = Input::Zero();
   Eigen::Vector2d force_ = Eigen::Vector2d::Zero();
   std::uint64_t steps_ = 0;
