@@ -39,9 +39,10 @@ const amc::monitor::TopicGraph::Topic* find(const std::vector<amc::monitor::Topi
 }  // namespace
 
 TEST_CASE("discovery lists other participants' topics, foreign names and types too, and not its own participant") {
-  amc::monitor::DiscoveryListener listener;
+  amc::monitor::DiscoveredGraph discovered;
+  amc::dds::DiscoveryListener listener(discovered);
   amc::dds::Participant self(amc::test::dds_settings(115), "amc-monitor", &listener);
-  listener.exclude(amc::monitor::to_string(self.native()->guid().guidPrefix));
+  discovered.exclude(self.guid_prefix());
   auto own_reader = self.sample_reader(amc::dds::topics::mode_command);  // ours: must not be counted
 
   amc::dds::Participant amc_side(amc::test::dds_settings(115), "amc-rt-loop");
@@ -58,14 +59,14 @@ TEST_CASE("discovery lists other participants' topics, foreign names and types t
   REQUIRE(pub->create_datawriter(chatter, fdds::DATAWRITER_QOS_DEFAULT) != nullptr);
 
   REQUIRE(eventually([&] {
-    const auto g = listener.snapshot();
+    const auto g = discovered.snapshot();
     return g.participants().size() == 2 && find(g.topics(), "rt/chatter") && find(g.topics(), "amc_test/state");
   }));
-  const auto g = listener.snapshot();
+  const auto g = discovered.snapshot();
   const auto ps = g.participants();
   CHECK(ps[0].name == "amc-rt-loop");
   CHECK(ps[1].name == "other-vendor-tool");
-  CHECK(ps[1].guid_prefix == amc::monitor::to_string(other.native()->guid().guidPrefix));
+  CHECK(ps[1].guid_prefix == other.guid_prefix());
   const auto topics = g.topics();
   const auto* c = find(topics, "rt/chatter");
   REQUIRE(c != nullptr);

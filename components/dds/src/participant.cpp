@@ -16,6 +16,7 @@
 #include <tinyxml2.h>
 
 #include <set>
+#include <sstream>
 
 #include "amc/common/log.hpp"
 
@@ -119,6 +120,12 @@ Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string Participant::guid_prefix() const {
+  std::ostringstream s;
+  s << participant_->guid().guidPrefix;
+  return s.str();
 }
 
 std::string Participant::topic_name(std::string_view topic) const {

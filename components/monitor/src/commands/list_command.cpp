@@ -1,5 +1,5 @@
 // amc-monitor list: listens to DDS discovery, then prints the participants
-// and topics it saw (DiscoveryListener, TopicGraph).
+// and topics it saw (dds::DiscoveryListener into a DiscoveredGraph).
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -23,11 +23,12 @@ int list_command(int argc, const char* const* argv) {
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
   const double wait_s = cl.number("--wait");
-  DiscoveryListener listener;
+  DiscoveredGraph discovered;
+  dds::DiscoveryListener listener(discovered);
   dds::Participant participant(process::dds_settings(*system), "amc-monitor", &listener);
-  listener.exclude(to_string(participant.native()->guid().guidPrefix));
+  discovered.exclude(participant.guid_prefix());
   ShutdownSignal::wait_for(std::chrono::nanoseconds(static_cast<std::int64_t>(wait_s * 1e9)));
-  const TopicGraph graph = listener.snapshot();
+  const TopicGraph graph = discovered.snapshot();
   if (cl.given("--json")) std::printf("%s\n", graph.json().c_str());
   else std::fputs(graph.text().c_str(), stdout);
   return 0;

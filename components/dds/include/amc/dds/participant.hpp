@@ -77,6 +77,8 @@ class Participant {
 
   const Settings& settings() const { return settings_; }
   std::string topic_name(std::string_view topic) const;
+  // This participant's GUID prefix as discovery reports it (dds::DiscoverySink).
+  std::string guid_prefix() const;
 
   template <class T> Writer<T> writer(const TopicDef<T>& def) { return Writer<T>(*this, def); }
   // Newest sample of the configured robot, lock-free for one consumer thread.

@@ -1,25 +1,23 @@
-// Feeds a TopicGraph from DDS discovery: every participant, writer and
-// reader on the domain, of any vendor. Pass it to the Participant as its
-// listener; call exclude() with the participant's own GUID prefix.
+// The TopicGraph of what DDS discovery reports (dds::DiscoveryListener feeds
+// it from a DDS thread; snapshot() may be called from any other), with the
+// monitor's own participant left out.
 #pragma once
-
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <mutex>
 #include <string>
 
+#include "amc/dds/discovery.hpp"
 #include "amc/monitor/topic_graph.hpp"
 
 namespace amc::monitor {
 
-class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
+class DiscoveredGraph final : public dds::DiscoverySink {
  public:
-  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
-  void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
-  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void participant_found(const std::string& guid_prefix, const std::string& name) override;
+  void participant_lost(const std::string& guid_prefix) override;
+  void endpoint_found(const std::string& guid, const std::string& guid_prefix, const std::string& topic,
+                      const std::string& type, bool writer) override;
+  void endpoint_lost(const std::string& guid) override;
 
   // Leaves this participant (our own) out of snapshot().
   void exclude(const std::string& guid_prefix);
@@ -30,9 +28,5 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   TopicGraph graph_;
   std::string excluded_;
 };
-
-// GUIDs as Fast DDS prints them ("1.f.2.3.4...|0.0.1.c1").
-std::string to_string(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix);
-std::string to_string(const eprosima::fastrtps::rtps::GUID_t& guid);
 
 }  // namespace amc::monitor
