@@ -214,6 +214,23 @@ std::vector<double> sorted_reals(const Json& eigenvalues) {
   return re;
 }
 
+// Checks `eval --json`'s xdot, A (row-major: A(i, j) = d xdot_i / d x_j) and
+// B against the model's own jacobians at (x, u); returns that A.
+template <class Model>
+typename Model::StateMatrix check_eval_json(const Json& j, const typename Model::State& x,
+                                            const typename Model::Input& u) {
+  constexpr int nx = Model::nx, nu = Model::nu;
+  const Model model;
+  typename Model::State xdot;
+  typename Model::StateMatrix A;
+  typename Model::InputMatrix B;
+  model.jacobians(x, u, xdot, A, B);
+  CHECK(relative_error(vector_of<nx>(j["xdot"]), xdot) <= 1e-12);
+  CHECK(relative_error(matrix_of<nx, nx>(j["A"]), A) <= 1e-12);
+  CHECK(relative_error(matrix_of<nx, nu>(j["B"]), B) <= 1e-12);
+  return A;
+}
+
 }  // namespace
 
 TEST_CASE("amc-model eval --json equals BallbotModel::jacobians at a general state", "[model][cli]") {
@@ -232,14 +249,7 @@ TEST_CASE("amc-model eval --json equals BallbotModel::jacobians at a general sta
   CHECK(j.members[1].first == "A");
   CHECK(j.members[2].first == "B");
 
-  const BallbotModel model;
-  BallbotModel::State xdot;
-  BallbotModel::StateMatrix A;
-  BallbotModel::InputMatrix B;
-  model.jacobians(x, u, xdot, A, B);
-  CHECK(relative_error(vector_of<10>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relative_error(matrix_of<10, 10>(j["A"]), A) <= 1e-12);  // row-major: A(i, j) = d xdot_i / d x_j
-  CHECK(relative_error(matrix_of<10, 3>(j["B"]), B) <= 1e-12);
+  const BallbotModel::StateMatrix A = check_eval_json<BallbotModel>(j, x, u);
   // A is not symmetric here, so a transposed print would not pass.
   REQUIRE(std::abs(A(1, 2) - A(2, 1)) > 1.0);
 }
@@ -251,14 +261,7 @@ TEST_CASE("amc-model eval takes its dimensions from the cart-pole file", "[model
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
-  const CartPoleModel model;
-  CartPoleModel::State xdot;
-  CartPoleModel::StateMatrix A;
-  CartPoleModel::InputMatrix B;
-  model.jacobians(x, u, xdot, A, B);
-  CHECK(relative_error(vector_of<4>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relative_error(matrix_of<4, 4>(j["A"]), A) <= 1e-12);
-  CHECK(relative_error(matrix_of<4, 1>(j["B"]), B) <= 1e-12);
+  check_eval_json<CartPoleModel>(j, x, u);
 }
 
 TEST_CASE("amc-model eval without --json prints labelled values with units", "[model][cli]") {
@@ -330,14 +333,7 @@ TEST_CASE("amc-model eval takes its dimensions from the quadrotor file", "[model
   INFO(run.err);
   REQUIRE(run.status == 0);
   const Json j = JsonParser(run.out).document();
-  const QuadrotorModel model;
-  QuadrotorModel::State xdot;
-  QuadrotorModel::StateMatrix A;
-  QuadrotorModel::InputMatrix B;
-  model.jacobians(x, u, xdot, A, B);
-  CHECK(relative_error(vector_of<6>(j["xdot"]), xdot) <= 1e-12);
-  CHECK(relative_error(matrix_of<6, 6>(j["A"]), A) <= 1e-12);
-  CHECK(relative_error(matrix_of<6, 2>(j["B"]), B) <= 1e-12);
+  check_eval_json<QuadrotorModel>(j, x, u);
 
   const Run plain = amc_model({"eval", "--robot", kQuadrotor, "--x", comma_list(x)});
   REQUIRE(plain.status == 0);
