@@ -77,7 +77,7 @@ int run(const process::CommandLine& cl) {
     }
     while (status_reader.take(status)) node.on_mpc_status(now, status);
     if (const std::int32_t alive = status_reader.liveliness_alive_count(); alive >= 0 && alive != mpc_alive) {
-      node.on_mpc_liveliness(now, alive > mpc_alive);
+      node.on_mpc_liveliness(now, alive);
       mpc_alive = alive;
     }
     if (const std::uint64_t missed = status_reader.deadline_missed_total(); missed > deadlines_missed) {

@@ -102,7 +102,9 @@ void SupervisorNode::on_mpc_status(std::uint64_t now_ns, const msg::MpcStatus& m
   watchdog_.on_mpc_status(now_ns, {m.solve_seq(), m.success(), m.cost(), m.solve_time_ms(), m.message().c_str()});
 }
 
-void SupervisorNode::on_mpc_liveliness(std::uint64_t now_ns, bool alive) { watchdog_.on_mpc_liveliness(now_ns, alive); }
+void SupervisorNode::on_mpc_liveliness(std::uint64_t now_ns, int alive_writers) {
+  watchdog_.on_mpc_liveliness(now_ns, alive_writers);
+}
 
 void SupervisorNode::on_mpc_deadline_missed(std::uint64_t now_ns) { watchdog_.on_mpc_deadline_missed(now_ns); }
 

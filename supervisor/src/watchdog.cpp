@@ -66,8 +66,8 @@ void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
   }
 }
 
-void Watchdog::on_mpc_liveliness(std::uint64_t, bool alive) {
-  if (!alive) raise("MPC liveliness lost");
+void Watchdog::on_mpc_liveliness(std::uint64_t, int alive_writers) {
+  if (alive_writers <= 0) raise("MPC liveliness lost");
 }
 
 void Watchdog::on_mpc_deadline_missed(std::uint64_t) { raise("MPC status deadline missed"); }

@@ -322,9 +322,9 @@ TEST_CASE("supervisor node: the watchdog's mode changes as ModeCommands, unknown
   for (int i = 0; i < 3; ++i) node.on_mpc_status(t += 5 * ms_ns, status_msg(++seq, true));
   REQUIRE(node.tick(t, out));
   CHECK(out.mode() == msg::MODE_MPC);
-  node.on_mpc_liveliness(t, true);  // a writer coming is no fault
+  node.on_mpc_liveliness(t, 1);  // a writer coming is no fault
   CHECK(node.fault().empty());
-  node.on_mpc_liveliness(t, false);
+  node.on_mpc_liveliness(t, 0);
   REQUIRE(node.tick(t, out));
   CHECK(out.mode() == msg::MODE_LQR);
   CHECK(node.faults() == 2);

@@ -114,7 +114,13 @@ TEST_CASE("watchdog: silence, lost liveliness and a missed deadline are faults",
 
   t = healthy(w, last + 200 * ms, 3, seq);
   REQUIRE(change(w).mode == amc::ControlMode::mpc);
-  w.on_mpc_liveliness(t, false);
+  // A restarted MPC: its writer comes while the killed one's lease still runs;
+  // that one going is no fault, the last one going is.
+  w.on_mpc_liveliness(t, 2);
+  w.on_mpc_liveliness(t, 1);
+  CHECK_FALSE(change(w).changed);
+  CHECK(w.fault().empty());
+  w.on_mpc_liveliness(t, 0);
   c = change(w);
   CHECK(c.mode == amc::ControlMode::lqr);
   CHECK_THAT(c.reason, Catch::Contains("liveliness lost"));

@@ -6,7 +6,8 @@
 #   kill        SIGKILL of amc-mpc: the RT loop is in LQR within the staleness
 #               limit plus one tick (plus the 2 ms its log thread takes, and the
 #               clock read of the kill), the launcher restarts the MPC, MPC mode
-#               is back within 2 s of the restart.
+#               is back within 2 s of the restart, and stays when the killed
+#               MPC's participant lease runs out.
 #   stop        SIGSTOP of amc-mpc for 3 s, then SIGCONT: LQR as fast; MPC mode
 #               back within 2 s of the SIGCONT.
 #   nan         amc-mpc --inject nan-gains@8: from then on every schedule's
@@ -54,7 +55,13 @@ t_back=$(wait_line "amc-rt-loop .*mode MPC requested by supervisor" "$mark" 10) 
 kill_lqr_ms=$(ms "$t_lqr" "$t_kill")
 kill_back_ms=$(ms "$t_back" "$t_restart")
 echo "kill: LQR ${kill_lqr_ms} ms after SIGKILL; MPC restarted after $(ms "$t_restart" "$t_kill") ms, MPC mode ${kill_back_ms} ms after the restart"
-sleep 3
+# The killed MPC's participant lease (5 s, profiles.xml) runs out while its
+# successor drives: that is no fault, the RT loop stays in MPC mode.
+mark=$(lines)
+sleep_until $(( t_kill + 6500000000 ))
+left=$(tail -n +"$((mark + 1))" "$tmp/launch.log" | grep -E "amc-rt-loop +(INFO|WARN) +mode (LQR|HOLD)" || true)
+[ -z "$left" ] || fail "kill: the RT loop left MPC mode when the killed MPC's lease ran out: $left"
+echo "kill: the restarted MPC kept the robot past the killed one's lease (6.5 s after the kill)"
 fi
 # 2. SIGSTOP of the MPC for 3 s right after a push.
 if has stop; then
@@ -62,10 +69,11 @@ wait_mpc_steady || fail "stop: the RT loop is not steadily in MPC mode"
 ctl push 1.5 0 >/dev/null || fail "amc-ctl push failed"
 sleep 0.2
 pid=$(mpc_pid)
+[ -n "$pid" ] || fail "no amc-mpc process"
 mark=$(lines)
 t_stop=$(now)
 kill -STOP "$pid"
-t_lqr=$(rt_lqr_after "$t_stop") || { kill -CONT "$pid"; fail "stop: the RT loop did not fall back to LQR"; }
+t_lqr=$(rt_lqr_after "$t_stop") || { kill -CONT "$pid" 2>/dev/null || true; fail "stop: the RT loop did not fall back to LQR"; }
 sleep 3
 mark2=$(lines)
 t_cont=$(now)

@@ -125,22 +125,36 @@ wait_mpc_steady() {
   done
   return 1
 }
-# Time of the RT loop's first switch to LQR at or after $1 (waits up to 5 s).
+# Time of the RT loop's first switch to LQR at or after $1 (ns), waiting up to
+# 5 s. The RT loop must have been in MPC mode at $1, or there is no latency to
+# measure: then it fails at once and says which mode it was in. Each mode
+# line's stamp is read once.
 rt_lqr_after() {
-  local t="$1" i line
-  for i in $(seq 100); do
-    while read -r line; do
-      [ -n "$line" ] || continue
-      local at
+  local t="$1" deadline seen=0 before="" line at
+  local -a modes
+  deadline=$(( $(now) + 5000000000 ))
+  while :; do
+    mapfile -t modes < <(rt_modes)
+    for (( ; seen < ${#modes[@]}; seen++ )); do
+      line="${modes[seen]}"
       at=$(stamp "$line")
-      if (( at >= t )); then
-        echo "$at"
-        return 0
+      if (( at < t )); then before="$line"; continue; fi
+      if [ -n "$before" ] && [[ "$before" != *"mode MPC"* ]]; then
+        echo "the RT loop was not in MPC mode when the fault came: $before" >&2
+        return 1
       fi
-    done < <(rt_modes | grep "mode LQR")
+      if [[ "$line" == *"mode LQR"* ]]; then echo "$at"; return 0; fi
+      before="$line"
+    done
+    (( $(now) < deadline )) || { echo "no LQR mode line within 5 s; the last: ${before:-none}" >&2; return 1; }
     sleep 0.05
   done
-  return 1
+}
+# Sleeps until the time $1 (ns since the epoch); at once when it has passed.
+sleep_until() {
+  local d=$(( $1 - $(now) ))
+  (( d > 0 )) || return 0
+  sleep "$(( d / 1000000000 )).$(printf %09d $(( d % 1000000000 )))"
 }
 # Milliseconds from $2 to $1 (ns stamps), rounded to the nearest.
 ms() { local d=$(( $1 - $2 )); if (( d >= 0 )); then echo $(( (d + 500000) / 1000000 )); else echo $(( -((-d + 500000) / 1000000) )); fi; }

@@ -56,8 +56,8 @@ class SupervisorNode {
   msg::MpcSettings& settings_message() { return settings_msg_; }
 
   void on_mpc_status(std::uint64_t now_ns, const msg::MpcStatus& m);
-  // The MPC's status writer came (alive) or went (its liveliness lease ran out).
-  void on_mpc_liveliness(std::uint64_t now_ns, bool alive);
+  // The number of live MPC status writers changed (Watchdog::on_mpc_liveliness).
+  void on_mpc_liveliness(std::uint64_t now_ns, int alive_writers);
   void on_mpc_deadline_missed(std::uint64_t now_ns);
   // An operator's mode command: the mode the watchdog now respects, nothing
   // for the node's own commands and for a mode this build does not know

@@ -49,7 +49,10 @@ class Watchdog {
 
   // Inputs.
   void on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& report);
-  void on_mpc_liveliness(std::uint64_t now_ns, bool alive);    // the MPC's writer came or went
+  // The number of live MPC status writers changed. A fault when none is left;
+  // one going while another lives is a restarted MPC's predecessor, whose
+  // lease runs out seconds after the new one took over.
+  void on_mpc_liveliness(std::uint64_t now_ns, int alive_writers);
   void on_mpc_deadline_missed(std::uint64_t now_ns);
   void on_operator_mode(ControlMode mode, const std::string& issuer);
   // Time passes (checks silence); call often (every few ms).
