@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """How a run answered each push: one line per push with the largest tilt until
-the next push and how long the ball took to come back within 5 cm of the goal
-for good (until the next push).
+the next push, how long the ball took to come back within 5 cm of the goal
+for good (until the next push), and the largest distance from the goal from
+3 s after that on (how well it holds the goal once back).
 
 Reads a folder of CSV files, either amc-experiment's (state.csv, pushes.csv,
 mpc_settings.csv) or `amc-monitor summary --csv`'s (state.csv,
@@ -33,6 +34,8 @@ def main():
                    help="without pushes.csv: a ball move larger than this (m) between samples is a push")
     p.add_argument("--at", type=float, nargs="*", help="push times (s of scenario time) instead")
     p.add_argument("--within", type=float, default=0.05, help="settled: this close to the goal (m)")
+    p.add_argument("--then", type=float, default=3.0,
+                   help="held_m: the largest distance from this long after settling to the next push (s)")
     a = p.parse_args()
 
     state = read(os.path.join(a.dir, "state.csv"))
@@ -62,7 +65,7 @@ def main():
     if not pushes:
         sys.exit(f"{a.dir}: no pushes found")
 
-    print("push_s  distance_m  max_tilt_rad  settled_after_s")
+    print("push_s  distance_m  max_tilt_rad  settled_after_s  held_m")
     ends = pushes[1:] + [t[-1] + 1e-9]
     for start, end in zip(pushes, ends):
         idx = [i for i in range(len(t)) if start <= t[i] < end]
@@ -72,13 +75,16 @@ def main():
         dist = [math.hypot(state[i]["x_m"] - gx, state[i]["y_m"] - gy) for i in idx]
         tilt = max(state[i]["tilt_rad"] for i in idx)
         far = [k for k, d in enumerate(dist) if d > a.within]
-        if not far:
-            settled = "0.00"
-        elif far[-1] == len(idx) - 1:
+        held = "-"
+        if far and far[-1] == len(idx) - 1:
             settled = "never"
         else:
-            settled = f"{t[idx[far[-1] + 1]] - start:.2f}"
-        print(f"{start:6.2f}  {max(dist):10.3f}  {tilt:12.3f}  {settled:>15}")
+            settled_at = start if not far else t[idx[far[-1] + 1]]
+            settled = f"{settled_at - start:.2f}"
+            after = [d for k, d in enumerate(dist) if t[idx[k]] >= settled_at + a.then]
+            if after:
+                held = f"{max(after):.4f}"
+        print(f"{start:6.2f}  {max(dist):10.3f}  {tilt:12.3f}  {settled:>15}  {held:>6}")
 
 
 if __name__ == "__main__":

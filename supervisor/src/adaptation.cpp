@@ -52,10 +52,10 @@ double Adaptation::round_to_steps(double horizon_s) const {
   return std::min(steps * limits_.step_s, limits_.max_horizon_s);
 }
 
-bool Adaptation::update(double t_s, const robots::TaskPoint& position) {
+bool Adaptation::update(double t_s, const robots::TaskPoint& position, double tilt_rad) {
   check_dim(position, limits_.task_dim, "position");
   const robots::TaskPoint goal = tracker_.update(t_s, position);
-  wanted_horizon_s_ = task_.horizon.horizon(distance(position, goal));
+  wanted_horizon_s_ = task_.horizon.horizon(distance(position, goal), tilt_rad);
   const double horizon = round_to_steps(wanted_horizon_s_);
   const bool horizon_moved = std::abs(horizon - settings_.horizon_s) > 0.5 * limits_.step_s;
   // Before the first version there is no published goal to compare with.
@@ -64,6 +64,7 @@ bool Adaptation::update(double t_s, const robots::TaskPoint& position) {
   if (!force_ && !horizon_moved && !goal_moved) return false;
   force_ = false;
   settings_.horizon_s = horizon;
+  settings_.terminal_cost_to_go = task_.terminal.weight(horizon, task_.horizon);
   settings_.goal = goal;
   ++settings_.version;
   return true;

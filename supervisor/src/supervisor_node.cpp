@@ -84,7 +84,8 @@ bool SupervisorNode::on_state(const msg::State& m) {
     task_start_ns_ = m.stamp_ns();
   }
   const double t_task = static_cast<double>(static_cast<std::int64_t>(m.stamp_ns() - task_start_ns_)) * 1e-9;
-  if (!adaptation_.update(t_task, robot_.task_position(std::span<const double>(x)))) return false;
+  const std::span<const double> state(x);
+  if (!adaptation_.update(t_task, robot_.task_position(state), robot_.tilt(state))) return false;
 
   const MpcSettingsValues& v = adaptation_.settings();
   settings_msg_.stamp_ns(m.stamp_ns());
@@ -94,6 +95,7 @@ bool SupervisorNode::on_state(const msg::State& m) {
   settings_msg_.state_weight_scales().assign(v.state_weight_scales.begin(), v.state_weight_scales.end());
   settings_msg_.input_weight_scales().assign(v.input_weight_scales.begin(), v.input_weight_scales.end());
   settings_msg_.terminal_weight_scales().assign(v.terminal_weight_scales.begin(), v.terminal_weight_scales.end());
+  settings_msg_.terminal_cost_to_go(v.terminal_cost_to_go);
   settings_msg_.iterations(v.iterations);
   return true;
 }

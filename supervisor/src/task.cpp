@@ -12,8 +12,14 @@ using config::greater_than;
 using config::in_range;
 using config::Length;
 
-double HorizonLaw::horizon(double distance_m) const {
-  return std::clamp(gain_s_per_m * distance_m, min_s, max_s);
+double HorizonLaw::horizon(double distance_m, double tilt_rad) const {
+  return std::clamp(gain_s_per_m * distance_m + tilt_gain_s_per_rad * std::abs(tilt_rad), min_s, max_s);
+}
+
+double TerminalCostLaw::weight(double horizon_s, const HorizonLaw& law) const {
+  if (!(law.max_s > law.min_s)) return at_min_horizon;
+  const double share = std::clamp((horizon_s - law.min_s) / (law.max_s - law.min_s), 0.0, 1.0);
+  return at_min_horizon + share * (at_max_horizon - at_min_horizon);
 }
 
 const char* to_string(Task::GoalKind k) {
@@ -69,6 +75,7 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
     config::TableReader h = root.table("horizon");
     HorizonLaw& law = task.horizon;
     law.gain_s_per_m = h.required<double>("gain_s_per_m", in_range(0.0, 100.0));
+    law.tilt_gain_s_per_rad = h.optional<double>("tilt_gain_s_per_rad", 0.0, in_range(0.0, 1000.0));
     law.min_s = h.optional<double>("min_s", law.min_s, greater_than(0.0));
     law.max_s = h.required<double>("max_s", greater_than(0.0));
     if (law.min_s < limits.step_s) {
@@ -79,6 +86,10 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
                           " s (mpc.toml sizes the solver's memory with it)");
     }
     if (law.max_s < law.min_s) h.fail("max_s", "must be at least min_s");
+  }
+  if (std::optional<config::TableReader> t = root.optional_table("terminal")) {
+    task.terminal.at_min_horizon = t->optional<double>("cost_to_go_at_min_horizon", 0.0, in_range(0.0, 1.0));
+    task.terminal.at_max_horizon = t->optional<double>("cost_to_go_at_max_horizon", 0.0, in_range(0.0, 1.0));
   }
   if (std::optional<config::TableReader> c = root.optional_table("cost")) {
     task.state_weight_scales = scales(*c, "state_weight_scales", limits.nx);
@@ -131,8 +142,15 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
 }
 
 std::string describe(const Task& t) {
-  return t.name + " (" + to_string(t.goal_kind) + " goal, T = clamp(" + number(t.horizon.gain_s_per_m) + " s/m * d, " +
-         number(t.horizon.min_s) + ", " + number(t.horizon.max_s) + ") s)";
+  std::string s = t.name + " (" + to_string(t.goal_kind) + " goal, T = clamp(" + number(t.horizon.gain_s_per_m) +
+                  " s/m * d";
+  if (t.horizon.tilt_gain_s_per_rad > 0.0) s += " + " + number(t.horizon.tilt_gain_s_per_rad) + " s/rad * tilt";
+  s += ", " + number(t.horizon.min_s) + ", " + number(t.horizon.max_s) + ") s";
+  if (t.terminal.at_min_horizon > 0.0 || t.terminal.at_max_horizon > 0.0) {
+    s += ", terminal cost-to-go " + number(t.terminal.at_min_horizon) + " at T_min to " +
+         number(t.terminal.at_max_horizon) + " at T_max";
+  }
+  return s + ")";
 }
 
 Task load_task(const std::filesystem::path& file, const MpcLimits& limits) {

@@ -96,6 +96,7 @@ TEST_CASE("MpcSettings round-trips", "[idl]") {
   m.state_weight_scales(ramp(10, 0.5));
   m.input_weight_scales({1.0, 2.0, 0.5});
   m.terminal_weight_scales(ramp(10, 3.0));
+  m.terminal_cost_to_go(0.625);
   m.iterations(4);
   REQUIRE(roundtrip(m) == m);
 }

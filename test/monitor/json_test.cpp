@@ -106,6 +106,7 @@ TEST_CASE("json: every message type parses back with its fields") {
     m.horizon_s(2.5);
     m.goal_state(std::vector<double>(10, 0.5));
     m.input_weight_scales({2, 2, 2});
+    m.terminal_cost_to_go(0.75);
     m.iterations(4);
     const Json j = JsonParser::parse(to_json(m));
     CHECK(j["version"].num() == 3);
@@ -113,8 +114,9 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["state_weight_scales"].arr().empty());
     CHECK(j["input_weight_scales"].arr()[1].num() == 2);
     CHECK(j["terminal_weight_scales"].arr().empty());
+    CHECK(j["terminal_cost_to_go"].num() == 0.75);
     CHECK(j["iterations"].num() == 4);
-    CHECK(j.obj().size() == 8);
+    CHECK(j.obj().size() == 9);
   }
   SECTION("MpcStatus") {
     amc::msg::MpcStatus m;

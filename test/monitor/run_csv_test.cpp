@@ -74,6 +74,7 @@ TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names, rows 
     amc::msg::MpcSettings settings;
     settings.version(3);
     settings.horizon_s(2.5);
+    settings.terminal_cost_to_go(0.4);
     settings.goal_state({0, 0, 0, 0, 0, 0, -8.0, 0, 4.0, 0});  // ball at (0.5, 1)
     settings.iterations(4);
     CHECK(csv.settings(origin + 5'000, settings, 2.75));
@@ -90,8 +91,8 @@ TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names, rows 
         "stamp_ns,mode,schedule_seq,saturated,tau_1,tau_2,tau_3,fallback,schedule_age_s\n"
         "3000,1,17,1,1,-2,0.5,2,0.125\n");
   CHECK(read_all(dir.path / "mpc_settings.csv") ==
-        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s\n"
-        "5000,3,2.5,0.5,1,4,2.75\n");
+        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go\n"
+        "5000,3,2.5,0.5,1,4,2.75,0.4\n");
   CHECK(read_all(dir.path / "mpc_status.csv").rfind("stamp_ns,solve_seq,settings_version,success,", 0) == 0);
 }
 
@@ -119,7 +120,7 @@ TEST_CASE("run CSV (cart-pole): the cart's x, the pole's tilt, its state and inp
         "stamp_ns,mode,schedule_seq,saturated,force,fallback,schedule_age_s\n"
         "30,0,0,0,-4,0,-1\n");
   CHECK(read_all(dir.path / "mpc_settings.csv") ==
-        "received_ns,version,horizon_s,goal_x_m,iterations,wanted_horizon_s\n");
+        "received_ns,version,horizon_s,goal_x_m,iterations,wanted_horizon_s,terminal_cost_to_go\n");
 }
 
 TEST_CASE("run CSV: no robot, no files") {

@@ -228,6 +228,102 @@ TEST_CASE("MpcSettings: weight scales multiply the configured diagonals and chan
   CHECK_FALSE(r.lqr_recomputed);
 }
 
+TEST_CASE("MpcSettings: the terminal cost blends s H with the LQR's cost-to-go, the LQR stays", "[mpc][settings]") {
+  const BallbotRobot robot;
+  BallbotMpc mpc(robot, shipped_config());
+  mpc.set_goal(ball_at(1.0, 0.0));
+  const auto H = mpc.solver().cost().terminal_weight();
+  const double s = mpc.solver().cost().terminal_scale();
+  REQUIRE(s > 0.0);
+  const auto K = mpc.lqr().K;
+  const auto P = mpc.lqr().dare.P;
+  CHECK(mpc.terminal_cost_to_go() == 0.0);
+  // P values the ball position (what the LQR would still pay to get there): a
+  // cost-to-go, not the configured diagonal.
+  REQUIRE(P(I::phi_x, I::phi_x) > 0.0);
+  REQUIRE(std::abs(P(I::theta_x, I::phi_x)) > 0.0);
+
+  BallbotMpc::Settings set = as_configured(1, mpc.goal());
+  set.horizon_s = 0.5;
+  set.terminal_cost_to_go = 1.0;
+  SettingsResult r = mpc.apply(set);
+  INFO(r.error);
+  REQUIRE(r.applied);
+  CHECK(r.weights_changed);
+  CHECK_FALSE(r.lqr_recomputed);  // the LQR is designed with s H, never with the blend
+  CHECK(mpc.lqr().K == K);
+  CHECK(mpc.terminal_cost_to_go() == 1.0);
+  const auto H1 = mpc.solver().cost().terminal_weight();
+  CHECK((s * H1 - P).cwiseAbs().maxCoeff() <= 1e-12 * P.cwiseAbs().maxCoeff());
+
+  // A state 1 m from the goal, upright and at rest: its terminal cost is the
+  // LQR's cost-to-go from there.
+  const State x = robot.goal_state(ball_at(0.0, 0.0));
+  const State dx = x - mpc.goal();
+  CHECK(mpc.solver().cost().terminal(x) == Approx(dx.dot(P * dx)).epsilon(1e-12));
+
+  set.terminal_cost_to_go = 0.25;
+  REQUIRE(mpc.apply(set).applied);
+  const auto blend = (0.75 * s * H + 0.25 * P).eval();
+  CHECK((s * mpc.solver().cost().terminal_weight() - blend).cwiseAbs().maxCoeff() <=
+        1e-12 * blend.cwiseAbs().maxCoeff());
+
+  // A goal elsewhere in position only keeps P (the dynamics do not depend on
+  // the position); new weights make a new LQR and a new P, blended again.
+  const State elsewhere = robot.goal_state(ball_at(-2.0, 1.0));
+  set.goal_state.assign(std::span<const double>(elsewhere.data(), 10));
+  r = mpc.apply(set);
+  REQUIRE(r.applied);
+  CHECK(r.lqr_retargeted);
+  CHECK(mpc.lqr().dare.P == P);
+  set.input_weight_scales.assign(constant(3, 4.0));
+  r = mpc.apply(set);
+  REQUIRE(r.lqr_recomputed);
+  const auto P4 = mpc.lqr().dare.P;
+  CHECK((P4 - P).cwiseAbs().maxCoeff() > 1e-3 * P.cwiseAbs().maxCoeff());
+  const auto blend4 = (0.75 * s * H + 0.25 * P4).eval();
+  CHECK((s * mpc.solver().cost().terminal_weight() - blend4).cwiseAbs().maxCoeff() <=
+        1e-12 * blend4.cwiseAbs().maxCoeff());
+
+  // Back to 0: exactly the configured terminal weight.
+  set.input_weight_scales.clear();
+  set.terminal_cost_to_go = 0.0;
+  REQUIRE(mpc.apply(set).applied);
+  CHECK(mpc.solver().cost().terminal_weight() == H);
+  CHECK((mpc.lqr().K - K).cwiseAbs().maxCoeff() < 1e-12 * K.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("MpcSettings: with the cost-to-go, a 0.5 s horizon still brings the robot to the goal", "[mpc][settings]") {
+  // The closed loop on the MPC's own model, re-solved every 20 ms from 0.3 m
+  // away: with s H alone, a 0.5 s horizon stops short of the goal (what is left
+  // is cheap at the horizon's end, getting there is not); with the cost-to-go
+  // the ball arrives.
+  const BallbotRobot robot;
+  auto run = [&](double w) {
+    BallbotMpc mpc(robot, shipped_config());
+    mpc.set_goal(ball_at(0.0, 0.0));
+    BallbotMpc::Settings set = as_configured(1, mpc.goal());
+    set.horizon_s = 0.5;
+    set.terminal_cost_to_go = w;
+    REQUIRE(mpc.apply(set).applied);
+    State x = robot.goal_state(ball_at(0.3, 0.0));
+    std::uint64_t t = kT0;
+    BallbotMpc::ScheduleType::Sample sample;
+    for (int k = 0; k < 8 * 200; ++k) {  // 8 s of 5 ms ticks
+      if (k % 4 == 0) REQUIRE(mpc.solve(x, t, 0.0).success);
+      REQUIRE(mpc.schedule().sample(t, sample) == amc::shm::ReadStatus::ok);
+      const Input u = sample.K.rightCols<10>() * x + sample.K.col(0);
+      x = rk4(robot.model(), x, u, 0.005);
+      t += 5'000'000;
+    }
+    return ball(robot.model(), x).norm();
+  };
+  const double without = run(0.0), with = run(1.0);
+  INFO("distance after 8 s: " << without << " m with s H, " << with << " m with the cost-to-go");
+  CHECK(with < 0.005);
+  CHECK(without > 4.0 * with);
+}
+
 TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
   const BallbotRobot robot;
   BallbotMpc mpc(robot, shipped_config());
@@ -299,6 +395,15 @@ TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][setting
     s.terminal_weight_scales.values(0) = inf;
   });
   add("iterations beyond max_iterations", "max_iterations", [](BallbotMpc::Settings& s) { s.iterations = 101; });
+  add("cost-to-go above 1", "terminal_cost_to_go must be in [0, 1]", [](BallbotMpc::Settings& s) {
+    s.terminal_cost_to_go = 1.5;
+  });
+  add("cost-to-go negative", "terminal_cost_to_go must be in [0, 1]", [](BallbotMpc::Settings& s) {
+    s.terminal_cost_to_go = -0.1;
+  });
+  add("cost-to-go NaN", "terminal_cost_to_go must be in [0, 1]", [&](BallbotMpc::Settings& s) {
+    s.terminal_cost_to_go = nan;
+  });
   // Nothing weighs the ball position: no stabilizing LQR (the cost cannot say where to be).
   add("no weight on the ball position", "no stabilizing LQR", [](BallbotMpc::Settings& s) {
     s.state_weight_scales.assign(constant(10, 1.0));

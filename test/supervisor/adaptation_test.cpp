@@ -54,6 +54,22 @@ TEST_CASE("adaptation: T = clamp(k_T d, T_min, T_max) in whole steps, versioned"
   CHECK(a.settings().horizon_s == Approx(3.0));
 }
 
+TEST_CASE("adaptation: the tilt lengthens the horizon, the terminal cost follows it", "[supervisor][adaptation]") {
+  Task t = station(2.0, 0.5, 3.0);
+  t.horizon.tilt_gain_s_per_rad = 10.0;
+  t.terminal = {1.0, 0.0};
+  Adaptation a(t, limits);
+  REQUIRE(a.update(0.0, p2(1.0, 0.0), 0.0));  // at the goal, upright: T_min, all cost-to-go
+  CHECK(a.settings().horizon_s == Approx(0.5));
+  CHECK(a.settings().terminal_cost_to_go == 1.0);
+  REQUIRE(a.update(0.005, p2(1.0, 0.0), -0.1));  // pushed: leaning 0.1 rad, not yet moved
+  CHECK(a.settings().horizon_s == Approx(1.0));
+  CHECK(a.settings().terminal_cost_to_go == Approx(0.8));
+  REQUIRE(a.update(0.01, p2(2.0, 0.0), 0.2));  // far and leaning: T_max, the configured H
+  CHECK(a.settings().horizon_s == Approx(3.0));
+  CHECK(a.settings().terminal_cost_to_go == Approx(0.0));
+}
+
 TEST_CASE("adaptation: a new task or a live goal publishes at once", "[supervisor][adaptation]") {
   Adaptation a(station(2.0, 0.5, 3.0), limits);
   a.update(0.0, p2(1.0, 0.0));

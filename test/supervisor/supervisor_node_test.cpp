@@ -109,6 +109,26 @@ struct Lines {
 
 }  // namespace
 
+TEST_CASE("supervisor node, ballbot: the robot's tilt and the task's terminal law reach the settings",
+          "[supervisor][node]") {
+  const auto robot = description("rezero.toml");
+  const MpcLimits limits = limits_of(*robot);
+  std::string text = fixed_task("leaning", "[0, 0]");
+  text.replace(text.find("min_s"), 0, "tilt_gain_s_per_rad = 10\n");
+  text += "[terminal]\ncost_to_go_at_min_horizon = 1\n";
+  const TaskFile file("leaning.toml", text);
+  Lines log;
+  SupervisorNode node(*robot, limits, quick_watchdog(), load_task(file.path, limits), log.log());
+  REQUIRE(node.on_state(state_msg(std::vector<double>(10, 0.0), 1 * s_ns)));  // at the goal, upright
+  CHECK(node.settings_message().horizon_s() == Approx(0.5).margin(1e-12));
+  CHECK(node.settings_message().terminal_cost_to_go() == 1.0);
+  std::vector<double> leaning(10, 0.0);
+  leaning[0] = 0.1;  // theta_x: tilt 0.1 rad
+  REQUIRE(node.on_state(state_msg(leaning, 1 * s_ns + 5 * ms_ns)));
+  CHECK(node.settings_message().horizon_s() == Approx(1.0).margin(1e-9));
+  CHECK(node.settings_message().terminal_cost_to_go() == Approx(0.8).margin(1e-9));
+}
+
 TEST_CASE("supervisor node, ballbot: a state makes settings with the goal state of the goal", "[supervisor][node]") {
   const auto robot = description("rezero.toml");  // ball radius 0.125 m
   const MpcLimits limits = limits_of(*robot);
@@ -148,6 +168,7 @@ TEST_CASE("supervisor node, ballbot: a state makes settings with the goal state 
   at_goal[8] = 4.0;
   REQUIRE(node.on_state(state_msg(at_goal, 3 * s_ns + 5 * ms_ns)));
   CHECK(node.settings_message().version() == 2);
+  CHECK(node.settings_message().terminal_cost_to_go() == 0.0);  // the task has no [terminal]
   CHECK(node.horizon_s() == Approx(0.5).margin(1e-12));
   CHECK_FALSE(node.on_state(state_msg(at_goal, 3 * s_ns + 10 * ms_ns)));
   CHECK(node.settings_version() == 2);

@@ -47,7 +47,10 @@ TEST_CASE("the shipped tasks load", "[supervisor][task]") {
   CHECK(station.name == "station_keeping");
   CHECK(station.goal_kind == Task::GoalKind::fixed);
   CHECK(station.start_goal_m == point({0, 0}));
-  CHECK(station.horizon.min_s == 1.0);  // not the paper's 0.5 s: see the file
+  CHECK(station.horizon.min_s == 0.5);  // the paper's T_min, with the terminal cost-to-go
+  CHECK(station.terminal.at_min_horizon == 1.0);
+  CHECK(station.terminal.at_max_horizon == 0.0);
+  CHECK(station.horizon.tilt_gain_s_per_rad == 20.0);
   CHECK(HorizonLaw{}.min_s == 0.5);       // the default is the paper's T_min
   CHECK(station.iterations == 4);
 
@@ -80,6 +83,37 @@ TEST_CASE("the horizon law clamps k_T d to [T_min, T_max]", "[supervisor][task]"
   CHECK(law.horizon(1.0) == 2.0);
   CHECK(law.horizon(1.5) == 3.0);
   CHECK(law.horizon(100.0) == 3.0);
+  // The tilt term adds k_tilt |tilt|, within the same clamp.
+  const HorizonLaw leaning{2.0, 0.5, 3.0, 10.0};
+  CHECK(leaning.horizon(0.0, 0.0) == 0.5);
+  CHECK(leaning.horizon(0.0, 0.1) == Approx(1.0));
+  CHECK(leaning.horizon(0.0, -0.1) == Approx(1.0));
+  CHECK(leaning.horizon(0.5, 0.05) == Approx(1.5));
+  CHECK(leaning.horizon(0.0, 1.0) == 3.0);
+}
+
+TEST_CASE("the terminal cost's share of the cost-to-go follows the horizon from T_min to T_max", "[supervisor][task]") {
+  const HorizonLaw law{2.0, 0.5, 3.0};
+  const TerminalCostLaw blend{1.0, 0.2};
+  CHECK(blend.weight(0.5, law) == 1.0);
+  CHECK(blend.weight(0.2, law) == 1.0);  // below T_min: as at T_min
+  CHECK(blend.weight(1.75, law) == Approx(0.6));
+  CHECK(blend.weight(3.0, law) == Approx(0.2));
+  CHECK(blend.weight(4.0, law) == Approx(0.2));
+  CHECK(TerminalCostLaw{}.weight(0.5, law) == 0.0);  // by default the configured H alone
+  CHECK(TerminalCostLaw{0.7, 0.0}.weight(2.0, HorizonLaw{1.0, 2.0, 2.0}) == 0.7);  // T_min = T_max
+
+  const std::string fixed = "[goal]\nkind = \"fixed\"\nposition_m = [0, 0]\n";
+  const Task t = parse(kHead + "tilt_gain_s_per_rad = 8\n[terminal]\ncost_to_go_at_min_horizon = 1\n" + fixed);
+  CHECK(t.horizon.tilt_gain_s_per_rad == 8.0);
+  CHECK(t.terminal.at_min_horizon == 1.0);
+  CHECK(t.terminal.at_max_horizon == 0.0);
+  CHECK(describe(t) == "t (fixed goal, T = clamp(2 s/m * d + 8 s/rad * tilt, 0.5, 3) s, terminal cost-to-go 1 at T_min "
+                       "to 0 at T_max)");
+  CHECK(parse(kHead + fixed).terminal.at_min_horizon == 0.0);
+  CHECK_THAT(refusal(kHead + "[terminal]\ncost_to_go_at_max_horizon = 1.5\n" + fixed),
+             Catch::Contains("t.toml:8:29: terminal.cost_to_go_at_max_horizon"));
+  CHECK_THAT(refusal(kHead + "tilt_gain_s_per_rad = -1\n" + fixed), Catch::Contains("t.toml:7:23: horizon.tilt_gain_s_per_rad"));
 }
 
 TEST_CASE("a bad task file is refused at its position", "[supervisor][task][errors]") {

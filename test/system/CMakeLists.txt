@@ -34,7 +34,7 @@ endif()
 # The supervisor's adaptation (adaptation_test.sh, checked by check_adaptation.py).
 if(NOT AMC_UNIT_TESTS_ONLY)
   foreach(case
-      "horizon|experiment 1: the horizon follows clamp(k_T d, 0.5, T_max) within one MPC cycle, LQR holds the live goal"
+      "horizon|experiment 1: the horizon follows clamp(k_T d + k_tilt tilt, 0.5, T_max) within one MPC cycle, LQR holds the live goal"
       "profile|experiment 2: the goal follows the task's ramps and step, the ball follows the goal")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 mode)

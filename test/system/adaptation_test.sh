@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The supervisor's adaptation end to end under amc-launch (system_lib.sh),
 # checked by check_adaptation.py against what amc-monitor recorded.
-#   horizon  experiment 1, station keeping (config/tasks/station_keeping.toml
-#            with the paper's T_min = 0.5 s):
+#   horizon  experiment 1, station keeping (config/tasks/station_keeping.toml,
+#            the paper's T_min = 0.5 s):
 #            a push and a live goal 1 m away (amc-ctl goal); every MPC solve's
-#            horizon follows clamp(k_T d, T_min, T_max) within one MPC cycle;
+#            horizon follows clamp(k_T d + k_tilt tilt, T_min, T_max) within
+#            one MPC cycle;
 #            3 s of LQR at the new goal (amc-ctl mode lqr) end within 5 cm of
 #            it: the RT loop's LQR follows the supervisor's goal.
 #   profile  experiment 2 (config/tasks/goal_profile.toml): the published goal
@@ -22,10 +23,7 @@ domain=152
 . "$(dirname "$0")/system_lib.sh"
 
 case "$mode" in
-  # The shipped station keeping at the paper's T_min of 0.5 s (the file ships 1 s, see its comment).
-  horizon) task="$tmp/station_keeping_paper.toml"
-           sed 's/^min_s = .*/min_s = 0.5/' "$root/config/tasks/station_keeping.toml" >"$task"
-           grep -q '^min_s = 0.5$' "$task" || fail "could not set min_s in the test's task file" ;;
+  horizon) task="$root/config/tasks/station_keeping.toml" ;;
   profile) task="$root/config/tasks/goal_profile.toml" ;;
   *) echo "adaptation_test.sh: unknown mode '$mode' (horizon or profile)" >&2; exit 2 ;;
 esac

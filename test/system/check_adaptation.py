@@ -31,29 +31,45 @@ def load(path):
 
 
 class Path:
-    """The ball's position over time, linearly interpolated between samples."""
+    """The ball's position (and the body's tilt) over time, linearly
+    interpolated between samples."""
 
     def __init__(self, states):
         states = sorted(states, key=lambda r: r["stamp_ns"])
         self.t = [r["stamp_ns"] for r in states]
         self.p = [(r["x_m"], r["y_m"]) for r in states]
+        self.tilt = [r["tilt_rad"] for r in states]
 
-    def at(self, t_ns):
+    def _interval(self, t_ns):
         i = bisect.bisect_left(self.t, t_ns)
         if i == 0 or i == len(self.t):
             return None
         t0, t1 = self.t[i - 1], self.t[i]
         if t1 - t0 > 100_000_000:  # a gap in the recording: no position there
             return None
-        a = (t_ns - t0) / (t1 - t0)
+        return i, (t_ns - t0) / (t1 - t0)
+
+    def at(self, t_ns):
+        found = self._interval(t_ns)
+        if found is None:
+            return None
+        i, a = found
         (x0, y0), (x1, y1) = self.p[i - 1], self.p[i]
         return (x0 + a * (x1 - x0), y0 + a * (y1 - y0))
 
+    def tilt_at(self, t_ns):
+        found = self._interval(t_ns)
+        if found is None:
+            return None
+        i, a = found
+        return self.tilt[i - 1] + a * (self.tilt[i] - self.tilt[i - 1])
+
 
 def horizon_law(task):
+    """T = clamp(k_T d + k_tilt |tilt|, T_min, T_max), as supervisor/task.hpp."""
     h = task["horizon"]
-    k, lo, hi = h["gain_s_per_m"], h.get("min_s", 0.5), h["max_s"]
-    return lambda d: min(max(k * d, lo), hi)
+    k, k_tilt, lo, hi = h["gain_s_per_m"], h.get("tilt_gain_s_per_rad", 0.0), h.get("min_s", 0.5), h["max_s"]
+    return lambda d, tilt: min(max(k * d + k_tilt * abs(tilt), lo), hi)
 
 
 def check_horizon(csv_dir, task, problems, require_range):
@@ -70,11 +86,13 @@ def check_horizon(csv_dir, task, problems, require_range):
         goal = (settings[v]["goal_x_m"], settings[v]["goal_y_m"])
         measured_ns = s["stamp_ns"] - int(round(s["measured_age_s"] * 1e9))
         best = None
-        for k in range(0, int(WINDOW_S * 1000) + 1):
-            p = path.at(measured_ns - k * 1_000_000)
+        # 0.1 ms apart: right after a push the tilt term moves the law by ~30 ms per ms.
+        for k in range(0, int(WINDOW_S * 10000) + 1):
+            t = measured_ns - k * 100_000
+            p = path.at(t)
             if p is None:
                 continue
-            err = abs(s["horizon_s"] - law(math.dist(p, goal)))
+            err = abs(s["horizon_s"] - law(math.dist(p, goal), path.tilt_at(t)))
             best = err if best is None else min(best, err)
         if best is None:
             skipped += 1
@@ -87,7 +105,7 @@ def check_horizon(csv_dir, task, problems, require_range):
     errors.sort()
     bad = sum(e > HORIZON_TOLERANCE_S for e in errors)
     print(f"horizon: {len(errors)} solves checked ({skipped} without recorded settings or state), "
-          f"horizon {min(horizons):.2f}..{max(horizons):.2f} s; |T - clamp(k_T d, T_min, T_max)| "
+          f"horizon {min(horizons):.2f}..{max(horizons):.2f} s; |T - clamp(k_T d + k_tilt tilt, T_min, T_max)| "
           f"median {errors[len(errors) // 2] * 1000:.1f} ms, max {errors[-1] * 1000:.1f} ms; "
           f"{bad} beyond {HORIZON_TOLERANCE_S * 1000:.0f} ms")
     if len(errors) < 0.5 * len(statuses):

@@ -124,6 +124,7 @@ Json json_of(const msg::MpcSettings& m) {
           {"state_weight_scales", m.state_weight_scales()},
           {"input_weight_scales", m.input_weight_scales()},
           {"terminal_weight_scales", m.terminal_weight_scales()},
+          {"terminal_cost_to_go", m.terminal_cost_to_go()},
           {"iterations", m.iterations()}};
 }
 

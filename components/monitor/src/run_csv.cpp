@@ -29,6 +29,7 @@ std::vector<std::string> columns(const robots::RobotDescription& r, const char* 
     for (int i = 0; i < r.task_dim(); ++i) c.push_back("goal_" + std::string(r.task_axis(i)) + "_m");
     c.emplace_back("iterations");
     c.emplace_back("wanted_horizon_s");
+    c.emplace_back("terminal_cost_to_go");
   }
   return c;
 }
@@ -88,6 +89,7 @@ bool RunCsv::settings(std::uint64_t received_ns, const msg::MpcSettings& m, doub
   for (Eigen::Index i = 0; i < p.size(); ++i) row_.push_back(p[i]);
   row_.push_back(static_cast<double>(m.iterations()));
   row_.push_back(wanted_horizon_s);
+  row_.push_back(m.terminal_cost_to_go());
   settings_.row(received_ns - origin_ns_, row_);
   return true;
 }

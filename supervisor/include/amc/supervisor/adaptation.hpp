@@ -1,12 +1,13 @@
 // The adaptation layer (paper Sec. III-D, Fig. 1's red box): on each new
 // state, what the MPC should solve next.
 //
-//   horizon  T = clamp(k_T d, T_min, T_max), d = |position - goal| (the
-//            Euclidean distance in the robot's task space), rounded to
-//            whole MPC steps
+//   horizon  T = clamp(k_T d + k_tilt tilt, T_min, T_max), d = |position -
+//            goal| (the Euclidean distance in the robot's task space), tilt
+//            the robot's (HorizonLaw), rounded to whole MPC steps
 //   goal     the task's goal now (GoalTracker), a task point; the caller
 //            makes the terminal cost's x_d from it (RobotDescription::goal_state)
-//   costs    the task's weight scales
+//   costs    the task's weight scales; the terminal cost's share w of the
+//            LQR's cost-to-go from the task's TerminalCostLaw at the horizon
 //
 // Each change worth telling the MPC (the horizon by at least one step, the
 // goal by more than goal_resolution_m, a new task) makes a new version of
@@ -27,6 +28,7 @@ struct MpcSettingsValues {
   double horizon_s = 0;
   robots::TaskPoint goal;  // in the task space; the state x_d is made from it
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
+  double terminal_cost_to_go = 0;  // w of the terminal cost, from the task's TerminalCostLaw at horizon_s
   std::uint32_t iterations = 0;
 
   bool operator==(const MpcSettingsValues&) const = default;
@@ -50,9 +52,10 @@ class Adaptation {
   void set_goal(const robots::TaskPoint& goal);
 
   // A new measured state at task time t_s with the robot at `position` in
-  // the task space. Returns true when the settings changed (a new version to
-  // publish). Throws std::invalid_argument for a position of another dimension.
-  bool update(double t_s, const robots::TaskPoint& position);
+  // the task space, leaning by tilt_rad. Returns true when the settings
+  // changed (a new version to publish). Throws std::invalid_argument for a
+  // position of another dimension.
+  bool update(double t_s, const robots::TaskPoint& position, double tilt_rad = 0.0);
 
   const MpcSettingsValues& settings() const { return settings_; }
   const Task& task() const { return task_; }

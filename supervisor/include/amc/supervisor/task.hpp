@@ -32,11 +32,30 @@ struct MpcLimits {
   int task_dim = 0;           // numbers in every goal position
 };
 
+// T = clamp(k_T d + k_tilt |tilt|, T_min, T_max). The paper's law is the
+// distance term; the tilt term (0 unless the task sets k_tilt) lengthens the
+// horizon while the robot leans, as it does at once after a push, before the
+// push has carried it any distance from the goal. A longer horizon leans
+// less but returns more slowly: station keeping under pushes wants it,
+// following a moving goal does not.
 struct HorizonLaw {
-  double gain_s_per_m = 1.5;  // k_T
-  double min_s = 0.5;         // T_min (paper V-B: 0.5 s)
-  double max_s = 3.0;         // T_max
-  double horizon(double distance_m) const;
+  double gain_s_per_m = 1.5;      // k_T
+  double min_s = 0.5;             // T_min (paper V-B: 0.5 s)
+  double max_s = 3.0;             // T_max
+  double tilt_gain_s_per_rad = 0; // k_tilt
+  double horizon(double distance_m, double tilt_rad = 0.0) const;
+};
+
+// The final-cost adaptation (paper Sec. III-D, "altering the final costs"):
+// the terminal cost is (1 - w) s H + w P, P the cost-to-go of the MPC's LQR
+// about the goal (MpcSolver::terminal_cost_to_go). w follows the horizon in
+// use, linearly from at_min_horizon at T_min to at_max_horizon at T_max: a
+// short horizon, too short for the robot to arrive, is told what not having
+// arrived will still cost; a long one keeps the configured H.
+struct TerminalCostLaw {
+  double at_min_horizon = 0.0;  // w at T_min
+  double at_max_horizon = 0.0;  // w at T_max
+  double weight(double horizon_s, const HorizonLaw& law) const;
 };
 
 // One change of the goal in a profile: at `at_s` (task time), jump (step) or
@@ -62,6 +81,7 @@ struct Task {
   std::string description;
   std::filesystem::path file;  // where it was loaded from ("" for built-in)
   HorizonLaw horizon;
+  TerminalCostLaw terminal;
   int iterations = 4;          // iLQG iterations per solve; 0: to convergence
   // Empty: as configured in mpc.toml; else nx / nu / nx factors on the diagonals.
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
@@ -74,7 +94,8 @@ struct Task {
 };
 
 const char* to_string(Task::GoalKind k);
-// "station_keeping (fixed goal, T = clamp(1.5 s/m * d, 1, 3) s)": for log lines.
+// "station_keeping (fixed goal, T = clamp(1.5 s/m * d, 0.5, 3) s, terminal
+// cost-to-go 1 at T_min to 0 at T_max)": for log lines.
 std::string describe(const Task& task);
 
 // Throw config::ConfigError for a refused file, std::invalid_argument for

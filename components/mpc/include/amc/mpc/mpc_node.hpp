@@ -63,6 +63,7 @@ class MpcNode {
     settings_.state_weight_scales.assign(std::span<const double>(m.state_weight_scales()));
     settings_.input_weight_scales.assign(std::span<const double>(m.input_weight_scales()));
     settings_.terminal_weight_scales.assign(std::span<const double>(m.terminal_weight_scales()));
+    settings_.terminal_cost_to_go = m.terminal_cost_to_go();
     settings_.iterations = m.iterations();
     return solver_.apply(settings_);
   }
@@ -78,6 +79,8 @@ class MpcNode {
                       : r.lqr_retargeted ? "; initial LQR re-targeted"
                                          : "";
     return log::text("settings version ", settings_.version, " applied: horizon ", solver_.horizon(), " s",
+                     solver_.terminal_cost_to_go() > 0.0 ? log::text(", terminal cost-to-go ", solver_.terminal_cost_to_go())
+                                                          : std::string(),
                      r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "", lqr);
   }
 

@@ -38,6 +38,7 @@ struct SettingsValues {
   SettingsVector<NX> state_weight_scales;       // diag Q = configured .* scales; empty: as configured
   SettingsVector<NU> input_weight_scales;       // diag R, scales > 0
   SettingsVector<NX> terminal_weight_scales;    // diag H
+  double terminal_cost_to_go = 0.0;             // w in [0, 1]: terminal weight (1 - w) s H + w P (MpcSolver::apply)
   std::uint32_t iterations = 0;                 // iLQG iterations per solve; 0: to convergence (max_iterations)
 };
 

@@ -92,7 +92,7 @@ class MpcSolver {
   double horizon() const { return steps_ * step_length(); }
   // The adaptation layer's settings, all or nothing, for the next solve:
   // horizon (rounded to whole steps), goal, weight scales over the configured
-  // diagonals, iterations. Anything out of range, non-finite or of the wrong
+  // diagonals, the terminal cost's share of the LQR's cost-to-go, iterations. Anything out of range, non-finite or of the wrong
   // dimension, or a problem without a stabilizing LQR, is refused and nothing
   // changes (settings_version() included). The initial LQR policy follows: a
   // goal that moves only the robot's position coordinates re-targets it (the
@@ -107,6 +107,12 @@ class MpcSolver {
   SettingsResult apply(const Settings& settings);
   // The version of the settings in force; 0: as configured.
   std::uint64_t settings_version() const { return settings_version_; }
+  // w of the terminal cost in force, (1 - w) s H + w P: H the configured
+  // (scaled) terminal weight, P the cost-to-go of lqr(), the LQR about the
+  // goal at the MPC's step. P values the whole future under that LQR, so a
+  // short horizon still pays for not having arrived; the LQR itself is
+  // designed with s H (lqr_weights_from_cost), never with the blend.
+  double terminal_cost_to_go() const { return cost_to_go_; }
   void set_warm_start(bool on) { warm_start_ = on; }
   bool warm_start() const { return warm_start_; }
 
@@ -157,6 +163,20 @@ class MpcSolver {
   // robot's position coordinates moved to the goal's (the running cost
   // follows the goal along the task space; elsewhere it is what mpc.toml says).
   State running_reference_for(const State& goal) const;
+  // The cost the LQRs are designed with: c with the unblended terminal weight h.
+  static Cost design_cost(const Cost& c, const State& h) {
+    Cost d = c;
+    d.set_terminal_weight(h.asDiagonal());
+    return d;
+  }
+  // (1 - w) H + (w / s) P: the terminal weight that, times the cost's scale
+  // s, is (1 - w) s H + w P.
+  static typename Cost::StateWeight blended_terminal(const State& h, double w, double s,
+                                                     const typename Cost::StateWeight& P) {
+    typename Cost::StateWeight H = (1.0 - w) * typename Cost::StateWeight(h.asDiagonal());
+    if (w > 0.0) H += (w / s) * P;
+    return H;
+  }
 
   R robot_;
   optcon::PredictionConfig prediction_;
@@ -181,6 +201,8 @@ class MpcSolver {
   Input configured_r_;
   optcon::IlqgSettings configured_ilqg_;
   std::uint64_t settings_version_ = 0;
+  State terminal_diag_;     // diag H in force before the blend (what the LQRs are designed with)
+  double cost_to_go_ = 0.0; // w in force
 };
 
 // ---------------------------------------------------------------------------
@@ -267,7 +289,8 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
       configured_h_(solver_.cost().terminal_weight().diagonal()),
       configured_x_ref_(solver_.cost().running_state_reference()),
       configured_r_(solver_.cost().running_input_weight().diagonal()),
-      configured_ilqg_(config.ilqg) {
+      configured_ilqg_(config.ilqg),
+      terminal_diag_(configured_h_) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
   solver_.cost().set_running_reference(running_reference_for(solver_.cost().goal()), solver_.cost().running_input_reference());
   schedules_.reserve(3);
@@ -280,12 +303,14 @@ template <robots::Robot R>
 void MpcSolver<R>::set_goal_state(const State& goal) {
   if (!goal.allFinite()) throw std::invalid_argument("MpcSolver::set_goal_state: goal not finite");
   // Both LQRs first, so a failure leaves the solver as it was.
-  auto lqr = detail::goal_lqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), step_length());
+  const Cost design = design_cost(solver_.cost(), terminal_diag_);
+  auto lqr = detail::goal_lqr(robot_.model(), design, goal, robot_.equilibrium_input(), step_length());
   const Gain fallback =
-      detail::goal_lqr(robot_.model(), solver_.cost(), goal, robot_.equilibrium_input(), predictor_.settings().step_s)
+      detail::goal_lqr(robot_.model(), design, goal, robot_.equilibrium_input(), predictor_.settings().step_s)
           .affine_gain();
   solver_.cost().set_goal(goal);
   solver_.cost().set_running_reference(running_reference_for(goal), solver_.cost().running_input_reference());
+  solver_.cost().set_terminal_weight(blended_terminal(terminal_diag_, cost_to_go_, design.terminal_scale(), lqr.dare.P));
   lqr_ = std::move(lqr);
   lqr_gain_ = lqr_.affine_gain();
   set_fallback_gain(fallback);
@@ -356,6 +381,12 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
     return refuse(e);
   }
 
+  const double w = s.terminal_cost_to_go;
+  if (!(w >= 0.0 && w <= 1.0)) return refuse("terminal_cost_to_go must be in [0, 1]");
+  if (w > 0.0 && !(solver_.cost().terminal_scale() > 0.0)) {
+    return refuse("terminal_cost_to_go needs a terminal_scale > 0");
+  }
+
   if (s.iterations > static_cast<std::uint32_t>(configured_ilqg_.max_iterations)) {
     return refuse("iterations beyond the configured max_iterations");
   }
@@ -370,8 +401,9 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   const Cost& cost = solver_.cost();
   r.horizon_changed = static_cast<int>(n) != steps_;
   r.goal_changed = goal != cost.goal();
-  r.weights_changed = q != cost.running_state_weight().diagonal() || rw != cost.running_input_weight().diagonal() ||
-                      h != cost.terminal_weight().diagonal();
+  const bool design_changed = q != cost.running_state_weight().diagonal() ||
+                              rw != cost.running_input_weight().diagonal() || h != terminal_diag_;
+  r.weights_changed = design_changed || w != cost_to_go_;
   const optcon::IlqgSettings& now = solver_.settings();
   r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations;
 
@@ -383,8 +415,8 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   State moved = goal - lqr_.x_eq;
   const robots::PositionCoordinates position = robot_.position();
   for (int k = 0; k < position.count; ++k) moved(position.index[static_cast<std::size_t>(k)]) = 0.0;
-  const bool riccati = r.weights_changed || !(moved.array() == 0.0).all();
-  Cost next = cost;  // fixed-size: a copy on the stack
+  const bool riccati = design_changed || !(moved.array() == 0.0).all();
+  Cost next = cost;  // fixed-size: a copy on the stack; designed with diag h, blended below
   next.set_running_state_weight(q.asDiagonal());
   next.set_running_input_weight(rw.asDiagonal());
   next.set_terminal_weight(h.asDiagonal());
@@ -403,6 +435,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
                         : "no stabilizing LQR for these weights and goal");
     }
   }
+  next.set_terminal_weight(blended_terminal(h, w, next.terminal_scale(), riccati ? lqr.dare.P : lqr_.dare.P));
 
   // Commit.
   steps_ = static_cast<int>(n);
@@ -416,6 +449,8 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
     r.lqr_retargeted = true;
   }
   lqr_gain_ = lqr_.affine_gain();
+  terminal_diag_ = h;
+  cost_to_go_ = w;
   settings_version_ = s.version;
   r.applied = true;
   return r;
