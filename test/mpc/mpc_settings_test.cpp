@@ -324,6 +324,60 @@ TEST_CASE("MpcSettings: with the cost-to-go, a 0.5 s horizon still brings the ro
   CHECK(without > 4.0 * with);
 }
 
+TEST_CASE("MpcSolver::set_robot: another robot's parameters reach the model, the predictor and both LQRs",
+          "[mpc][settings]") {
+  const BallbotRobot nominal;
+  amc::model::BallbotParameters heavy_parameters;
+  heavy_parameters.body_mass *= 1.3;
+  const BallbotRobot heavy(heavy_parameters);
+
+  BallbotMpc mpc(nominal, shipped_config());
+  mpc.set_goal(ball_at(1.0, -0.5));
+  BallbotMpc::Settings set = as_configured(1, mpc.goal());
+  set.horizon_s = 1.0;
+  set.terminal_cost_to_go = 0.5;
+  REQUIRE(mpc.apply(set).applied);
+  const State goal = mpc.goal();
+  const auto K = mpc.lqr().K;
+  const auto H = mpc.solver().cost().terminal_weight();
+  const auto fallback = mpc.fallback_gain();
+  const State x = tilted_state();
+  const double nominal_cost = mpc.solve(x, kT0, 0.0).result.cost;
+
+  const long before = amc::test::allocations();
+  mpc.set_robot(heavy);
+  const long allocations = amc::test::allocations() - before;
+  CHECK(allocations == 0);
+  CHECK(mpc.robot().model().parameters().body_mass == heavy_parameters.body_mass);
+  CHECK(mpc.solver().dynamics().model().parameters().body_mass == heavy_parameters.body_mass);
+  CHECK(mpc.predictor().model().parameters().body_mass == heavy_parameters.body_mass);
+  // An upright goal is the heavier robot's equilibrium too: the goal stays.
+  CHECK(mpc.goal() == goal);
+  CHECK(mpc.settings_version() == 1);
+  CHECK(mpc.terminal_cost_to_go() == 0.5);
+  // As if made for the heavier robot from the start, with the same settings.
+  BallbotMpc fresh(heavy, shipped_config());
+  fresh.set_goal(ball_at(1.0, -0.5));
+  REQUIRE(fresh.apply(set).applied);
+  CHECK((mpc.lqr().K - fresh.lqr().K).cwiseAbs().maxCoeff() < 1e-12 * K.cwiseAbs().maxCoeff());
+  CHECK((mpc.fallback_gain() - fresh.fallback_gain()).cwiseAbs().maxCoeff() < 1e-12 * fallback.cwiseAbs().maxCoeff());
+  CHECK((mpc.solver().cost().terminal_weight() - fresh.solver().cost().terminal_weight()).cwiseAbs().maxCoeff() <
+        1e-12 * H.cwiseAbs().maxCoeff());
+  CHECK((mpc.lqr().K - K).cwiseAbs().maxCoeff() > 1e-3 * K.cwiseAbs().maxCoeff());
+  CHECK((mpc.fallback_gain() - fallback).cwiseAbs().maxCoeff() > 1e-3 * fallback.cwiseAbs().maxCoeff());
+  const double heavy_cost = mpc.solve(x, kT0, 0.0).result.cost;
+  CHECK(heavy_cost == Approx(fresh.solve(x, kT0, 0.0).result.cost).epsilon(1e-12));
+  CHECK(heavy_cost != Approx(nominal_cost).epsilon(1e-6));
+
+  // Back to the nominal robot: as before, to rounding.
+  mpc.set_robot(nominal);
+  CHECK(mpc.goal() == goal);
+  CHECK((mpc.lqr().K - K).cwiseAbs().maxCoeff() < 1e-12 * K.cwiseAbs().maxCoeff());
+  CHECK((mpc.fallback_gain() - fallback).cwiseAbs().maxCoeff() < 1e-12 * fallback.cwiseAbs().maxCoeff());
+  CHECK((mpc.solver().cost().terminal_weight() - H).cwiseAbs().maxCoeff() < 1e-12 * H.cwiseAbs().maxCoeff());
+  CHECK(mpc.solve(x, kT0, 0.0).result.cost == Approx(nominal_cost).epsilon(1e-10));
+}
+
 TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
   const BallbotRobot robot;
   BallbotMpc mpc(robot, shipped_config());

@@ -107,6 +107,15 @@ class MpcSolver {
   SettingsResult apply(const Settings& settings);
   // The version of the settings in force; 0: as configured.
   std::uint64_t settings_version() const { return settings_version_; }
+  // The same kind of robot with other parameters (e.g. an estimate of the
+  // plant's): the model of the solve and of the predictor, the goal state
+  // and both LQRs follow. The goal stays at its task point and moves by what
+  // the robot's goal state there moved (a leaning equilibrium for a body CoM
+  // off the axis); any other part of it stays. All or nothing: throws
+  // std::runtime_error and changes nothing when no LQR exists about the new
+  // goal. Solves two Riccati equations (fixed-size, no allocation): between
+  // solves.
+  void set_robot(const R& robot);
   // w of the terminal cost in force, (1 - w) s H + w P: H the configured
   // (scaled) terminal weight, P the cost-to-go of lqr(), the LQR about the
   // goal at the MPC's step. P values the whole future under that LQR, so a
@@ -310,6 +319,26 @@ void MpcSolver<R>::set_goal_state(const State& goal) {
           .affine_gain();
   solver_.cost().set_goal(goal);
   solver_.cost().set_running_reference(running_reference_for(goal), solver_.cost().running_input_reference());
+  solver_.cost().set_terminal_weight(blended_terminal(terminal_diag_, cost_to_go_, design.terminal_scale(), lqr.dare.P));
+  lqr_ = std::move(lqr);
+  lqr_gain_ = lqr_.affine_gain();
+  set_fallback_gain(fallback);
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::set_robot(const R& robot) {
+  const robots::TaskPoint p = robot_.task_position(goal());
+  const State moved_goal = goal() + (robot.goal_state(p) - robot_.goal_state(p));
+  const Cost design = design_cost(solver_.cost(), terminal_diag_);
+  auto lqr = detail::goal_lqr(robot.model(), design, moved_goal, robot.equilibrium_input(), step_length());
+  const Gain fallback =
+      detail::goal_lqr(robot.model(), design, moved_goal, robot.equilibrium_input(), predictor_.settings().step_s)
+          .affine_gain();
+  robot_ = robot;
+  solver_.set_dynamics(model::Rk4Discretization<Model>(robot_.model(), step_length()));
+  predictor_.set_model(robot_.model());
+  solver_.cost().set_goal(moved_goal);
+  solver_.cost().set_running_reference(running_reference_for(moved_goal), solver_.cost().running_input_reference());
   solver_.cost().set_terminal_weight(blended_terminal(terminal_diag_, cost_to_go_, design.terminal_scale(), lqr.dare.P));
   lqr_ = std::move(lqr);
   lqr_gain_ = lqr_.affine_gain();

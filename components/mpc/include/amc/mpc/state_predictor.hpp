@@ -84,6 +84,12 @@ class StatePredictor {
   const PredictorSettings& settings() const { return settings_; }
   // A new fallback law (e.g. the LQR about a new goal), as the RT loop would get it.
   void set_fallback(const Gain& fallback) { rt_.set_fallback(fallback); }
+  // The model to predict with (e.g. one with estimated parameters).
+  const Model& model() const { return model_; }
+  void set_model(const Model& model) {
+    model_ = model;
+    full_step_ = model::Rk4Discretization<Model>(model_, settings_.step_s);
+  }
 
   // x(t_m + delta) from x(t_m) = x_m under the RT loop's law; delta <= 0 is 0.
   const State& predict(const State& x_m, std::uint64_t t_m_ns, double delta_s, const InForce& in_force) {
