@@ -21,5 +21,5 @@ cp "$out/experiment1/whole/experiment1_timeline.png" "$root/docs/experiment1_tim
 "${plot[@]}" "$out/experiment2" --out "$root/docs" --small --prefix experiment2
 "${plot[@]}" "$out/far_setpoint" --out "$root/docs" --small --prefix far_setpoint --bench "$out/bench.json"
 mv "$root/docs/far_setpoint_runtime_shares.png" "$root/docs/runtime_shares.png"
-rm -f "$root/docs/experiment2_horizon.png" "$root/docs/experiment2_gains.png"
+rm -f "$root/docs/experiment2_horizon.png" "$root/docs/experiment2_gains.png" "$root/docs/"*_task_timeline.png
 ls -l "$root/docs"
