@@ -74,6 +74,7 @@ TEST_CASE("AppliedInput round-trips", "[idl]") {
   m.mode(MODE_LQR);
   m.schedule_seq(77);
   m.saturated(true);
+  m.state_stamp_ns(5'000'000'123);
   REQUIRE(roundtrip(m) == m);
 }
 
@@ -201,5 +202,18 @@ TEST_CASE("RtLoopStatus round-trips with a histogram", "[idl]") {
   m.schedule_age_s(0.013);
   m.fallbacks(2);
   m.writer_alive(true);
+  REQUIRE(roundtrip(m) == m);
+}
+
+TEST_CASE("ModelEstimate round-trips with its names", "[idl]") {
+  ModelEstimate m;
+  fill_header(m);
+  m.version(3);
+  m.names({"body_com_offset_x", "body_com_offset_y", "body_mass"});
+  m.values({0.008, -0.005, 20.526});
+  m.std_devs({1e-4, 2e-4, 0.05});
+  m.transitions(1999);
+  m.residual_rms(0.0123);
+  m.residual_rms_nominal(0.0456);
   REQUIRE(roundtrip(m) == m);
 }

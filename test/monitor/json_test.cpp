@@ -74,6 +74,7 @@ TEST_CASE("json: every message type parses back with its fields") {
     m.saturated(true);
     m.fallback(3);
     m.schedule_age_s(0.25);
+    m.state_stamp_ns(123456789);
     const Json j = JsonParser::parse(to_json(m));
     CHECK(j["header"]["robot"].str() == "rezero");
     CHECK(j["header"]["seq"].num() == 7);
@@ -83,7 +84,8 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["saturated"].boolean());
     CHECK(j["fallback"].num() == 3);
     CHECK(j["schedule_age_s"].num() == 0.25);
-    CHECK(j.obj().size() == 7);
+    CHECK(j["state_stamp_ns"].num() == 123456789);
+    CHECK(j.obj().size() == 8);
   }
   SECTION("Push") {
     amc::msg::Push m;
@@ -213,6 +215,22 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["period_error_histogram"].arr()[2].num() == 3);
     CHECK(j["schedule_age_s"].num() == -1);
     CHECK(j.obj().size() == 13);
+  }
+  SECTION("ModelEstimate") {
+    amc::msg::ModelEstimate m;
+    header(m);
+    m.version(2);
+    m.names({"body_com_offset_x", "body_mass"});
+    m.values({0.008, 20.5});
+    m.std_devs({1e-4, 0.05});
+    m.transitions(1999);
+    m.residual_rms(0.01);
+    m.residual_rms_nominal(0.04);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["names"].arr()[1].str() == "body_mass");
+    CHECK(j["values"].arr()[0].num() == 0.008);
+    CHECK(j["transitions"].num() == 1999);
+    CHECK(j.obj().size() == 8);
   }
 }
 

@@ -125,6 +125,7 @@ TEST_CASE("RtLoopNode: a tick as State and AppliedInput messages, a mode change 
   CHECK(input.fallback() == static_cast<std::uint16_t>(control::Fallback::state_stale));
   CHECK(input.schedule_seq() == 0);
   CHECK(input.schedule_age_s() == -1);
+  CHECK(input.state_stamp_ns() == 0);  // computed from no state
   REQUIRE(change);
   CHECK(change->mode == ControlMode::hold);
   CHECK(change->fallback == control::Fallback::state_stale);
@@ -143,6 +144,7 @@ TEST_CASE("RtLoopNode: a tick as State and AppliedInput messages, a mode change 
   for (int i = 0; i < 10; ++i) CHECK(state.x()[static_cast<std::size_t>(i)] == x[i]);
   CHECK(state.stamp_ns() == kT0 + 9 * kMs);
   CHECK(input.stamp_ns() == kT0 + 10 * kMs);
+  CHECK(input.state_stamp_ns() == state.stamp_ns());  // the state the input was computed from
   CHECK(input.mode() == msg::MODE_LQR);
   CHECK(input.fallback() == static_cast<std::uint16_t>(control::Fallback::no_schedule));
   CHECK(input.schedule_age_s() == -1);

@@ -6,6 +6,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include <amc/msg/commonTypeObject.h>
+#include <amc/msg/estimatorTypeObject.h>
 #include <amc/msg/mpcTypeObject.h>
 #include <amc/msg/robotTypeObject.h>
 #include <amc/msg/statusTypeObject.h>
@@ -62,6 +63,7 @@ void register_type_objects() {
     registermpcTypes();
     registersupervisorTypes();
     registerstatusTypes();
+    registerestimatorTypes();
   });
 }
 

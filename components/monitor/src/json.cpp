@@ -105,7 +105,8 @@ Json json_of(const msg::AppliedInput& m) {
           {"schedule_seq", m.schedule_seq()},
           {"saturated", m.saturated()},
           {"fallback", m.fallback()},
-          {"schedule_age_s", m.schedule_age_s()}};
+          {"schedule_age_s", m.schedule_age_s()},
+          {"state_stamp_ns", m.state_stamp_ns()}};
 }
 
 Json json_of(const msg::Push& m) {
@@ -210,6 +211,19 @@ Json json_of(const msg::RtLoopStatus& m) {
           {"schedule_age_s", m.schedule_age_s()},
           {"fallbacks", m.fallbacks()},
           {"writer_alive", m.writer_alive()}};
+}
+
+Json json_of(const msg::ModelEstimate& m) {
+  Json names = Json::array();
+  for (const auto& n : m.names()) names.push_back(str(n));
+  return {{"header", header(m)},
+          {"version", m.version()},
+          {"names", std::move(names)},
+          {"values", m.values()},
+          {"std_devs", m.std_devs()},
+          {"transitions", m.transitions()},
+          {"residual_rms", m.residual_rms()},
+          {"residual_rms_nominal", m.residual_rms_nominal()}};
 }
 
 }  // namespace amc::monitor

@@ -136,6 +136,7 @@ class RtLoopNode {
     input.saturated(r.saturated);
     input.fallback(static_cast<std::uint16_t>(r.fallback));
     input.schedule_age_s(r.schedule_age_s);
+    input.state_stamp_ns(r.state_stamp_ns);
     if (!have_record_ || r.mode != last_mode_ || r.fallback != last_fallback_) {
       if (have_record_ && last_mode_ == ControlMode::mpc && r.mode != ControlMode::mpc &&
           r.fallback != control::Fallback::none) {

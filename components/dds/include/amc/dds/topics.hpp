@@ -32,6 +32,8 @@ inline constexpr TopicDef<TaskCommand> task_command{"supervisor/task_command", "
 inline constexpr TopicDef<TaskResult> task_result{"supervisor/task_result", "command"};
 inline constexpr TopicDef<ComponentStatus> component_status{"status/component", "heartbeat"};
 inline constexpr TopicDef<RtLoopStatus> rt_status{"rt_loop/status", "stream"};
+// Transient-local: a component that (re)starts gets the estimate in force.
+inline constexpr TopicDef<ModelEstimate> model_estimate{"estimator/model_estimate", "command"};
 }  // namespace topics
 
 }  // namespace amc::dds

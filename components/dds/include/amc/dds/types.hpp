@@ -2,6 +2,7 @@
 #pragma once
 
 #include <amc/msg/commonPubSubTypes.h>
+#include <amc/msg/estimatorPubSubTypes.h>
 #include <amc/msg/mpcPubSubTypes.h>
 #include <amc/msg/robotPubSubTypes.h>
 #include <amc/msg/statusPubSubTypes.h>
@@ -28,6 +29,7 @@ AMC_DDS_TYPE(TaskCommand)
 AMC_DDS_TYPE(TaskResult)
 AMC_DDS_TYPE(ComponentStatus)
 AMC_DDS_TYPE(RtLoopStatus)
+AMC_DDS_TYPE(ModelEstimate)
 #undef AMC_DDS_TYPE
 
 // Registers the TypeObjects of every AMC type (for type-aware tools such as

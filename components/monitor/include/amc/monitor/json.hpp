@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <amc/msg/common.h>
+#include <amc/msg/estimator.h>
 #include <amc/msg/mpc.h>
 #include <amc/msg/robot.h>
 #include <amc/msg/status.h>
@@ -56,6 +57,7 @@ Json json_of(const msg::TaskCommand& m);
 Json json_of(const msg::TaskResult& m);
 Json json_of(const msg::ComponentStatus& m);
 Json json_of(const msg::RtLoopStatus& m);
+Json json_of(const msg::ModelEstimate& m);
 
 // One message as one line of JSON.
 template <class Msg>
