@@ -1,9 +1,17 @@
 # Every *_test.cpp here: a new robot's model test joins by being there (README "Adding a robot").
 file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(REMOVE_ITEM model_tests ${CMAKE_CURRENT_SOURCE_DIR}/amc_model_cli_test.cpp)  # a process test, below
+# The frozen on-axis ballbot that a zero CoM offset must reproduce bit for
+# bit: compiled as amc_model is (not at the tests' optimization level, which
+# rounds differently), with the model's private headers.
+add_library(amc_test_ballbot_on_axis STATIC reference/ballbot_on_axis.cpp)
+target_include_directories(amc_test_ballbot_on_axis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           PRIVATE ${CMAKE_SOURCE_DIR}/components/model/src)
+target_link_libraries(amc_test_ballbot_on_axis PUBLIC amc_model)
+
 amc_add_test(NAME test_model
   SOURCES ${model_tests}
-  LIBS amc_model amc_test_allocation_counter
+  LIBS amc_model amc_test_allocation_counter amc_test_ballbot_on_axis
   NO_UNITY)
 
 # The amc-model tool run as a process; it checks the tool's numbers against

@@ -33,10 +33,10 @@ Matrix3d orientation(const State& x) {
       .toRotationMatrix();
 }
 
-// p_com from the conventions: ball centre (r phi_y, -r phi_x, r) plus R (0, 0, l).
+// p_com from the conventions: ball centre (r phi_y, -r phi_x, r) plus R (o_x, o_y, l).
 Vector3d com_from_rotation(const BallbotParameters& p, const State& x) {
   const Vector3d centre(p.ball_radius * x(I::phi_y), -p.ball_radius * x(I::phi_x), p.ball_radius);
-  return centre + orientation(x) * Vector3d(0, 0, p.body_com_height);
+  return centre + orientation(x) * Vector3d(p.body_com_offset_x, p.body_com_offset_y, p.body_com_height);
 }
 
 // Non-default geometry so that swapped r and l would show.
@@ -44,6 +44,14 @@ BallbotParameters test_parameters() {
   BallbotParameters p;
   p.ball_radius = 0.11;
   p.body_com_height = 0.27;
+  return p;
+}
+
+// The same with the CoM off the axis (x and y apart, so that a swap would show).
+BallbotParameters offset_parameters() {
+  BallbotParameters p = test_parameters();
+  p.body_com_offset_x = 0.04;
+  p.body_com_offset_y = -0.015;
   return p;
 }
 
@@ -93,7 +101,7 @@ TEST_CASE("ballbot tilt is the angle between body z and world z", "[model][ballb
 
 TEST_CASE("ballbot CoM position, velocity and J_com^T F match rotation matrices and finite differences",
           "[model][ballbot]") {
-  const BallbotParameters p = test_parameters();
+  const BallbotParameters p = GENERATE(test_parameters(), offset_parameters());
   const BallbotModel model(p);
   std::mt19937 rng(13);
   for (int n = 0; n < 50; ++n) {
@@ -124,7 +132,7 @@ TEST_CASE("ballbot CoM position, velocity and J_com^T F match rotation matrices 
 
 TEST_CASE("ballbot with a body force: zero force is plain f, power balance dE/dt = tau.omega + F.v_com",
           "[model][ballbot]") {
-  const BallbotModel model;
+  const BallbotModel model(GENERATE(BallbotParameters{}, offset_parameters()));
   std::mt19937 rng(14);
   int significant = 0;  // samples where the push power is large enough to matter
   for (int n = 0; n < 50; ++n) {

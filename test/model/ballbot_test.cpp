@@ -77,13 +77,14 @@ double first_principles_energy(const BallbotParameters& p, const State& x) {
   const Vector3d w_ball(x(I::phi_x_rate), x(I::phi_y_rate), 0.0);
   const Vector3d v_ball(p.ball_radius * x(I::phi_y_rate), -p.ball_radius * x(I::phi_x_rate), 0.0);
   const Vector3d w_body = body_angular_velocity(x);
-  // d/dt (R l e_z) = R [w_body]x l e_z
-  const Vector3d v_body = v_ball + R * w_body.cross(Vector3d(0, 0, p.body_com_height));
+  // d/dt (R o) = R [w_body]x o, o = (o_x, o_y, l) the CoM in body axes
+  const Vector3d com(p.body_com_offset_x, p.body_com_offset_y, p.body_com_height);
+  const Vector3d v_body = v_ball + R * w_body.cross(com);
   const Vector3d inertia(p.body_inertia_x, p.body_inertia_y, p.body_inertia_z);
   const double kinetic = 0.5 * p.ball_mass * v_ball.squaredNorm() + 0.5 * p.ball_inertia * w_ball.squaredNorm() +
                          0.5 * p.body_mass * v_body.squaredNorm() +
                          0.5 * w_body.dot(inertia.cwiseProduct(w_body));
-  const double com_height = p.ball_radius + (R * Vector3d(0, 0, p.body_com_height)).z();
+  const double com_height = p.ball_radius + (R * com).z();
   return kinetic + p.gravity * (p.body_mass * com_height + p.ball_mass * p.ball_radius);
 }
 
@@ -102,10 +103,22 @@ Vector3d first_principles_wheel_speeds(const BallbotParameters& p, const State& 
 
 double max_tilt(const State& x) { return std::max(std::abs(x(I::theta_x)), std::abs(x(I::theta_y))); }
 
+BallbotParameters with_offset(double off_x, double off_y, BallbotParameters p = {}) {
+  p.body_com_offset_x = off_x;
+  p.body_com_offset_y = off_y;
+  return p;
+}
+
+// On the axis, then off it: the generated functions of both models.
+const BallbotParameters kOffsetCases[] = {with_offset(0.0, 0.0), with_offset(0.01, -0.01), with_offset(-0.05, 0.03)};
+
 }  // namespace
 
 TEST_CASE("ballbot A and B match central finite differences on 100 random states", "[model][ballbot]") {
-  const BallbotModel model;
+  const BallbotParameters p = GENERATE(from_range(std::begin(kOffsetCases), std::end(kOffsetCases)));
+  INFO("CoM offset (" << p.body_com_offset_x << ", " << p.body_com_offset_y << ") m");
+  const BallbotModel model(p);
+  REQUIRE(model.has_com_offset() == (p.body_com_offset_x != 0.0 || p.body_com_offset_y != 0.0));
   std::mt19937 rng(1);
   const auto f = [&](const State& x, const Input& u, State& xdot) { model.dynamics(x, u, xdot); };
   double worst = 0.0;
@@ -128,8 +141,8 @@ TEST_CASE("ballbot A and B match central finite differences on 100 random states
 }
 
 TEST_CASE("ballbot energy and wheel speeds equal first-principles geometry", "[model][ballbot]") {
-  // Non-default inertias so that a swapped parameter would show.
-  BallbotParameters p;
+  // Non-default inertias (and offsets, x and y apart) so that a swapped parameter would show.
+  BallbotParameters p = GENERATE(from_range(std::begin(kOffsetCases), std::end(kOffsetCases)));
   p.body_inertia_x = 1.7;
   p.body_inertia_y = 1.9;
   p.body_inertia_z = 0.2;
@@ -147,7 +160,7 @@ TEST_CASE("ballbot energy and wheel speeds equal first-principles geometry", "[m
 
 TEST_CASE("ballbot power balance: dE/dt along f equals motor power tau^T omega", "[model][ballbot]") {
   // This pins the generalized forces (virtual power) to the wheel kinematics.
-  const BallbotModel model;
+  const BallbotModel model(GENERATE(from_range(std::begin(kOffsetCases), std::end(kOffsetCases))));
   std::mt19937 rng(3);
   for (int n = 0; n < 50; ++n) {
     const State x = amc::model::test::random_ballbot_state(rng);
@@ -164,7 +177,7 @@ TEST_CASE("ballbot power balance: dE/dt along f equals motor power tau^T omega",
 }
 
 TEST_CASE("ballbot energy is conserved without input (RK4 at 1 kHz)", "[model][ballbot]") {
-  const BallbotModel model;
+  const BallbotModel model(GENERATE(from_range(std::begin(kOffsetCases), std::end(kOffsetCases))));
   OdeintRk4Integrator<BallbotModel> integrator(model);
   std::mt19937 rng(4);
   const Input zero = Input::Zero();

@@ -40,6 +40,11 @@ const std::array<std::pair<const char*, double BallbotParameters::*>, 12> kBallb
     {"gravity", &BallbotParameters::gravity},
     {"max_motor_torque", &BallbotParameters::max_motor_torque},
 }};
+// The optional ones (default 0), in [-0.05, 0.05] m.
+const std::array<std::pair<const char*, double BallbotParameters::*>, 2> kBallbotOffsetFields{{
+    {"body_com_offset_x", &BallbotParameters::body_com_offset_x},
+    {"body_com_offset_y", &BallbotParameters::body_com_offset_y},
+}};
 const std::array<std::pair<const char*, double CartPoleParameters::*>, 5> kCartPoleFields{{
     {"cart_mass", &CartPoleParameters::cart_mass},
     {"pole_mass", &CartPoleParameters::pole_mass},
@@ -48,7 +53,7 @@ const std::array<std::pair<const char*, double CartPoleParameters::*>, 5> kCartP
     {"max_force", &CartPoleParameters::max_force},
 }};
 // A field added to a struct must get a key in its file, in robot_file.cpp and here.
-static_assert(sizeof(BallbotParameters) == kBallbotFields.size() * sizeof(double));
+static_assert(sizeof(BallbotParameters) == (kBallbotFields.size() + kBallbotOffsetFields.size()) * sizeof(double));
 static_assert(sizeof(CartPoleParameters) == kCartPoleFields.size() * sizeof(double));
 
 std::string shipped(const std::string& name) { return std::string(AMC_SOURCE_DIR) + "/config/robots/" + name; }
@@ -82,6 +87,7 @@ std::string distinct_values_table(const char* table, const std::array<std::pair<
 
 TEST_CASE("config/robots/rezero.toml loads and equals the BallbotParameters defaults", "[model][config]") {
   require_defaults(amc::model::load_ballbot_parameters(shipped("rezero.toml")), kBallbotFields);
+  require_defaults(amc::model::load_ballbot_parameters(shipped("rezero.toml")), kBallbotOffsetFields);
 }
 
 TEST_CASE("config/robots/cartpole.toml loads and equals the CartPoleParameters defaults", "[model][config]") {
@@ -100,6 +106,17 @@ TEST_CASE("every key of a robot table fills the field of its name", "[model][con
     INFO(kBallbotFields[i].first);
     REQUIRE(b.*kBallbotFields[i].second == 0.5 + static_cast<double>(i));
   }
+  // The offsets are optional: left out, they are 0; given, each lands in its field.
+  for (const auto& [key, member] : kBallbotOffsetFields) REQUIRE(b.*member == 0.0);
+  const BallbotParameters o = amc::config::load_string(
+      distinct_values_table("ballbot", kBallbotFields) + "body_com_offset_x = 0.007\nbody_com_offset_y = -0.011\n",
+      "ballbot.toml", [](TableReader& root) {
+        TableReader table = root.table("ballbot");
+        return amc::model::read_ballbot_parameters(table);
+      });
+  CHECK(o.body_com_offset_x == 0.007);
+  CHECK(o.body_com_offset_y == -0.011);
+  CHECK(o.body_com_height == b.body_com_height);
   const CartPoleParameters c = amc::config::load_string(
       distinct_values_table("cartpole", kCartPoleFields), "cartpole.toml", [](TableReader& root) {
         TableReader table = root.table("cartpole");
@@ -170,4 +187,29 @@ TEST_CASE("the typed loaders refuse the other model's file and the zenith angle'
         "zenith.toml:11:26: ballbot.wheel_zenith_angle_deg: must be in (0, 90), got 0");
   CHECK(with_zenith("0.5").wheel_zenith_angle_deg == 0.5);
   CHECK(with_zenith("89.5").wheel_zenith_angle_deg == 89.5);
+}
+
+TEST_CASE("the ballbot's CoM offsets are finite and at most 5 cm, refused with their position", "[model][config]") {
+  // Line 14: the table's header and its 12 required keys come first.
+  auto with_offset = [](const std::string& line) {
+    return amc::config::load_string(distinct_values_table("ballbot", kBallbotFields) + line + "\n", "offset.toml",
+                                    [](TableReader& root) {
+                                      TableReader table = root.table("ballbot");
+                                      return amc::model::read_ballbot_parameters(table);
+                                    });
+  };
+  CHECK(with_offset("body_com_offset_x = 0.05").body_com_offset_x == 0.05);
+  CHECK(with_offset("body_com_offset_y = -0.05").body_com_offset_y == -0.05);
+  CHECK(error_of([&] { with_offset("body_com_offset_x = 0.0501"); }) ==
+        "offset.toml:14:21: ballbot.body_com_offset_x: must be in [-0.05, 0.05], got 0.0501");
+  CHECK(error_of([&] { with_offset("body_com_offset_y = -0.06"); }) ==
+        "offset.toml:14:21: ballbot.body_com_offset_y: must be in [-0.05, 0.05], got -0.06");
+  CHECK(error_of([&] { with_offset("body_com_offset_y = nan"); }) ==
+        "offset.toml:14:21: ballbot.body_com_offset_y: must be a number, got nan");
+  CHECK(error_of([&] { with_offset("body_com_offset_x = inf"); }) ==
+        "offset.toml:14:21: ballbot.body_com_offset_x: must be in [-0.05, 0.05], got inf");
+  CHECK(error_of([&] { with_offset("body_com_offset_x = \"5 mm\""); }) ==
+        "offset.toml:14:21: ballbot.body_com_offset_x: expected a floating-point number, got a string");
+  CHECK(error_of([&] { with_offset("body_com_ofset_x = 0.01"); }) ==
+        "offset.toml:14:20: ballbot.body_com_ofset_x: unknown key; did you mean \"body_com_offset_x\"?");
 }

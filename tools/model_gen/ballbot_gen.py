@@ -13,7 +13,7 @@ Model (conventions fixed by the project, see components/model/README.md):
   body orientation R = Rz(th_z) Ry(th_y) Rx(th_x)
   ball centre p_k = (r_k phi_y, -r_k phi_x, r_k)   (rolling without slip)
   ball angular velocity (dphi_x, dphi_y, 0) in world axes (ball yaw neglected)
-  body CoM p_a = p_k + R (0, 0, l), body inertia diag(I_ax, I_ay, I_az) in body axes
+  body CoM p_a = p_k + R (o_x, o_y, l), body inertia diag(I_ax, I_ay, I_az) about it in body axes
   wheel i at azimuth beta_i in {0, 120, 240} deg, zenith alpha:
     omega_i = (r_k / r_w) d_i^T (R^T omega_ball - omega_body),
     d_i = (-cos(alpha) cos(beta_i), -cos(alpha) sin(beta_i), sin(alpha))
@@ -26,6 +26,13 @@ Generated (all straight-line code after common-subexpression elimination):
                      (M and rhs do not depend on phi_x, phi_y: the generator asserts it)
   energy             kinetic + potential energy (potential zero at ground level)
   wheel_speeds        omega_1..3 (rad/s)
+  mass_matrix_and_rhs_offset, derivatives_offset, energy_offset
+                     the same with the body CoM offset (o_x, o_y) in the body's x-y plane
+The functions without the suffix are the model with o_x = o_y = 0, derived
+and generated as they were before the offset existed: a model with a zero
+offset runs them and computes exactly what it did (the offset functions at
+zero give the same values only to rounding, since CSE orders their
+operations differently). The wheel speeds do not depend on the CoM.
 The C++ side solves the 5x5 system with a fixed-size LLT and forms
   d ddq / dq = M^-1 (drhs/dq - dM/dq ddq), d ddq / ddq = M^-1 drhs/ddq, d ddq / dtau = M^-1 drhs/dtau.
 """
@@ -49,6 +56,10 @@ CONSTANT_NAMES = ["r_k", "m_k", "I_k", "m_a", "l", "I_ax", "I_ay", "I_az", "r_w"
                   "cos_alpha", "sin_alpha", "g"]
 r_k, m_k, I_k, m_a, l, I_ax, I_ay, I_az, r_w, ca, sa, g = sp.symbols(
     " ".join("c." + n for n in CONSTANT_NAMES), positive=True)
+# The body CoM offset in body x and y (m), of either sign; only the *_offset functions read it.
+OFFSET_NAMES = ["o_x", "o_y"]
+o_x, o_y = sp.symbols(" ".join("c." + n for n in OFFSET_NAMES), real=True)
+ANGLES = {thx, thy, thz}
 
 # sin/cos of the body angles as plain symbols: computed once per call.
 sx, cx, sy, cy, sz, cz = sp.symbols("s_x c_x s_y c_y s_z c_z", real=True)
@@ -81,7 +92,9 @@ def rot_z(a):
     return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
 
 
-def derive():
+def derive(offset):
+    """The equations with the body CoM at R (o_x, o_y, l) (offset) or at R (0, 0, l)."""
+    com_in_body = sp.Matrix([o_x, o_y, l]) if offset else sp.Matrix([0, 0, l])
     R = rot_z(thz) * rot_y(thy) * rot_x(thx)
 
     # Body angular velocity in body axes for Z-Y-X Euler angles.
@@ -94,7 +107,7 @@ def derive():
 
     p_ball = sp.Matrix([r_k * phy, -r_k * phx, r_k])
     omega_ball = sp.Matrix([dphx, dphy, 0])
-    p_body = p_ball + R * sp.Matrix([0, 0, l])
+    p_body = p_ball + R * com_in_body
     v_ball = p_ball.jacobian(q) * dq
     v_body = p_body.jacobian(q) * dq
 
@@ -111,8 +124,18 @@ def derive():
     Q = J_wheels.T * tau
 
     to_trig = lambda e: e.subs(TRIG)
-    M = sp.hessian(T, dq).applyfunc(lambda e: sp.trigsimp(sp.expand(e))).applyfunc(to_trig)
-    M = M.applyfunc(lambda e: sp.collect(sp.expand(e), [m_a, I_ax, I_ay, I_az, l]))
+
+    def simplified(e):
+        e = sp.trigsimp(sp.expand(e))
+        # With the offset, trigsimp also writes products of sines and cosines
+        # as sines of sums (sin(2 th_x + th_y)), which the trig symbols do not
+        # name: those are expanded back (never needed without the offset).
+        if to_trig(e).free_symbols & ANGLES:
+            e = sp.expand(sp.expand_trig(e))
+        return e
+
+    M = sp.hessian(T, dq).applyfunc(simplified).applyfunc(to_trig)
+    M = M.applyfunc(lambda e: sp.collect(sp.expand(e), [m_a, I_ax, I_ay, I_az, l] + ([o_x, o_y] if offset else [])))
     T_trig = sp.expand(to_trig(T))
     V_trig = to_trig(V)
     J_wheels = J_wheels.applyfunc(lambda e: sp.expand(to_trig(e)))
@@ -139,6 +162,9 @@ def derive():
     assert sp.expand(drhs_dtau - J_wheels.T) == sp.zeros(5, 3)
 
     energy = T_trig + V_trig
+    # Everything in the trig symbols: no angle left for the generated code to lack.
+    for e in list(M) + list(rhs) + list(drhs_dq) + [energy] + list(omega_wheels):
+        assert not e.free_symbols & ANGLES
     return dict(M=M, rhs=rhs, dM=dM, drhs_dq=drhs_dq, drhs_ddq=drhs_ddq, drhs_dtau=drhs_dtau,
                 energy=energy, omega_wheels=omega_wheels)
 
@@ -167,47 +193,67 @@ CONSTANTS_PATH = "components/model/include/amc/model/generated/ballbot_constants
 
 def generate():
     """Returns (dynamics header, constants header)."""
-    d = derive()
-    derived = codegen.DerivedConstants([r_k, m_k, I_k, m_a, l, I_ax, I_ay, I_az, r_w, ca, sa, g])
+    d = derive(offset=False)
+    d_offset = derive(offset=True)
+    assert sp.expand(d_offset["omega_wheels"] - d["omega_wheels"]) == sp.zeros(3, 1)
+    raw = [r_k, m_k, I_k, m_a, l, I_ax, I_ay, I_az, r_w, ca, sa, g]
+    derived = codegen.DerivedConstants(raw)
+    # Their own array, so the functions without the offset and their constants stay as they are.
+    derived_offset = codegen.DerivedConstants(raw + [o_x, o_y], array="k_offset",
+                                              filler="compute_offset_derived_constants")
     state_t = "const Eigen::Matrix<double, 10, 1>& x"
     input_t = "const Eigen::Matrix<double, 3, 1>& u"
     m55 = "Eigen::Matrix<double, 5, 5>&"
     m53 = "Eigen::Matrix<double, 5, 3>&"
     v5 = "Eigen::Matrix<double, 5, 1>&"
 
-    f_outputs = matrix_outputs("M", d["M"]) + vector_outputs("rhs", d["rhs"])
-    deriv_outputs = (f_outputs
-                     + matrix_outputs("dM_dth_x", d["dM"][2])
-                     + matrix_outputs("dM_dth_y", d["dM"][3])
-                     + matrix_outputs("dM_dth_z", d["dM"][4])
-                     + matrix_outputs("drhs_dq", d["drhs_dq"])
-                     + matrix_outputs("drhs_ddq", d["drhs_ddq"])
-                     + matrix_outputs("drhs_dtau", d["drhs_dtau"]))
+    def f_outputs(d):
+        return matrix_outputs("M", d["M"]) + vector_outputs("rhs", d["rhs"])
+
+    def deriv_outputs(d):
+        return (f_outputs(d)
+                + matrix_outputs("dM_dth_x", d["dM"][2])
+                + matrix_outputs("dM_dth_y", d["dM"][3])
+                + matrix_outputs("dM_dth_z", d["dM"][4])
+                + matrix_outputs("drhs_dq", d["drhs_dq"])
+                + matrix_outputs("drhs_ddq", d["drhs_ddq"])
+                + matrix_outputs("drhs_dtau", d["drhs_dtau"]))
 
     # Sums of monomials in the rates and torques, coefficients collected over sin/cos.
     rates_and_torques = list(dq) + list(tau)
     trig = [sx, cx, sy, cy, sz, cz]
     shaped = lambda outs: [(lhs, codegen.monomial_form(e, rates_and_torques, trig)) for lhs, e in outs]
-    fn = lambda sig, outs, returns=None: codegen.function_code(sig, shaped(outs), PRELUDE, derived, returns)
-    parts = [
-        fn("inline void mass_matrix_and_rhs(const Constants& c, %s, %s, %s M, %s rhs)" % (state_t, input_t, m55, v5),
-           f_outputs),
-        fn("inline void derivatives(const Constants& c, %s, %s, %s M, %s rhs,\n"
-           "                        %s dM_dth_x, %s dM_dth_y, %s dM_dth_z,\n"
-           "                        %s drhs_dq, %s drhs_ddq, %s drhs_dtau)"
-           % (state_t, input_t, m55, v5, m55, m55, m55, m55, m55, m53), deriv_outputs),
-        fn("inline double energy(const Constants& c, %s)" % state_t,
-           [("const double energy", d["energy"])], returns="energy"),
-        fn("inline void wheel_speeds(const Constants& c, %s, Eigen::Matrix<double, 3, 1>& omega)" % state_t,
-           vector_outputs("omega", d["omega_wheels"])),
-    ]
+
+    def model_functions(d, derived, suffix):
+        fn = lambda sig, outs, returns=None: codegen.function_code(sig, shaped(outs), PRELUDE, derived, returns)
+        return [
+            fn("inline void mass_matrix_and_rhs%s(const Constants& c, %s, %s, %s M, %s rhs)"
+               % (suffix, state_t, input_t, m55, v5), f_outputs(d)),
+            fn("inline void derivatives%s(const Constants& c, %s, %s, %s M, %s rhs,\n"
+               "                        %s dM_dth_x, %s dM_dth_y, %s dM_dth_z,\n"
+               "                        %s drhs_dq, %s drhs_ddq, %s drhs_dtau)"
+               % (suffix, state_t, input_t, m55, v5, m55, m55, m55, m55, m55, m53), deriv_outputs(d)),
+            fn("inline double energy%s(const Constants& c, %s)" % (suffix, state_t),
+               [("const double energy", d["energy"])], returns="energy"),
+        ]
+
+    parts = model_functions(d, derived, "")
+    parts.append(codegen.function_code(
+        "inline void wheel_speeds(const Constants& c, %s, Eigen::Matrix<double, 3, 1>& omega)" % state_t,
+        shaped(vector_outputs("omega", d["omega_wheels"])), PRELUDE, derived))
     parts.insert(0, codegen.derived_function(derived))
+    offset_parts = model_functions(d_offset, derived_offset, "_offset")
+    parts.append("// The model with the body CoM offset (o_x, o_y): its constants, then its functions.\n"
+                 + codegen.derived_function(derived_offset))
+    parts += offset_parts
 
     header = """// GENERATED by tools/model_gen/ballbot_gen.py -- do not edit by hand.
 // Regenerate: /usr/bin/python3 tools/model_gen/ballbot_gen.py  (writes this file and %(constants)s)
 // Ballbot equations of motion M(q) ddq = Q(q, dq, tau) - h(q, dq), q = (phi_x, phi_y, th_x, th_y, th_z),
 // read from the state x = [th_x dth_x th_y dth_y th_z dth_z phi_x dphi_x phi_y dphi_y], u = [tau_1 tau_2 tau_3].
 // Matrices are in q order (rows: equations, columns: coordinates).
+// The body CoM sits at R (0, 0, l) from the ball centre in the functions without a suffix, at R (o_x, o_y, l)
+// in the *_offset ones (their constants: compute_offset_derived_constants); wheel_speeds serves both.
 #pragma once
 
 #include <cmath>
@@ -221,8 +267,9 @@ namespace %(ns)s {
 """ % dict(constants=CONSTANTS_PATH, ns=NAMESPACE)
     dynamics = header + "\n\n".join(parts) + "\n\n}  // namespace %s\n" % NAMESPACE
     constants = codegen.constants_header(
-        "ballbot_gen.py", NAMESPACE, CONSTANT_NAMES, derived,
-        "Constants of the generated ballbot model (cos/sin of the wheel zenith angle alpha).")
+        "ballbot_gen.py", NAMESPACE, CONSTANT_NAMES + OFFSET_NAMES, derived,
+        "Constants of the generated ballbot model (cos/sin of the wheel zenith angle alpha; o_x, o_y: the body CoM offset).",
+        more_derived=[derived_offset])
     return dynamics, constants
 
 

@@ -33,8 +33,18 @@ gen::Constants constants_of(const BallbotParameters& p) {
   c.cos_alpha = std::cos(alpha);
   c.sin_alpha = std::sin(alpha);
   c.g = p.gravity;
+  c.o_x = p.body_com_offset_x;
+  c.o_y = p.body_com_offset_y;
   gen::compute_derived_constants(c);
+  gen::compute_offset_derived_constants(c);
   return c;
+}
+
+// M and rhs of the model the constructor chose.
+void mass_matrix_and_rhs(bool com_offset, const gen::Constants& c, const BallbotModel::State& x,
+                         const BallbotModel::Input& u, Matrix5& M, Vector5& rhs) {
+  if (com_offset) gen::mass_matrix_and_rhs_offset(c, x, u, M, rhs);
+  else gen::mass_matrix_and_rhs(c, x, u, M, rhs);
 }
 
 void write_state_derivative(const BallbotModel::State& x, const Vector5& qdd, BallbotModel::State& xdot) {
@@ -47,12 +57,14 @@ void write_state_derivative(const BallbotModel::State& x, const Vector5& qdd, Ba
 }  // namespace
 
 BallbotModel::BallbotModel(const BallbotParameters& parameters)
-    : parameters_(parameters), constants_(constants_of(parameters)) {}
+    : parameters_(parameters),
+      constants_(constants_of(parameters)),
+      com_offset_(parameters.body_com_offset_x != 0.0 || parameters.body_com_offset_y != 0.0) {}
 
 void BallbotModel::dynamics(const State& x, const Input& u, State& xdot) const {
   Matrix5 M;
   Vector5 rhs;
-  gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
+  mass_matrix_and_rhs(com_offset_, constants_, x, u, M, rhs);
   // M is symmetric positive definite (kinetic energy), so LDL^T needs no pivoting.
   Vector5 qdd = rhs;
   detail::SmallLdlt<5>(M).solveInPlace(qdd);
@@ -63,7 +75,11 @@ void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateM
   Matrix5 M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
   Vector5 rhs;
   Eigen::Matrix<double, 5, 3> drhs_dtau;
-  gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  if (com_offset_) {
+    gen::derivatives_offset(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  } else {
+    gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  }
 
   const detail::SmallLdlt<5> ldlt(M);
   Vector5 qdd = rhs;
@@ -100,22 +116,30 @@ void BallbotModel::dynamics_with_body_force(const State& x, const Input& u, cons
                                          State& xdot) const {
   Matrix5 M;
   Vector5 rhs;
-  gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
+  mass_matrix_and_rhs(com_offset_, constants_, x, u, M, rhs);
   Vector5 qdd = rhs + body_force_generalized(x, force_world);
   detail::SmallLdlt<5>(M).solveInPlace(qdd);
   write_state_derivative(x, qdd, xdot);
 }
 
-// The body CoM is p_com = c + l b with the ball centre c = (r phi_y, -r phi_x, r)
-// and the body axis b = R e_z = Rz(th_z) Ry(th_y) Rx(th_x) e_z:
-//   b = (cz sy cx + sz sx,  sz sy cx - cz sx,  cy cx)     (cx = cos th_x, sx = sin th_x, ...)
-// Its columns of J_com = d p_com / dq:
+// The body CoM is p_com = c + R (o_x, o_y, l) with the ball centre
+// c = (r phi_y, -r phi_x, r) and the body axes R = Rz(th_z) Ry(th_y) Rx(th_x):
+//   a = R e_x = (cz cy,                sz cy,                -sy)
+//   n = R e_y = (cz sy sx - sz cx,     sz sy sx + cz cx,      cy sx)
+//   b = R e_z = (cz sy cx + sz sx,     sz sy cx - cz sx,      cy cx)   (cx = cos th_x, sx = sin th_x, ...)
+// Its columns of J_com = d p_com / dq, first the on-axis part l b:
 //   d/d phi_x = (0, -r, 0)
 //   d/d phi_y = (r, 0, 0)
-//   d/d th_x  = l (-cz sy sx + sz cx,  -sz sy sx - cz cx,  -cy sx)
+//   d/d th_x  = l (-cz sy sx + sz cx,  -sz sy sx - cz cx,  -cy sx)   = -l n
 //   d/d th_y  = l ( cz cy cx,           sz cy cx,          -sy cx)
-//   d/d th_z  = l (-sz sy cx + cz sx,   cz sy cx + sz sx,   0)
-// For a horizontal force only the first two rows matter.
+//   d/d th_z  = l (-sz sy cx + cz sx,   cz sy cx + sz sx,   0)       = e_z x l b
+// and with an offset, o_x a + o_y n adds (dR/dth_x = R [e_x]x, dR/dth_z = [e_z]x R):
+//   d/d th_x  += o_y b                                  (R (e_x x o_y e_y))
+//   d/d th_y  += o_x (-cz sy, -sz sy, -cy) + o_y sx (cz cy, sz cy, -sy)
+//   d/d th_z  += e_z x (o_x a + o_y n) = (-(o_x a_y + o_y n_y), o_x a_x + o_y n_x, 0)
+// For a horizontal force only the first two rows matter. A zero offset runs
+// the on-axis code alone (com_jacobian, com_position's first line), as the
+// model did before it had an offset: the same operations, the same bits.
 namespace {
 Eigen::Matrix<double, 3, 5> com_jacobian(const BallbotParameters& p, const BallbotModel::State& x) {
   using I = BallbotModel::Index;
@@ -131,9 +155,41 @@ Eigen::Matrix<double, 3, 5> com_jacobian(const BallbotParameters& p, const Ballb
   J.col(4) << l * (-sz * sy * cx + cz * sx), l * (cz * sy * cx + sz * sx), 0.0;
   return J;
 }
+
+// The body axes in world coordinates, a = R e_x, n = R e_y, b = R e_z, and the sines and cosines of them.
+struct BodyAxes {
+  Eigen::Vector3d a, n, b;
+  double sx, sy, cy, sz, cz;
+  explicit BodyAxes(const BallbotModel::State& x) {
+    using I = BallbotModel::Index;
+    sx = std::sin(x(I::theta_x));
+    const double cx = std::cos(x(I::theta_x));
+    sy = std::sin(x(I::theta_y));
+    cy = std::cos(x(I::theta_y));
+    sz = std::sin(x(I::theta_z));
+    cz = std::cos(x(I::theta_z));
+    a << cz * cy, sz * cy, -sy;
+    n << cz * sy * sx - sz * cx, sz * sy * sx + cz * cx, cy * sx;
+    b << cz * sy * cx + sz * sx, sz * sy * cx - cz * sx, cy * cx;
+  }
+};
+
+// J_com with the offset's columns added (the model with an offset only).
+Eigen::Matrix<double, 3, 5> offset_com_jacobian(const BallbotParameters& p, const BallbotModel::State& x) {
+  Eigen::Matrix<double, 3, 5> J = com_jacobian(p, x);
+  const double ox = p.body_com_offset_x, oy = p.body_com_offset_y;
+  const BodyAxes e(x);
+  const Eigen::Vector3d side = ox * e.a + oy * e.n;  // the offset in world axes
+  J.col(2) += oy * e.b;
+  J.col(3) += ox * Eigen::Vector3d(-e.cz * e.sy, -e.sz * e.sy, -e.cy) +
+              oy * e.sx * Eigen::Vector3d(e.cz * e.cy, e.sz * e.cy, -e.sy);
+  J.col(4) += Eigen::Vector3d(-side.y(), side.x(), 0.0);
+  return J;
+}
 }  // namespace
 
 Eigen::Matrix<double, 5, 1> BallbotModel::body_force_generalized(const State& x, const Eigen::Vector2d& force_world) const {
+  if (com_offset_) return offset_com_jacobian(parameters_, x).topRows<2>().transpose() * force_world;
   return com_jacobian(parameters_, x).topRows<2>().transpose() * force_world;
 }
 
@@ -142,13 +198,17 @@ Eigen::Vector3d BallbotModel::com_position(const State& x) const {
   const double sx = std::sin(x(Index::theta_x)), cx = std::cos(x(Index::theta_x));
   const double sy = std::sin(x(Index::theta_y)), cy = std::cos(x(Index::theta_y));
   const double sz = std::sin(x(Index::theta_z)), cz = std::cos(x(Index::theta_z));
-  return Eigen::Vector3d(r * x(Index::phi_y) + l * (cz * sy * cx + sz * sx),
-                         -r * x(Index::phi_x) + l * (sz * sy * cx - cz * sx), r + l * cy * cx);
+  const Eigen::Vector3d on_axis(r * x(Index::phi_y) + l * (cz * sy * cx + sz * sx),
+                                -r * x(Index::phi_x) + l * (sz * sy * cx - cz * sx), r + l * cy * cx);
+  if (!com_offset_) return on_axis;
+  const BodyAxes e(x);
+  return on_axis + parameters_.body_com_offset_x * e.a + parameters_.body_com_offset_y * e.n;
 }
 
 Eigen::Vector3d BallbotModel::com_velocity(const State& x) const {
   Vector5 dq;
   for (int i = 0; i < 5; ++i) dq(i) = x(kPosition[i] + 1);
+  if (com_offset_) return offset_com_jacobian(parameters_, x) * dq;
   return com_jacobian(parameters_, x) * dq;
 }
 
@@ -169,7 +229,16 @@ double BallbotModel::tilt(const State& x) {
   return std::atan2(std::sqrt(sy * cx * sy * cx + sx * sx), cy * cx);
 }
 
-double BallbotModel::energy(const State& x) const { return gen::energy(constants_, x); }
+double BallbotModel::energy(const State& x) const {
+  return com_offset_ ? gen::energy_offset(constants_, x) : gen::energy(constants_, x);
+}
+
+Eigen::Vector2d BallbotModel::equilibrium_lean() const {
+  if (!com_offset_) return Eigen::Vector2d::Zero();
+  const double ox = parameters_.body_com_offset_x, oy = parameters_.body_com_offset_y;
+  const double l = parameters_.body_com_height;
+  return Eigen::Vector2d(std::atan2(oy, l), -std::atan2(ox, std::hypot(oy, l)));
+}
 
 Eigen::Vector3d BallbotModel::wheel_speeds(const State& x) const {
   Eigen::Vector3d omega;

@@ -26,6 +26,12 @@ BallbotParameters read_ballbot_parameters(TableReader& t) {
   // l > 0: the body's centre of mass above the ball centre, the inverted
   // pendulum the model and its controllers are written for.
   AMC_READ_POSITIVE(p, f, body_com_height);
+  // Optional (0: the CoM on the body axis). A real body's CoM is a few mm off
+  // its axis; 5 cm is far beyond that, and beyond it the equilibrium lean
+  // (~0.25 rad at Rezero's l) leaves little of the torque for balancing.
+  const auto offset = amc::config::in_range(-kMaxBodyComOffset_m, kMaxBodyComOffset_m);
+  p.body_com_offset_x = f.optional_number("body_com_offset_x", 0.0, offset);
+  p.body_com_offset_y = f.optional_number("body_com_offset_y", 0.0, offset);
   AMC_READ_POSITIVE(p, f, body_inertia_x);
   AMC_READ_POSITIVE(p, f, body_inertia_y);
   AMC_READ_POSITIVE(p, f, body_inertia_z);

@@ -16,7 +16,7 @@ namespace amc::config {
 //   1. every key is declared and, when present, read and checked;
 //   2. finish() refuses keys no field asked for (this table and below only,
 //      so the table can still sit inside a larger file);
-//   3. the first field the table lacks is refused as missing.
+//   3. the first required field the table lacks is refused as missing.
 class FieldReader {
  public:
   explicit FieldReader(TableReader& table) : table_(table) {}
@@ -32,6 +32,12 @@ class FieldReader {
   template <class... Checks>
   double number(std::string_view key, const Checks&... checks) {
     return value_or_missing(key, table_.maybe<double>(key, checks...));
+  }
+
+  // A key the table may leave out: its value (checked) when there, else default_value.
+  template <class... Checks>
+  double optional_number(std::string_view key, double default_value, const Checks&... checks) {
+    return table_.maybe<double>(key, checks...).value_or(default_value);
   }
 
   void finish() const {

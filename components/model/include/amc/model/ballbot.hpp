@@ -9,7 +9,7 @@
 //   input  u = [tau_1 tau_2 tau_3]  motor torques (N m)
 //   body orientation R = Rz(th_z) Ry(th_y) Rx(th_x)
 //   ball centre (r_k phi_y, -r_k phi_x, r_k), ball angular velocity (dphi_x, dphi_y, 0) in world axes
-//   body CoM at R (0, 0, l) from the ball centre
+//   body CoM at R (o_x, o_y, l) from the ball centre (o: the CoM offset in the body's x-y plane, default 0)
 //   wheel i at azimuth beta_i = 0, 120, 240 deg about body z, zenith angle alpha:
 //     omega_i = (r_k / r_w) d_i^T (R^T omega_ball - omega_body),
 //     d_i = (-cos(alpha) cos(beta_i), -cos(alpha) sin(beta_i), sin(alpha))
@@ -18,6 +18,10 @@
 // derived by Lagrange in tools/model_gen/ballbot_gen.py (SymPy) and generated
 // into straight-line C++; A and B are exact:
 //   d ddq/dq = M^-1 (dQ/dq - dh/dq - dM/dq ddq), d ddq/d dq = M^-1 d(Q-h)/d dq, d ddq/d tau = M^-1 J_w^T.
+// The generated code has two sets of functions: the model with the CoM on the
+// body axis (o = 0) and the one with an offset. The model picks one at
+// construction, the first for a zero offset, so that a zero offset computes
+// exactly (to the last bit) what the model did before it had an offset.
 
 #include "amc/model/generated/ballbot_constants.hpp"
 #include "amc/model/model.hpp"
@@ -31,7 +35,9 @@ struct BallbotParameters {
   double ball_mass = 2.65;               // m_k (kg)
   double ball_inertia = 0.0166;          // I_k, isotropic (kg m^2)
   double body_mass = 18.66;              // m_a (kg)
-  double body_com_height = 0.1956;       // l, ball centre to body CoM (m)
+  double body_com_height = 0.1956;       // l, ball centre to body CoM along the body axis (m)
+  double body_com_offset_x = 0.0;        // o_x, body CoM off the body axis along body x (m)
+  double body_com_offset_y = 0.0;        // o_y, likewise along body y (m): the CoM at R (o_x, o_y, l)
   double body_inertia_x = 1.80;          // I_ax about the CoM, body x (kg m^2)
   double body_inertia_y = 1.8037;        // I_ay about the CoM, body y (kg m^2)
   double body_inertia_z = 0.166703;      // I_az about the CoM, body z (kg m^2)
@@ -71,7 +77,7 @@ class BallbotModel : public ModelTypes<10, 3> {
 
   // f with a horizontal world force F = (F_x, F_y, 0) (N) on the body's centre
   // of mass (a push): M(q) ddq = Q - h + J_com(q)^T F, where
-  //   p_com(q) = (r_k phi_y, -r_k phi_x, r_k) + l R(theta) e_z,
+  //   p_com(q) = (r_k phi_y, -r_k phi_x, r_k) + R(theta) (o_x, o_y, l),
   //   J_com = d p_com / dq, q = (phi_x, phi_y, th_x, th_y, th_z),
   // written out in ballbot.cpp. By virtual power the push adds F . v_com to
   // dE/dt (tested). A zero force gives exactly dynamics(). Allocation-free.
@@ -94,9 +100,22 @@ class BallbotModel : public ModelTypes<10, 3> {
   // acos((R e_z)_z) = acos(cos th_x cos th_y), computed without acos's loss near 0.
   static double tilt(const State& x);
 
+  // The body lean (th_x, th_y) at which the CoM is straight above the ball
+  // centre: with the robot at rest there, gravity has no moment about the
+  // ball and f(x, 0) = 0 for any yaw and ball position. In closed form: the
+  // horizontal part of R (o_x, o_y, l) vanishes (Rz only turns it) for
+  //   th_x = atan2(o_y, l),  th_y = -atan2(o_x, sqrt(o_y^2 + l^2)).
+  // (0, 0) exactly for a zero offset.
+  Eigen::Vector2d equilibrium_lean() const;
+
+  // Whether the CoM is off the body axis (the model runs the generated
+  // offset functions).
+  bool has_com_offset() const { return com_offset_; }
+
  private:
   BallbotParameters parameters_;
   generated::ballbot::Constants constants_;  // raw + parameter-only subexpressions
+  bool com_offset_;
 };
 
 }  // namespace amc::model

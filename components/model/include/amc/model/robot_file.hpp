@@ -10,9 +10,11 @@
 //   [ballbot]   the keys of BallbotParameters  (config/robots/rezero.toml)
 //   [cartpole]  the keys of CartPoleParameters (config/robots/cartpole.toml)
 // Every key is required (a parameter file that silently falls back to the
-// Rezero defaults would hide a typo), every key is checked, and keys no field
-// reads are refused -- before missing keys are, so a misspelt key is reported
-// with "did you mean ...?" rather than as the key it replaces being missing.
+// Rezero defaults would hide a typo) except the ballbot's body CoM offset
+// (default 0: the CoM on the body axis, as most files have it), every key is
+// checked, and keys no field reads are refused -- before missing keys are, so
+// a misspelt key is reported with "did you mean ...?" rather than as the key
+// it replaces being missing.
 
 #include <filesystem>
 
@@ -29,6 +31,9 @@ namespace amc::model {
 //     the horizontal plane and cannot turn the body about z, at 90 they all
 //     coincide with z; in between the wheel Jacobian (det ~ cos^2(a) sin(a))
 //     is regular, so the three torques reach all three body rotations.
+//   body_com_offset_x, body_com_offset_y: optional, default 0, in
+//     [-kMaxBodyComOffset_m, kMaxBodyComOffset_m] (so finite)
+inline constexpr double kMaxBodyComOffset_m = 0.05;
 BallbotParameters read_ballbot_parameters(amc::config::TableReader& ballbot_table);
 CartPoleParameters read_cartpole_parameters(amc::config::TableReader& cartpole_table);
 
