@@ -49,10 +49,11 @@ struct Run {
   double return_time = -1;    // s after which the ball stays within kArrived of the goal; -1: never
   double final_distance = 0;  // m
   double max_speed = 0;       // m/s of the ball
+  double final_tilt = 0;      // rad
   int clipped_ticks = 0;
 };
 
-// Starts upright at rest at the origin, goal at goal_m; the RT loop's
+// Starts balanced (upright without a CoM offset) at rest at the origin, goal at goal_m; the RT loop's
 // controller in LQR mode at the shipped rate, torques limited as on the robot.
 Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_error_m) {
   const Model& model = s.robot.model();
@@ -62,7 +63,7 @@ Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_err
   c.request_mode(control::Mode::lqr);
   sim::SimConfig sc;  // input noise zero by default
   sc.fall_tilt_rad = kFallTilt;
-  sim::Simulator<BallbotRobot> sim(s.robot, sc, Model::State::Zero());
+  sim::Simulator<BallbotRobot> sim(s.robot, sc, s.robot.goal_state(robots::task_point<BallbotRobot>(0.0, 0.0)));
   const int per_tick = static_cast<int>(std::lround(s.rt.period_s() / sc.step_s));
   REQUIRE(per_tick == 5);
   Controller::Sample sample;
@@ -94,6 +95,7 @@ Run run(const Shipped& s, const Eigen::Vector2d& goal_m, double max_position_err
     if (d > kArrived) r.return_time = -1;
     else if (r.return_time < 0) r.return_time = sim.time_s();
     r.final_distance = d;
+    r.final_tilt = sim.tilt_rad();
   }
   if (r.fell) r.return_time = -1;
   return r;
@@ -153,6 +155,37 @@ TEST_CASE("fallback closed loop: the clipped LQR from 0.5 m, 1 m, 2 m and 5 m in
     CHECK(r.return_time > 0);
     CHECK(r.final_distance < kArrived);
   }
+}
+
+// The LQR about the goal state of a robot with a CoM offset: the goal is the
+// equilibrium lean (upright is none, and discrete_lqr refuses it), where
+// the same law holds the robot, model and plant alike.
+TEST_CASE("fallback closed loop: with a CoM offset the LQR is about the leaning goal and holds it",
+          "[control][fallback][closed_loop]") {
+  Shipped s;
+  model::BallbotParameters p = s.robot.parameters();
+  p.body_com_offset_x = 0.008;
+  p.body_com_offset_y = -0.005;
+  s.robot = BallbotRobot(p);
+  const auto origin = robots::task_point<BallbotRobot>(0.0, 0.0);
+  const double lean = s.robot.tilt(s.robot.goal_state(origin));
+  REQUIRE(lean > 0.04);
+
+  optcon::QuadraticCost<Model::nx, Model::nu> cost;
+  optcon::apply_cost_config(s.mpc.cost, cost);
+  Eigen::Matrix<double, Model::nx, Model::nx> Q;
+  Eigen::Matrix<double, Model::nu, Model::nu> Rw;
+  optcon::lqr_weights_from_cost(cost, s.rt.period_s(), Q, Rw);
+  const model::Rk4Discretization<Model> rk4(s.robot.model(), s.rt.period_s());
+  CHECK(optcon::discrete_lqr(rk4, Model::State::Zero(), s.robot.equilibrium_input(), Q, Rw).status ==
+        optcon::LqrStatus::not_an_equilibrium);
+  CHECK(optcon::discrete_lqr(rk4, s.robot.goal_state(origin), s.robot.equilibrium_input(), Q, Rw).ok());
+
+  const Run r = run(s, Eigen::Vector2d(1.0, 0.5), s.rt.fallback_max_position_error_m);
+  report("clipped LQR, CoM offset", std::hypot(1.0, 0.5), r);
+  CHECK_FALSE(r.fell);
+  CHECK(r.final_distance < 1e-3);
+  CHECK(r.final_tilt == Approx(lean).epsilon(1e-3));
 }
 
 // Hidden (run with test_control "[.sweep]"): the measurements behind the

@@ -26,9 +26,10 @@ void BallbotRobot::push(PushKind kind, double x, double y, State& state) const {
     state(I::theta_y_rate) += d(1);
     state(I::theta_z_rate) += d(2);
   } else if (kind == PushKind::place) {
-    // Lifted and set down: upright, at rest, facing as before.
+    // Lifted and set down: balanced, at rest, facing as before.
     const double yaw = state(I::theta_z);
     state.setZero();
+    set_lean(state);
     state(I::theta_z) = yaw;
     model_.set_ball_position(state, v);
   } else {

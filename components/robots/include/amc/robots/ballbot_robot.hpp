@@ -1,9 +1,20 @@
 #pragma once
 
 // The ballbot Rezero as a robot (robot.hpp): the task space is the plane of
-// the ball's contact point, the goal is the robot upright and at rest with
+// the ball's contact point, the goal is the robot balanced and at rest with
 // its ball there, and the dynamics do not depend on the ball angles
 // (phi_x, phi_y), which hold the position.
+//
+// Balanced means the body CoM straight above the ball centre: upright for
+// the CoM on the body axis, and for a CoM offset (o_x, o_y) in the body's
+// x-y plane (BallbotParameters::body_com_offset_x/y) the lean
+// model::BallbotModel::equilibrium_lean(), in closed form
+//   th_x = atan2(o_y, l),  th_y = -atan2(o_x, sqrt(o_y^2 + l^2))
+// (the horizontal part of R (o_x, o_y, l) vanishes; yaw only turns it), at
+// which f(x, 0) = 0 for any yaw and ball position. The goal state, the
+// equilibrium the LQR and the initial policy linearize about, is that lean:
+// a description made with an offset (an estimated one) gives the MPC and the
+// LQR an equilibrium to work about.
 
 #include <string_view>
 
@@ -43,12 +54,15 @@ class BallbotRobot {
   const Model& model() const { return model_; }
   const Parameters& parameters() const { return model_.parameters(); }
 
-  // Upright, at rest, ball centre at p = (X, Y).
+  // Balanced (the equilibrium lean, upright for a zero offset), at rest, yaw 0,
+  // ball centre at p = (X, Y).
   State goal_state(const TaskPoint& p) const {
     State x = State::Zero();
+    set_lean(x);
     model_.set_ball_position(x, Eigen::Vector2d(p[0], p[1]));
     return x;
   }
+  // Zero at every balanced posture: gravity has no moment there.
   Input equilibrium_input() const { return Input::Zero(); }
   TaskPoint task_position(const State& x) const {
     const Eigen::Vector2d b = model_.ball_position(x);
@@ -68,7 +82,7 @@ class BallbotRobot {
 
   // velocity: the body's world angular velocity changes by (x, y, 0) rad/s
   //   (euler_rate_change_for_world_rate); angles and ball rates are unchanged.
-  // place: the ball moves to (x, y) m, the robot upright and at rest there, its yaw kept.
+  // place: the ball moves to (x, y) m, the robot balanced (as goal_state) and at rest there, its yaw kept.
   // Throws std::domain_error for a velocity push at gimbal lock.
   void push(PushKind kind, double x, double y, State& state) const;
   // A horizontal world force (x, y) N on the body's centre of mass.
@@ -77,6 +91,13 @@ class BallbotRobot {
   }
 
  private:
+  // th_x, th_y of x to the equilibrium lean (exactly 0 without an offset).
+  void set_lean(State& x) const {
+    const Eigen::Vector2d lean = model_.equilibrium_lean();
+    x(Model::Index::theta_x) = lean.x();
+    x(Model::Index::theta_y) = lean.y();
+  }
+
   Model model_;
 };
 
