@@ -1,9 +1,10 @@
 # amc_sim: the simulated robot for any robot description (scenario files,
-# Simulator, sim.toml, the pacing of its steps on the clock), without DDS;
+# Simulator, sim.toml, the pacing of its steps on the clock, the plant of a
+# robot file), without DDS;
 # amc_sim_node, the node between it and the messages (for amc-sim and
 # amc-experiment); amc-sim, the process that paces it in real time on the
 # hardware port.
-add_library(amc_sim src/scenario.cpp src/simulator.cpp src/step_pacing.cpp)
+add_library(amc_sim src/plant.cpp src/scenario.cpp src/simulator.cpp src/step_pacing.cpp)
 target_include_directories(amc_sim PUBLIC include)
 target_link_libraries(amc_sim PUBLIC amc_robots amc_model amc_config amc_common Eigen3::Eigen Boost::headers)
 

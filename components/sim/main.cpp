@@ -1,5 +1,7 @@
 // amc-sim: the simulated robot behind the hardware port, in real time, for
-// the robot its robot file describes.
+// the robot its robot file describes; with --plant-robot, a plant of the
+// same kind with the parameters of that file (the port, the messages and
+// their units stay the robot file's robot's).
 //
 // One thread, paced on CLOCK_MONOTONIC with absolute deadlines every step_s.
 // Each step: the latest input command from the port (held; the robot's
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "amc/common/log.hpp"
@@ -24,6 +27,7 @@
 #include "amc/process/service_notifier.hpp"
 #include "amc/robots/registry.hpp"
 #include "amc/shm/hardware_port.hpp"
+#include "amc/sim/plant.hpp"
 #include "amc/sim/sim_node.hpp"
 
 namespace {
@@ -31,13 +35,15 @@ namespace {
 using namespace amc;
 constexpr double kMaxCatchUp_s = 0.1;  // behind by more, the missed steps are dropped rather than made up
 
+// plant: what is simulated; plant_note: the start-up line's word on it.
 template <robots::Robot R>
-int run(const R& robot, const process::CommandLine& cl, const config::SystemConfig& system) {
+int run(const R& plant, const std::string& plant_note, const process::CommandLine& cl,
+        const config::SystemConfig& system) {
   constexpr int nx = R::Model::nx, nu = R::Model::nu;
   const sim::SimConfig config = sim::load_sim_config(cl.get("--config"));
   const sim::Scenario scenario =
       cl.get("--scenario").empty() ? sim::Scenario{} : sim::load_scenario(cl.get("--scenario"), nx, R::task_dim);
-  sim::SimNode<R> node(robot, config, scenario);
+  sim::SimNode<R> node(plant, config, scenario);
   auto& sim = node.sim();
   const std::string port_name = process::segment_name(system, "port");
   shm::HardwarePort<nx, nu> port(port_name, shm::HardwarePortBase::Side::robot);
@@ -54,7 +60,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   node.true_state(pacing.valid_ns(0), true_state);
   true_state_writer.write(true_state);
   log::info("simulating the ", R::kind, " at ", 1.0 / config.step_s, " Hz on ", port_name, ", ",
-            sim::describe(scenario));
+            sim::describe(scenario), plant_note);
   heartbeat.set(node.health(pacing));
   // The port exists and holds the first state, the participant is up: the RT loop may start.
   process::ServiceNotifier service;
@@ -124,6 +130,9 @@ int main(int argc, char** argv) {
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "simulator settings ([sim]: step, noise, seed, rates)", "config/sim.toml")
       .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
+      .option("--plant-robot", "FILE",
+              "the simulated plant's robot file: --robot's kind of robot, parameters of its own; default: the robot file",
+              "")
       .option("--scenario", "FILE", "initial state and timed pushes (none: the goal state at the origin, no pushes)", "")
       .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when the port or DDS cannot be set up or the state\n"
               "diverges, 2 for bad arguments or a refused configuration.");
@@ -131,6 +140,10 @@ int main(int argc, char** argv) {
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
-    return robots::with_robot(process::robot_file(system, cl.get("--robot")), [&](const auto& robot) { return run(robot, cl, system); });
+    const std::filesystem::path robot_file = process::robot_file(system, cl.get("--robot"));
+    const std::filesystem::path plant_file = cl.get("--plant-robot");
+    return robots::with_robot(robot_file, [&](const auto& robot) {
+      return run(sim::load_plant(robot, plant_file), sim::describe_plant(robot_file, plant_file), cl, system);
+    });
   });
 }

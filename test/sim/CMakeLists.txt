@@ -1,5 +1,5 @@
 amc_add_test(NAME test_sim
-  SOURCES scenario_test.cpp simulator_test.cpp step_pacing_test.cpp
+  SOURCES plant_test.cpp scenario_test.cpp simulator_test.cpp step_pacing_test.cpp
   LIBS amc_sim amc_sim_node amc_test_allocation_counter)
 
 # amc-sim as a process: port pacing, torque, DDS ground truth and pushes, SIGINT.

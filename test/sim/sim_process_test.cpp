@@ -2,7 +2,9 @@
 // DDS domain. The port gets states stamped at the step rate and in step with
 // the clock; a constant torque from the controller side is held and moves the
 // robot exactly as the model says; the ground truth arrives on DDS and a push
-// on sim/push acts; SIGINT ends it with status 0 and no segment left.
+// on sim/push acts; SIGINT ends it with status 0 and no segment left. With
+// --plant-robot it simulates that file's robot and says so at start-up, and
+// refuses a plant of another kind with status 2.
 // Timing bounds are loose (a loaded CI machine); the physics bound is tight
 // because the plant is noise-free here.
 #include <catch2/catch.hpp>
@@ -195,4 +197,63 @@ TEST_CASE("amc-sim: paced states on the port, held torque, true state and pushes
   CHECK(status == 0);
   INFO("stopped in " << took.count() << " ms");
   CHECK(!fs::exists(shm_file));
+}
+
+TEST_CASE("amc-sim --plant-robot: the start-up line names the plant file, the port has the plant's state; "
+          "a plant of another kind is refused with status 2",
+          "[sim][process]") {
+  TempDir dir;
+  const std::string robot = "simplant" + std::to_string(::getpid());
+  const int domain = 140 + static_cast<int>(::getpid() % 10);
+  const fs::path system_file = dir.path / "system.toml";
+  std::ofstream(system_file) << "robot = \"" << robot << "\"\n[dds]\ndomain_id = " << domain << "\nprofiles_file = \""
+                             << AMC_SOURCE_DIR << "/config/dds/profiles.xml\"\n";
+  const fs::path sim_file = dir.path / "sim.toml";
+  std::ofstream(sim_file) << "[sim]\nstep_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = 1\n"
+                             "true_state_rate_hz = 50\nfall_tilt_rad = 0.8\n";
+  const std::string robots = std::string(AMC_SOURCE_DIR) + "/config/robots/";
+  // The log (stderr) on the pipe too.
+  auto start = [&](const std::string& plant) {
+    return std::make_unique<amc::test::ChildProcess>(
+        "/bin/sh", std::vector<std::string>{"-c", "exec \"$0\" \"$@\" 2>&1", AMC_SIM_BIN, "--system",
+                                            system_file.string(), "--config", sim_file.string(), "--robot",
+                                            robots + "rezero.toml", "--plant-robot", plant});
+  };
+  auto line_with = [](amc::test::ChildProcess& p, const std::string& text) {
+    for (std::string line = p.read_line(); !line.empty(); line = p.read_line()) {
+      if (line.find(text) != std::string::npos) return line;
+    }
+    return std::string();
+  };
+
+  SECTION("another robot file: named at start-up, simulated") {
+    auto sim = start(robots + "rezero_mismatch.toml");
+    const std::string line = line_with(*sim, "simulating the ballbot");
+    INFO(line);
+    CHECK(line.find("; the plant from " + robots + "rezero_mismatch.toml, not the robot file") != std::string::npos);
+    // The mismatched Rezero stands where its CoM is above the ball, leaning (~0.048 rad).
+    Port port("/amc_" + robot + "_port", Port::Side::controller);
+    const Sample s = next_state(port, 0);
+    CHECK(std::hypot(s.x(I::theta_x), s.x(I::theta_y)) == Approx(0.048).margin(0.002));
+    CHECK(sim->stop(SIGINT, 5000ms) == 0);
+  }
+  SECTION("the robot file again: not named, upright") {
+    auto sim = start(robots + "rezero.toml");
+    const std::string line = line_with(*sim, "simulating the ballbot");
+    INFO(line);
+    REQUIRE(!line.empty());
+    CHECK(line.find("the plant from") == std::string::npos);
+    Port port("/amc_" + robot + "_port", Port::Side::controller);
+    CHECK(next_state(port, 0).x == BallbotModel::State::Zero());
+    CHECK(sim->stop(SIGINT, 5000ms) == 0);
+  }
+  SECTION("a cart-pole plant for a ballbot: refused, status 2") {
+    auto sim = start(robots + "cartpole.toml");
+    const std::string line = line_with(*sim, "ERROR");
+    INFO(line);
+    CHECK(line.find("the plant's robot file " + robots + "cartpole.toml describes a cartpole, not a ballbot") !=
+          std::string::npos);
+    CHECK(sim->wait() == 2);
+  }
+  CHECK(!fs::exists("/dev/shm/amc_" + robot + "_port"));
 }

@@ -37,8 +37,9 @@ struct PushEvent {
   // The push's two numbers, as the robot reads them (ballbot, world frame:
   // the change of the body angular velocity in rad/s for body_rate, the
   // horizontal force on the body CoM in N for force, the ball position in m
-  // for place: carried there and set down upright and at rest, the paper's
-  // "perturb the robot manually to various distances").
+  // for place: carried there and set down balanced (upright without a CoM
+  // offset) and at rest, the paper's "perturb the robot manually to various
+  // distances").
   double x = 0.0;
   double y = 0.0;
   double duration_s = 0.0;  // force only, > 0; 0 for body_rate

@@ -1,0 +1,39 @@
+// The simulated plant: the robot the simulator integrates. By default the
+// robot of the robot file the controllers use; a plant file (amc-sim
+// --plant-robot, an experiment's plant_robot) gives it parameters of its
+// own -- a plant that is not what the MPC believes. It must describe the
+// same kind of robot: what the sim publishes (dimensions, units) is the
+// robot file's.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "amc/robots/registry.hpp"
+
+namespace amc::sim {
+
+// The robot file's robot for an empty plant_file, else plant_file's robot.
+// Throws std::invalid_argument ("the plant's robot file FILE describes a
+// cartpole, not a ballbot as the robot file does") for another kind,
+// config::ConfigError for a bad file.
+template <robots::Robot R>
+R load_plant(const R& robot, const std::filesystem::path& plant_file) {
+  if (plant_file.empty()) return robot;
+  const std::string kind = robots::robot_kind(plant_file);
+  if (kind != R::kind) {
+    throw std::invalid_argument("the plant's robot file " + plant_file.string() + " describes a " + kind +
+                                ", not a " + std::string(R::kind) + " as the robot file does");
+  }
+  return robots::load_robot<R>(plant_file);
+}
+
+// Whether the plant comes from a file other than the robot file (the same
+// file named twice, by another path too, is not other).
+bool plant_differs(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file);
+
+// "; the plant from FILE, not the robot file" when it differs, else "": for start-up lines.
+std::string describe_plant(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file);
+
+}  // namespace amc::sim
