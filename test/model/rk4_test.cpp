@@ -71,6 +71,23 @@ TEST_CASE("cart-pole RK4 step equals odeint runge_kutta4 and its Jacobians are e
       [](std::mt19937& r) { return CartPoleModel::Input(uniform(r, -10, 10)); }, rng);
 }
 
+TEST_CASE("an RK4 step over a given step length equals the step of a discretization with that length", "[model][rk4]") {
+  const BallbotModel model;
+  const Rk4Discretization<BallbotModel> rk4(model, 0.005);
+  std::mt19937 rng(24);
+  for (const double h : {0.0045, 0.005, 0.0055}) {
+    const Rk4Discretization<BallbotModel> own(model, h);
+    for (int n = 0; n < 20; ++n) {
+      const BallbotModel::State x = amc::model::test::random_ballbot_state(rng);
+      const BallbotModel::Input u = amc::model::test::random_ballbot_input(rng);
+      BallbotModel::State a, b;
+      rk4.step(x, u, h, a);
+      own.step(x, u, b);
+      REQUIRE((a - b).cwiseAbs().maxCoeff() == 0.0);
+    }
+  }
+}
+
 TEST_CASE("odeint rollout over a horizon equals repeated discrete steps", "[model][rk4]") {
   // The MPC's shape: 50 steps of 0.02 s (1 s), piecewise-constant inputs.
   const BallbotModel model;

@@ -49,8 +49,11 @@ class Rk4Discretization {
   const Model& model() const { return model_; }
   double step_length() const { return step_length_; }
 
-  void step(const State& x, const Input& u, State& x_next) const {
-    const double h = step_length_;
+  void step(const State& x, const Input& u, State& x_next) const { step(x, u, step_length_, x_next); }
+
+  // The same step over step_length h instead of the discretization's own
+  // (samples of a real loop are not evenly spaced); h > 0 is the caller's.
+  void step(const State& x, const Input& u, double h, State& x_next) const {
     State k1, k2, k3, k4, xs;
     model_.dynamics(x, u, k1);
     xs = x + (h / 2) * k1;
@@ -59,7 +62,7 @@ class Rk4Discretization {
     model_.dynamics(xs, u, k3);
     xs = x + h * k3;
     model_.dynamics(xs, u, k4);
-    combine(x, k1, k2, k3, k4, x_next);
+    combine(x, k1, k2, k3, k4, h, x_next);
   }
 
   // x_next = F(x, u), dF_dx = dF/dx, dF_du = dF/du (exact).
@@ -102,14 +105,13 @@ class Rk4Discretization {
     dF_dx *= h / 6;
     dF_dx.diagonal().array() += 1.0;
     dF_du *= h / 6;
-    combine(x, ws.k1, ws.k2, ws.k3, ws.k4, x_next);
+    combine(x, ws.k1, ws.k2, ws.k3, ws.k4, h, x_next);
   }
 
  private:
   // Same coefficients and order as odeint's runge_kutta4 (scale_sum5).
-  void combine(const State& x, const State& k1, const State& k2, const State& k3, const State& k4,
+  void combine(const State& x, const State& k1, const State& k2, const State& k3, const State& k4, double h,
                State& x_next) const {
-    const double h = step_length_;
     const double b1 = h / 6, b2 = h / 3;
     x_next = x + b1 * k1 + b2 * k2 + b2 * k3 + b1 * k4;
   }
