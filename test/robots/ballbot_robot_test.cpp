@@ -3,9 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "amc/robots/ballbot_robot.hpp"
+#include "amc/robots/cartpole_robot.hpp"
+#include "amc/robots/quadrotor_robot.hpp"
+#include "amc/robots/registry.hpp"
 
 using amc::robots::BallbotRobot;
 using amc::robots::PushKind;
@@ -114,4 +118,45 @@ TEST_CASE("ballbot robot with a CoM offset of +-10 mm: the goal state is an equi
       REQUIRE(xdot.cwiseAbs().maxCoeff() <= 1e-12);
     }
   }
+}
+
+// What the ballbot offers the parameter estimator; the other robots do not
+// model such parameters and so are not estimable.
+static_assert(!amc::robots::EstimableRobot<amc::robots::CartPoleRobot>);
+static_assert(!amc::robots::EstimableRobot<amc::robots::QuadrotorRobot>);
+static_assert(amc::robots::estimated_parameter_count<BallbotRobot> == 3);
+
+TEST_CASE("ballbot robot: its estimated parameters, their bounds about the robot file's mass, and a robot with others",
+          "[robots][ballbot][estimation]") {
+  CHECK_FALSE(amc::robots::EstimableRobot<amc::robots::CartPoleRobot>);
+  const BallbotRobot robot =
+      amc::robots::load_robot<BallbotRobot>(std::string(AMC_SOURCE_DIR) + "/config/robots/rezero_mismatch.toml");
+  const auto p = robot.estimated_parameters();
+  CHECK(p[0] == 0.008);
+  CHECK(p[1] == -0.005);
+  CHECK(p[2] == 20.526);
+  CHECK(BallbotRobot::estimated_parameter_names[2] == "body_mass");
+
+  const BallbotRobot other = robot.with_estimated_parameters({0.01, 0.002, 30.0});
+  CHECK(other.estimated_parameters() == std::array<double, 3>{0.01, 0.002, 30.0});
+  CHECK(other.parameters().body_com_height == robot.parameters().body_com_height);
+  CHECK(other.parameters().body_inertia_x == robot.parameters().body_inertia_x);
+  // The model is rebuilt: its goal is the new offset's lean, an equilibrium.
+  const BallbotRobot::State g = other.goal_state(amc::robots::task_point<BallbotRobot>(0.0, 0.0));
+  CHECK(g[I::theta_x] == Approx(std::atan2(0.002, other.parameters().body_com_height)));
+  BallbotRobot::State xdot;
+  other.model().dynamics(g, other.equilibrium_input(), xdot);
+  CHECK(xdot.cwiseAbs().maxCoeff() < 1e-12);
+  // The bounds stay those of the robot file's mass, whatever the values now.
+  for (const BallbotRobot* r : {&robot, &other}) {
+    CHECK(r->estimated_parameter_lower() == std::array<double, 3>{-0.03, -0.03, 0.5 * 20.526});
+    CHECK(r->estimated_parameter_upper() == std::array<double, 3>{0.03, 0.03, 2.0 * 20.526});
+  }
+  // Back to the file's values: the same model.
+  const BallbotRobot back = other.with_estimated_parameters(p);
+  BallbotRobot::State x = g, a, b;
+  x[I::theta_x_rate] = 0.3;
+  robot.model().dynamics(x, BallbotRobot::Input(0.5, -0.2, 0.1), a);
+  back.model().dynamics(x, BallbotRobot::Input(0.5, -0.2, 0.1), b);
+  CHECK((a - b).cwiseAbs().maxCoeff() == 0.0);
 }

@@ -16,6 +16,7 @@
 // a description made with an offset (an estimated one) gives the MPC and the
 // LQR an equilibrium to work about.
 
+#include <array>
 #include <string_view>
 
 #include "amc/model/ballbot.hpp"
@@ -45,8 +46,23 @@ class BallbotRobot {
   // Beyond 0.8 rad (46 deg) no motor torque brings Rezero's body back.
   static constexpr double fall_tilt_rad = 0.8;
 
+  // Estimation (EstimableRobot): the body CoM offset and the body mass, what
+  // a real Rezero has other than its robot file says (a CoM never on the
+  // axis, a payload). Its other parameters are measured once and stay.
+  static constexpr std::array<std::string_view, 3> estimated_parameter_names = {
+      "body_com_offset_x", "body_com_offset_y", "body_mass"};
+  static constexpr std::array<std::string_view, 3> estimated_parameter_units = {"m", "m", "kg"};
+  // The five rates: the parameters show in the accelerations; one step moves
+  // the angles by dt^2/2 times them, which the rates already say.
+  static constexpr std::array<double, 10> estimation_state_weights = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
+  // Offsets beyond 3 cm lean Rezero by more than 0.15 rad at rest: a
+  // mounting error that large is seen, not estimated. The body mass within
+  // half and twice the robot file's (a payload, not a different robot).
+  static constexpr double kMaxEstimatedComOffset_m = 0.03;
+  static constexpr double kBodyMassLowerFactor = 0.5, kBodyMassUpperFactor = 2.0;
+
   BallbotRobot() : BallbotRobot(Parameters{}) {}
-  explicit BallbotRobot(const Parameters& parameters) : model_(parameters) {}
+  explicit BallbotRobot(const Parameters& parameters) : model_(parameters), nominal_body_mass_(parameters.body_mass) {}
 
   // The keys of its robot file's [ballbot] table (the registry's reader).
   static Parameters read_parameters(config::TableReader& table) { return model::read_ballbot_parameters(table); }
@@ -80,6 +96,29 @@ class BallbotRobot {
   Input input_lower() const { return Input::Constant(-parameters().max_motor_torque); }
   Input input_upper() const { return Input::Constant(parameters().max_motor_torque); }
 
+  std::array<double, 3> estimated_parameters() const {
+    const Parameters& p = parameters();
+    return {p.body_com_offset_x, p.body_com_offset_y, p.body_mass};
+  }
+  // Around the robot file's values: the body mass bounds are factors of the
+  // mass this description was made with, kept by with_estimated_parameters.
+  std::array<double, 3> estimated_parameter_lower() const {
+    return {-kMaxEstimatedComOffset_m, -kMaxEstimatedComOffset_m, kBodyMassLowerFactor * nominal_body_mass_};
+  }
+  std::array<double, 3> estimated_parameter_upper() const {
+    return {kMaxEstimatedComOffset_m, kMaxEstimatedComOffset_m, kBodyMassUpperFactor * nominal_body_mass_};
+  }
+  // The same robot with (o_x, o_y, m_a), its model (and so its goal lean) rebuilt.
+  BallbotRobot with_estimated_parameters(const std::array<double, 3>& values) const {
+    Parameters p = parameters();
+    p.body_com_offset_x = values[0];
+    p.body_com_offset_y = values[1];
+    p.body_mass = values[2];
+    BallbotRobot r = *this;
+    r.model_ = Model(p);
+    return r;
+  }
+
   // velocity: the body's world angular velocity changes by (x, y, 0) rad/s
   //   (euler_rate_change_for_world_rate); angles and ball rates are unchanged.
   // place: the ball moves to (x, y) m, the robot balanced (as goal_state) and at rest there, its yaw kept.
@@ -99,6 +138,7 @@ class BallbotRobot {
   }
 
   Model model_;
+  double nominal_body_mass_;  // of the robot file: the centre of the body mass bounds
 };
 
 // The change of the Z-Y-X Euler rates (th_x, th_y, th_z) that changes the
@@ -112,5 +152,6 @@ class BallbotRobot {
 Eigen::Vector3d euler_rate_change_for_world_rate(const model::BallbotModel::State& x, const Eigen::Vector2d& dw_world);
 
 static_assert(Robot<BallbotRobot>);
+static_assert(EstimableRobot<BallbotRobot>);
 
 }  // namespace amc::robots

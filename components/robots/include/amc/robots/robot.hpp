@@ -23,6 +23,7 @@
 #include <numbers>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -112,6 +113,52 @@ concept Robot =
     (std::size(R::state_units) == static_cast<std::size_t>(R::Model::nx)) &&
     (std::size(R::input_units) == static_cast<std::size_t>(R::Model::nu)) &&
     (std::size(R::task_axes) == static_cast<std::size_t>(R::task_dim));
+
+namespace detail {
+template <class T>
+struct ParameterNames : std::false_type {};
+template <std::size_t K>
+struct ParameterNames<std::array<std::string_view, K>> : std::true_type {
+  static constexpr std::size_t count = K;
+};
+template <class R>
+concept HasParameterNames =
+    requires { R::estimated_parameter_names; } &&
+    ParameterNames<std::remove_cv_t<decltype(R::estimated_parameter_names)>>::value;
+}  // namespace detail
+
+// The number K of a robot's estimated parameters (EstimableRobot).
+template <detail::HasParameterNames R>
+inline constexpr std::size_t estimated_parameter_count =
+    detail::ParameterNames<std::remove_cv_t<decltype(R::estimated_parameter_names)>>::count;
+
+// A robot whose model has parameters that a running system can estimate from
+// its measured states and applied inputs (components/estimator), optional on
+// top of Robot; robots that do not model such parameters simply do not
+// satisfy it:
+//   estimated_parameter_names    std::array<std::string_view, K>, e.g. "body_mass" (the robot file's keys)
+//   estimated_parameter_units    their SI units ("m", "kg"), for reports
+//   estimation_state_weights     the weight of each state coordinate in the one-step residual
+//                                (which coordinates show the parameters: the rates, where accelerations are)
+//   estimated_parameters()       their values in this description's model
+//   estimated_parameter_lower(), estimated_parameter_upper()
+//                                what is physically plausible for this robot (around the values of
+//                                its robot file, which a description keeps through the next call)
+//   with_estimated_parameters(p) the same robot with those values, its model rebuilt; any finite
+//                                values (an estimator's iterates may leave the bounds; it checks them)
+template <class R>
+concept EstimableRobot =
+    Robot<R> && detail::HasParameterNames<R> && (estimated_parameter_count<R> >= 1) &&
+    requires(const R& r, const std::array<double, estimated_parameter_count<R>>& p) {
+      { R::estimated_parameter_units[0] } -> std::convertible_to<std::string_view>;
+      { R::estimation_state_weights[0] } -> std::convertible_to<double>;
+      { r.estimated_parameters() } -> std::same_as<std::array<double, estimated_parameter_count<R>>>;
+      { r.estimated_parameter_lower() } -> std::same_as<std::array<double, estimated_parameter_count<R>>>;
+      { r.estimated_parameter_upper() } -> std::same_as<std::array<double, estimated_parameter_count<R>>>;
+      { r.with_estimated_parameters(p) } -> std::same_as<R>;
+    } &&
+    (std::size(R::estimated_parameter_units) == estimated_parameter_count<R>) &&
+    (std::size(R::estimation_state_weights) == static_cast<std::size_t>(R::Model::nx));
 
 // The Euclidean distance between two task points of one dimension. A plain
 // loop: Eigen's vectorized reductions over these at most 3-element vectors
