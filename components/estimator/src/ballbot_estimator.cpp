@@ -1,0 +1,7 @@
+#include "amc/estimator/ballbot_estimator.hpp"
+
+namespace amc::estimator {
+
+template class ParameterEstimator<robots::BallbotRobot>;
+
+}  // namespace amc::estimator
