@@ -40,6 +40,9 @@ int main(int argc, char** argv) {
       .option("--config-dir", "DIR", "sim.toml, rt_loop.toml, mpc.toml, supervisor.toml unless the file names its own",
               "config")
       .option("--robot", "FILE", "robot file unless the experiment file names one", "config/robots/rezero.toml")
+      .option("--plant-robot", "FILE",
+              "the simulated plant's robot file (the robot's kind); default: the file's plant_robot, else the robot file",
+              "")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
       .numeric(1)
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
   const fs::path out = cl.get("--out");
   try {
     file = experiment::load_experiment_file(cl.get("SCENARIO"), cl.get("--config-dir"), cl.get("--robot"));
+    if (!cl.get("--plant-robot").empty()) file.plant_robot_file = cl.get("--plant-robot");
     setup = experiment::load_run_setup(file, cl.get("--task"));
     options.controller = cl.get("--controller").empty() ? file.controller
                                                         : experiment::controller_from_string(cl.get("--controller"));

@@ -3,7 +3,8 @@
 // schedule reaches the RT loop only once its computation time has passed;
 // the MPC solves at the RT loop's rate from the states it has; the CSV
 // files have the robot's columns; the shipped experiment files load; bad
-// ones are refused at their position.
+// ones are refused at their position; a plant file of its own (plant_robot)
+// is what the simulator runs.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -20,6 +21,7 @@
 
 #include "amc/experiment/csv_recorder.hpp"
 #include "amc/experiment/experiment_file.hpp"
+#include "amc/experiment/output.hpp"
 #include "amc/experiment/runner.hpp"
 #include "amc/dds/convert.hpp"
 #include "config_error.hpp"
@@ -302,4 +304,67 @@ TEST_CASE("experiment files: the shipped ones load, bad ones are refused at thei
   REQUIRE_THROWS_WITH(load_experiment_file(bad, "config", kRezero), Catch::Contains("bad.toml:8:19: sweep.distances_m[1]"));
   std::ofstream(bad) << "name = \"x\"\ndescription = \"\"\nduration_s = 5\ngoal_m = [0, 0]\n";
   REQUIRE_THROWS_WITH(load_experiment_file(bad, "config", kRezero), Catch::Contains("experiment"));
+}
+
+TEST_CASE("experiment files: plant_robot names the simulated plant, relative to the file, of the robot's kind",
+          "[experiment]") {
+  TempDir dir("plant_files");
+  fs::create_directories(dir.path / "robots");
+  fs::copy_file("config/robots/rezero_mismatch.toml", dir.path / "robots" / "plant.toml");
+  const fs::path file = dir.path / "plant.toml";
+  const std::string head = "name = \"x\"\ndescription = \"\"\nduration_s = 5\ngoal_m = [0, 0]\n"
+                           "[experiment]\ntask = \"t.toml\"\n";
+  std::ofstream(file) << head << "plant_robot = \"robots/plant.toml\"\n";
+  const ExperimentFile e = load_experiment_file(file, "config", kRezero);
+  CHECK(e.robot_file == kRezero);
+  CHECK(e.plant_robot_file == dir.path / "robots" / "plant.toml");
+  // Without the key: no plant file, the plant is the robot file's robot.
+  CHECK(load_experiment_file("config/scenarios/experiment1.toml", "config", kRezero).plant_robot_file.empty());
+
+  std::ofstream(file) << head << "plant_robot = \"" << fs::absolute("config/robots/cartpole.toml").string() << "\"\n";
+  REQUIRE_THROWS_WITH(load_experiment_file(file, "config", kRezero),
+                      Catch::Contains("plant.toml:7:15: experiment.plant_robot: the plant's robot file ") &&
+                          Catch::Contains("cartpole.toml describes a cartpole, not a ballbot as the robot file does"));
+  std::ofstream(file) << head << "plant_robot = \"\"\n";
+  REQUIRE_THROWS_WITH(load_experiment_file(file, "config", kRezero),
+                      Catch::Contains("plant.toml:7:15: experiment.plant_robot:"));
+  // What amc-experiment's --plant-robot puts in (it wins over the key) is checked with the setup.
+  ExperimentFile other = load_experiment_file("config/scenarios/experiment1.toml", "config", kRezero);
+  other.plant_robot_file = "config/robots/cartpole.toml";
+  REQUIRE_THROWS_AS(load_run_setup(other, ""), std::invalid_argument);
+  REQUIRE_THROWS_WITH(load_run_setup(other, ""),
+                      "the plant's robot file config/robots/cartpole.toml describes a cartpole, not a ballbot as the "
+                      "robot file does");
+}
+
+TEST_CASE("experiment runner: a plant file of its own moves the robot otherwise, the summary names it",
+          "[experiment]") {
+  RunSetup nominal = shipped_setup();
+  nominal.scenario = short_return(1.5);
+  RunSetup mismatch = nominal;
+  mismatch.plant_robot_file = "config/robots/rezero_mismatch.toml";
+  RunSetup same = nominal;
+  same.plant_robot_file = kRezero;
+  RunOptions options;
+  TempDir a("plant_nominal"), b("plant_mismatch"), c("plant_same");
+  std::vector<RunResult> results;
+  for (const auto& [setup, dir] : {std::pair{&nominal, &a.path}, std::pair{&mismatch, &b.path},
+                                   std::pair{&same, &c.path}}) {
+    options.segment_prefix = unique_prefix(dir->filename().c_str());
+    CsvRecorder recorder(*dir, 5);
+    results.push_back(ExperimentRunner(*setup, options).run(recorder));
+    recorder.close();
+    REQUIRE_FALSE(results.back().fell);
+  }
+  // The robot file named as the plant: the very same run; another plant: another trajectory.
+  CHECK(read_all(c.path / "state.csv") == read_all(a.path / "state.csv"));
+  CHECK(read_all(b.path / "state.csv") != read_all(a.path / "state.csv"));
+  CHECK(results[1].summary.max_tilt_rad != results[0].summary.max_tilt_rad);
+
+  const Run run{"mismatch", b.path, mismatch, options, 0};
+  const amc::monitor::Json j = run_json(run, results[1]);
+  CHECK(j["robot_file"] == kRezero);
+  CHECK(j["plant_robot_file"] == "config/robots/rezero_mismatch.toml");
+  const amc::monitor::Json n = run_json(Run{"nominal", a.path, nominal, options, 0}, results[0]);
+  CHECK(n["plant_robot_file"] == kRezero);  // none given: the robot file's robot
 }

@@ -119,12 +119,13 @@ TEST_CASE("a run's line, summary.json and comparison row", "[experiment][output]
   CHECK(j["settings_refused"] == 1);
   CHECK(j["mode_requests"] == 2);
   CHECK(j.contains("summary"));
-  // The keys in the order summary.json has always had.
+  // The keys in the order summary.json has them (new ones added after the ones it had).
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   CHECK(keys == std::vector<std::string>{"run", "scenario", "task", "controller", "delay", "fixed_delay_ms",
                                          "state_latency_ms", "mpc_threads", "simulated_s", "wall_s", "speed_factor",
-                                         "fell", "settle_s", "robot", "final_goal_m", "mpc_compute_ms_median",
+                                         "fell", "settle_s", "robot", "robot_file", "plant_robot_file",
+                                         "final_goal_m", "mpc_compute_ms_median",
                                          "mpc_solve_wall_ms_median", "settings_refused", "mode_requests", "summary"});
 }
 

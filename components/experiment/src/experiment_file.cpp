@@ -5,6 +5,7 @@
 
 #include "amc/config/reader.hpp"
 #include "amc/robots/registry.hpp"
+#include "amc/sim/plant.hpp"
 
 namespace amc::experiment {
 
@@ -34,6 +35,12 @@ ExperimentFile load_experiment_file(const std::filesystem::path& file, const std
     e.robot_file = x.contains("robot") ? x.resolve(x.required<std::string>("robot", config::non_empty()))
                                        : default_robot_file;
     e.robot = robots::load_description(e.robot_file);
+    if (x.contains("plant_robot")) {
+      e.plant_robot_file = x.resolve(x.required<std::string>("plant_robot", config::non_empty()));
+      const std::string problem =
+          sim::plant_kind_mismatch(e.plant_robot_file, robots::robot_kind(e.plant_robot_file), e.robot->kind());
+      if (!problem.empty()) x.fail("plant_robot", problem);
+    }
     e.scenario = sim::read_scenario(root, e.robot->nx(), e.robot->task_dim());
     const std::string task = x.required<std::string>("task", config::non_empty());
     e.task_file = x.resolve(task);

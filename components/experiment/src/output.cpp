@@ -59,6 +59,8 @@ monitor::Json run_json(const Run& run, const RunResult& r) {
           {"fell", r.fell},
           {"settle_s", rounded(r.settle_s, "%.3f")},
           {"robot", std::string(setup.robot->kind())},
+          {"robot_file", setup.robot_file.string()},
+          {"plant_robot_file", (setup.plant_robot_file.empty() ? setup.robot_file : setup.plant_robot_file).string()},
           {"final_goal_m", std::move(final_goal)},
           {"mpc_compute_ms_median", rounded(r.compute_s_median * 1e3, "%.4f")},
           {"mpc_solve_wall_ms_median", rounded(r.solve_wall_s_median * 1e3, "%.4f")},

@@ -14,6 +14,7 @@
 #include "amc/rt_loop/rt_loop_node.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
+#include "amc/sim/plant.hpp"
 #include "amc/sim/sim_node.hpp"
 #include "amc/supervisor/supervisor_node.hpp"
 
@@ -44,8 +45,8 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
   const std::uint64_t t0 = ExperimentRunner::kClockStartNs;
   observer.on_start(t0, setup.robot);
 
-  // --- the plant -----------------------------------------------------------
-  sim::SimNode<R> plant(robot, setup.sim, scenario);
+  // --- the plant: the plant file's robot, the robot file's by default -------
+  sim::SimNode<R> plant(sim::load_plant(robot, setup.plant_robot_file), setup.sim, scenario);
   auto& sim = plant.sim();
 
   // --- the supervisor: a fixed-goal task holds the scenario's goal ---------
@@ -262,6 +263,8 @@ RunSetup load_run_setup(const ExperimentFile& file, const std::filesystem::path&
   RunSetup s;
   s.robot_file = file.robot_file;
   s.robot = file.robot;
+  s.plant_robot_file = file.plant_robot_file;
+  sim::check_plant_kind(s.robot->kind(), s.plant_robot_file);
   s.scenario = file.scenario;
   s.sim = sim::load_sim_config(file.sim_file);
   s.rt_loop = rt_loop::load_rt_loop_config(file.rt_loop_file);

@@ -1,8 +1,22 @@
 #include "amc/sim/plant.hpp"
 
+#include <stdexcept>
 #include <system_error>
 
 namespace amc::sim {
+
+std::string plant_kind_mismatch(const std::filesystem::path& plant_file, std::string_view plant_kind,
+                                std::string_view robot_kind) {
+  if (plant_kind == robot_kind) return "";
+  return "the plant's robot file " + plant_file.string() + " describes a " + std::string(plant_kind) + ", not a " +
+         std::string(robot_kind) + " as the robot file does";
+}
+
+void check_plant_kind(std::string_view robot_kind, const std::filesystem::path& plant_file) {
+  if (plant_file.empty()) return;
+  const std::string problem = plant_kind_mismatch(plant_file, robots::robot_kind(plant_file), robot_kind);
+  if (!problem.empty()) throw std::invalid_argument(problem);
+}
 
 bool plant_differs(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file) {
   if (plant_file.empty()) return false;

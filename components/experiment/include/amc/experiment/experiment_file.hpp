@@ -5,6 +5,9 @@
 //   task = "../tasks/station_keeping.toml"  # relative to this file; a fixed-goal task's goal becomes goal_m
 //   controller = "mpc"                      # "mpc", "lqr" (the RT loop's clipped LQR) or "plain_lqr"
 //   robot = "../robots/cartpole.toml"       # optional, relative to this file: the robot (default: the caller's)
+//   plant_robot = "../robots/rezero_mismatch.toml"  # optional, relative to this file: the simulated plant's
+//                                           # robot file, the same kind as robot's (default: the robot file); the
+//                                           # MPC, RT loop and supervisor keep the robot file
 //   mpc = "../cartpole/mpc.toml"            # optional: the MPC's settings; likewise sim, rt_loop, supervisor
 //                                           # (default: <the caller's config folder>/<name>.toml)
 //
@@ -48,6 +51,7 @@ struct ExperimentFile {
   sim::Scenario scenario;           // read for the robot's dimensions
   std::filesystem::path task_file;  // resolved against the experiment file's folder
   std::filesystem::path robot_file, mpc_file, sim_file, rt_loop_file, supervisor_file;
+  std::filesystem::path plant_robot_file;  // resolved; empty: the plant is the robot file's robot
   Controller controller = Controller::mpc;
   Sweep sweep;
 };

@@ -47,6 +47,9 @@ namespace amc::experiment {
 struct RunSetup {
   std::filesystem::path robot_file;
   std::shared_ptr<const robots::RobotDescription> robot;  // of robot_file
+  // The simulated plant's robot file (the same kind); empty: robot_file. The
+  // MPC, the RT loop and the supervisor have robot_file's robot.
+  std::filesystem::path plant_robot_file;
   sim::Scenario scenario;
   supervisor::Task task;
   sim::SimConfig sim;
@@ -56,8 +59,8 @@ struct RunSetup {
 };
 
 // The files of an experiment file loaded and checked against each other
-// (the MPC's settings and the task for the robot's dimensions). Throws
-// config::ConfigError or std::invalid_argument.
+// (the MPC's settings and the task for the robot's dimensions, the plant
+// for its kind). Throws config::ConfigError or std::invalid_argument.
 RunSetup load_run_setup(const ExperimentFile& file, const std::filesystem::path& task_file);
 
 enum class DelayModel { fixed, measured };

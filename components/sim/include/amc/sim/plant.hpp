@@ -9,23 +9,28 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "amc/robots/registry.hpp"
 
 namespace amc::sim {
 
+// "the plant's robot file FILE describes a cartpole, not a ballbot as the
+// robot file does" when plant_kind is not robot_kind, else "".
+std::string plant_kind_mismatch(const std::filesystem::path& plant_file, std::string_view plant_kind,
+                                std::string_view robot_kind);
+
+// Throws std::invalid_argument (plant_kind_mismatch) when plant_file, if
+// given, describes another kind of robot than robot_kind; config::ConfigError
+// when it names no robot.
+void check_plant_kind(std::string_view robot_kind, const std::filesystem::path& plant_file);
+
 // The robot file's robot for an empty plant_file, else plant_file's robot.
-// Throws std::invalid_argument ("the plant's robot file FILE describes a
-// cartpole, not a ballbot as the robot file does") for another kind,
-// config::ConfigError for a bad file.
+// Throws as check_plant_kind, and config::ConfigError for a bad file.
 template <robots::Robot R>
 R load_plant(const R& robot, const std::filesystem::path& plant_file) {
   if (plant_file.empty()) return robot;
-  const std::string kind = robots::robot_kind(plant_file);
-  if (kind != R::kind) {
-    throw std::invalid_argument("the plant's robot file " + plant_file.string() + " describes a " + kind +
-                                ", not a " + std::string(R::kind) + " as the robot file does");
-  }
+  check_plant_kind(R::kind, plant_file);
   return robots::load_robot<R>(plant_file);
 }
 
