@@ -199,7 +199,7 @@ TEST_CASE("amc-sim: paced states on the port, held torque, true state and pushes
   CHECK(!fs::exists(shm_file));
 }
 
-TEST_CASE("amc-sim --plant-robot: the start-up line names the plant file, the port has the plant's state; "
+TEST_CASE("amc-sim --plant-robot: the start-up line names the plant file, the port has the plant's state, "
           "a plant of another kind is refused with status 2",
           "[sim][process]") {
   TempDir dir;

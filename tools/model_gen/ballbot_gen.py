@@ -80,6 +80,18 @@ def d_dq(expr, coordinate):
     return d_dangle(expr, coordinate) if coordinate in TRIG_DERIV else sp.diff(expr, coordinate)
 
 
+def pythagoras_reduced(expr):
+    """expr, a polynomial in the trig symbols, with every cos^2 replaced by
+    1 - sin^2 (so of degree at most 1 in each cosine): its remainder modulo
+    s^2 + c^2 - 1 for each angle."""
+    expr = sp.expand(expr)
+    for c, s in [(cx, sx), (cy, sy), (cz, sz)]:
+        poly = sp.Poly(expr, c)
+        expr = sp.expand(sp.Add(*[coefficient * c**(k % 2) * (1 - s**2)**(k // 2)
+                                  for (k,), coefficient in poly.terms()]))
+    return expr
+
+
 def rot_x(a):
     return sp.Matrix([[1, 0, 0], [0, sp.cos(a), -sp.sin(a)], [0, sp.sin(a), sp.cos(a)]])
 
@@ -125,17 +137,16 @@ def derive(offset):
 
     to_trig = lambda e: e.subs(TRIG)
 
-    def simplified(e):
-        e = sp.trigsimp(sp.expand(e))
-        # With the offset, trigsimp also writes products of sines and cosines
-        # as sines of sums (sin(2 th_x + th_y)), which the trig symbols do not
-        # name: those are expanded back (never needed without the offset).
-        if to_trig(e).free_symbols & ANGLES:
-            e = sp.expand(sp.expand_trig(e))
-        return e
-
-    M = sp.hessian(T, dq).applyfunc(simplified).applyfunc(to_trig)
-    M = M.applyfunc(lambda e: sp.collect(sp.expand(e), [m_a, I_ax, I_ay, I_az, l] + ([o_x, o_y] if offset else [])))
+    if offset:
+        # Not trigsimp: on these entries it factors multivariate polynomials
+        # (Wang's algorithm, from random evaluation points), which took from
+        # seconds to many minutes from one run to the next. c^2 = 1 - s^2 is
+        # all the entries need, and is exact and quick.
+        M = sp.hessian(T, dq).applyfunc(lambda e: pythagoras_reduced(to_trig(sp.expand(e))))
+        M = M.applyfunc(lambda e: sp.collect(e, [m_a, I_ax, I_ay, I_az, l, o_x, o_y]))
+    else:
+        M = sp.hessian(T, dq).applyfunc(lambda e: sp.trigsimp(sp.expand(e))).applyfunc(to_trig)
+        M = M.applyfunc(lambda e: sp.collect(sp.expand(e), [m_a, I_ax, I_ay, I_az, l]))
     T_trig = sp.expand(to_trig(T))
     V_trig = to_trig(V)
     J_wheels = J_wheels.applyfunc(lambda e: sp.expand(to_trig(e)))

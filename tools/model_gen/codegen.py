@@ -9,7 +9,8 @@ folded) and prints rationals as double literals.
 Determinism: the output depends only on the expressions and on the order in
 which the outputs are listed; string hashing can change the iteration order of
 some SymPy internals, so the generators re-execute themselves with
-PYTHONHASHSEED=0 (see ensure_deterministic_hashing).
+PYTHONHASHSEED=0, and seed SymPy's random generator so that the run time is
+the same each time too (see ensure_deterministic_hashing).
 """
 
 import os
@@ -20,10 +21,15 @@ from sympy.printing.cxx import CXX11CodePrinter
 
 
 def ensure_deterministic_hashing():
-    """Re-exec the interpreter with PYTHONHASHSEED=0 unless it is already set so."""
+    """Re-exec the interpreter with PYTHONHASHSEED=0 unless it is already set
+    so, and seed SymPy's random generator: its multivariate factorization
+    (inside trigsimp) starts from random evaluation points, which change how
+    long it takes (not what it finds) from run to run."""
     if os.environ.get("PYTHONHASHSEED") != "0":
         env = dict(os.environ, PYTHONHASHSEED="0")
         os.execve(sys.executable, [sys.executable] + sys.argv, env)
+    import sympy.core.random
+    sympy.core.random.seed(0)
 
 
 class FastCxxPrinter(CXX11CodePrinter):

@@ -2,7 +2,7 @@
 // Constants of the generated ballbot model (cos/sin of the wheel zenith angle alpha; o_x, o_y: the body CoM offset).
 // The raw physical constants (SI units) and 50 derived parameter-only
 // subexpressions k[], filled once by compute_derived_constants().
-// 97 more in k_offset[] for the functions that read them, filled by compute_offset_derived_constants().
+// 99 more in k_offset[] for the functions that read them, filled by compute_offset_derived_constants().
 #pragma once
 
 namespace amc::model::generated::ballbot {
@@ -23,7 +23,7 @@ struct Constants {
     double o_x;
     double o_y;
     double k[50];
-    double k_offset[97];
+    double k_offset[99];
 };
 
 }  // namespace amc::model::generated::ballbot
