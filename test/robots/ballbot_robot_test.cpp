@@ -73,7 +73,7 @@ TEST_CASE("ballbot robot: without a CoM offset the goal is upright, exactly", "[
   for (int i = 0; i < BallbotRobot::Model::nx; ++i) {
     if (i == I::phi_x || i == I::phi_y) continue;
     REQUIRE(g[i] == 0.0);
-    REQUIRE_FALSE(std::signbit(g[i]));  // +0, as before the offset existed
+    REQUIRE_FALSE(std::signbit(g[i]));  // +0, as the on-axis model's
   }
   CHECK(robot.tilt(g) == 0.0);
 }

@@ -1,10 +1,9 @@
 #pragma once
 
-// The ballbot model as it was before it had a CoM offset (the body CoM on
-// the body axis), frozen: the reference that the model with a zero offset
-// must equal to the last bit (ballbot_zero_offset_test.cpp). Its code is the
-// model's code of then, evaluating the generated functions without the
-// offset; it is compiled as the model library is (its own library, not at
+// A frozen copy of the on-axis ballbot model (the body CoM on the body
+// axis): the reference that the model with a zero offset must equal to the
+// last bit (ballbot_zero_offset_test.cpp). It evaluates the generated
+// functions without the offset; it is compiled as the model library is (its own library, not at
 // the tests' optimization level), since other flags round differently.
 
 #include <Eigen/Core>

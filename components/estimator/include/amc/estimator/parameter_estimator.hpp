@@ -94,7 +94,7 @@ struct Estimate {
   // The window and what was left out of it.
   int samples = 0;             // in the window
   int non_finite_samples = 0;  // dropped: a NaN or infinity in the state or the input
-  int frozen_samples = 0;      // dropped: the state exactly as before while an input acted
+  int frozen_samples = 0;      // dropped: the state repeating exactly while an input acted
   double longest_frozen_s = 0; // the longest such run, from the last fresh state to its last repeat
   int transitions = 0;         // consecutive sample pairs
   int off_period = 0;          // of those between kept samples, the time step not within tolerance
