@@ -168,6 +168,9 @@ class MpcSolver {
 
  private:
   void build_warm_start(std::uint64_t start_ns);
+  // Goal, running reference, terminal blend and both LQRs for `goal` on
+  // `robot` (robot_ itself, or another of its kind that then replaces it).
+  void retarget(const R& robot, const State& goal);
   // The running cost's state reference for a goal: as configured, with the
   // robot's position coordinates moved to the goal's (the running cost
   // follows the goal along the task space; elsewhere it is what mpc.toml says).
@@ -311,34 +314,30 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
 template <robots::Robot R>
 void MpcSolver<R>::set_goal_state(const State& goal) {
   if (!goal.allFinite()) throw std::invalid_argument("MpcSolver::set_goal_state: goal not finite");
-  // Both LQRs first, so a failure leaves the solver as it was.
-  const Cost design = design_cost(solver_.cost(), terminal_diag_);
-  auto lqr = detail::goal_lqr(robot_.model(), design, goal, robot_.equilibrium_input(), step_length());
-  const Gain fallback =
-      detail::goal_lqr(robot_.model(), design, goal, robot_.equilibrium_input(), predictor_.settings().step_s)
-          .affine_gain();
-  solver_.cost().set_goal(goal);
-  solver_.cost().set_running_reference(running_reference_for(goal), solver_.cost().running_input_reference());
-  solver_.cost().set_terminal_weight(blended_terminal(terminal_diag_, cost_to_go_, design.terminal_scale(), lqr.dare.P));
-  lqr_ = std::move(lqr);
-  lqr_gain_ = lqr_.affine_gain();
-  set_fallback_gain(fallback);
+  retarget(robot_, goal);
 }
 
 template <robots::Robot R>
 void MpcSolver<R>::set_robot(const R& robot) {
   const robots::TaskPoint p = robot_.task_position(goal());
-  const State moved_goal = goal() + (robot.goal_state(p) - robot_.goal_state(p));
+  retarget(robot, goal() + (robot.goal_state(p) - robot_.goal_state(p)));
+}
+
+template <robots::Robot R>
+void MpcSolver<R>::retarget(const R& robot, const State& goal) {
+  // Both LQRs first, so a failure leaves the solver as it was.
   const Cost design = design_cost(solver_.cost(), terminal_diag_);
-  auto lqr = detail::goal_lqr(robot.model(), design, moved_goal, robot.equilibrium_input(), step_length());
+  auto lqr = detail::goal_lqr(robot.model(), design, goal, robot.equilibrium_input(), step_length());
   const Gain fallback =
-      detail::goal_lqr(robot.model(), design, moved_goal, robot.equilibrium_input(), predictor_.settings().step_s)
+      detail::goal_lqr(robot.model(), design, goal, robot.equilibrium_input(), predictor_.settings().step_s)
           .affine_gain();
-  robot_ = robot;
-  solver_.set_dynamics(model::Rk4Discretization<Model>(robot_.model(), step_length()));
-  predictor_.set_model(robot_.model());
-  solver_.cost().set_goal(moved_goal);
-  solver_.cost().set_running_reference(running_reference_for(moved_goal), solver_.cost().running_input_reference());
+  if (&robot != &robot_) {
+    robot_ = robot;
+    solver_.set_dynamics(model::Rk4Discretization<Model>(robot_.model(), step_length()));
+    predictor_.set_model(robot_.model());
+  }
+  solver_.cost().set_goal(goal);
+  solver_.cost().set_running_reference(running_reference_for(goal), solver_.cost().running_input_reference());
   solver_.cost().set_terminal_weight(blended_terminal(terminal_diag_, cost_to_go_, design.terminal_scale(), lqr.dare.P));
   lqr_ = std::move(lqr);
   lqr_gain_ = lqr_.affine_gain();
