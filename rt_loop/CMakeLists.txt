@@ -9,7 +9,7 @@ target_include_directories(amc_rt_loop PUBLIC include)
 target_link_libraries(amc_rt_loop PUBLIC amc_control amc_shm amc_common amc_config amc_realtime Eigen3::Eigen)
 
 add_library(amc_rt_loop_node INTERFACE)
-target_link_libraries(amc_rt_loop_node INTERFACE amc_rt_loop amc_robots amc_dds)
+target_link_libraries(amc_rt_loop_node INTERFACE amc_rt_loop amc_robots amc_dds amc_estimator_node)
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-rt-loop main.cpp)

@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
       .option("--plant-robot", "FILE",
               "the simulated plant's robot file (the robot's kind); default: the file's plant_robot, else the robot file",
               "")
+      .flag("--no-estimation",
+            "the same run without the parameter estimator: the MPC and the RT loop keep the robot file's model")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
       .numeric(1)
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
@@ -70,6 +72,7 @@ int main(int argc, char** argv) {
     else if (delay != "fixed") throw std::invalid_argument("--delay: '" + delay + "' is not fixed or measured");
     options.fixed_delay_s = cl.number("--fixed-delay-ms") * 1e-3;
     options.state_latency_s = cl.number("--state-latency-ms") * 1e-3;
+    options.estimation = !cl.given("--no-estimation");
     const double every = cl.number("--paths-every");
     if (every != std::floor(every)) throw std::invalid_argument("--paths-every: a whole number");
     path_every = static_cast<int>(every);

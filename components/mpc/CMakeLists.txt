@@ -10,7 +10,7 @@ target_link_libraries(amc_mpc PUBLIC amc_control amc_optcon amc_model amc_robots
 target_compile_features(amc_mpc PUBLIC cxx_std_20)
 
 add_library(amc_mpc_node INTERFACE)
-target_link_libraries(amc_mpc_node INTERFACE amc_mpc amc_dds)
+target_link_libraries(amc_mpc_node INTERFACE amc_mpc amc_dds amc_estimator_node)
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-mpc main.cpp)

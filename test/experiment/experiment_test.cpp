@@ -152,7 +152,7 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
     CHECK(first == read_all(other));
     ++files;
   }
-  CHECK(files == 8);
+  CHECK(files == 9);  // estimates.csv too: the estimator's fits are as repeatable
   // Not trivially equal: the run moved, solved and recorded.
   const std::string status = read_all(a.path / "mpc_status.csv");
   CHECK(std::count(status.begin(), status.end(), '\n') > 250);
@@ -164,6 +164,8 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
         "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go");
   CHECK(first_line(a.path / "predicted_paths.csv") == "stamp_ns,solve_seq,k,x_m,y_m,tilt_rad");
   CHECK(first_line(a.path / "pushes.csv") == "stamp_ns,kind,x,y,duration_s");
+  CHECK(first_line(a.path / "estimates.csv")
+            .rfind("stamp_ns,proposed,version,body_com_offset_x,body_com_offset_x_std,body_com_offset_x_in_force,", 0) == 0);
   CHECK(first_line(a.path / "gains.csv").rfind("start_ns,solve_seq,tau_1_ff,tau_1_theta_x,", 0) == 0);
   // The place push at 0.3 s (kind 2), stamped from the scenario's start.
   CHECK(read_all(a.path / "pushes.csv") == "stamp_ns,kind,x,y,duration_s\n300000000,2,0.3,-0.25,0\n");

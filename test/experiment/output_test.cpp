@@ -126,7 +126,8 @@ TEST_CASE("a run's line, summary.json and comparison row", "[experiment][output]
                                          "state_latency_ms", "mpc_threads", "simulated_s", "wall_s", "speed_factor",
                                          "fell", "settle_s", "robot", "robot_file", "plant_robot_file",
                                          "final_goal_m", "mpc_compute_ms_median",
-                                         "mpc_solve_wall_ms_median", "settings_refused", "mode_requests", "summary"});
+                                         "mpc_solve_wall_ms_median", "settings_refused", "mode_requests", "estimation",
+                                         "summary"});
 }
 
 TEST_CASE("write_text replaces a file, or says it cannot", "[experiment][output]") {

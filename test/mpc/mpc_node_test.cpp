@@ -115,7 +115,9 @@ TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings"
   Node node(robot, shipped_config(), ball_at(0.0, 0.0));
   auto check_counters = [](const amc::dds::ComponentHealth& h, double solves, double failures, double rate_hz,
                            double solve_ms) {
-    REQUIRE(h.counters.size() == 4);
+    REQUIRE(h.counters.size() == 5);
+    CHECK(h.counters[4].name == "model_version");
+    CHECK(h.counters[4].value == 0);
     CHECK(h.counters[0].name == "solves");
     CHECK(h.counters[0].value == solves);
     CHECK(h.counters[1].name == "failures");

@@ -305,7 +305,7 @@ TEST_CASE("RtLoopNode: the heartbeat and the log lines of mode changes, mode req
   dds::ComponentHealth h = node.health(stats, 0);
   CHECK(h.health == msg::HEALTH_OK);
   CHECK(h.detail == "mode LQR (no schedule)");
-  REQUIRE(h.counters.size() == 4);
+  REQUIRE(h.counters.size() == 5);
   CHECK(h.counters[0].name == "ticks");
   CHECK(h.counters[0].value == 2);
   CHECK(h.counters[1].name == "overruns");
@@ -314,6 +314,8 @@ TEST_CASE("RtLoopNode: the heartbeat and the log lines of mode changes, mode req
   CHECK(h.counters[2].value == 0);
   CHECK(h.counters[3].name == "dropped_records");
   CHECK(h.counters[3].value == 0);
+  CHECK(h.counters[4].name == "model_version");
+  CHECK(h.counters[4].value == 0);
   // A record the RT thread could not hand over, or an overrun: degraded.
   h = node.health(stats, 3);
   CHECK(h.health == msg::HEALTH_DEGRADED);

@@ -61,6 +61,8 @@ EstimatorSettings read_estimator_settings(config::TableReader& root) {
   }
   s.finite_difference_fraction = t->optional<double>("finite_difference_fraction", s.finite_difference_fraction,
                                                      in_range(1e-8, 1e-2));
+  s.change_sigmas = t->optional<double>("change_sigmas", s.change_sigmas, at_least(0.0));
+  s.update_period_s = t->optional<double>("update_period_s", s.update_period_s, in_range(0.0, 600.0, Bound::exclusive));
   if (std::optional<config::TableReader> p = t->optional_table("parameters")) {
     for (ParameterLimits& limits : s.parameters) {
       if (std::optional<config::TableReader> one = p->optional_table(limits.name)) read_limits(*one, limits);

@@ -85,10 +85,28 @@ void CsvRecorder::on_mode_request(std::uint64_t t_ns, ControlMode mode, const st
   modes_->row(t_ns - origin_ns_, {static_cast<double>(static_cast<int>(mode))});
 }
 
+void CsvRecorder::on_estimate(std::uint64_t t_ns, const EstimateRecord& e) {
+  if (!estimates_) {
+    std::vector<std::string> columns{"proposed", "version"};
+    for (const std::string_view name : e.names) {
+      for (const char* what : {"", "_std", "_in_force"}) columns.push_back(std::string(name) + what);
+    }
+    columns.insert(columns.end(), {"holdout_rms", "holdout_rms_nominal", "fit_transitions", "dropped_samples", "outliers"});
+    estimates_ = std::make_unique<monitor::CsvTable>((dir_ / "estimates.csv").string(), "stamp_ns", columns);
+  }
+  row_.assign({e.proposed ? 1.0 : 0.0, static_cast<double>(e.version)});
+  for (std::size_t i = 0; i < e.names.size(); ++i) row_.insert(row_.end(), {e.values[i], e.std_devs[i], e.in_force[i]});
+  row_.insert(row_.end(), {e.holdout_rms, e.holdout_rms_nominal, static_cast<double>(e.fit_transitions),
+                           static_cast<double>(e.dropped_samples), static_cast<double>(e.outliers)});
+  estimates_->row(t_ns - origin_ns_, row_);
+}
+
 void CsvRecorder::close() {
   if (!run_) return;
   run_->close();
-  for (monitor::CsvTable* t : {gains_.get(), paths_.get(), pushes_.get(), modes_.get()}) t->close();
+  for (monitor::CsvTable* t : {gains_.get(), paths_.get(), pushes_.get(), modes_.get(), estimates_.get()}) {
+    if (t) t->close();
+  }
 }
 
 }  // namespace amc::experiment

@@ -54,6 +54,10 @@ ExperimentFile load_experiment_file(const std::filesystem::path& file, const std
     e.sim_file = named("sim");
     e.rt_loop_file = named("rt_loop");
     e.supervisor_file = named("supervisor");
+    // The estimator's settings: the file's, else the config folder's when it
+    // has one (the cart-pole's and the quadrotor's have none: nothing to estimate).
+    e.estimator_file = named("estimator");
+    if (!x.contains("estimator") && !std::filesystem::exists(e.estimator_file)) e.estimator_file.clear();
     if (auto sweep = root.optional_table("sweep")) {
       const auto positive = config::satisfies([](double v) { return std::isfinite(v) && v > 0.0; },
                                               "must be a finite distance > 0");

@@ -14,6 +14,31 @@ std::string number(double v) {
   return buf;
 }
 
+// The estimator's part of summary.json: null for a robot without estimated
+// parameters; else whether it ran, the plant's true values, the last update.
+monitor::Json estimation_json(const RunResult& r) {
+  using monitor::rounded;
+  if (r.plant_parameters.empty()) return nullptr;
+  const EstimateRecord& e = r.last_estimate;
+  monitor::Json parameters = monitor::Json::object();
+  for (std::size_t i = 0; i < e.names.size() && i < r.plant_parameters.size(); ++i) {
+    parameters[std::string(e.names[i])] = {{"unit", std::string(e.units[i])},
+                                           {"plant", rounded(r.plant_parameters[i], "%.6g")},
+                                           {"last_fit", rounded(e.values[i], "%.6g")},
+                                           {"last_fit_std", rounded(e.std_devs[i], "%.3g")},
+                                           {"in_force", rounded(e.in_force[i], "%.6g")},
+                                           {"error", rounded(e.in_force[i] - r.plant_parameters[i], "%.3g")}};
+  }
+  return {{"enabled", r.estimation},
+          {"version", e.version},
+          {"applied", r.estimates_applied},
+          {"refused", r.estimates_refused},
+          {"parameters", std::move(parameters)},
+          {"holdout_rms", rounded(e.holdout_rms, "%.4g")},
+          {"holdout_rms_nominal", rounded(e.holdout_rms_nominal, "%.4g")},
+          {"last_reason", e.reason}};
+}
+
 }  // namespace
 
 std::vector<Run> plan_runs(const ExperimentFile& file, const RunSetup& setup, const RunOptions& options,
@@ -66,6 +91,7 @@ monitor::Json run_json(const Run& run, const RunResult& r) {
           {"mpc_solve_wall_ms_median", rounded(r.solve_wall_s_median * 1e3, "%.4f")},
           {"settings_refused", r.settings_refused},
           {"mode_requests", r.mode_requests},
+          {"estimation", estimation_json(r)},
           {"summary", r.summary.json_value()}};
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "amc/common/statistics.hpp"
+#include "amc/estimator/estimator_node.hpp"
 #include "amc/mpc/mpc_node.hpp"
 #include "amc/rt_loop/rt_loop_node.hpp"
 #include "amc/shm/gain_schedule.hpp"
@@ -34,6 +35,40 @@ struct InFlight {
   Msg msg;
 };
 
+// The estimator node of a robot with estimated parameters; nothing for the others.
+template <class R>
+struct EstimatorOf {
+  using type = std::nullptr_t;
+};
+template <robots::EstimableRobot R>
+struct EstimatorOf<R> {
+  using type = estimator::EstimatorNode<R>;
+};
+
+// What the runner records of an update.
+template <robots::EstimableRobot R>
+EstimateRecord estimate_record(const estimator::EstimatorNode<R>& node) {
+  const auto& r = node.result();
+  EstimateRecord e;
+  e.proposed = r.proposed;
+  e.version = r.version;
+  for (std::size_t i = 0; i < r.values.size(); ++i) {
+    e.names.push_back(R::estimated_parameter_names[i]);
+    e.units.push_back(R::estimated_parameter_units[i]);
+    e.values.push_back(r.values[i]);
+    e.std_devs.push_back(r.std_dev[i]);
+    e.in_force.push_back(node.estimator().proposed_values()[i]);
+  }
+  e.holdout_rms = r.holdout_rms;
+  e.holdout_rms_nominal = r.holdout_rms_nominal;
+  e.fit_transitions = r.fit_transitions;
+  e.dropped_samples = r.non_finite_samples + r.frozen_samples;
+  e.outliers = r.outliers;
+  e.reason = std::string(r.reason.view());
+  if (!r.dropped.empty()) e.reason += "; dropped " + std::string(r.dropped.view());
+  return e;
+}
+
 template <robots::Robot R>
 RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& options, RunObserver& observer,
                     const std::function<void(double)>& progress) {
@@ -46,7 +81,8 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
   observer.on_start(t0, setup.robot);
 
   // --- the plant: the plant file's robot, the robot file's by default -------
-  sim::SimNode<R> plant(sim::load_plant(robot, setup.plant_robot_file), setup.sim, scenario);
+  const R plant_robot = sim::load_plant(robot, setup.plant_robot_file);
+  sim::SimNode<R> plant(plant_robot, setup.sim, scenario);
   auto& sim = plant.sim();
 
   // --- the supervisor: a fixed-goal task holds the scenario's goal ---------
@@ -78,16 +114,45 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
     schedules.offer(std::make_unique<typename RtNode::Reader>(gains_name, rt.interpolation));
   }
 
+  // --- the estimator -------------------------------------------------------
+  constexpr bool estimable = robots::EstimableRobot<R>;
+  std::optional<typename EstimatorOf<R>::type> estimator_node;
+  std::uint64_t update_ns = 0;
+  if constexpr (estimable) {
+    if (options.estimation) {
+      estimator_node.emplace(robot, setup.estimator);
+      update_ns = to_ns(setup.estimator.update_period_s);
+    }
+  }
+
   monitor::RunSummary summary({setup.robot, goal0, setup.sim.fall_tilt_rad});
   RunResult result;
+  if constexpr (estimable) {
+    result.estimation = estimator_node.has_value();
+    for (const double v : plant_robot.estimated_parameters()) result.plant_parameters.push_back(v);
+    // Until the first update (and without the estimator): the robot file's values in force.
+    EstimateRecord& e = result.last_estimate;
+    const auto nominal = robot.estimated_parameters();
+    for (std::size_t i = 0; i < nominal.size(); ++i) {
+      e.names.push_back(R::estimated_parameter_names[i]);
+      e.units.push_back(R::estimated_parameter_units[i]);
+      e.values.push_back(std::numeric_limits<double>::quiet_NaN());
+      e.std_devs.push_back(std::numeric_limits<double>::quiet_NaN());
+      e.in_force.push_back(nominal[i]);
+    }
+    e.reason = estimator_node ? "no update yet" : "estimation off";
+  }
   const std::uint64_t step_ns = to_ns(setup.sim.step_s);
   const std::uint64_t tick_ns = to_ns(rt.period_s());
   const std::uint64_t latency_ns = to_ns(options.state_latency_s);
   const std::uint64_t fixed_ns = to_ns(options.fixed_delay_s);
   const auto steps = static_cast<std::uint64_t>(std::llround(scenario.duration_s / setup.sim.step_s));
 
-  std::deque<InFlight<msg::State>> to_supervisor, to_mpc;
+  std::deque<InFlight<msg::State>> to_supervisor, to_mpc, states_to_estimator;
+  std::deque<InFlight<msg::AppliedInput>> inputs_to_estimator;
   std::deque<InFlight<msg::MpcSettings>> settings_queue;
+  std::deque<InFlight<msg::ModelEstimate>> estimates_to_rt, estimates_to_mpc;
+  msg::ModelEstimate estimate_out;
   // The MPC's state between events.
   bool busy = false;
   std::uint64_t free_ns = t0, done_ns = 0;
@@ -165,6 +230,13 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
         settings_queue.pop_front();
       }
       if (have_settings && !m.on_settings(newest_settings).applied) ++result.settings_refused;
+      if constexpr (estimable) {
+        while (!estimates_to_mpc.empty() && estimates_to_mpc.front().at_ns <= begin) {
+          ++(m.on_model_estimate(estimates_to_mpc.front().msg).applied ? result.estimates_applied
+                                                                        : result.estimates_refused);
+          estimates_to_mpc.pop_front();
+        }
+      }
       if (!m.ready()) continue;
       const auto w0 = std::chrono::steady_clock::now();
       m.solve();
@@ -196,6 +268,36 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
       observer.on_push(t, *p);
     }
 
+    // amc-estimator: the samples that have arrived by t; an update when due.
+    if constexpr (estimable) {
+      if (estimator_node) {
+        while (!states_to_estimator.empty() && states_to_estimator.front().at_ns <= t) {
+          estimator_node->on_state(states_to_estimator.front().msg);
+          states_to_estimator.pop_front();
+        }
+        while (!inputs_to_estimator.empty() && inputs_to_estimator.front().at_ns <= t) {
+          estimator_node->on_applied_input(inputs_to_estimator.front().msg);
+          inputs_to_estimator.pop_front();
+        }
+        if (t > t0 && (t - t0) % update_ns == 0) {
+          const bool proposed = estimator_node->update(estimate_out);
+          result.last_estimate = estimate_record(*estimator_node);
+          observer.on_estimate(t, result.last_estimate);
+          if (proposed) {
+            estimate_out.stamp_ns(t);
+            estimates_to_rt.push_back({t + latency_ns, estimate_out});
+            if (use_mpc) estimates_to_mpc.push_back({t + latency_ns, estimate_out});
+          }
+        }
+      }
+      // amc-rt-loop's non-RT thread: a new estimate for the fallback.
+      while (!estimates_to_rt.empty() && estimates_to_rt.front().at_ns <= t) {
+        ++(rt_node.on_model_estimate(estimates_to_rt.front().msg).applied ? result.estimates_applied
+                                                                           : result.estimates_refused);
+        estimates_to_rt.pop_front();
+      }
+    }
+
     // amc-supervisor and amc-mpc: everything that has happened by t.
     supervise(t);
     if (use_mpc) {
@@ -218,7 +320,9 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
       if (has_state) {
         to_supervisor.push_back({t + latency_ns, state_msg});
         if (use_mpc) to_mpc.push_back({t + latency_ns, state_msg});
+        if (estimator_node) states_to_estimator.push_back({t + latency_ns, state_msg});
       }
+      if (estimator_node) inputs_to_estimator.push_back({t + latency_ns, input_msg});
       if (robots::distance(robot.task_position(sim.state()), supervisor.goal()) > ExperimentRunner::kSettledWithin_m) {
         last_far_s = t_s;
         ever_outside = true;
@@ -270,6 +374,8 @@ RunSetup load_run_setup(const ExperimentFile& file, const std::filesystem::path&
   s.rt_loop = rt_loop::load_rt_loop_config(file.rt_loop_file);
   s.mpc = optcon::load_mpc_config(file.mpc_file, s.robot->nx(), s.robot->nu());
   s.supervisor = supervisor::load_supervisor_config(file.supervisor_file);
+  s.estimator_file = file.estimator_file;
+  if (!s.estimator_file.empty()) s.estimator = estimator::load_estimator_settings(s.estimator_file);
   const supervisor::MpcLimits limits{s.mpc.step_length, s.mpc.max_horizon, s.robot->nx(), s.robot->nu(),
                                      s.robot->task_dim()};
   s.task = supervisor::load_task(task_file.empty() ? file.task_file : task_file, limits);

@@ -2,8 +2,9 @@
 // the robot's LQR fallback and input limits) and one tick's I/O
 // (FeedbackLoop: hardware port, gain schedule), and, on the non-RT side, the
 // translations between what the ticks did and the messages: State,
-// AppliedInput, RtLoopStatus out; ModeCommand and MpcSettings (the goal the
-// fallback holds) in. No transport, no clock: amc-rt-loop ticks it on an RT
+// AppliedInput, RtLoopStatus out; ModeCommand, MpcSettings (the goal the
+// fallback holds) and ModelEstimate (the robot the fallback is designed for)
+// in. No transport, no clock: amc-rt-loop ticks it on an RT
 // thread and publishes over DDS; amc-experiment ticks it on a simulated clock.
 //
 // tick() is the RT path (noexcept, no allocation, no lock); everything else
@@ -23,6 +24,7 @@
 #include "amc/dds/component_health.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/types.hpp"
+#include "amc/estimator/model_estimate_message.hpp"
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/robots/robot.hpp"
 #include "amc/rt_loop/feedback_loop.hpp"
@@ -78,9 +80,11 @@ class RtLoopNode {
   RtLoopNode(const R& robot, const RtLoopConfig& config, const optcon::MpcConfig& mpc, const robots::TaskPoint& goal,
              Port& port, ReaderHandover<Reader>& schedules)
       : robot_(robot),
+        configured_robot_(robot),
         config_(config),
+        cost_(configured_cost(mpc)),
         controller_(config.controller,
-                    control::lqr_fallback(robot, mpc, goal, config.period_s(), config.fallback_max_position_error_m),
+                    control::lqr_fallback(robot, cost_, goal, config.period_s(), config.fallback_max_position_error_m),
                     robot.input_lower(), robot.input_upper()),
         loop_(controller_, port, schedules, config.sensor_timeout_s),
         schedules_(schedules),
@@ -105,11 +109,15 @@ class RtLoopNode {
   // robot back to the old one. Re-targeting only (the position coordinates
   // move; no allocation, no Riccati solve). Returns the new goal's task
   // position when it moved by logged_move_m or more since the last one told
-  // (a ramp moves the goal every few ms).
+  // (a ramp moves the goal every few ms). The settings' goal is the robot
+  // file's robot's; with an estimated robot in force it moves to that
+  // robot's (robots::goal_state_as), as the MPC moves it.
   std::optional<robots::TaskPoint> on_settings(const msg::MpcSettings& m, double logged_move_m = 0.05) {
     State x_goal;
     if (!dds::from_sequence(m.goal_state(), x_goal)) return std::nullopt;  // the MPC refuses these too
-    if (!x_goal.allFinite() || (x_goal - fallback_goal_).norm() < 1e-6) return std::nullopt;
+    if (!x_goal.allFinite()) return std::nullopt;
+    x_goal = robots::goal_state_as(configured_robot_, robot_, x_goal);
+    if ((x_goal - fallback_goal_).norm() < 1e-6) return std::nullopt;
     controller_.set_fallback_goal(x_goal);
     fallback_goal_ = x_goal;
     const robots::TaskPoint p = robot_.task_position(x_goal);
@@ -118,6 +126,46 @@ class RtLoopNode {
     return p;
   }
   robots::TaskPoint fallback_goal() const { return robot_.task_position(fallback_goal_); }
+  const State& fallback_goal_state() const { return fallback_goal_; }
+
+  // A ModelEstimate (robots that have estimated parameters): the LQR
+  // fallback is designed again for the robot file's robot with its values,
+  // about the goal the fallback holds moved to that robot's (its leaning
+  // equilibrium), and handed to the tick as set_fallback does (no lock, no
+  // allocation on the RT side). One Riccati solve, here on the non-RT
+  // thread. Refused, and nothing changes, for parameters that are not the
+  // robot's or leave its bounds, or when no LQR exists; the result says so.
+  struct ModelResult {
+    bool applied = false;
+    std::string text;
+  };
+  ModelResult on_model_estimate(const msg::ModelEstimate& m)
+    requires robots::EstimableRobot<R>
+  {
+    ModelResult r;
+    std::string why;
+    const std::optional<R> robot = estimator::robot_from_message(configured_robot_, m, why);
+    if (!robot) {
+      r.text = why + "; the fallback keeps its model";
+      return r;
+    }
+    const State goal = robots::goal_state_as(robot_, *robot, fallback_goal_);
+    try {
+      controller_.set_fallback(control::lqr_fallback_about(*robot, cost_, goal, config_.period_s(),
+                                                           config_.fallback_max_position_error_m));
+    } catch (const std::exception& e) {
+      r.text = log::text("model estimate version ", m.version(), " refused by the fallback: ", e.what());
+      return r;
+    }
+    robot_ = *robot;
+    fallback_goal_ = goal;
+    model_version_ = m.version();
+    r.applied = true;
+    r.text = log::text("model estimate version ", m.version(), " applied to the LQR fallback");
+    return r;
+  }
+  // The estimate the fallback is designed for; 0: the robot file's parameters.
+  std::uint64_t model_version() const { return model_version_; }
 
   // What a tick did, as messages: the measured state (when the tick had one:
   // returns true) and the applied input. Counts fallbacks; a mode change
@@ -166,7 +214,8 @@ class RtLoopNode {
     h.counters = {{"ticks", static_cast<double>(s.ticks())},
                   {"overruns", static_cast<double>(s.overruns())},
                   {"fallbacks", static_cast<double>(fallbacks_)},
-                  {"dropped_records", static_cast<double>(dropped_records)}};
+                  {"dropped_records", static_cast<double>(dropped_records)},
+                  {"model_version", static_cast<double>(model_version_)}};
     return h;
   }
 
@@ -195,8 +244,16 @@ class RtLoopNode {
   Controller& controller() { return controller_; }
 
  private:
-  R robot_;
+  static optcon::QuadraticCost<nx, nu> configured_cost(const optcon::MpcConfig& mpc) {
+    optcon::QuadraticCost<nx, nu> cost;
+    optcon::apply_cost_config(mpc.cost, cost);
+    return cost;
+  }
+
+  R robot_;  // the robot the fallback is designed for
+  R configured_robot_;  // the robot file's, whose goal states the settings carry
   RtLoopConfig config_;
+  optcon::QuadraticCost<nx, nu> cost_;  // the MPC's, whose weights the fallback takes
   Controller controller_;
   Loop loop_;
   ReaderHandover<Reader>& schedules_;
@@ -207,6 +264,7 @@ class RtLoopNode {
   control::Fallback last_fallback_ = control::Fallback::none;
   double last_schedule_age_s_ = -1;
   std::uint64_t fallbacks_ = 0;
+  std::uint64_t model_version_ = 0;
 };
 
 }  // namespace amc::rt_loop

@@ -41,19 +41,20 @@ typename FallbackOf<R>::Position position_limit(const R& robot, double max_posit
   return p;
 }
 
-// discrete_lqr of the RK4 model at period_s about robot.goal_state(goal) with
-// lqr_weights_from_cost(cost, period_s), clipped at max_position_error_m. Throws
-// std::runtime_error when the LQR fails, std::invalid_argument for a limit
-// not > 0.
+// discrete_lqr of the RK4 model at period_s about x_goal (an equilibrium
+// under the robot's equilibrium input) with lqr_weights_from_cost(cost,
+// period_s), clipped at max_position_error_m. Throws std::runtime_error when
+// the LQR fails, std::invalid_argument for a limit not > 0.
 template <robots::Robot R>
-FallbackOf<R> lqr_fallback(const R& robot, const optcon::QuadraticCost<R::Model::nx, R::Model::nu>& cost,
-                           const robots::TaskPoint& goal, double period_s, double max_position_error_m) {
+FallbackOf<R> lqr_fallback_about(const R& robot, const optcon::QuadraticCost<R::Model::nx, R::Model::nu>& cost,
+                                 const typename R::Model::State& x_goal, double period_s,
+                                 double max_position_error_m) {
   using Model = typename R::Model;
   Eigen::Matrix<double, Model::nx, Model::nx> Q;
   Eigen::Matrix<double, Model::nu, Model::nu> Rw;
   optcon::lqr_weights_from_cost(cost, period_s, Q, Rw);
   const model::Rk4Discretization<Model> rk4(robot.model(), period_s);
-  const auto lqr = optcon::discrete_lqr(rk4, robot.goal_state(goal), robot.equilibrium_input(), Q, Rw);
+  const auto lqr = optcon::discrete_lqr(rk4, x_goal, robot.equilibrium_input(), Q, Rw);
   if (!lqr.ok()) {
     std::string what("LQR fallback: ");
     what += optcon::to_string(lqr.status);
@@ -61,6 +62,13 @@ FallbackOf<R> lqr_fallback(const R& robot, const optcon::QuadraticCost<R::Model:
   }
   // discrete_lqr's law is u = u_eq - K (x - x_eq).
   return FallbackOf<R>(-lqr.K, lqr.x_eq, lqr.u_eq, position_limit(robot, max_position_error_m));
+}
+
+// The same about the robot's goal state at task point `goal`.
+template <robots::Robot R>
+FallbackOf<R> lqr_fallback(const R& robot, const optcon::QuadraticCost<R::Model::nx, R::Model::nu>& cost,
+                           const robots::TaskPoint& goal, double period_s, double max_position_error_m) {
+  return lqr_fallback_about(robot, cost, robot.goal_state(goal), period_s, max_position_error_m);
 }
 
 // The same with the cost of the MPC's configuration (mpc.toml).

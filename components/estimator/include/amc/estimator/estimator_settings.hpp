@@ -39,6 +39,8 @@ struct EstimatorSettings {
   double min_improvement = 0.05;     // the held-out residual RMS must be this fraction below the nominal model's,
   double compare_block_s = 0.1;      // for the residuals averaged over blocks this long (s)
   double finite_difference_fraction = 1e-4;  // central-difference step: this fraction of the bounds' width
+  double change_sigmas = 3.0;        // a parameter moved when its change is also above this many standard deviations
+  double update_period_s = 1.0;      // the running estimator fits its window this often (s)
   // One entry per estimated parameter of the robot. The defaults are the
   // ballbot's (the one estimable robot): its CoM offset to 1 mm, its body
   // mass to 5 %.

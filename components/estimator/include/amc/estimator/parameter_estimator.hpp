@@ -34,8 +34,9 @@
 // min_improvement below the nominal model's with the residuals averaged over
 // blocks of compare_block_s (sensor noise, differentiated over one tick,
 // would decide the comparison per tick), and not above it per tick. And only
-// when it moved by more than a parameter's min_change from the last proposal
-// (version 0: the nominal values). Each proposal is version n + 1; the next
+// when some parameter moved from the last proposal (version 0: the nominal
+// values) by more than its min_change and more than change_sigmas of its
+// standard deviation. Each proposal is version n + 1; the next
 // estimate starts from it.
 
 #include <algorithm>
@@ -249,7 +250,8 @@ ParameterEstimator<R>::ParameterEstimator(const R& robot, const EstimatorSetting
     throw std::invalid_argument("ParameterEstimator: holdout_fraction must be in (0, 0.5]");
   if (s.max_iterations < 1 || s.outlier_rounds < 1 || !(s.outlier_mad_factor > 0.0) ||
       !(s.convergence_fraction > 0.0) || !(s.finite_difference_fraction > 0.0) || !(s.min_improvement >= 0.0) ||
-      !(s.min_improvement < 1.0) || !(s.compare_block_s > 0.0) || !std::isfinite(s.compare_block_s))
+      !(s.min_improvement < 1.0) || !(s.compare_block_s > 0.0) || !std::isfinite(s.compare_block_s) ||
+      !(s.change_sigmas >= 0.0))
     throw std::invalid_argument("ParameterEstimator: iteration, outlier and guard settings out of range");
   window_ = static_cast<int>(std::lround(s.window_s / s.period_s));
   block_ = std::max(1, static_cast<int>(std::lround(s.compare_block_s / s.period_s)));
@@ -658,8 +660,14 @@ void ParameterEstimator<R>::decide(const Values& values, const Fit& f) {
   }
   if (!why.empty()) return;
 
+  // Moved: beyond min_change and beyond change_sigmas standard deviations,
+  // so that a parameter the data hardly determine (the mass, once the
+  // pushes have left the window) does not drag the model around.
   bool moved = false;
-  for (std::size_t j = 0; j < K; ++j) moved = moved || std::abs(values[j] - proposed_[j]) > min_change_[j];
+  for (std::size_t j = 0; j < K; ++j) {
+    const double change = std::abs(values[j] - proposed_[j]);
+    moved = moved || (change > min_change_[j] && change > settings_.change_sigmas * r.std_dev[j]);
+  }
   if (!moved) {
     why.append("within the change thresholds of version %llu", static_cast<unsigned long long>(version_));
     return;

@@ -8,6 +8,9 @@
 //   predicted_paths.csv  every path_every-th solve: its nominal trajectory (task position, tilt)
 //   pushes.csv           the pushes (kind 0 body_rate, 1 force, 2 place)
 //   mode_requests.csv    the watchdog's mode requests (0 MPC, 1 LQR, 2 HOLD)
+//   estimates.csv        every update of the estimator: proposed (1) or not, the version in force,
+//                        each parameter's fit, standard deviation and value in force (SI units),
+//                        the held-out one-step residual RMS with the fit and with the robot file's model
 //
 // mpc_status.csv's solve_ms is the computation time charged (the wall time
 // only with --delay measured: nothing machine-dependent goes into the files
@@ -35,6 +38,7 @@ class CsvRecorder : public RunObserver {
   void on_settings(std::uint64_t t_ns, const msg::MpcSettings& m, double wanted_horizon_s) override;
   void on_solve(const SolveRecord& s, const msg::MpcStatus& status, std::span<const double> first_gain) override;
   void on_mode_request(std::uint64_t t_ns, ControlMode mode, const std::string& reason) override;
+  void on_estimate(std::uint64_t t_ns, const EstimateRecord& e) override;
 
   // Flushes everything; throws std::runtime_error naming a file that could not be written.
   void close();
@@ -45,7 +49,7 @@ class CsvRecorder : public RunObserver {
   std::uint64_t origin_ns_ = 0;
   std::shared_ptr<const robots::RobotDescription> robot_;
   std::unique_ptr<monitor::RunCsv> run_;
-  std::unique_ptr<monitor::CsvTable> gains_, paths_, pushes_, modes_;
+  std::unique_ptr<monitor::CsvTable> gains_, paths_, pushes_, modes_, estimates_;  // estimates_: at the first update
   std::vector<double> row_;
 };
 

@@ -8,8 +8,8 @@
 //   plant_robot = "../robots/rezero_mismatch.toml"  # optional, relative to this file: the simulated plant's
 //                                           # robot file, the same kind as robot's (default: the robot file); the
 //                                           # MPC, RT loop and supervisor keep the robot file
-//   mpc = "../cartpole/mpc.toml"            # optional: the MPC's settings; likewise sim, rt_loop, supervisor
-//                                           # (default: <the caller's config folder>/<name>.toml)
+//   mpc = "../cartpole/mpc.toml"            # optional: the MPC's settings; likewise sim, rt_loop, supervisor,
+//                                           # estimator (default: <the caller's config folder>/<name>.toml)
 //
 //   [sweep]                                 # optional: one run per distance and controller
 //   distances_m = [0.5, 1, 2, 3]            # goal at goal_m + (d, 0), the robot starting where initial_state puts it
@@ -50,7 +50,7 @@ struct ExperimentFile {
   std::shared_ptr<const robots::RobotDescription> robot;  // of robot_file
   sim::Scenario scenario;           // read for the robot's dimensions
   std::filesystem::path task_file;  // resolved against the experiment file's folder
-  std::filesystem::path robot_file, mpc_file, sim_file, rt_loop_file, supervisor_file;
+  std::filesystem::path robot_file, mpc_file, sim_file, rt_loop_file, supervisor_file, estimator_file;
   std::filesystem::path plant_robot_file;  // resolved; empty: the plant is the robot file's robot
   Controller controller = Controller::mpc;
   Sweep sweep;

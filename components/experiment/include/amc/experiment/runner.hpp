@@ -1,7 +1,8 @@
 // One experiment on a simulated clock, for any robot: the nodes the
 // processes run -- SimNode (amc-sim), RtLoopNode over a hardware port and a
 // gain-schedule segment (amc-rt-loop), MpcNode (amc-mpc), SupervisorNode
-// (amc-supervisor) -- wired in one thread through the messages they
+// (amc-supervisor), and for a robot with estimated parameters EstimatorNode
+// (amc-estimator) -- wired in one thread through the messages they
 // exchange, time advanced in the simulator's steps (1 kHz) instead of read
 // from a clock. Since the processes drive the same nodes, the two cannot drift.
 //
@@ -16,6 +17,10 @@
 // exactly that (delta = mpc.toml's fixed delay + the last computation time).
 // The simulator reads the input before the tick of the same instant, so a
 // command acts from the next simulator step (amc-sim's race, on its worst side).
+// The estimator gets each state and applied input state_latency_s after the
+// tick and fits every update_period_s; a new estimate reaches the RT loop's
+// fallback and the MPC (before its next solve) state_latency_s later: the
+// fit's own computation time is not charged.
 //
 // The gain schedule and the hardware port are real shared-memory segments
 // (unique names per run, removed after it): the hand-over is the one the
@@ -28,9 +33,12 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "amc/common/control_mode.hpp"
 #include "amc/dds/types.hpp"
+#include "amc/estimator/estimator_settings.hpp"
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/monitor/run_summary.hpp"
 #include "amc/optcon/mpc_config.hpp"
@@ -56,6 +64,8 @@ struct RunSetup {
   rt_loop::RtLoopConfig rt_loop;
   optcon::MpcConfig mpc;
   supervisor::SupervisorConfig supervisor;
+  std::filesystem::path estimator_file;    // empty: none (the defaults)
+  estimator::EstimatorSettings estimator;  // of estimator_file
 };
 
 // The files of an experiment file loaded and checked against each other
@@ -77,6 +87,22 @@ struct RunOptions {
   double state_latency_s = 0.001;
   // Segment names: <segment_prefix>_port and <segment_prefix>_gains.
   std::string segment_prefix = "/amc_experiment";
+  // The estimator runs and hands its estimates to the MPC and the RT loop
+  // (for a robot with estimated parameters and the MPC controller; off: the
+  // robot file's model throughout).
+  bool estimation = true;
+};
+
+// One update of the estimator as the runner saw it (values in the robot's
+// parameter order; NaN where there was too little data to fit).
+struct EstimateRecord {
+  bool proposed = false;       // a new version, handed to the MPC and the RT loop
+  std::uint64_t version = 0;   // of this proposal, else of the one in force (0: the robot file's)
+  std::vector<std::string_view> names, units;
+  std::vector<double> values, std_devs, in_force;
+  double holdout_rms = 0, holdout_rms_nominal = 0;  // one-step residual RMS on the held-out data
+  int fit_transitions = 0, dropped_samples = 0, outliers = 0;
+  std::string reason;          // why proposed or not, and what was dropped
 };
 
 // One MPC solve as the runner saw it (times on the simulated clock, ns).
@@ -104,6 +130,8 @@ class RunObserver {
   virtual void on_solve(const SolveRecord&, const msg::MpcStatus&, std::span<const double> /*first_gain*/) {}
   // The watchdog asked the RT loop for another mode.
   virtual void on_mode_request(std::uint64_t /*t_ns*/, ControlMode, const std::string& /*reason*/) {}
+  // An update of the estimator (every update_period_s while it runs).
+  virtual void on_estimate(std::uint64_t /*t_ns*/, const EstimateRecord&) {}
 };
 
 struct RunResult {
@@ -118,6 +146,13 @@ struct RunResult {
   double compute_s_median = 0;     // the computation time charged per solve
   double solve_wall_s_median = 0;  // what a solve took on this machine
   robots::TaskPoint final_goal;
+  // The estimator (for a robot with estimated parameters): whether it ran,
+  // the plant's true values, the last update and what the MPC and the RT
+  // loop applied or refused.
+  bool estimation = false;
+  std::vector<double> plant_parameters;
+  EstimateRecord last_estimate;
+  std::uint64_t estimates_applied = 0, estimates_refused = 0;
 };
 
 class ExperimentRunner {

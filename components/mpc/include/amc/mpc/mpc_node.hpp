@@ -5,6 +5,8 @@
 // clock, so the two cannot drift apart.
 //
 //   node.on_settings(msg)         newest MpcSettings: applied before the next solve
+//   node.on_model_estimate(msg)   a new estimate of the robot's parameters: its
+//                                 model, predictor and goal, before the next solve
 //   node.on_state(msg)            every measured state (prediction errors; the newest is solved from)
 //   if (node.ready()) {
 //     const auto& o = node.solve();               // settings, prediction, iLQG
@@ -19,7 +21,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,6 +32,7 @@
 #include "amc/dds/component_health.hpp"
 #include "amc/dds/convert.hpp"
 #include "amc/dds/types.hpp"
+#include "amc/estimator/model_estimate_message.hpp"
 #include "amc/mpc/mpc_solver.hpp"
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/robots/robot.hpp"
@@ -83,6 +88,43 @@ class MpcNode {
                                                           : std::string(),
                      r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "", lqr);
   }
+
+  // A ModelEstimate (robots that have estimated parameters): the robot file's
+  // robot with its values becomes the solve's model, the predictor's and the
+  // goal's (MpcSolver::set_robot), at once, between solves. Refused, and
+  // nothing changes, for parameters that are not the robot's or leave its
+  // bounds, or when no LQR exists about the new goal; `text` is the log line.
+  struct ModelResult {
+    bool applied = false;
+    std::string text;
+  };
+  ModelResult on_model_estimate(const msg::ModelEstimate& m)
+    requires robots::EstimableRobot<R>
+  {
+    ModelResult r;
+    std::string why;
+    const std::optional<R> robot = estimator::robot_from_message(solver_.configured_robot(), m, why);
+    if (!robot) {
+      r.text = why + log::text("; keeping ", describe_model_version());
+      return r;
+    }
+    try {
+      solver_.set_robot(*robot);
+    } catch (const std::runtime_error& e) {
+      r.text = log::text("model estimate version ", m.version(), " refused: ", e.what(), "; keeping ",
+                         describe_model_version());
+      return r;
+    }
+    model_version_ = m.version();
+    r.applied = true;
+    r.text = log::text("model estimate version ", m.version(), " applied: ",
+                       estimator::describe_values<R>(m.values().data(), m.std_devs().size() == m.values().size()
+                                                                             ? m.std_devs().data()
+                                                                             : nullptr));
+    return r;
+  }
+  // The estimate in force; 0: the robot file's parameters.
+  std::uint64_t model_version() const { return model_version_; }
 
   // A measured state: false (ignored) when it has another dimension.
   bool on_state(const msg::State& m) {
@@ -167,11 +209,16 @@ class MpcNode {
     h.counters = {{"solves", static_cast<double>(solves_)},
                   {"failures", static_cast<double>(failures_)},
                   {"rate_hz", r.rate_hz},
-                  {"solve_ms_median", r.solve_ms_median}};
+                  {"solve_ms_median", r.solve_ms_median},
+                  {"model_version", static_cast<double>(model_version_)}};
     return h;
   }
 
  private:
+  std::string describe_model_version() const {
+    return model_version_ == 0 ? std::string("the robot file's model") : log::text("model version ", model_version_);
+  }
+
   void fill_status(const SolveOutcome& o, double solve_ms, msg::MpcStatus& s) {
     s.stamp_ns(0);  // the writer stamps it
     s.solve_seq(o.seq);
@@ -216,6 +263,7 @@ class MpcNode {
   State x_new_ = State::Zero();
   std::uint64_t new_stamp_ = 0, last_solved_stamp_ = 0;
   bool have_new_ = false;
+  std::uint64_t model_version_ = 0;
   double last_compute_s_ = 0.0;
   std::uint64_t solves_ = 0, failures_ = 0, bad_states_ = 0;
   std::size_t status_trajectory_capacity_ = 0;

@@ -103,7 +103,9 @@ class MpcSolver {
   // it between solves. The predictor's model of the RT loop's fallback is
   // left alone; the RT loop re-targets its own LQR to the settings' goal
   // (amc-rt-loop reads MpcSettings too), which the predictor's model lags
-  // only while the RT loop is in LQR.
+  // only while the RT loop is in LQR. A goal_state is one of the robot as
+  // constructed (the robot file's, which the supervisor knows); after
+  // set_robot it is moved as set_robot moves the goal (goal_state_as).
   SettingsResult apply(const Settings& settings);
   // The version of the settings in force; 0: as configured.
   std::uint64_t settings_version() const { return settings_version_; }
@@ -160,6 +162,8 @@ class MpcSolver {
   const Solver& solver() const { return solver_; }
   const StatePredictor<Model>& predictor() const { return predictor_; }
   const R& robot() const { return robot_; }
+  // The robot as constructed, whose goal states the settings carry.
+  const R& configured_robot() const { return configured_robot_; }
 
   // --- prediction quality --------------------------------------------------
   void feed_state(std::uint64_t stamp_ns, const State& x) { tracker_.feed(stamp_ns, x); }
@@ -173,7 +177,10 @@ class MpcSolver {
   void retarget(const R& robot, const State& goal);
   // The running cost's state reference for a goal: as configured, with the
   // robot's position coordinates moved to the goal's (the running cost
-  // follows the goal along the task space; elsewhere it is what mpc.toml says).
+  // follows the goal along the task space; elsewhere it is what mpc.toml
+  // says), then moved from the configured robot to robot_ (goal_state_as: a
+  // body CoM off the axis leans the reference as it leans the goal, so the
+  // running cost does not pull the body to what the robot file calls upright).
   State running_reference_for(const State& goal) const;
   // The cost the LQRs are designed with: c with the unblended terminal weight h.
   static Cost design_cost(const Cost& c, const State& h) {
@@ -191,6 +198,9 @@ class MpcSolver {
   }
 
   R robot_;
+  // The robot as constructed (the robot file's): the supervisor's settings
+  // speak of its goal states, which an estimated robot_ moves to its own.
+  R configured_robot_;
   optcon::PredictionConfig prediction_;
   Solver solver_;
   int steps_;
@@ -281,6 +291,7 @@ bool finite_schedule(const Schedule<NX, NU>& s) {
 template <robots::Robot R>
 MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
     : robot_(robot),
+      configured_robot_(robot),
       prediction_(config.prediction),
       solver_(model::Rk4Discretization<Model>(robot.model(), config.step_length), detail::configured_cost<nx, nu>(config),
               detail::checked_steps(config, &optcon::MpcConfig::capacity, "max_horizon"), config.ilqg),
@@ -319,8 +330,7 @@ void MpcSolver<R>::set_goal_state(const State& goal) {
 
 template <robots::Robot R>
 void MpcSolver<R>::set_robot(const R& robot) {
-  const robots::TaskPoint p = robot_.task_position(goal());
-  retarget(robot, goal() + (robot.goal_state(p) - robot_.goal_state(p)));
+  retarget(robot, robots::goal_state_as(robot_, robot, goal()));
 }
 
 template <robots::Robot R>
@@ -352,7 +362,7 @@ typename MpcSolver<R>::State MpcSolver<R>::running_reference_for(const State& go
     const int i = position.index[static_cast<std::size_t>(k)];
     ref(i) = goal(i);
   }
-  return ref;
+  return robots::goal_state_as(configured_robot_, robot_, ref);
 }
 
 template <robots::Robot R>
@@ -388,7 +398,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   if (!s.goal_state.empty()) {
     if (!s.goal_state.has_dimension()) return refuse("goal_state has the wrong dimension");
     if (!s.goal_state.values.allFinite()) return refuse("goal_state not finite");
-    goal = s.goal_state.values;
+    goal = robots::goal_state_as(configured_robot_, robot_, s.goal_state.values);
   }
 
   State q, h;

@@ -170,6 +170,17 @@ inline double distance(const TaskPoint& a, const TaskPoint& b) {
   return std::sqrt(s);
 }
 
+// A state `x` meant for robot `from` as the same thing for `to`, the same
+// kind of robot with other parameters (e.g. the estimate of a body CoM off
+// the axis): x moves by what the goal state at x's task point moved (the
+// leaning equilibrium), any other part of it stays. For `to` with `from`'s
+// parameters the result is x to the last bit (the difference is exactly 0).
+template <Robot R>
+typename R::Model::State goal_state_as(const R& from, const R& to, const typename R::Model::State& x) {
+  const TaskPoint p = from.task_position(x);
+  return x + (to.goal_state(p) - from.goal_state(p));
+}
+
 // A task point of the robot's dimension from the first task_dim of (x, y, z).
 template <Robot R>
 TaskPoint task_point(double x, double y = 0.0, double z = 0.0) {
