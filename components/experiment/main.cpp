@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "amc/estimator/input_corruption.hpp"
 #include "amc/experiment/csv_recorder.hpp"
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/experiment/output.hpp"
@@ -45,6 +46,8 @@ int main(int argc, char** argv) {
               "")
       .flag("--no-estimation",
             "the same run without the parameter estimator: the MPC and the RT loop keep the robot file's model")
+      .option_repeated("--corrupt-estimator", "SPEC",
+                       "corrupt the states the estimator receives (only its): repeatable or comma-separated, see below")
       .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
       .numeric(1)
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
       .numeric(1, 64)
       .epilog("A [sweep] in the file runs every (controller, distance) pair into DIR/<controller>_<d>m/ and writes\n"
               "DIR/comparison.csv; --controller then picks one controller of the sweep.\n"
+              "--corrupt-estimator SPEC: " + std::string(estimator::corruption_help()) + "\n"
               "exit status: 0 when every run finished (a fallen robot is a result, not an error), 1 when a run\n"
               "could not be set up or its files not written, 2 for bad arguments or a refused file.");
   cl.parse(argc, argv);
@@ -73,6 +77,7 @@ int main(int argc, char** argv) {
     options.fixed_delay_s = cl.number("--fixed-delay-ms") * 1e-3;
     options.state_latency_s = cl.number("--state-latency-ms") * 1e-3;
     options.estimation = !cl.given("--no-estimation");
+    options.estimator_corruption = estimator::parse_corruptions(cl.values("--corrupt-estimator"));
     const double every = cl.number("--paths-every");
     if (every != std::floor(every)) throw std::invalid_argument("--paths-every: a whole number");
     path_every = static_cast<int>(every);

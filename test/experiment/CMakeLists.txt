@@ -3,7 +3,7 @@
 # is written of them. SERIAL: its runs create shared-memory segments, which
 # the segment tests count.
 amc_add_test(NAME test_experiment
-  SOURCES experiment_test.cpp output_test.cpp
+  SOURCES experiment_test.cpp output_test.cpp estimation_test.cpp
   LIBS amc_experiment
   SERIAL)
 

@@ -1,6 +1,7 @@
 // MpcNode: states in, a solve, its MpcStatus out; MpcSettings applied or refused.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -163,4 +164,98 @@ TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings"
   s = node.on_settings(settings_message(4, 2.0, std::vector<double>(9, 0.0)));
   REQUIRE_FALSE(s.applied);
   CHECK(node.describe(s) == "settings version 4 refused: goal_state has the wrong dimension; keeping version 3");
+}
+
+namespace {
+
+amc::msg::ModelEstimate estimate_message(std::uint64_t version, const std::vector<double>& values) {
+  amc::msg::ModelEstimate m;
+  m.version(version);
+  m.names({"body_com_offset_x", "body_com_offset_y", "body_mass"});
+  m.values(values);
+  m.std_devs({5e-5, 5e-5, 0.04});
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("robots::goal_state_as: the robot file's goal to the last bit for the same parameters, leaning for an offset",
+          "[mpc][node][estimation]") {
+  const BallbotRobot robot;
+  const BallbotRobot leaning = robot.with_estimated_parameters({0.008, -0.005, 20.526});
+  State x = robot.goal_state(ball_at(0.7, -0.3));
+  x(3) = 0.25;  // any other coordinate stays as it is
+  const State same = amc::robots::goal_state_as(robot, robot, x);
+  CHECK((same.array() == x.array()).all());
+  const State moved = amc::robots::goal_state_as(robot, leaning, x);
+  const State shift = leaning.goal_state(ball_at(0.7, -0.3)) - robot.goal_state(ball_at(0.7, -0.3));
+  REQUIRE(shift.norm() > 1e-3);  // the lean of a CoM 9.4 mm off the axis at 0.2 m: ~0.05 rad
+  CHECK((moved - x - shift).norm() < 1e-15);
+  CHECK(amc::robots::distance(leaning.task_position(moved), ball_at(0.7, -0.3)) < 1e-12);
+}
+
+TEST_CASE("MpcNode: a model estimate becomes the solve's model and goal; later settings' goals lean with it",
+          "[mpc][node][estimation]") {
+  const BallbotRobot robot;
+  Node node(robot, shipped_config(), ball_at(0.0, 0.0));
+  const BallbotRobot plant = robot.with_estimated_parameters({0.008, -0.005, 20.526});
+  CHECK(node.model_version() == 0);
+
+  const Node::ModelResult r = node.on_model_estimate(estimate_message(3, {0.008, -0.005, 20.526}));
+  INFO(r.text);
+  REQUIRE(r.applied);
+  CHECK(r.text.rfind("model estimate version 3 applied: body_com_offset_x 8 mm", 0) == 0);
+  CHECK(node.model_version() == 3);
+  CHECK(node.solver().robot().estimated_parameters() == plant.estimated_parameters());
+  CHECK((node.solver().goal() - plant.goal_state(ball_at(0.0, 0.0))).norm() < 1e-12);
+  // The running reference leans as the goal does (the configured one is upright).
+  const State& ref = node.solver().solver().cost().running_state_reference();
+  const State lean = plant.goal_state(ball_at(0.0, 0.0)) - robot.goal_state(ball_at(0.0, 0.0));
+  CHECK((ref - lean).norm() < 1e-12);
+
+  // The model with which the MPC predicts and solves is the estimate's: at its equilibrium it stays there.
+  REQUIRE(node.on_state(state_message(plant.goal_state(ball_at(0.0, 0.0)), kT0)));
+  const Node::SolveOutcome& o = node.solve();
+  REQUIRE(o.success);
+  CHECK((o.x_predicted - plant.goal_state(ball_at(0.0, 0.0))).norm() < 1e-9);
+  CHECK(node.solver().nominal_state(node.solver().nominal_steps()).isApprox(plant.goal_state(ball_at(0.0, 0.0)), 1e-6));
+
+  // The supervisor's goal (upright, the robot file's) is moved to the estimate's equilibrium; no refusal.
+  const State upright = robot.goal_state(ball_at(0.4, 0.1));
+  const auto s = node.on_settings(settings_message(7, 2.0, std::vector<double>(upright.data(), upright.data() + 10)));
+  INFO(s.error);
+  REQUIRE(s.applied);
+  CHECK((node.solver().goal() - plant.goal_state(ball_at(0.4, 0.1))).norm() < 1e-12);
+  CHECK_FALSE(s.lqr_recomputed);  // a position move of the same leaning equilibrium: re-targeted
+
+}
+
+TEST_CASE("MpcNode: a model estimate for other parameters, or out of bounds, is refused and changes nothing",
+          "[mpc][node][estimation]") {
+  const BallbotRobot robot;
+  Node node(robot, shipped_config(), ball_at(0.0, 0.0));
+  const State goal = node.solver().goal();
+
+  amc::msg::ModelEstimate renamed = estimate_message(1, {0.008, -0.005, 20.526});
+  renamed.names()[2] = "ball_mass";
+  Node::ModelResult r = node.on_model_estimate(renamed);
+  CHECK_FALSE(r.applied);
+  CHECK(r.text == "model estimate version 1: parameter 2 is ball_mass, this robot's is body_mass; keeping the "
+                  "robot file's model");
+
+  r = node.on_model_estimate(estimate_message(2, {0.008, -0.005}));
+  CHECK_FALSE(r.applied);
+  CHECK(r.text.find("has 3 names and 2 values; this robot estimates 3") != std::string::npos);
+
+  r = node.on_model_estimate(estimate_message(3, {0.2, 0.0, 18.66}));
+  CHECK_FALSE(r.applied);
+  CHECK(r.text.find("body_com_offset_x = 0.2 m outside [-0.03, 0.03]") != std::string::npos);
+
+  r = node.on_model_estimate(estimate_message(4, {std::nan(""), 0.0, 18.66}));
+  CHECK_FALSE(r.applied);
+  CHECK(r.text.find("outside") != std::string::npos);
+
+  CHECK(node.model_version() == 0);
+  CHECK(node.solver().robot().estimated_parameters() == robot.estimated_parameters());
+  CHECK((node.solver().goal().array() == goal.array()).all());
 }

@@ -337,3 +337,54 @@ TEST_CASE("RtLoopNode: the heartbeat and the log lines of mode changes, mode req
   node.on_record(node.tick(kT0 + 5 * kMs), state, input, change);
   CHECK(node.health(stats, 0).detail == "mode HOLD");
 }
+
+TEST_CASE("RtLoopNode: a model estimate re-designs the fallback about the estimate's leaning equilibrium",
+          "[rt_loop][node][estimation]") {
+  Setup s("estimate");
+  Node& node = s.node;
+  const BallbotRobot& robot = s.robot;
+  const BallbotRobot plant = robot.with_estimated_parameters({0.008, -0.005, 20.526});
+  node.request_mode(ControlMode::lqr);
+  REQUIRE(node.on_settings(settings_at(robot, 0.3, 0.0)).has_value());
+  const auto K0 = node.controller().fallback().K();
+
+  // At the plant's equilibrium the robot file's fallback pushes (it calls it tilted) ...
+  const State lean = plant.goal_state(at(0.3, 0.0));
+  s.robot_side.write_state(kT0, lean);
+  Node::Record r = node.tick(kT0 + kMs);
+  REQUIRE(r.mode == ControlMode::lqr);
+  CHECK(Eigen::Map<const Eigen::Vector3d>(r.u).norm() > 0.1);
+
+  msg::ModelEstimate m;
+  m.version(2);
+  m.names({"body_com_offset_x", "body_com_offset_y", "body_mass"});
+  m.values({0.008, -0.005, 20.526});
+  const Node::ModelResult applied = node.on_model_estimate(m);
+  INFO(applied.text);
+  REQUIRE(applied.applied);
+  CHECK(applied.text == "model estimate version 2 applied to the LQR fallback");
+  CHECK(node.model_version() == 2);
+  CHECK((node.fallback_goal_state() - lean).norm() < 1e-12);
+  CHECK(robots::distance(node.fallback_goal(), at(0.3, 0.0)) < 1e-12);
+
+  // ... the estimate's holds it with no torque, its gains designed for the heavier body.
+  s.robot_side.write_state(kT0 + 5 * kMs, lean);
+  r = node.tick(kT0 + 6 * kMs);
+  REQUIRE(r.mode == ControlMode::lqr);
+  CHECK(Eigen::Map<const Eigen::Vector3d>(r.u).norm() < 1e-9);
+  CHECK((node.controller().fallback().goal() - lean).norm() < 1e-12);
+  CHECK((node.controller().fallback().K() - K0).norm() > 1e-3);
+
+  // The supervisor's next (upright) goal leans with the estimate in force.
+  REQUIRE(node.on_settings(settings_at(robot, 0.0, 0.4)).has_value());
+  CHECK((node.fallback_goal_state() - plant.goal_state(at(0.0, 0.4))).norm() < 1e-12);
+
+  // Refused: another robot's parameters; the fallback stays the estimate's.
+  m.version(3);
+  m.names()[0] = "cart_mass";
+  const Node::ModelResult refused = node.on_model_estimate(m);
+  CHECK_FALSE(refused.applied);
+  CHECK(refused.text == "model estimate version 3: parameter 0 is cart_mass, this robot's is body_com_offset_x; the "
+                        "fallback keeps its model");
+  CHECK(node.model_version() == 2);
+}

@@ -117,6 +117,8 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
   // --- the estimator -------------------------------------------------------
   constexpr bool estimable = robots::EstimableRobot<R>;
   std::optional<typename EstimatorOf<R>::type> estimator_node;
+  estimator::InputCorruption corruption(options.estimator_corruption);
+  msg::State corrupted_state;
   std::uint64_t update_ns = 0;
   if constexpr (estimable) {
     if (options.estimation) {
@@ -320,7 +322,11 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
       if (has_state) {
         to_supervisor.push_back({t + latency_ns, state_msg});
         if (use_mpc) to_mpc.push_back({t + latency_ns, state_msg});
-        if (estimator_node) states_to_estimator.push_back({t + latency_ns, state_msg});
+        if (estimator_node) {
+          corrupted_state = state_msg;
+          if (!corruption.empty()) corruption.apply(t_s, corrupted_state.x());
+          states_to_estimator.push_back({t + latency_ns, corrupted_state});
+        }
       }
       if (estimator_node) inputs_to_estimator.push_back({t + latency_ns, input_msg});
       if (robots::distance(robot.task_position(sim.state()), supervisor.goal()) > ExperimentRunner::kSettledWithin_m) {

@@ -39,6 +39,7 @@
 #include "amc/common/control_mode.hpp"
 #include "amc/dds/types.hpp"
 #include "amc/estimator/estimator_settings.hpp"
+#include "amc/estimator/input_corruption.hpp"
 #include "amc/experiment/experiment_file.hpp"
 #include "amc/monitor/run_summary.hpp"
 #include "amc/optcon/mpc_config.hpp"
@@ -91,6 +92,9 @@ struct RunOptions {
   // (for a robot with estimated parameters and the MPC controller; off: the
   // robot file's model throughout).
   bool estimation = true;
+  // What corrupts the states the estimator receives (not the RT loop's or
+  // the MPC's): estimator::InputCorruption's specs, T from the run's start.
+  std::vector<estimator::Corruption> estimator_corruption;
 };
 
 // One update of the estimator as the runner saw it (values in the robot's
