@@ -8,11 +8,13 @@ bin="${1:-$root/build/bin}"
 out="$root/build/experiments"
 plot=(/usr/bin/python3 "$root/tools/plot_experiment.py")
 mkdir -p "$out" "$root/docs"
-run() { "$bin/amc-experiment" "$root/config/scenarios/$1.toml" --out "$out/$1" --config-dir "$root/config" \
-          --robot "$root/config/robots/rezero.toml"; }
+run() { "$bin/amc-experiment" "$root/config/scenarios/$1.toml" --out "$out/${2:-$1}" --config-dir "$root/config" \
+          --robot "$root/config/robots/rezero.toml" "${@:3}"; }
 run experiment1
 run experiment2
 run far_setpoint
+run model_mismatch
+run model_mismatch model_mismatch_without --no-estimation
 "$bin/amc-bench" --json --repeats 3 >"$out/bench.json"
 # Fig. 3-5 of the paper: the return from 3 m (the last place push, at 38 s).
 "${plot[@]}" "$out/experiment1" --out "$root/docs" --small --prefix experiment1 --window 37.5 46
@@ -21,5 +23,6 @@ cp "$out/experiment1/whole/experiment1_timeline.png" "$root/docs/experiment1_tim
 "${plot[@]}" "$out/experiment2" --out "$root/docs" --small --prefix experiment2
 "${plot[@]}" "$out/far_setpoint" --out "$root/docs" --small --prefix far_setpoint --bench "$out/bench.json"
 mv "$root/docs/far_setpoint_runtime_shares.png" "$root/docs/runtime_shares.png"
+/usr/bin/python3 "$root/tools/plot_estimation.py" "$out/model_mismatch" "$out/model_mismatch_without" --out "$root/docs"
 rm -f "$root/docs/experiment2_horizon.png" "$root/docs/experiment2_gains.png" "$root/docs/"*_task_timeline.png
 ls -l "$root/docs"
