@@ -32,6 +32,8 @@
 #include "amc/optcon/ballbot_cost.hpp"
 #include "amc/optcon/ilqg.hpp"
 #include "amc/optcon/lqr.hpp"
+#include "amc/robots/ballbot_robot.hpp"
+#include "amc/robots/registry.hpp"
 
 namespace {
 
@@ -52,6 +54,7 @@ struct Options {
   unsigned seed = 1;   // of the initial states
   bool json = false;
   int threads = 1;     // of the linearization (IlqgSettings::threads)
+  std::string robot;   // a ballbot robot file; empty: the model's built-in Rezero
 };
 
 void usage(std::FILE* out) {
@@ -66,6 +69,8 @@ void usage(std::FILE* out) {
                "  --repeats    timed solves per state and horizon (default 8)\n"
                "  --seed       seed of the initial states (default 1)\n"
                "  --threads    threads of the linearization (default 1; the result is the same)\n"
+               "  --robot      a ballbot robot file (default: the model's built-in Rezero); the goal is its\n"
+               "               balanced state at the origin (leaning, for a body CoM off the axis)\n"
                "  Pin to one core for stable figures: taskset -c 1 amc-bench\n");
 }
 
@@ -94,6 +99,10 @@ bool parse_options(int argc, char** argv, Options& o) {
       else if (arg == "--repeats") o.repeats = n;
       else if (arg == "--threads") o.threads = std::min(n, 64);
       else o.seed = static_cast<unsigned>(n);
+    } else if (arg == "--robot") {
+      const char* v = value();
+      if (!v) return false;
+      o.robot = v;
     } else if (arg == "--horizons") {
       const char* v = value();
       if (!v) return false;
@@ -220,11 +229,24 @@ int main(int argc, char** argv) {
     usage(stderr);
     return 2;
   }
-  const BallbotModel model;
+  BallbotModel model;
+  amc::optcon::BallbotCost cost = amc::optcon::paper_ballbot_cost(model.parameters().ball_radius);
+  if (!o.robot.empty()) {
+    try {
+      const auto robot = amc::robots::load_robot<amc::robots::BallbotRobot>(o.robot);
+      model = robot.model();
+      cost = amc::optcon::paper_ballbot_cost(model.parameters().ball_radius);
+      const auto goal = robot.goal_state(amc::robots::task_point<amc::robots::BallbotRobot>(0.0, 0.0));
+      cost.set_goal(goal);
+      cost.set_running_reference(goal, cost.running_input_reference());  // as the MPC leans it
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "amc-bench: %s\n", e.what());
+      return 2;
+    }
+  }
   const double dt = 0.02;
   const double r = model.parameters().ball_radius;
   const amc::model::Rk4Discretization<BallbotModel> rk4(model, dt);
-  const amc::optcon::BallbotCost cost = amc::optcon::paper_ballbot_cost(r);
 
   // LQR at the goal, weights from the same cost (lqr_weights_from_cost).
   Eigen::Matrix<double, 10, 10> Q_lqr;
