@@ -230,3 +230,54 @@ TEST_CASE("a reader tells its writers' liveliness and the deadlines it missed", 
   CHECK(eventually([&] { return reader.liveliness_alive_count() == 0; }, 3000ms));
   CHECK(reader.deadline_missed_total() >= missed);
 }
+
+TEST_CASE("a keep-all sample reader holds every sample of a stream until taken, the profile's reader the newest",
+          "[dds]") {
+  amc::dds::Participant a(dds_settings(118), "rt_loop");
+  amc::dds::Participant b(dds_settings(118), "estimator");
+  auto state_writer = a.writer(amc::dds::topics::state);
+  auto input_writer = a.writer(amc::dds::topics::applied_input);
+  auto states = b.sample_reader(amc::dds::topics::state, amc::dds::ReaderHistory::keep_all);
+  auto inputs = b.sample_reader(amc::dds::topics::applied_input, amc::dds::ReaderHistory::keep_all);
+  auto newest_states = b.sample_reader(amc::dds::topics::state);            // keep last 1
+  auto newest_inputs = b.sample_reader(amc::dds::topics::applied_input);    // keep last 16
+  REQUIRE(states.wait_for_matched(1, kMatchTimeout));
+  REQUIRE(inputs.wait_for_matched(1, kMatchTimeout));
+  REQUIRE(newest_states.wait_for_matched(1, kMatchTimeout));
+  REQUIRE(newest_inputs.wait_for_matched(1, kMatchTimeout));
+  // At least 1 s of the RT loop's 200 Hz per robot (Fast DDS's default limit: 400).
+  CHECK(states.native()->get_qos().resource_limits().max_samples_per_instance >= 200);
+  CHECK(inputs.native()->get_qos().resource_limits().max_samples_per_instance >= 200);
+
+  // 1.5 s of the RT loop's samples while the reader is busy elsewhere.
+  constexpr int kSamples = 300;
+  amc::msg::State s;
+  amc::msg::AppliedInput u;
+  for (int i = 1; i <= kSamples; ++i) {
+    s.stamp_ns(static_cast<std::uint64_t>(i));
+    s.x({double(i), 0.0});
+    u.stamp_ns(static_cast<std::uint64_t>(i));
+    u.u({double(i)});
+    REQUIRE(state_writer.write(s));
+    REQUIRE(input_writer.write(u));
+    std::this_thread::sleep_for(100us);  // best effort: no burst faster than the transport takes it
+  }
+  std::vector<std::uint64_t> state_stamps, input_stamps;
+  amc::msg::State got_s;
+  amc::msg::AppliedInput got_u;
+  REQUIRE(eventually([&] {
+    while (states.take(got_s)) state_stamps.push_back(got_s.stamp_ns());
+    while (inputs.take(got_u)) input_stamps.push_back(got_u.stamp_ns());
+    return state_stamps.size() >= kSamples && input_stamps.size() >= kSamples;
+  }));
+  for (int i = 0; i < kSamples; ++i) {
+    REQUIRE(state_stamps[static_cast<std::size_t>(i)] == static_cast<std::uint64_t>(i + 1));
+    REQUIRE(input_stamps[static_cast<std::size_t>(i)] == static_cast<std::uint64_t>(i + 1));
+  }
+  int newest = 0;
+  while (newest_states.take(got_s)) ++newest;
+  CHECK(newest == 1);
+  newest = 0;
+  while (newest_inputs.take(got_u)) ++newest;
+  CHECK(newest == 16);
+}

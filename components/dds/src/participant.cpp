@@ -166,11 +166,12 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, std::string_vie
 }
 
 fdds::DataReader* Participant::create_reader(fdds::Topic* topic, std::string_view profile,
-                                             fdds::DataReaderListener* listener) {
+                                             fdds::DataReaderListener* listener, ReaderHistory history) {
   fdds::DataReaderQos qos;
   if (subscriber_->get_datareader_qos_from_profile(std::string(profile), qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(settings_.profiles_file.string() + ": no data_reader profile '" + std::string(profile) + "'");
   }
+  if (history == ReaderHistory::keep_all) qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
   // The listener only needs data_available; other statuses are polled.
   fdds::DataReader* r = subscriber_->create_datareader(
       topic, qos, listener, listener ? fdds::StatusMask::data_available() : fdds::StatusMask::none());

@@ -67,6 +67,15 @@ template <class T> class Writer;
 template <class T> class LatestReader;
 template <class T> class SampleReader;
 
+// What a SampleReader's history holds until the caller takes it.
+enum class ReaderHistory {
+  profile,  // the profile's depth: a sample the caller has not taken when the next arrives may be replaced
+  // Every sample until taken, whatever the profile's depth (matching does
+  // not depend on it), up to Fast DDS's resource limit of 400 samples per
+  // robot: 2 s of a 200 Hz topic for a caller that stops taking for a while.
+  keep_all,
+};
+
 class Participant {
  public:
   // `listener` (optional, outliving the participant) hears discovery events.
@@ -84,7 +93,10 @@ class Participant {
   // Newest sample of the configured robot, lock-free for one consumer thread.
   template <class T> LatestReader<T> latest_reader(const TopicDef<T>& def) { return LatestReader<T>(*this, def); }
   // Every sample in order (commands), polled by the caller.
-  template <class T> SampleReader<T> sample_reader(const TopicDef<T>& def) { return SampleReader<T>(*this, def); }
+  template <class T>
+  SampleReader<T> sample_reader(const TopicDef<T>& def, ReaderHistory history = ReaderHistory::profile) {
+    return SampleReader<T>(*this, def, history);
+  }
 
   fdds::DomainParticipant* native() { return participant_; }
 
@@ -94,7 +106,8 @@ class Participant {
     return topic_impl(name, [] { return fdds::TypeSupport(new typename TypeSupportOf<T>::type()); });
   }
   fdds::DataWriter* create_writer(fdds::Topic* topic, std::string_view profile);
-  fdds::DataReader* create_reader(fdds::Topic* topic, std::string_view profile, fdds::DataReaderListener* listener);
+  fdds::DataReader* create_reader(fdds::Topic* topic, std::string_view profile, fdds::DataReaderListener* listener,
+                                  ReaderHistory history = ReaderHistory::profile);
   void delete_writer(fdds::DataWriter* w);
   void delete_reader(fdds::DataReader* r);
 
@@ -265,13 +278,14 @@ class LatestReader {
   fdds::DataReader* reader_ = nullptr;
 };
 
-// Every sample of the participant's robot, in order, for commands and logs.
+// Every sample of the participant's robot, in order, for commands and logs;
+// with ReaderHistory::keep_all also for a stream the caller takes in bursts.
 template <class T>
 class SampleReader {
  public:
-  SampleReader(Participant& p, const TopicDef<T>& def)
+  SampleReader(Participant& p, const TopicDef<T>& def, ReaderHistory history = ReaderHistory::profile)
       : participant_(&p), robot_(p.settings().robot),
-        reader_(p.create_reader(p.topic<T>(def.name), def.profile, nullptr)) {}
+        reader_(p.create_reader(p.topic<T>(def.name), def.profile, nullptr, history)) {}
   ~SampleReader() {
     if (reader_) participant_->delete_reader(reader_);
   }
