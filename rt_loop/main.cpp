@@ -2,11 +2,13 @@
 // robot its robot file describes. Two threads: the RT thread ticks the node
 // (rt_thread.hpp); this one does what may block or allocate: DDS (State,
 // AppliedInput, RtLoopStatus, ComponentStatus out; ModeCommand, MpcSettings
-// in), opening the MPC's schedule segment (again when the MPC restarts),
-// logging mode changes.
+// and, for a robot with estimated parameters, ModelEstimate in: the LQR
+// fallback designed again for the estimated robot), opening the MPC's
+// schedule segment (again when the MPC restarts), logging mode changes.
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "amc/common/log.hpp"
@@ -49,6 +51,9 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   auto status_writer = participant.writer(amc::dds::topics::rt_status);
   auto mode_reader = participant.sample_reader(amc::dds::topics::mode_command);
   auto settings_reader = participant.sample_reader(amc::dds::topics::mpc_settings);
+  // The estimator's newest estimate (transient local: also one published before this loop started).
+  std::optional<amc::dds::LatestReader<msg::ModelEstimate>> estimate_reader;
+  if constexpr (robots::EstimableRobot<R>) estimate_reader.emplace(participant, amc::dds::topics::model_estimate);
   process::StatusPublisher heartbeat(participant, "rt_loop");
   const std::string gains_name = process::segment_name(system, "gains");
   log::info(R::kind, " RT loop at ", config.rate_hz, " Hz on ", port_name, ", schedule from ", gains_name, ", mode ",
@@ -61,6 +66,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   msg::RtLoopStatus status_msg;
   msg::ModeCommand command;
   msg::MpcSettings settings_msg;
+  msg::ModelEstimate estimate_msg;
   typename Node::Record r;
   std::optional<typename Node::ModeChange> change;
   const std::uint64_t start_ns = process::now_ns();
@@ -90,6 +96,13 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
     while (settings_reader.take(settings_msg)) {
       if (const auto p = node.on_settings(settings_msg)) {
         log::info("LQR fallback about ", robots::to_string(*p), " (settings version ", settings_msg.version(), ")");
+      }
+    }
+    if constexpr (robots::EstimableRobot<R>) {
+      // One Riccati solve here, off the RT thread; the tick takes the new fallback without a lock.
+      if (estimate_reader->take_new(estimate_msg)) {
+        const auto result = node.on_model_estimate(estimate_msg);
+        log::message(result.applied ? log::Level::info : log::Level::warn, result.text);
       }
     }
     const std::uint64_t now = process::now_ns();

@@ -1,6 +1,7 @@
 // amc-mpc: the MPC loop of the paper's Fig. 1 as a process, for the robot its
-// robot file describes: MpcNode between DDS (state and settings in, status
-// out) and the gain-schedule segment (/amc_<robot>_gains, created here).
+// robot file describes: MpcNode between DDS (state, settings and, for a robot
+// with estimated parameters, model estimates in; status out) and the
+// gain-schedule segment (/amc_<robot>_gains, created here).
 // Between solves it polls every 0.2 ms and beats the segment, so the RT loop
 // sees the writer alive; one log line a second. SIGINT/SIGTERM end it
 // normally (exit 0, the segment removed). --inject makes it misbehave on
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "amc/common/log.hpp"
@@ -42,6 +44,10 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   amc::dds::Participant participant(process::dds_settings(system), "amc-mpc");
   auto state_reader = participant.latest_reader(amc::dds::topics::state);
   auto settings_reader = participant.latest_reader(amc::dds::topics::mpc_settings);
+  // The estimator's newest estimate of the robot's parameters (transient local: also one published before this
+  // MPC started); only for a robot that has estimated parameters.
+  std::optional<amc::dds::LatestReader<msg::ModelEstimate>> estimate_reader;
+  if constexpr (robots::EstimableRobot<R>) estimate_reader.emplace(participant, amc::dds::topics::model_estimate);
   auto status_writer = participant.writer(amc::dds::topics::mpc_status);
   process::StatusPublisher heartbeat(participant, "mpc");
   heartbeat.set(node.health({}));
@@ -52,6 +58,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
             writer.took_over() ? " (taken over from a dead writer)" : "");
   for (const std::string& line : faults.armed()) log::warn(line);
   msg::MpcSettings settings_msg;
+  msg::ModelEstimate estimate_msg;
   msg::State state;
   msg::MpcStatus status;
   const std::uint64_t start_ns = process::now_ns();
@@ -70,6 +77,13 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
     if (settings_reader.take_new(settings_msg)) {
       const mpc::SettingsResult r = node.on_settings(settings_msg);
       log::message(r.applied ? log::Level::info : log::Level::warn, node.describe(r));
+    }
+    if constexpr (robots::EstimableRobot<R>) {
+      // Between solves: the next solve is the first with the estimated model (one Riccati solve here).
+      if (estimate_reader->take_new(estimate_msg)) {
+        const auto r = node.on_model_estimate(estimate_msg);
+        log::message(r.applied ? log::Level::info : log::Level::warn, r.text);
+      }
     }
     if (state_reader.take_new(state)) {
       if (!node.on_state(state) && node.bad_states() == 1) log::warn("state with ", state.x().size(), " values: ignored");
