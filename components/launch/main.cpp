@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "amc/common/log.hpp"
@@ -27,6 +28,8 @@ void declare(process::CommandLine& cl) {
   cl.option("--config", "FILE", "the system configuration", "config/system.toml")
       .option("--bin-dir", "DIR", "where relative executables are found (default: the directory of amc-launch)", "")
       .flag("--dry-run", "print what would start, in order, and exit")
+      .option_repeated("--without", "NAME",
+                       "leave component NAME out (repeatable), e.g. the optional estimator; for --units too")
       .option("--units", "DIR", "write FILE's components as <executable>@.service and amc.target into DIR, and exit", "")
       .option("--unit-templates", "DIR", "the unit templates for --units (deploy/systemd)", "")
       .option("--unit-config-dir", "PATH", "{config_dir} in the units, e.g. /etc/amc/%i (%i: the robot's instance)", "")
@@ -88,6 +91,13 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   log::set_level(config.log.level);
+  try {
+    config.launch = without_components(std::move(config.launch), cl.values("--without"));
+  } catch (const std::invalid_argument& e) {
+    log::error(config_file, ": ", e.what());
+    return exit_usage;
+  }
+  for (const std::string& name : cl.values("--without")) log::info("leaving out ", name, " (--without)");
   if (units) return write_units(config, bin_dir, cl);
   const LaunchPlan plan = make_plan(config.launch, bin_dir, config_file);
   if (plan.components.empty()) {

@@ -384,6 +384,7 @@ TEST_CASE("amc-launch --dry-run prints the plan, and bad input is refused with s
     CHECK(has(launch.out(), "--config FILE=config/system.toml"));
     CHECK(has(launch.out(), "--dry-run"));
     CHECK(has(launch.out(), "--unit-config-dir PATH"));
+    CHECK(has(launch.out(), "--without NAME"));
   }
   SECTION("--dry-run starts nothing") {
     const fs::path config = write_config(dir, "r", R"(
@@ -412,6 +413,30 @@ start_limit_interval_s = 0
                    "stop: reverse order, SIGTERM, SIGKILL after 0.5 s\n"));
     CHECK_FALSE(has(launch.err(), "started"));
     CHECK_FALSE(has(out, "ready pid="));
+  }
+  SECTION("--dry-run --without leaves a component out; an unknown one is refused with status 2") {
+    const fs::path config = write_config(dir, "r", R"(
+[[launch.component]]
+name = "talker"
+executable = "test_launch_child"
+[[launch.component]]
+name = "optional"
+executable = "test_launch_child"
+args = ["--say", "optional"]
+)");
+    Launch launch(dir, {"--config", config.string(), "--bin-dir", bin_dir.string(), "--dry-run", "--without", "optional"});
+    const std::optional<int> status = launch.wait_exit(patience);
+    REQUIRE(status.has_value());
+    CHECK(exit_code_of(*status) == 0);
+    CHECK(has(launch.out(), "1. talker: " + child_exe.string() + "\n"));
+    CHECK_FALSE(has(launch.out(), "optional"));
+    CHECK(has(launch.err(), "leaving out optional (--without)"));
+    Launch unknown(dir, {"--config", config.string(), "--bin-dir", bin_dir.string(), "--without", "nobody"});
+    const std::optional<int> refused = unknown.wait_exit(patience);
+    REQUIRE(refused.has_value());
+    CHECK(exit_code_of(*refused) == 2);
+    CHECK(has(unknown.err(),
+              config.string() + ": --without nobody: no such component (the components: talker, optional)"));
   }
   SECTION("a refused configuration") {
     const fs::path config = write_config(dir, "r", "[[launch.component]]\nname = \"x\"\n"

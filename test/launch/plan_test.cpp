@@ -18,6 +18,32 @@ using namespace amc::launch;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
+TEST_CASE("--without leaves the named components out, the others in their order; an unknown name is refused",
+          "[launch][plan]") {
+  amc::config::LaunchConfig config;
+  for (const char* name : {"sim", "rt_loop", "mpc", "estimator"}) {
+    amc::config::LaunchComponentConfig c;
+    c.name = name;
+    c.executable = std::string("amc-") + name;
+    config.components.push_back(c);
+  }
+  auto names = [](const amc::config::LaunchConfig& c) {
+    std::vector<std::string> n;
+    for (const auto& component : c.components) n.push_back(component.name);
+    return n;
+  };
+  CHECK(names(without_components(config, {})) == std::vector<std::string>{"sim", "rt_loop", "mpc", "estimator"});
+  CHECK(names(without_components(config, {"estimator"})) == std::vector<std::string>{"sim", "rt_loop", "mpc"});
+  CHECK(names(without_components(config, {"rt_loop", "sim"})) == std::vector<std::string>{"mpc", "estimator"});
+  CHECK(without_components(config, {"mpc"}).components[1].executable == "amc-rt_loop");
+  CHECK_THROWS_WITH(without_components(config, {"estimatr"}),
+                    "--without estimatr: no such component (the components: sim, rt_loop, mpc, estimator)");
+  CHECK_THROWS_WITH(without_components(config, {"mpc", "mpc"}),
+                    "--without mpc: no such component (the components: sim, rt_loop, estimator)");
+  config.components.clear();
+  CHECK_THROWS_WITH(without_components(config, {"sim"}), "--without sim: no such component (none left)");
+}
+
 TEST_CASE("relative executables resolve against the bin dir, absolute ones stay", "[launch][plan]") {
   amc::config::LaunchConfig config;
   config.stop_timeout_s = 0.25;

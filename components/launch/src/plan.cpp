@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 #include <string_view>
 #include <system_error>
 
@@ -20,6 +22,23 @@ void replace_all(std::string& s, std::string_view what, std::string_view with) {
   for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) {
     s.replace(at, what.size(), with);
   }
+}
+
+config::LaunchConfig without_components(config::LaunchConfig config, const std::vector<std::string>& names) {
+  auto& components = config.components;
+  for (const std::string& name : names) {
+    const auto it = std::find_if(components.begin(), components.end(),
+                                 [&](const config::LaunchComponentConfig& c) { return c.name == name; });
+    if (it != components.end()) {
+      components.erase(it);
+      continue;
+    }
+    std::string known;
+    for (const config::LaunchComponentConfig& c : components) known += (known.empty() ? "" : ", ") + c.name;
+    throw std::invalid_argument("--without " + name + ": no such component (" +
+                                (known.empty() ? std::string("none left") : "the components: " + known) + ")");
+  }
+  return config;
 }
 
 LaunchPlan make_plan(const config::LaunchConfig& config, const std::filesystem::path& bin_dir,

@@ -11,6 +11,12 @@
 
 namespace amc::launch {
 
+// The configuration without the components named (amc-launch --without
+// NAME: an optional component, e.g. the estimator, left out of one run);
+// the others keep their order. Throws std::invalid_argument for a name that
+// is none of the configuration's components, naming those.
+config::LaunchConfig without_components(config::LaunchConfig config, const std::vector<std::string>& names);
+
 // Converts the durations and resolves each executable: an absolute path is
 // taken as it is, a relative one ("amc-sim", "../libexec/x") is relative to
 // bin_dir. bin_dir is the directory of the binaries (--bin-dir, else
