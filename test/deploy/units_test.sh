@@ -18,7 +18,7 @@ robot="$(/usr/bin/python3 -c 'import sys, tomllib; print(tomllib.load(open(sys.a
   "$root/config/system.toml")"
 units=()
 for f in "$unitdir"/*@.service; do units+=("$(basename "${f%@.service}")@$robot.service"); done
-[ ${#units[@]} -eq 4 ] || fail "expected 4 services, found: ${units[*]}"
+[ ${#units[@]} -eq 5 ] || fail "expected 5 services, found: ${units[*]}"
 [ -f "$unitdir/amc.target" ] || fail "no amc.target"
 
 # ExecStart= must name the installed executables, which must run.

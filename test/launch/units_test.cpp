@@ -130,3 +130,31 @@ TEST_CASE("unit words: escaped and quoted as systemd splits ExecStart=", "[launc
   CHECK(unit_word("a\\b") == "\"a\\\\b\"");
   CHECK(unit_word(";") == "\";\"");
 }
+
+TEST_CASE("the shipped system.toml: a unit for every component, the optional estimator's last and binding to none",
+          "[launch][units]") {
+  const auto system = amc::config::load_system_config(AMC_SOURCE_DIR "/config/system.toml");
+  const auto units = make_units(system, settings);
+  REQUIRE(units.size() == system.launch.components.size() + 1);
+  for (const char* name : {"amc-sim@.service", "amc-rt-loop@.service", "amc-mpc@.service", "amc-supervisor@.service",
+                           "amc-estimator@.service", "amc.target"}) {
+    CHECK(unit(units, name).text.size() > 0);
+  }
+  const UnitFile& estimator = unit(units, "amc-estimator@.service");
+  CHECK(has_line(estimator, "Type=notify"));
+  CHECK(has_line(estimator, "WatchdogSec=10s"));
+  CHECK(has_line(estimator, "After=amc-sim@%i.service amc-rt-loop@%i.service amc-mpc@%i.service "
+                            "amc-supervisor@%i.service"));
+  CHECK(has_line(estimator, "ExecStart=/opt/amc/bin/amc-estimator --system /etc/amc/%i/system.toml --config "
+                            "/etc/amc/%i/estimator.toml --robot /etc/amc/%i/robots/rezero.toml"));
+  for (const char* binding : {"Requires=", "BindsTo=", "Wants="}) {
+    CHECK(estimator.text.find(std::string("\n") + binding) == std::string::npos);
+  }
+  // Nothing needs it: no other unit names it but the target.
+  for (const UnitFile& u : units) {
+    if (u.name != "amc-estimator@.service" && u.name != "amc.target") {
+      CHECK(u.text.find("amc-estimator@") == std::string::npos);
+    }
+  }
+  CHECK(unit(units, "amc.target").text.find("amc-estimator@rezero.service") != std::string::npos);
+}
