@@ -6,11 +6,12 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration TIMEOUT 60)
 endif()
 
-# deploy/amc demo --plant-robot: listed, and refused before any build for a missing file or another kind of robot.
+# deploy/amc demo --plant-robot and --no-estimation: listed, and refused before any build for a missing file, another
+# kind of robot, or a system without an estimator.
 if(NOT AMC_UNIT_TESTS_ONLY)
-  add_test(NAME "deploy: demo --plant-robot is listed, a missing plant file or another kind of robot is refused"
+  add_test(NAME "deploy: demo --plant-robot and --no-estimation are listed, a missing plant file, another kind of robot or no estimator to leave out is refused"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_plant_test.sh ${CMAKE_SOURCE_DIR})
-  set_tests_properties("deploy: demo --plant-robot is listed, a missing plant file or another kind of robot is refused"
+  set_tests_properties("deploy: demo --plant-robot and --no-estimation are listed, a missing plant file, another kind of robot or no estimator to leave out is refused"
                        PROPERTIES LABELS integration TIMEOUT 60)
 endif()
 

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# deploy/amc demo --plant-robot, what it decides before it builds or starts
-# anything: --help lists the option, a missing plant file and a plant of
-# another kind than the demo's robot are refused with status 2 and a reason.
-# (That amc-sim gets the file, and what it does with it: test_sim_process.)
+# deploy/amc demo --plant-robot and --no-estimation, what they decide before
+# the demo builds or starts anything: --help lists them, a missing plant file,
+# a plant of another kind than the demo's robot and --no-estimation for a
+# system without an estimator are refused with status 2 and a reason. (That
+# amc-sim gets the file, and what it does with it: test_sim_process; the
+# system with the estimator and without it, amc-launch --without estimator:
+# test/system/demo_test.sh mismatch.)
 # Usage: demo_plant_test.sh SOURCE_DIR
 set -euo pipefail
 root="$1"
@@ -12,6 +15,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$root/deploy/amc" demo --help >"$tmp/help" 2>&1 || fail "demo --help failed"
 grep -q -- "--plant-robot ROBOT.toml" "$tmp/help" || fail "demo --help does not list --plant-robot: $(cat "$tmp/help")"
+grep -q -- "--no-estimation runs the same system without the" "$tmp/help" ||
+  fail "demo --help does not say what --no-estimation does: $(cat "$tmp/help")"
 
 # refused CASE STATUS TEXT ARGS...: deploy/amc demo ARGS exits with STATUS and says TEXT.
 refused() {
@@ -29,3 +34,5 @@ refused "a cart-pole for the ballbot" 2 \
   --plant-robot "$root/config/robots/cartpole.toml"
 refused "a ballbot for the cart-pole" 2 "is not of the kind of $root/config/robots/cartpole.toml" \
   --robot cartpole --plant-robot "$root/config/robots/rezero_mismatch.toml"
+refused "no estimator in the cart-pole's system" 2 \
+  "demo: --no-estimation: $root/config/cartpole/system.toml starts no estimator" --robot cartpole --no-estimation
