@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # amc-monitor's topic tools against the running system, end to end: sim, RT
-# loop, MPC and supervisor under amc-launch (test/system/system_lib.sh) on a
+# loop, MPC, supervisor and estimator under amc-launch (test/system/system_lib.sh) on a
 # robot name and DDS domain of their own (155), then:
 #   list     every AMC topic the running components use, with its type
 #   hz       `hz state` within 5 % of the RT loop's rate (config/rt_loop.toml)
@@ -52,17 +52,18 @@ topics = {t["name"]: t for t in g["topics"]}
 # What the running components use (amc-monitor summary of system_lib.sh also reads some):
 # writer and reader sides of each, by component.
 expect = {
-    "amc/state": ("amc::msg::State", 1, 2),                      # rt_loop -> mpc, supervisor
+    "amc/state": ("amc::msg::State", 1, 3),                      # rt_loop -> mpc, supervisor, estimator
     "amc/sim/true_state": ("amc::msg::State", 1, 1),             # sim -> summary
-    "amc/applied_input": ("amc::msg::AppliedInput", 1, 1),       # rt_loop -> supervisor/summary
+    "amc/applied_input": ("amc::msg::AppliedInput", 1, 2),       # rt_loop -> estimator, summary
     "amc/sim/push": ("amc::msg::Push", 0, 1),                    # sim reads
     "amc/mpc/settings": ("amc::msg::MpcSettings", 1, 1),         # supervisor -> mpc
     "amc/mpc/status": ("amc::msg::MpcStatus", 1, 1),             # mpc -> supervisor, summary
     "amc/mode_command": ("amc::msg::ModeCommand", 1, 1),         # supervisor -> rt_loop
     "amc/supervisor/task_command": ("amc::msg::TaskCommand", 0, 1),
     "amc/supervisor/task_result": ("amc::msg::TaskResult", 1, 0),
-    "amc/status/component": ("amc::msg::ComponentStatus", 4, 1),  # every component -> supervisor
+    "amc/status/component": ("amc::msg::ComponentStatus", 5, 1),  # every component -> supervisor
     "amc/rt_loop/status": ("amc::msg::RtLoopStatus", 1, 1),      # rt_loop -> supervisor/summary
+    "amc/estimator/model_estimate": ("amc::msg::ModelEstimate", 1, 3),  # estimator -> mpc, rt_loop, summary
 }
 problems = []
 for name, (ty, w, r) in expect.items():
@@ -74,8 +75,8 @@ for name, (ty, w, r) in expect.items():
     if t["writers"] < w or t["readers"] < r:
         problems.append(f"{name}: {t['writers']} writers {t['readers']} readers, expected at least {w} and {r}")
 names = [p["name"] for p in g["participants"]]
-# Four components, amc-launch's own if it has one, and the summary monitor; never the listing participant itself.
-if len(g["participants"]) < 4: problems.append(f"participants {names}")
+# Five components, amc-launch's own if it has one, and the summary monitor; never the listing participant itself.
+if len(g["participants"]) < 5: problems.append(f"participants {names}")
 for p in problems: print("list:", p, file=sys.stderr)
 sys.exit(1 if problems else 0)
 PY
@@ -98,7 +99,7 @@ cat "$tmp/record_a.log"
 tail -n 8 "$tmp/status.txt"
 [ "$(grep -c "^amc-monitor status" "$tmp/status.txt")" -ge 3 ] || fail "status: fewer than 3 refreshes in 2.2 s"
 last_block=$(awk '/^amc-monitor status/{b=""} {b=b $0 "\n"} END{printf "%s", b}' "$tmp/status.txt")
-for c in sim rt_loop mpc supervisor; do
+for c in sim rt_loop mpc supervisor estimator; do
   # DEGRADED is a healthy component's answer too: the RT loop says so after a
   # single overrun, which a VM's stall of the vCPU causes now and then.
   echo "$last_block" | grep -qE "^  $c +pid [0-9]+ +(OK|DEGRADED) " ||

@@ -1,7 +1,7 @@
 // RunCsv, the CSV schema of a run shared by the monitor and the experiments:
 // columns named after the robot (its task axes, state and input names),
 // stamps relative to the origin, rows of another dimension skipped, the
-// applied input's fallback and schedule age.
+// applied input's fallback and schedule age, the estimator's estimates.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -56,6 +56,20 @@ amc::msg::AppliedInput input(std::uint64_t stamp_ns, std::vector<double> u) {
   m.saturated(true);
   m.fallback(2);
   m.schedule_age_s(0.125);
+  return m;
+}
+
+amc::msg::ModelEstimate estimate(std::uint64_t stamp_ns, std::uint64_t version, std::vector<std::string> names,
+                                 std::vector<double> values, std::vector<double> std_devs) {
+  amc::msg::ModelEstimate m;
+  m.stamp_ns(stamp_ns);
+  m.version(version);
+  for (const std::string& n : names) m.names().push_back(n);
+  m.values(std::move(values));
+  m.std_devs(std::move(std_devs));
+  m.transitions(1596);
+  m.residual_rms(0.35);
+  m.residual_rms_nominal(0.75);
   return m;
 }
 
@@ -121,6 +135,41 @@ TEST_CASE("run CSV (cart-pole): the cart's x, the pole's tilt, its state and inp
         "30,0,0,0,-4,0,-1\n");
   CHECK(read_all(dir.path / "mpc_settings.csv") ==
         "received_ns,version,horizon_s,goal_x_m,iterations,wanted_horizon_s,terminal_cost_to_go\n");
+}
+
+TEST_CASE("run CSV: model_estimates.csv from the first estimate on, its columns from its names, other names skipped") {
+  TempDir dir("estimates");
+  const std::uint64_t origin = 1'000'000'000ull;
+  const std::vector<std::string> names{"body_com_offset_x", "body_com_offset_y", "body_mass"};
+  {
+    RunCsv csv(dir.path, robot("rezero.toml"), origin);
+    csv.state(state(origin + 10, std::vector<double>(10, 0.0)));
+    CHECK_FALSE(fs::exists(dir.path / "model_estimates.csv"));  // no estimator, no file
+    CHECK(csv.model_estimate(estimate(origin + 6'000, 1, names, {0.008, -0.005, 20.5}, {6e-05, 5e-05, 0.125})));
+    CHECK(fs::exists(dir.path / "model_estimates.csv"));
+    // Other names, another count, or a value without its standard deviation: not written.
+    CHECK_FALSE(csv.model_estimate(estimate(origin + 7'000, 2, {"body_com_offset_x", "body_com_offset_y", "body_masss"},
+                                            {0.008, -0.005, 20.5}, {6e-05, 5e-05, 0.125})));
+    CHECK_FALSE(csv.model_estimate(estimate(origin + 8'000, 2, {"body_com_offset_x"}, {0.008}, {6e-05})));
+    CHECK_FALSE(csv.model_estimate(estimate(origin + 9'000, 2, names, {0.008, -0.005, 20.5}, {6e-05, 5e-05})));
+    CHECK(csv.model_estimate(estimate(origin + 13'000, 2, names, {0.00805, -0.00503, 20.38}, {5e-05, 4.9e-05, 0.043})));
+    csv.close();
+  }
+  CHECK(read_all(dir.path / "model_estimates.csv") ==
+        "stamp_ns,version,body_com_offset_x,body_com_offset_x_std,body_com_offset_y,body_com_offset_y_std,body_mass,"
+        "body_mass_std,transitions,residual_rms,residual_rms_nominal\n"
+        "6000,1,0.008,6e-05,-0.005,5e-05,20.5,0.125,1596,0.35,0.75\n"
+        "13000,2,0.00805,5e-05,-0.00503,4.9e-05,20.38,0.043,1596,0.35,0.75\n");
+}
+
+TEST_CASE("run CSV: an estimate without parameters makes no file") {
+  TempDir dir("no_parameters");
+  {
+    RunCsv csv(dir.path, robot("rezero.toml"));
+    CHECK_FALSE(csv.model_estimate(estimate(10, 1, {}, {}, {})));
+    csv.close();
+  }
+  CHECK_FALSE(fs::exists(dir.path / "model_estimates.csv"));
 }
 
 TEST_CASE("run CSV: no robot, no files") {

@@ -1,7 +1,8 @@
 // RunSummary for any robot (its RobotDescription: the shipped ballbot and
 // cart-pole files): tilt, falls and max tilt only from when the robot was
 // first up, the swing-up time, the distance to the goal in task space; the
-// MPC, RT and heartbeat figures; the nearest-rank median.
+// MPC, RT and heartbeat figures; the estimator's last estimate; the
+// nearest-rank median.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,6 +10,9 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "amc/common/statistics.hpp"
 #include "amc/monitor/run_summary.hpp"
@@ -248,6 +252,38 @@ TEST_CASE("run summary: restarts from heartbeats, RT statistics, JSON with every
   CHECK_THAT(j, Catch::Contains("\"restarts\": 1,"));
   CHECK(j.front() == '{');
   CHECK(j.find("}\n") == j.size() - 2);
+}
+
+TEST_CASE("run summary: the last model estimate, in the JSON only when there is one") {
+  RunSummary run = ballbot_run();
+  run.on_true_state(1 * s_ns, std::vector<double>(10, 0.0));
+  const Summary none = run.summary(2 * s_ns);
+  CHECK_FALSE(none.model_estimate.has_value());
+  CHECK(none.json_value().count("model_estimate") == 0);
+
+  amc::msg::ModelEstimate m;
+  m.version(1);
+  for (const char* n : {"body_com_offset_x", "body_com_offset_y", "body_mass"}) m.names().push_back(n);
+  m.values({0.008024, -0.004977, 20.3311});
+  m.std_devs({6.888e-05, 6.748e-05, 0.124888});
+  run.on_model_estimate(m);
+  m.version(2);
+  m.values({0.0080479, -0.0050263, 20.37918031});
+  m.std_devs({5.062e-05, 4.876e-05, 0.0433006});
+  run.on_model_estimate(m);
+  const Summary s = run.summary(3 * s_ns);
+  CHECK(s.duration_s == Approx(2.0));  // the estimates did not move the start
+  REQUIRE(s.model_estimate.has_value());
+  CHECK(s.model_estimate->version == 2);
+  CHECK(s.model_estimate->names == std::vector<std::string>{"body_com_offset_x", "body_com_offset_y", "body_mass"});
+  CHECK(s.model_estimate->values == std::vector<double>{0.0080479, -0.0050263, 20.37918031});
+  const auto j = s.json_value();
+  REQUIRE(j.count("model_estimate") == 1);
+  CHECK(j["model_estimate"]["version"] == 2);
+  CHECK(j["model_estimate"]["names"][2] == "body_mass");
+  CHECK(j["model_estimate"]["values"][2].get<double>() == Approx(20.3792).epsilon(1e-9));
+  CHECK(j["model_estimate"]["std_devs"][0].get<double>() == Approx(5.06e-05).epsilon(1e-9));
+  CHECK_THAT(s.json(), Catch::Contains("\"model_estimate\": {"));
 }
 
 TEST_CASE("run summary: counts the applied inputs that carried a non-finite torque") {

@@ -47,6 +47,7 @@ RunCsv::RunCsv(const std::filesystem::path& dir, std::shared_ptr<const robots::R
                std::uint64_t origin_ns)
     : robot_(checked(std::move(robot))),
       origin_ns_(origin_ns),
+      dir_(dir),
       state_(file(dir, "state.csv"), "stamp_ns", columns(*robot_, "state")),
       input_(file(dir, "applied_input.csv"), "stamp_ns", columns(*robot_, "input")),
       settings_(file(dir, "mpc_settings.csv"), "received_ns", columns(*robot_, "settings")),
@@ -106,8 +107,39 @@ void RunCsv::status(const msg::MpcStatus& m) {
                has_error ? m.prediction_error() : -1.0, has_error ? m.prediction_error_without() : -1.0});
 }
 
+bool RunCsv::model_estimate(const msg::ModelEstimate& m) {
+  const auto& names = m.names();
+  const std::size_t k = names.size();
+  if (k == 0 || m.values().size() != k || m.std_devs().size() != k) return false;
+  if (!estimates_) {
+    std::vector<std::string> columns{"version"};
+    for (const auto& name : names) {
+      estimate_names_.emplace_back(name.c_str());
+      columns.push_back(estimate_names_.back());
+      columns.push_back(estimate_names_.back() + "_std");
+    }
+    for (const char* c : {"transitions", "residual_rms", "residual_rms_nominal"}) columns.emplace_back(c);
+    estimates_ = std::make_unique<CsvTable>(file(dir_, "model_estimates.csv"), "stamp_ns", columns);
+  }
+  if (k != estimate_names_.size()) return false;
+  for (std::size_t i = 0; i < k; ++i) {
+    if (estimate_names_[i] != names[i].c_str()) return false;
+  }
+  row_.assign({static_cast<double>(m.version())});
+  for (std::size_t i = 0; i < k; ++i) {
+    row_.push_back(m.values()[i]);
+    row_.push_back(m.std_devs()[i]);
+  }
+  row_.push_back(static_cast<double>(m.transitions()));
+  row_.push_back(m.residual_rms());
+  row_.push_back(m.residual_rms_nominal());
+  estimates_->row(m.stamp_ns() - origin_ns_, row_);
+  return true;
+}
+
 void RunCsv::close() {
   for (CsvTable* t : {&state_, &input_, &settings_, &status_}) t->close();
+  if (estimates_) estimates_->close();
 }
 
 }  // namespace amc::monitor

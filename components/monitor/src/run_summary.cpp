@@ -121,6 +121,15 @@ std::string RunSummary::status_line(std::uint64_t now_ns) const {
   return buf;
 }
 
+void RunSummary::on_model_estimate(const msg::ModelEstimate& m) {
+  ModelEstimateSummary e;
+  e.version = m.version();
+  for (const auto& name : m.names()) e.names.emplace_back(name.c_str());
+  e.values.assign(m.values().begin(), m.values().end());
+  e.std_devs.assign(m.std_devs().begin(), m.std_devs().end());
+  model_estimate_ = std::move(e);
+}
+
 Summary RunSummary::summary(std::uint64_t now_ns) const {
   Summary s;
   s.duration_s = start_ns_ && now_ns > *start_ns_ ? static_cast<double>(now_ns - *start_ns_) * 1e-9 : 0.0;
@@ -154,29 +163,40 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.rt_ticks = ticks_;
   s.applied_inputs = inputs_;
   s.nonfinite_torques = nonfinite_inputs_;
+  s.model_estimate = model_estimate_;
   return s;
 }
 
 Json Summary::json_value() const {
-  return {{"duration_s", rounded(duration_s, "%.3f")},
-          {"falls", falls},
-          {"max_tilt_rad", rounded(max_tilt_rad, "%.5f")},
-          {"swing_up_s", rounded(swing_up_s, "%.3f")},
-          {"final_goal_distance_m", rounded(final_goal_distance_m, "%.5f")},
-          {"mpc_rate_hz_median", rounded(mpc_rate_hz_median, "%.1f")},
-          {"mpc_solve_ms_median", rounded(mpc_solve_ms_median, "%.4f")},
-          {"rt_period_error_us_p99", rounded(rt_period_error_us_p99, "%.1f")},
-          {"rt_overruns", rt_overruns},
-          {"fallback_s", rounded(fallback_s, "%.3f")},
-          {"prediction_error_median", rounded(prediction_error_median, "%.6g")},
-          {"prediction_error_without_median", rounded(prediction_error_without_median, "%.6g")},
-          {"restarts", restarts},
-          {"mpc_solves", mpc_solves},
-          {"mpc_failed_solves", mpc_failed_solves},
-          {"rt_period_error_us_max", rounded(rt_period_error_us_max, "%.1f")},
-          {"rt_ticks", rt_ticks},
-          {"applied_inputs", applied_inputs},
-          {"nonfinite_torques", nonfinite_torques}};
+  Json j = {{"duration_s", rounded(duration_s, "%.3f")},
+            {"falls", falls},
+            {"max_tilt_rad", rounded(max_tilt_rad, "%.5f")},
+            {"swing_up_s", rounded(swing_up_s, "%.3f")},
+            {"final_goal_distance_m", rounded(final_goal_distance_m, "%.5f")},
+            {"mpc_rate_hz_median", rounded(mpc_rate_hz_median, "%.1f")},
+            {"mpc_solve_ms_median", rounded(mpc_solve_ms_median, "%.4f")},
+            {"rt_period_error_us_p99", rounded(rt_period_error_us_p99, "%.1f")},
+            {"rt_overruns", rt_overruns},
+            {"fallback_s", rounded(fallback_s, "%.3f")},
+            {"prediction_error_median", rounded(prediction_error_median, "%.6g")},
+            {"prediction_error_without_median", rounded(prediction_error_without_median, "%.6g")},
+            {"restarts", restarts},
+            {"mpc_solves", mpc_solves},
+            {"mpc_failed_solves", mpc_failed_solves},
+            {"rt_period_error_us_max", rounded(rt_period_error_us_max, "%.1f")},
+            {"rt_ticks", rt_ticks},
+            {"applied_inputs", applied_inputs},
+            {"nonfinite_torques", nonfinite_torques}};
+  if (model_estimate) {
+    Json values = Json::array(), std_devs = Json::array();
+    for (const double v : model_estimate->values) values.push_back(rounded(v, "%.6g"));
+    for (const double v : model_estimate->std_devs) std_devs.push_back(rounded(v, "%.3g"));
+    j["model_estimate"] = {{"version", model_estimate->version},
+                           {"names", model_estimate->names},
+                           {"values", std::move(values)},
+                           {"std_devs", std::move(std_devs)}};
+  }
+  return j;
 }
 
 std::string Summary::line() const {

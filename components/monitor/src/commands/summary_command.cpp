@@ -1,6 +1,6 @@
 // amc-monitor summary: a status line per second and, after --duration or on
-// SIGINT/SIGTERM, the run's summary (RunSummary), for the robot of --robot;
-// with --csv DIR every sample too (RunCsv).
+// SIGINT/SIGTERM, the run's summary (RunSummary, with the estimator's last
+// estimate), for the robot of --robot; with --csv DIR every sample too (RunCsv).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -34,8 +34,8 @@ int summary_command(int argc, const char* const* argv) {
       .option("--json", "FILE", "also write the summary there as JSON", "")
       .option("--csv", "DIR",
               "also write every sample seen to DIR (created): state.csv (true state), applied_input.csv, mpc_status.csv, "
-              "mpc_settings.csv (columns: amc/monitor/run_csv.hpp); times are the publishers' CLOCK_MONOTONIC stamps in "
-              "ns, modes 0 MPC 1 LQR 2 HOLD",
+              "mpc_settings.csv, model_estimates.csv (the estimator's, from its first; columns: "
+              "amc/monitor/run_csv.hpp); times are the publishers' CLOCK_MONOTONIC stamps in ns, modes 0 MPC 1 LQR 2 HOLD",
               "")
       .option("--fall-tilt", "RAD", "tilt beyond which the robot counts as fallen; default (< 0): the robot's", "-1")
       .numeric()
@@ -60,6 +60,7 @@ int summary_command(int argc, const char* const* argv) {
     auto rt_status = participant.sample_reader(dds::topics::rt_status);
     auto components = participant.sample_reader(dds::topics::component_status);
     auto settings_reader = participant.sample_reader(dds::topics::mpc_settings);
+    auto estimates = participant.sample_reader(dds::topics::model_estimate);
     RunSummary run(settings);
     msg::State state;
     msg::MpcStatus status;
@@ -67,6 +68,7 @@ int summary_command(int argc, const char* const* argv) {
     msg::RtLoopStatus rt;
     msg::ComponentStatus component;
     msg::MpcSettings mpc_settings;
+    msg::ModelEstimate estimate;
     const bool quiet = cl.given("--quiet");
     const std::uint64_t begin = process::now_ns();
     std::uint64_t next_line = begin + 1'000'000'000ull;
@@ -95,6 +97,10 @@ int summary_command(int argc, const char* const* argv) {
         run.on_rt_status(rt.stamp_ns(), rt.ticks(), rt.overruns(), rt.period_error_us_p99(), rt.period_error_us_max());
       }
       while (components.take(component)) run.on_component_status(component.name().c_str(), component.pid());
+      while (estimates.take(estimate)) {
+        run.on_model_estimate(estimate);
+        if (csv) csv->model_estimate(estimate);
+      }
       const std::uint64_t now = process::now_ns();
       if (now >= next_line) {
         if (!quiet) std::printf("%s\n", run.status_line(now).c_str());

@@ -14,13 +14,18 @@
 //   mpc_status.csv      stamp_ns, solve_seq, settings_version, success, solve_ms, iterations, cost, horizon_s,
 //                       steps, measured_age_s, predicted_delay_s, measured_s, start_s, prediction_for_seq,
 //                       prediction_error, prediction_error_without (-1: none)
+//   model_estimates.csv stamp_ns, version, p_1, p_1_std .. p_k, p_k_std, transitions, residual_rms,
+//                       residual_rms_nominal   (the estimator's ModelEstimate; the parameters p_i by the
+//                       names of the first message, SI units; made at the first one)
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include <amc/msg/estimator.h>
 #include <amc/msg/mpc.h>
 #include <amc/msg/robot.h>
 #include "amc/monitor/csv_table.hpp"
@@ -39,6 +44,10 @@ class RunCsv {
   bool applied_input(const msg::AppliedInput& m);
   bool settings(std::uint64_t received_ns, const msg::MpcSettings& m, double wanted_horizon_s);
   void status(const msg::MpcStatus& m);
+  // The first estimate makes model_estimates.csv, with columns for its
+  // parameter names; one with other names, or without a value and a
+  // standard deviation per name, is not written (false).
+  bool model_estimate(const msg::ModelEstimate& m);
 
   // Flushes every file; throws std::runtime_error naming one that could not be written.
   void close();
@@ -46,7 +55,10 @@ class RunCsv {
  private:
   std::shared_ptr<const robots::RobotDescription> robot_;
   std::uint64_t origin_ns_;
+  std::filesystem::path dir_;
   CsvTable state_, input_, settings_, status_;
+  std::unique_ptr<CsvTable> estimates_;  // at the first estimate
+  std::vector<std::string> estimate_names_;
   std::vector<double> row_;  // reused
 };
 

@@ -3,8 +3,9 @@
 // (tilt, falls, swing-up, distance to the goal in task space), the MPC's
 // status (rate, solve time, prediction errors), the RT loop's applied inputs
 // and tick statistics (fallback time, period error, overruns), and the
-// components' heartbeats (restarts). A plain class fed with samples and a
-// clock by the shell; the demo prints its status lines and summary.
+// components' heartbeats (restarts), and the estimator's last ModelEstimate.
+// A plain class fed with samples and a clock by the shell; the demo prints
+// its status lines and summary.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,10 +21,18 @@
 #include <utility>
 #include <vector>
 
+#include <amc/msg/estimator.h>
 #include "amc/common/control_mode.hpp"
 #include "amc/robots/registry.hpp"
 
 namespace amc::monitor {
+
+// A ModelEstimate as the summary keeps it: the parameters in the estimator's order, SI units.
+struct ModelEstimateSummary {
+  std::uint64_t version = 0;
+  std::vector<std::string> names;
+  std::vector<double> values, std_devs;
+};
 
 struct Summary {
   double duration_s = 0;
@@ -46,8 +55,11 @@ struct Summary {
   std::uint64_t rt_ticks = 0;
   std::uint64_t applied_inputs = 0;     // AppliedInput samples seen
   std::uint64_t nonfinite_torques = 0;  // of them, how many carried a NaN or infinite torque
+  // The last estimate the estimator published; none without an estimator or before its first.
+  std::optional<ModelEstimateSummary> model_estimate;
 
-  // One object, the fields above by name in this order; each double rounded
+  // One object, the fields above by name in this order (model_estimate only
+  // when there is one: version, names, values, std_devs); each double rounded
   // to the digits worth reading (seconds to 3 decimals, rad to 5, ...).
   nlohmann::ordered_json json_value() const;
   std::string json() const;  // json_value() indented (dump_indented) with a newline
@@ -80,6 +92,9 @@ class RunSummary {
   void on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u = {});
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
   void on_component_status(const std::string& name, std::uint32_t pid);
+  // The estimator's newest estimate; does not start the run's clock (a
+  // transient-local estimate can arrive before anything else).
+  void on_model_estimate(const msg::ModelEstimate& m);
   // The goal moved (a task's profile, a live goal): distances from now on are to it.
   void set_goal(const robots::TaskPoint& goal) { settings_.goal = goal; }
 
@@ -118,6 +133,8 @@ class RunSummary {
   double p99_us_ = 0, max_us_ = 0;
   // heartbeats
   std::map<std::string, std::set<std::uint32_t>> pids_;
+  // estimator
+  std::optional<ModelEstimateSummary> model_estimate_;
 };
 
 }  // namespace amc::monitor
