@@ -15,6 +15,21 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 
+# A plant that is not the robot file (rezero_mismatch.toml): with the estimator its estimate reaches the MPC and
+# the RT loop and the ball holds the goal; without it (amc-launch --without estimator) the ball stays away.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  foreach(case
+      "mismatch|a plant off its model: the estimate is applied by the MPC and the RT loop, the ball ends within 1 cm of the goal"
+      "mismatch-no-estimation|the same plant without the estimator: no estimate, the ball ends farther than 10 cm from the goal")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 kind)
+    list(GET parts 1 title)
+    add_test(NAME "system: ${title}"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin 16 ${kind})
+    set_tests_properties("system: ${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+  endforeach()
+endif()
+
 # Faults under the supervisor (fault_test.sh), one launched system each.
 if(NOT AMC_UNIT_TESTS_ONLY)
   foreach(case
