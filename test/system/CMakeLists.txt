@@ -63,9 +63,9 @@ endif()
 # The components' sd_notify protocol against a socket of the test's own
 # (READY=1, WATCHDOG=1 every half interval, silence while the MPC's loop stalls).
 if(NOT AMC_UNIT_TESTS_ONLY)
-  add_test(NAME "system: READY=1 and WATCHDOG=1 from sim, RT loop and MPC, no WATCHDOG=1 while the MPC's loop stalls"
+  add_test(NAME "system: READY=1 and WATCHDOG=1 from sim, RT loop, MPC and estimator, no WATCHDOG=1 while the MPC's loop stalls"
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/notify_test.py ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
-  set_tests_properties("system: READY=1 and WATCHDOG=1 from sim, RT loop and MPC, no WATCHDOG=1 while the MPC's loop stalls"
+  set_tests_properties("system: READY=1 and WATCHDOG=1 from sim, RT loop, MPC and estimator, no WATCHDOG=1 while the MPC's loop stalls"
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 60)
 endif()
 

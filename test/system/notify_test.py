@@ -1,11 +1,13 @@
 #!/usr/bin/python3
 """The components' sd_notify protocol, seen from a service manager's socket.
 
-Binds one datagram socket per component, starts amc-sim, amc-rt-loop and
-amc-mpc by hand with NOTIFY_SOCKET pointing at theirs and WATCHDOG_USEC = 1 s,
-and an injected 3 s stall of the MPC's loop (--inject stall@3:3). Checks:
+Binds one datagram socket per component, starts amc-sim, amc-rt-loop,
+amc-mpc and amc-estimator by hand with NOTIFY_SOCKET pointing at theirs and
+WATCHDOG_USEC = 1 s, and an injected 3 s stall of the MPC's loop (--inject
+stall@3:3). Checks:
 - each sends READY=1 once, before any WATCHDOG=1, the next started after it;
-- WATCHDOG=1 every 0.5 s (half the interval) from each healthy loop;
+- WATCHDOG=1 every 0.5 s (half the interval) from each healthy loop (the
+  estimator's too, which a fit holds up to 0.1 s once a second);
 - none from the MPC while its loop is stalled, then again every 0.5 s;
 - STOPPING=1 on SIGTERM.
 Usage: notify_test.py SOURCE_DIR BIN_DIR
@@ -28,7 +30,7 @@ problems = []
 
 def fail(message):
     print("FAIL:", message, file=sys.stderr)
-    for name in ("sim", "rt_loop", "mpc"):
+    for name in ("sim", "rt_loop", "mpc", "estimator"):
         path = os.path.join(tmp, name + ".log")
         if os.path.exists(path):
             print(f"--- {name} log (last 15 lines) ---", file=sys.stderr)
@@ -50,6 +52,7 @@ commands = {
     "rt_loop": [f"{bindir}/amc-rt-loop", *common, "--config", f"{config}/rt_loop.toml",
                 "--mpc-config", f"{config}/mpc.toml"],
     "mpc": [f"{bindir}/amc-mpc", *common, "--config", f"{config}/mpc.toml", "--inject", "stall@3:3"],
+    "estimator": [f"{bindir}/amc-estimator", *common, "--config", f"{config}/estimator.toml"],
 }
 
 sockets, messages, processes = {}, {name: [] for name in commands}, {}
