@@ -73,8 +73,9 @@ int estimate(const R& robot, const process::CommandLine& cl, const config::Syste
   process::ServiceNotifier service;  // READY=1 at the first paired sample, WATCHDOG=1 from this loop
   std::string names;
   for (const auto& name : R::estimated_parameter_names) names += (names.empty() ? "" : ", ") + std::string(name);
-  log::info(R::kind, " estimator: ", names, " from the last ", settings.window_s, " s of states and applied inputs, a fit every ",
-            settings.update_period_s, " s; estimates to ", participant.topic_name(amc::dds::topics::model_estimate.name));
+  log::info(R::kind, " estimator: ", names, " from the last ", settings.window_s,
+            " s of states and applied inputs, a fit every ", settings.update_period_s, " s; estimates to ",
+            participant.topic_name(amc::dds::topics::model_estimate.name));
 
   msg::State state;
   msg::AppliedInput input;

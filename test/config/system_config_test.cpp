@@ -29,12 +29,12 @@ TEST_CASE("the shipped config/system.toml loads", "[config][system]") {
   CHECK(c.dds.profiles_file == std::filesystem::path(AMC_SOURCE_DIR) / "config/dds/profiles.xml");
   CHECK(c.dds.participant_profile == "amc_loopback");
   CHECK(c.log.level == amc::log::Level::info);
-  // The embedded default: the simulated robot, the RT loop, the MPC, the supervisor, in that order.
+  // The embedded default: the simulated robot, the RT loop, the MPC, the supervisor, the estimator, in that order.
   CHECK(c.launch.stop_timeout_s == 2);
-  REQUIRE(c.launch.components.size() == 4);
-  const char* names[] = {"sim", "rt_loop", "mpc", "supervisor"};
-  const char* executables[] = {"amc-sim", "amc-rt-loop", "amc-mpc", "amc-supervisor"};
-  for (std::size_t i = 0; i < 4; ++i) {
+  REQUIRE(c.launch.components.size() == 5);
+  const char* names[] = {"sim", "rt_loop", "mpc", "supervisor", "estimator"};
+  const char* executables[] = {"amc-sim", "amc-rt-loop", "amc-mpc", "amc-supervisor", "amc-estimator"};
+  for (std::size_t i = 0; i < 5; ++i) {
     const LaunchComponentConfig& component = c.launch.components[i];
     CHECK(component.name == names[i]);
     CHECK(component.executable == executables[i]);

@@ -424,7 +424,8 @@ name = "optional"
 executable = "test_launch_child"
 args = ["--say", "optional"]
 )");
-    Launch launch(dir, {"--config", config.string(), "--bin-dir", bin_dir.string(), "--dry-run", "--without", "optional"});
+    Launch launch(dir,
+                  {"--config", config.string(), "--bin-dir", bin_dir.string(), "--dry-run", "--without", "optional"});
     const std::optional<int> status = launch.wait_exit(patience);
     REQUIRE(status.has_value());
     CHECK(exit_code_of(*status) == 0);

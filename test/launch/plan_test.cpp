@@ -18,7 +18,7 @@ using namespace amc::launch;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-TEST_CASE("--without leaves the named components out, the others in their order, an unknown name is refused",
+TEST_CASE("without_components (--without) leaves the named ones out, the rest in order, refuses an unknown name",
           "[launch][plan]") {
   amc::config::LaunchConfig config;
   for (const char* name : {"sim", "rt_loop", "mpc", "estimator"}) {
