@@ -43,7 +43,7 @@ for _ in $(seq 200); do [ -s "$tmp/echo.out" ] && break; sleep 0.05; done
 for _ in 1 2 3; do
   "$bin/amc-monitor" list --system "$tmp/system.toml" --wait 2 --json >"$tmp/list.json" 2>"$tmp/list.err" ||
     fail "amc-monitor list failed: $(cat "$tmp/list.err")"
-  grep -q '"readers": *3' "$tmp/list.json" && break
+  grep -q '"readers": *4' "$tmp/list.json" && break
 done
 echo_status=0
 wait "$echo_pid" || echo_status=$?
@@ -68,8 +68,8 @@ print(f"amc-monitor list: participants {names}; amc/state {state}")
 # AMC's participants are named amc-<component>; Cyclone's is not.
 foreign = [n for n in names if not n.startswith("amc-")]
 assert foreign, "no foreign participant"
-# The RT loop writes; the MPC, the supervisor and Cyclone's echo read.
-assert state and state[0]["writers"] == 1 and state[0]["readers"] == 3, "amc/state: 1 writer, 3 readers expected"
+# The RT loop writes; the MPC, the supervisor, the estimator and Cyclone's echo read.
+assert state and state[0]["writers"] == 1 and state[0]["readers"] == 4, "amc/state: 1 writer, 4 readers expected"
 PY
 
 /usr/bin/python3 - "$tmp/echo.out" "$robot" <<'PY' || fail "the samples Cyclone received are not the RT loop's State"
