@@ -49,6 +49,8 @@ int run(const process::CommandLine& cl) {
   auto status_reader = participant.sample_reader(amc::dds::topics::mpc_status);
   auto task_reader = participant.sample_reader(amc::dds::topics::task_command);
   auto mode_reader = participant.sample_reader(amc::dds::topics::mode_command);
+  // The estimator's newest estimate (transient local): the equilibrium the adaptation's tilt is measured from.
+  auto estimate_reader = participant.latest_reader(amc::dds::topics::model_estimate);
   auto settings_writer = participant.writer(amc::dds::topics::mpc_settings);
   auto mode_writer = participant.writer(amc::dds::topics::mode_command);
   auto result_writer = participant.writer(amc::dds::topics::task_result);
@@ -61,6 +63,7 @@ int run(const process::CommandLine& cl) {
   msg::TaskCommand command;
   msg::TaskResult result;
   msg::ModeCommand mode_in, mode_out;
+  msg::ModelEstimate estimate;
   std::int32_t mpc_alive = 0;
   std::uint64_t deadlines_missed = 0;
   process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
@@ -85,6 +88,11 @@ int run(const process::CommandLine& cl) {
       node.on_mpc_deadline_missed(now);
     }
     while (mode_reader.take(mode_in)) node.on_mode_command(mode_in);
+    if (estimate_reader.take_new(estimate)) {
+      std::string text;
+      const bool applied = node.on_model_estimate(estimate, text);
+      log::message(applied ? log::Level::info : log::Level::warn, text);
+    }
     if (node.tick(now, mode_out)) mode_writer.write(mode_out);
 
     heartbeat.set(node.health());

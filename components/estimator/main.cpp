@@ -11,7 +11,8 @@
 // 1 state and 16 inputs), and the loop takes what has arrived every 5 ms
 // and once more right before each fit. Logged: each proposal, and an update
 // whose reason is not the last one's; the heartbeat (once a second) carries
-// every update's figures.
+// every update's figures. --corrupt corrupts the states it receives, on
+// purpose (estimator::InputCorruption), to show that bad data change nothing.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include "amc/config/system_config.hpp"
 #include "amc/dds/participant.hpp"
 #include "amc/estimator/estimator_node.hpp"
+#include "amc/estimator/input_corruption.hpp"
 #include "amc/estimator/reason_log.hpp"
 #include "amc/process/command_line.hpp"
 #include "amc/process/node.hpp"
@@ -37,14 +39,20 @@ constexpr auto kPoll = std::chrono::milliseconds(5);
 
 // Every sample that has arrived, a state and an input in turn: the node
 // pairs them in a ring of the last 32 of each, which a backlog of one topic
-// taken whole before the other could overrun.
+// taken whole before the other could overrun. The states pass `corruption`
+// first (T from the first state's stamp).
 template <class Node>
 void take_all(amc::dds::SampleReader<msg::State>& states, amc::dds::SampleReader<msg::AppliedInput>& inputs, Node& node,
-              msg::State& state, msg::AppliedInput& input) {
+              msg::State& state, msg::AppliedInput& input, estimator::InputCorruption& corruption,
+              std::uint64_t& first_state_ns) {
   for (bool more = true; more;) {
     more = false;
     if (states.take(state)) {
       more = true;
+      if (!corruption.empty()) {
+        if (first_state_ns == 0) first_state_ns = state.stamp_ns();
+        corruption.apply(static_cast<double>(state.stamp_ns() - first_state_ns) * 1e-9, state.x());
+      }
       if (!node.on_state(state) && node.bad_messages() == 1) {
         log::warn("state with ", state.x().size(), " values: ignored");
       }
@@ -62,6 +70,8 @@ template <robots::EstimableRobot R>
 int estimate(const R& robot, const process::CommandLine& cl, const config::SystemConfig& system) {
   const estimator::EstimatorSettings settings = estimator::load_estimator_settings(cl.get("--config"));
   estimator::EstimatorNode<R> node(robot, settings);
+  estimator::InputCorruption corruption(estimator::parse_corruptions(cl.values("--corrupt")));
+  std::uint64_t first_state_ns = 0;
   const auto period_ns = static_cast<std::uint64_t>(std::llround(settings.update_period_s * 1e9));
 
   amc::dds::Participant participant(process::dds_settings(system), "amc-estimator");
@@ -76,6 +86,9 @@ int estimate(const R& robot, const process::CommandLine& cl, const config::Syste
   log::info(R::kind, " estimator: ", names, " from the last ", settings.window_s,
             " s of states and applied inputs, a fit every ", settings.update_period_s, " s; estimates to ",
             participant.topic_name(amc::dds::topics::model_estimate.name));
+  for (const estimator::Corruption& c : corruption.corruptions()) {
+    log::warn("corrupting the states this estimator receives, on purpose: ", estimator::describe(c));
+  }
 
   msg::State state;
   msg::AppliedInput input;
@@ -84,11 +97,11 @@ int estimate(const R& robot, const process::CommandLine& cl, const config::Syste
   std::uint64_t updates = 0;
   std::uint64_t next_update_ns = process::now_ns() + period_ns;
   while (!ShutdownSignal::wait_for(kPoll)) {
-    take_all(states, inputs, node, state, input);
+    take_all(states, inputs, node, state, input, corruption, first_state_ns);
     std::uint64_t now = process::now_ns();
     if (!service.is_ready() && node.paired() > 0) service.ready("estimating");
     if (now >= next_update_ns) {
-      take_all(states, inputs, node, state, input);  // up to this moment
+      take_all(states, inputs, node, state, input, corruption, first_state_ns);  // up to this moment
       const bool proposed = node.update(out);
       ++updates;
       if (proposed) {
@@ -107,7 +120,8 @@ int estimate(const R& robot, const process::CommandLine& cl, const config::Syste
   }
   service.stopping();
   log::info("stopping after ", updates, " updates: version ", node.estimator().version(), " in force, ",
-            node.paired(), " samples paired, ", node.unpaired(), " unpaired");
+            node.paired(), " samples paired, ", node.unpaired(), " unpaired",
+            corruption.empty() ? std::string() : log::text(", ", corruption.corrupted(), " states corrupted on purpose"));
   heartbeat.publish_stopped(process::now_ns());
   return 0;
 }
@@ -136,7 +150,11 @@ int main(int argc, char** argv) {
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "estimator settings: window, fit, guards, update period", "config/estimator.toml")
       .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
-      .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when DDS cannot be set up, 2 for bad arguments, a refused\n"
+      .option_repeated("--corrupt", "SPEC",
+                       "corrupt the states this estimator receives, for tests (see below); repeatable or comma-separated")
+      .epilog("--corrupt SPEC: " + std::string(estimator::corruption_help()) +
+              "\n\n"
+              "exit status: 0 after SIGINT/SIGTERM, 1 when DDS cannot be set up, 2 for bad arguments, a refused\n"
               "configuration or a robot without estimated parameters.");
   cl.parse(argc, argv);
   return process::run_component([&] {

@@ -85,7 +85,7 @@ bool SupervisorNode::on_state(const msg::State& m) {
   }
   const double t_task = static_cast<double>(static_cast<std::int64_t>(m.stamp_ns() - task_start_ns_)) * 1e-9;
   const std::span<const double> state(x);
-  if (!adaptation_.update(t_task, robot_.task_position(state), robot_.tilt(state))) return false;
+  if (!adaptation_.update(t_task, robot_.task_position(state), tilt_from_equilibrium(state))) return false;
 
   const MpcSettingsValues& v = adaptation_.settings();
   settings_msg_.stamp_ns(m.stamp_ns());
@@ -98,6 +98,47 @@ bool SupervisorNode::on_state(const msg::State& m) {
   settings_msg_.terminal_cost_to_go(v.terminal_cost_to_go);
   settings_msg_.iterations(v.iterations);
   return true;
+}
+
+bool SupervisorNode::on_model_estimate(const msg::ModelEstimate& m, std::string& text) {
+  const std::size_t k = robot_.estimated_parameter_count();
+  if (m.names().size() != k || m.values().size() != k || k == 0) {
+    text = log::text("model estimate version ", m.version(), " refused: ", m.names().size(),
+                     " parameters, this robot estimates ", k);
+    return false;
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    if (std::string_view(m.names()[i].c_str()) != robot_.estimated_parameter_name(i)) {
+      text = log::text("model estimate version ", m.version(), " refused: parameter ", i, " is ",
+                       m.names()[i].c_str(), ", this robot's is ", std::string(robot_.estimated_parameter_name(i)));
+      return false;
+    }
+    if (!std::isfinite(m.values()[i])) {
+      text = log::text("model estimate version ", m.version(), " refused: ", m.names()[i].c_str(), " not finite");
+      return false;
+    }
+  }
+  estimated_ = robot_.with_estimated_parameters(m.values());
+  model_version_ = m.version();
+  goal_estimated_.resize(static_cast<std::size_t>(robot_.nx()));
+  estimated_->goal_state(robots::TaskPoint::Zero(robot_.task_dim()), goal_estimated_);
+  const double lean = robot_.tilt(goal_estimated_);
+  text = log::text("model estimate version ", m.version(), ": tilt measured from its equilibrium (", lean,
+                   " rad from upright)");
+  return true;
+}
+
+double SupervisorNode::tilt_from_equilibrium(std::span<const double> x) {
+  if (!estimated_) return robot_.tilt(x);
+  const std::size_t n = x.size();
+  shifted_.resize(n);
+  goal_file_.resize(n);
+  goal_estimated_.resize(n);
+  const robots::TaskPoint p = robot_.task_position(x);
+  robot_.goal_state(p, goal_file_);
+  estimated_->goal_state(p, goal_estimated_);
+  for (std::size_t i = 0; i < n; ++i) shifted_[i] = x[i] - (goal_estimated_[i] - goal_file_[i]);
+  return robot_.tilt(shifted_);
 }
 
 void SupervisorNode::on_mpc_status(std::uint64_t now_ns, const msg::MpcStatus& m) {

@@ -63,7 +63,7 @@ expect = {
     "amc/supervisor/task_result": ("amc::msg::TaskResult", 1, 0),
     "amc/status/component": ("amc::msg::ComponentStatus", 5, 1),  # every component -> supervisor
     "amc/rt_loop/status": ("amc::msg::RtLoopStatus", 1, 1),      # rt_loop -> supervisor/summary
-    "amc/estimator/model_estimate": ("amc::msg::ModelEstimate", 1, 3),  # estimator -> mpc, rt_loop, summary
+    "amc/estimator/model_estimate": ("amc::msg::ModelEstimate", 1, 4),  # estimator -> mpc, rt_loop, supervisor, summary
 }
 problems = []
 for name, (ty, w, r) in expect.items():

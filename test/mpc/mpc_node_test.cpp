@@ -194,7 +194,7 @@ TEST_CASE("robots::goal_state_as: the robot file's goal to the last bit for the 
   CHECK(amc::robots::distance(leaning.task_position(moved), ball_at(0.7, -0.3)) < 1e-12);
 }
 
-TEST_CASE("MpcNode: a model estimate becomes the solve's model and goal; later settings' goals lean with it",
+TEST_CASE("MpcNode: a model estimate becomes the solve's model and goal, and later settings' goals lean with it",
           "[mpc][node][estimation]") {
   const BallbotRobot robot;
   Node node(robot, shipped_config(), ball_at(0.0, 0.0));

@@ -424,3 +424,46 @@ TEST_CASE("supervisor node: the heartbeat says the task or the MPC's fault, the 
   CHECK(names(cart_node.health()) ==
         std::vector<std::string>{"settings_version", "horizon_s", "goal_x_m", "faults", "mode_commands"});
 }
+
+TEST_CASE("SupervisorNode: with a model estimate the adaptation's tilt is measured from its leaning equilibrium",
+          "[supervisor][node][estimation]") {
+  const auto robot = amc::robots::load_description(std::string(AMC_SOURCE_DIR) + "/config/robots/rezero.toml");
+  const auto leaning = robot->with_estimated_parameters(std::vector<double>{0.008, -0.005, 20.526});
+  REQUIRE(leaning);
+  CHECK(robot->estimated_parameter_count() == 3);
+  CHECK(robot->estimated_parameter_name(2) == "body_mass");
+  const amc::robots::TaskPoint p = amc::robots::TaskPoint::Zero(2);
+  std::vector<double> lean(10), upright(10);
+  leaning->goal_state(p, lean);
+  robot->goal_state(p, upright);
+  REQUIRE(robot->tilt(lean) > 0.04);
+
+  const MpcLimits limits{0.02, 3.0, 10, 3, 2};
+  SupervisorNode node(*robot, limits, SupervisorConfig{}, load_task(std::string(AMC_SOURCE_DIR) + "/config/tasks/station_keeping.toml", limits),
+                      [](amc::log::Level, const std::string&) {});
+  // Before an estimate: from upright.
+  CHECK(node.tilt_from_equilibrium(lean) == Approx(robot->tilt(lean)));
+  amc::msg::ModelEstimate m;
+  m.version(4);
+  m.names({"body_com_offset_x", "body_com_offset_y", "body_mass"});
+  m.values({0.008, -0.005, 20.526});
+  std::string text;
+  REQUIRE(node.on_model_estimate(m, text));
+  CHECK(text.rfind("model estimate version 4: tilt measured from its equilibrium (0.04", 0) == 0);
+  CHECK(node.model_version() == 4);
+  // At rest in the estimate's equilibrium: no tilt; upright is now tilted by the lean.
+  CHECK(node.tilt_from_equilibrium(lean) < 1e-12);
+  CHECK(node.tilt_from_equilibrium(upright) == Approx(robot->tilt(lean)).epsilon(0.02));
+
+  // Refused: other names, a value not finite; the estimate in force stays.
+  m.version(5);
+  m.names()[1] = "pole_length";
+  CHECK_FALSE(node.on_model_estimate(m, text));
+  CHECK(text == "model estimate version 5 refused: parameter 1 is pole_length, this robot's is body_com_offset_y");
+  m.names()[1] = "body_com_offset_y";
+  m.values()[2] = std::nan("");
+  CHECK_FALSE(node.on_model_estimate(m, text));
+  CHECK(text == "model estimate version 5 refused: body_mass not finite");
+  CHECK(node.model_version() == 4);
+  CHECK(node.tilt_from_equilibrium(lean) < 1e-12);
+}

@@ -153,7 +153,7 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
   std::deque<InFlight<msg::State>> to_supervisor, to_mpc, states_to_estimator;
   std::deque<InFlight<msg::AppliedInput>> inputs_to_estimator;
   std::deque<InFlight<msg::MpcSettings>> settings_queue;
-  std::deque<InFlight<msg::ModelEstimate>> estimates_to_rt, estimates_to_mpc;
+  std::deque<InFlight<msg::ModelEstimate>> estimates_to_rt, estimates_to_mpc, estimates_to_supervisor;
   msg::ModelEstimate estimate_out;
   // The MPC's state between events.
   bool busy = false;
@@ -288,9 +288,16 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
           if (proposed) {
             estimate_out.stamp_ns(t);
             estimates_to_rt.push_back({t + latency_ns, estimate_out});
+            estimates_to_supervisor.push_back({t + latency_ns, estimate_out});
             if (use_mpc) estimates_to_mpc.push_back({t + latency_ns, estimate_out});
           }
         }
+      }
+      // amc-supervisor: the equilibrium its tilt is measured from.
+      while (!estimates_to_supervisor.empty() && estimates_to_supervisor.front().at_ns <= t) {
+        std::string text;
+        supervisor.on_model_estimate(estimates_to_supervisor.front().msg, text);
+        estimates_to_supervisor.pop_front();
       }
       // amc-rt-loop's non-RT thread: a new estimate for the fallback.
       while (!estimates_to_rt.empty() && estimates_to_rt.front().at_ns <= t) {

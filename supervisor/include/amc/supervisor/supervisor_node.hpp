@@ -15,6 +15,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <span>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +56,19 @@ class SupervisorNode {
   // The newest settings: goal_state is the robot's goal state for the goal,
   // stamped with the state they were made from.
   msg::MpcSettings& settings_message() { return settings_msg_; }
+
+  // The estimator's ModelEstimate: the robot file's robot with its values
+  // balances leaning (a body CoM off the axis), and the adaptation's tilt is
+  // measured from that equilibrium, not from upright, so a robot at rest
+  // there is not taken for one recovering from a push. The settings' goal
+  // states stay the robot file's (the MPC and the RT loop move them to their
+  // estimate). An estimate for other parameters, or with a value that is not
+  // finite, is refused (false) and changes nothing; `text` is the log line.
+  bool on_model_estimate(const msg::ModelEstimate& m, std::string& text);
+  // The estimate the tilt is measured from; 0: none (from upright).
+  std::uint64_t model_version() const { return model_version_; }
+  // The tilt the adaptation sees: from the estimate's equilibrium at x's task point.
+  double tilt_from_equilibrium(std::span<const double> x);
 
   void on_mpc_status(std::uint64_t now_ns, const msg::MpcStatus& m);
   // The number of live MPC status writers changed (Watchdog::on_mpc_liveliness).
@@ -106,6 +121,9 @@ class SupervisorNode {
   bool has_state_ = false;
   std::uint64_t mode_commands_ = 0;
   std::vector<std::string> goal_counters_;  // "goal_x_m": one per task axis
+  std::unique_ptr<robots::RobotDescription> estimated_;  // the last estimate applied; null: none
+  std::uint64_t model_version_ = 0;
+  std::vector<double> shifted_, goal_file_, goal_estimated_;  // tilt_from_equilibrium's workspace
 };
 
 }  // namespace amc::supervisor

@@ -27,7 +27,7 @@ struct ParameterLimits {
 
 struct EstimatorSettings {
   double period_s = 0.005;           // the RT loop's tick: the samples' expected spacing (s)
-  double period_tolerance = 0.1;     // a transition counts when its time step is within this fraction of period_s
+  double period_tolerance = 0.25;    // a transition counts when its time step is within this fraction of period_s
   double window_s = 10.0;            // the fit sees the last window_s / period_s transitions (s)
   double holdout_fraction = 0.2;     // the most recent part of the window, left out of the fit, compared on
   double min_fit_s = 4.0;            // at least this many seconds of transitions in the fit, outliers left out

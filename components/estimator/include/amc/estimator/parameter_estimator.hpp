@@ -649,8 +649,12 @@ void ParameterEstimator<R>::decide(const Values& values, const Fit& f) {
                  r.std_dev[j], static_cast<int>(unit.size()), unit.data(), max_std_[j]);
     }
   }
-  if (!(r.holdout_block_rms <= (1.0 - settings_.min_improvement) * r.holdout_block_rms_nominal) ||
-      !(r.holdout_rms <= r.holdout_rms_nominal)) {
+  if (!std::isfinite(r.holdout_block_rms) || !std::isfinite(r.holdout_block_rms_nominal)) {
+    why.separate("; ");
+    why.append("no %.2f s block of consecutive held-out transitions to compare with the nominal model on",
+               block_ * settings_.period_s);
+  } else if (!(r.holdout_block_rms <= (1.0 - settings_.min_improvement) * r.holdout_block_rms_nominal) ||
+             !(r.holdout_rms <= r.holdout_rms_nominal)) {
     why.separate("; ");
     why.append("not better than the nominal model on the held-out last %.2f s: residual RMS %.4g against %.4g "
                "over %.2f s blocks (%.0f %% less needed), %.4g against %.4g per step",

@@ -114,6 +114,12 @@ class RobotDescription {
   virtual TaskPoint task_position(std::span<const double> x) const = 0;
   virtual double tilt(std::span<const double> x) const = 0;
   virtual bool fallen(std::span<const double> x) const = 0;
+  // The robot's estimated parameters (robots::EstimableRobot; none for the others).
+  virtual std::size_t estimated_parameter_count() const = 0;
+  virtual std::string_view estimated_parameter_name(std::size_t i) const = 0;
+  // The same robot with those values, in that order (with_estimated_parameters);
+  // nullptr for a robot without estimated parameters or another count of values.
+  virtual std::unique_ptr<RobotDescription> with_estimated_parameters(std::span<const double> values) const = 0;
 };
 
 template <Robot R>
@@ -141,8 +147,31 @@ class DescriptionOf final : public RobotDescription {
   TaskPoint task_position(std::span<const double> x) const override { return robot_.task_position(state(x)); }
   double tilt(std::span<const double> x) const override { return robot_.tilt(state(x)); }
   bool fallen(std::span<const double> x) const override { return robot_.fallen(state(x)); }
+  std::size_t estimated_parameter_count() const override {
+    if constexpr (EstimableRobot<R>) return estimated_parameter_count_v;
+    return 0;
+  }
+  std::string_view estimated_parameter_name(std::size_t i) const override {
+    if constexpr (EstimableRobot<R>) return R::estimated_parameter_names[i];
+    (void)i;
+    return {};
+  }
+  std::unique_ptr<RobotDescription> with_estimated_parameters(std::span<const double> values) const override {
+    if constexpr (EstimableRobot<R>) {
+      if (values.size() != estimated_parameter_count_v) return nullptr;
+      std::array<double, estimated_parameter_count_v> p{};
+      for (std::size_t i = 0; i < p.size(); ++i) p[i] = values[i];
+      return std::make_unique<DescriptionOf<R>>(robot_.with_estimated_parameters(p));
+    }
+    (void)values;
+    return nullptr;
+  }
 
  private:
+  static constexpr std::size_t estimated_parameter_count_v = [] {
+    if constexpr (EstimableRobot<R>) return robots::estimated_parameter_count<R>;
+    return std::size_t{0};
+  }();
   static void check(std::size_t n) {
     if (n != static_cast<std::size_t>(R::Model::nx)) throw std::invalid_argument("state of the wrong dimension");
   }
