@@ -69,7 +69,7 @@ class RtController {
   RtController(const ControllerSettings& settings, const FallbackLaw& fallback, const Input& u_min,
                const Input& u_max)
       : settings_(settings), fallback_(fallback), staged_(fallback), u_min_(u_min), u_max_(u_max) {}
-  // An affine LQR gain u = G [1; x] as the fallback, without clipping (as before SaturatedLqr).
+  // An affine LQR gain u = G [1; x] as the fallback, without clipping.
   RtController(const ControllerSettings& settings, const Gain& fallback, const Input& u_min, const Input& u_max)
       : RtController(settings, FallbackLaw::from_affine(fallback), u_min, u_max) {}
 
