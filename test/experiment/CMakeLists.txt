@@ -3,8 +3,17 @@
 # is written of them. SERIAL: its runs create shared-memory segments, which
 # the segment tests count.
 amc_add_test(NAME test_experiment
-  SOURCES experiment_test.cpp output_test.cpp estimation_test.cpp
+  SOURCES experiment_test.cpp output_test.cpp
   LIBS amc_experiment
+  SERIAL)
+
+# The estimator in the runner: 60 s plant-mismatch runs with and without it,
+# corrupted estimator input. Integration, not unit: a minute of simulated
+# clock each, minutes under the sanitizers.
+amc_add_test(NAME test_experiment_estimation
+  SOURCES estimation_test.cpp
+  LIBS amc_experiment
+  LABEL integration
   SERIAL)
 
 # The far-setpoint comparison through amc-experiment (the paper's video claim).
