@@ -135,10 +135,7 @@ class RtLoopNode {
   // allocation on the RT side). One Riccati solve, here on the non-RT
   // thread. Refused, and nothing changes, for parameters that are not the
   // robot's or leave its bounds, or when no LQR exists; the result says so.
-  struct ModelResult {
-    bool applied = false;
-    std::string text;
-  };
+  using ModelResult = estimator::ModelApplied;
   ModelResult on_model_estimate(const msg::ModelEstimate& m)
     requires robots::EstimableRobot<R>
   {

@@ -37,6 +37,13 @@ void to_message(const Estimate<robots::estimated_parameter_count<R>>& e, msg::Mo
   m.residual_rms_nominal(e.holdout_rms_nominal);
 }
 
+// What a consumer (the MPC, the RT loop) made of a ModelEstimate: applied or
+// refused, and the log line saying which and why.
+struct ModelApplied {
+  bool applied = false;
+  std::string text;
+};
+
 // `configured` (the robot file's) with the message's values; nothing, and
 // why in `why`, when the names are not the robot's estimated parameters in
 // its order, or a value is not finite or outside the robot's bounds.

@@ -94,10 +94,7 @@ class MpcNode {
   // goal's (MpcSolver::set_robot), at once, between solves. Refused, and
   // nothing changes, for parameters that are not the robot's or leave its
   // bounds, or when no LQR exists about the new goal; `text` is the log line.
-  struct ModelResult {
-    bool applied = false;
-    std::string text;
-  };
+  using ModelResult = estimator::ModelApplied;
   ModelResult on_model_estimate(const msg::ModelEstimate& m)
     requires robots::EstimableRobot<R>
   {
