@@ -8,6 +8,7 @@ add_subdirectory(robots)   # robot descriptions: task space, goal state, tilt, l
 add_subdirectory(optcon)   # costs, iLQG, LQR
 add_subdirectory(shm)      # the lock-free double buffer: gain schedule, hardware port; amc-shm
 add_subdirectory(control)  # the control law u = K [1; x] with its LQR fallback: RT loop and state prediction
+add_subdirectory(schedule_link)  # gain schedules between hosts: the message both ways, the receiving side
 add_subdirectory(estimator)  # the parameter estimator: body CoM offset and mass from measured states and inputs
 add_subdirectory(sim)      # the simulated robot: scenarios, BallbotSimulator; amc-sim
 add_subdirectory(mpc)      # state prediction, the solve loop, prediction errors; amc-mpc

@@ -13,5 +13,5 @@ target_link_libraries(amc_rt_loop_node INTERFACE amc_rt_loop amc_robots amc_dds 
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-rt-loop main.cpp)
-  target_link_libraries(amc-rt-loop PRIVATE amc_rt_loop_node amc_process)
+  target_link_libraries(amc-rt-loop PRIVATE amc_rt_loop_node amc_process amc_schedule_link)
 endif()

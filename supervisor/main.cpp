@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
       .option("--task", "FILE", "the task to start with", "config/tasks/station_keeping.toml")
       .epilog("SIGHUP re-reads the running task's file. exit status: 0 after SIGINT/SIGTERM, 1 when DDS cannot be\n"
               "set up, 2 for bad arguments or a refused configuration or task.");
+  process::declare_clock_offset(cl);
   cl.parse(argc, argv);
+  process::apply_clock_offset(cl);
   return process::run_component([&] { return run(cl); });
 }

@@ -156,7 +156,9 @@ int main(int argc, char** argv) {
               "\n\n"
               "exit status: 0 after SIGINT/SIGTERM, 1 when DDS cannot be set up, 2 for bad arguments, a refused\n"
               "configuration or a robot without estimated parameters.");
+  process::declare_clock_offset(cl);
   cl.parse(argc, argv);
+  process::apply_clock_offset(cl);
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);

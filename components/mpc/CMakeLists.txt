@@ -14,5 +14,5 @@ target_link_libraries(amc_mpc_node INTERFACE amc_mpc amc_dds amc_estimator_node)
 
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(amc-mpc main.cpp)
-  target_link_libraries(amc-mpc PRIVATE amc_mpc_node amc_process amc_robots)
+  target_link_libraries(amc-mpc PRIVATE amc_mpc_node amc_process amc_robots amc_schedule_link)
 endif()

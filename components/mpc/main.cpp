@@ -1,15 +1,18 @@
 // amc-mpc: the MPC loop of the paper's Fig. 1 as a process, for the robot its
 // robot file describes: MpcNode between DDS (state, settings and, for a robot
-// with estimated parameters, model estimates in; status out) and the
-// gain-schedule segment (/amc_<robot>_gains, created here).
-// Between solves it polls every 0.2 ms and beats the segment, so the RT loop
-// sees the writer alive; one log line a second. SIGINT/SIGTERM end it
+// with estimated parameters, model estimates in; status out) and the RT
+// loop: on one host the gain-schedule segment (/amc_<robot>_gains, created
+// here), beaten between solves so the RT loop sees the writer alive; with
+// [gains] transport = "dds" the topic mpc/gain_schedule, whose receiver on
+// the robot's host reports the link back (the communication part of the
+// predicted delay). Between solves it polls every 0.2 ms; one log line a second. SIGINT/SIGTERM end it
 // normally (exit 0, the segment removed). --inject makes it misbehave on
 // purpose (components/mpc/README.md).
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
+#include <random>
 #include <string>
 
 #include "amc/common/log.hpp"
@@ -23,6 +26,7 @@
 #include "amc/process/realtime.hpp"
 #include "amc/process/service_notifier.hpp"
 #include "amc/robots/registry.hpp"
+#include "amc/schedule_link/schedule_message.hpp"
 #include "amc/shm/gain_schedule.hpp"
 
 namespace {
@@ -39,9 +43,23 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
   mpc::FaultInjector faults(mpc::parse_faults(cl.values("--inject")), capacity * R::Model::nu * (R::Model::nx + 1));
 
+  const bool over_dds = system.gains.transport == config::GainsTransport::dds;
   const std::string gains_name = process::segment_name(system, "gains");
-  shm::GainScheduleWriter writer(gains_name, {R::Model::nx, R::Model::nu, capacity});
+  std::optional<shm::GainScheduleWriter> segment;
+  if (!over_dds) segment.emplace(gains_name, shm::GainScheduleGeometry{R::Model::nx, R::Model::nu, capacity});
   amc::dds::Participant participant(process::dds_settings(system), "amc-mpc");
+  // Over DDS: the schedules, and the receiver's report of the link. The run's epoch tells the receiver that a
+  // restarted MPC's solve numbers start again.
+  std::optional<amc::dds::Writer<msg::GainSchedule>> schedule_writer;
+  std::optional<amc::dds::LatestReader<msg::ScheduleLinkStatus>> link_reader;
+  schedule_link::SentSchedule sent;
+  if (over_dds) {
+    schedule_writer.emplace(participant, amc::dds::topics::gain_schedule);
+    link_reader.emplace(participant, amc::dds::topics::schedule_link_status);
+    std::random_device entropy;
+    while (sent.epoch == 0) sent.epoch = (static_cast<std::uint64_t>(entropy()) << 32) | entropy();
+    sent.max_steps = schedule_link::steps_to_send(system.gains.send_s, node.solver().step_length());
+  }
   auto state_reader = participant.latest_reader(amc::dds::topics::state);
   auto settings_reader = participant.latest_reader(amc::dds::topics::mpc_settings);
   // The estimator's newest estimate of the robot's parameters (transient local: also one published before this
@@ -54,13 +72,16 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   process::ServiceNotifier service;  // READY=1 at the first state, WATCHDOG=1 from this loop
   log::info(R::kind, " MPC: goal ", robots::to_string(goal), ", horizon ", node.solver().horizon(), " s in ",
             node.solver().steps(), " steps, prediction ", node.solver().prediction_enabled() ? "on" : "off",
-            "; schedule to ", gains_name,
-            writer.took_over() ? " (taken over from a dead writer)" : "");
+            over_dds ? log::text("; schedules on ", participant.topic_name(amc::dds::topics::gain_schedule.name),
+                                 ", their first ", sent.max_steps, " steps")
+                     : log::text("; schedule to ", gains_name, segment->took_over() ? " (taken over from a dead writer)" : ""));
   for (const std::string& line : faults.armed()) log::warn(line);
   msg::MpcSettings settings_msg;
   msg::ModelEstimate estimate_msg;
   msg::State state;
   msg::MpcStatus status;
+  msg::GainSchedule schedule_msg;
+  msg::ScheduleLinkStatus link_msg;
   const std::uint64_t start_ns = process::now_ns();
   std::uint64_t next_report_ns = start_ns + kSecondNs;
   while (!ShutdownSignal::requested()) {
@@ -85,6 +106,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
         log::message(r.applied ? log::Level::info : log::Level::warn, r.text);
       }
     }
+    if (link_reader && link_reader->take_new(link_msg)) node.on_link_status(link_msg);
     if (state_reader.take_new(state)) {
       if (!node.on_state(state) && node.bad_states() == 1) log::warn("state with ", state.x().size(), " values: ignored");
       service.ready("solving");  // participant up, segment mapped, a state to solve from
@@ -97,17 +119,28 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
       if (const std::uint64_t extra_ns = faults.extra_solve_ns(t_s, t1 - t0)) process::sleep_until(t1 + extra_ns);
       if (o.success) {
         const auto& schedule = node.schedule();  // the one this solve made: the solver's slots rotate
-        writer.publish(schedule.meta(), faults.gains(t_s, schedule.gains()), schedule.states(), process::now_ns());
+        const double* gains = faults.gains(t_s, schedule.gains());
+        if (over_dds) {
+          sent.measured_ns = o.measured_ns;
+          sent.compute_s = static_cast<double>(process::now_ns() - t0) * 1e-9;
+          schedule_link::to_message(schedule.meta(), gains, schedule.states(), R::Model::nx, R::Model::nu, sent,
+                                    schedule_msg);
+          schedule_writer->write(schedule_msg);
+        } else {
+          segment->publish(schedule.meta(), gains, schedule.states(), process::now_ns());
+        }
       } else {
         log::warn("solve ", o.seq, " failed: ", o.message);
       }
       t1 = process::now_ns();
-      node.finish(t1, static_cast<double>(t1 - t0) * 1e-9, status);  // the delay the next prediction assumes
+      // When the schedule took over (on the robot's clock: over DDS its start, which the delay aims at) and the
+      // computation the next prediction assumes.
+      node.finish(over_dds ? o.start_ns : t1, static_cast<double>(t1 - t0) * 1e-9, status);
       if (o.success && faults.nan_gains(t_s)) status.message(mpc::FaultInjector::kNanGainsMessage);
       status_writer.write(status);
       now = t1;
-    } else {
-      writer.beat(now);
+    } else if (segment) {
+      segment->beat(now);
     }
     if (now >= next_report_ns) {
       const auto r = node.report(static_cast<double>(now - next_report_ns + kSecondNs) * 1e-9);
@@ -133,7 +166,8 @@ int main(int argc, char** argv) {
   process::CommandLine cl("amc-mpc",
                           "The MPC loop: predicts the RT loop's measured state over the expected delay, solves the\n"
                           "finite-horizon problem with iLQG and hands the gain schedule to the RT loop through\n"
-                          "shared memory; status and predicted trajectory on DDS.");
+                          "shared memory, or over DDS to an RT loop on another host ([gains] in the system file); status and\n"
+                          "predicted trajectory on DDS.");
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--config", "FILE", "MPC settings: horizon, iLQG, cost, prediction", "config/mpc.toml")
       .option("--robot", "FILE", "robot file: which robot, its parameters; default: the system file's robot_file", "")
@@ -144,7 +178,9 @@ int main(int argc, char** argv) {
               "\n\n"
               "exit status: 0 after SIGINT/SIGTERM, 1 when the solver, the segment or DDS cannot be set up,\n"
               "2 for bad arguments or a refused configuration; 134 (SIGABRT) after crash@T.");
+  process::declare_clock_offset(cl);
   cl.parse(argc, argv);
+  process::apply_clock_offset(cl);
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);

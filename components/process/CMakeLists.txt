@@ -6,6 +6,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_library(amc_realtime src/realtime.cpp)
+target_link_libraries(amc_realtime PUBLIC amc_common)
 target_include_directories(amc_realtime PUBLIC include)
 add_library(amc_command_line src/command_line.cpp)
 target_include_directories(amc_command_line PUBLIC include)

@@ -8,8 +8,17 @@
     amc_loopback   the default: all traffic stays on this host. UDPv4 bound to
                    127.0.0.1 only, plus shared memory; discovery by unicast to
                    127.0.0.1, so not even discovery multicasts anywhere.
-    amc_multihost  opt-in, for components on several hosts: UDPv4 on every
-                   interface with multicast discovery, plus shared memory.
+    amc_multihost_robot, amc_multihost_planner
+                   two hosts (config/two_hosts/): the robot's (amc-sim,
+                   amc-rt-loop) at 10.77.0.1 and the planner's (amc-mpc,
+                   amc-supervisor, amc-estimator) at 10.77.0.2, as
+                   the two-host demo of deploy/amc makes them in two network
+                   namespaces. UDPv4 bound to the host's own address only,
+                   discovery by unicast to both addresses, no multicast and
+                   no shared memory (namespaces on one machine share
+                   /dev/shm, and a link test must cross the link). On two
+                   real computers: put their addresses here (four places
+                   each, marked "robot" and "planner").
   Every participant of one system must use the same transport set: a UDP+SHM
   participant does not discover an SHM-only one.
 -->
@@ -27,8 +36,16 @@
         <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>amc_udp_any</transport_id>
+        <transport_id>amc_udp_robot_host</transport_id>
         <type>UDPv4</type>
+        <interfaceWhiteList><address>10.77.0.1</address></interfaceWhiteList>  <!-- robot -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>amc_udp_planner_host</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>10.77.0.2</address></interfaceWhiteList>  <!-- planner -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>amc_shm</transport_id>
@@ -65,19 +82,56 @@
       </rtps>
     </participant>
 
-    <participant profile_name="amc_multihost">
+    <participant profile_name="amc_multihost_robot">
       <rtps>
         <userTransports>
-          <transport_id>amc_udp_any</transport_id>
-          <transport_id>amc_shm</transport_id>
+          <transport_id>amc_udp_robot_host</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>10.77.0.1</address></udpv4></locator>  <!-- robot -->
+        </defaultUnicastLocatorList>
         <builtin>
-          <!-- As amc_loopback: a restarted component is found within 0.5 s. -->
+          <!-- As amc_loopback: a restarted component is found within 0.5 s;
+               a link cut shorter than the 5 s lease loses no participant. -->
           <discovery_config>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
             <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
           </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>10.77.0.1</address></udpv4></locator>  <!-- robot -->
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>10.77.0.1</address></udpv4></locator>  <!-- robot: the host's other components -->
+            <locator><udpv4><address>10.77.0.2</address></udpv4></locator>  <!-- planner -->
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="amc_multihost_planner">
+      <rtps>
+        <userTransports>
+          <transport_id>amc_udp_planner_host</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>10.77.0.2</address></udpv4></locator>  <!-- planner -->
+        </defaultUnicastLocatorList>
+        <builtin>
+          <!-- As amc_loopback: a restarted component is found within 0.5 s;
+               a link cut shorter than the 5 s lease loses no participant. -->
+          <discovery_config>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>10.77.0.2</address></udpv4></locator>  <!-- planner -->
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>10.77.0.2</address></udpv4></locator>  <!-- planner: the host's other components -->
+            <locator><udpv4><address>10.77.0.1</address></udpv4></locator>  <!-- robot -->
+          </initialPeersList>
         </builtin>
       </rtps>
     </participant>
@@ -171,6 +225,29 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration></liveliness>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Gain schedules to an RT loop on another host: newest only, best
+         effort, never resent. A schedule is of use for the RT loop's age limit
+         (0.1 s) and the next one follows within 5 ms: one resent after a loss
+         comes later than the next fresh one. -->
+    <data_writer profile_name="schedule">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="schedule">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration></liveliness>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 

@@ -153,7 +153,17 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["nu"].num() == 3);
     CHECK(j["gains"].arr().size() == 66);
     CHECK(j["nominal_states"].arr().size() == 20);
-    CHECK(j.obj().size() == 9);
+    CHECK(j.obj().size() == 11);
+  }
+  SECTION("ScheduleLinkStatus") {
+    amc::msg::ScheduleLinkStatus m;
+    header(m);
+    m.applied(12);
+    m.slack_s_p99(0.0015);
+    const Json j = JsonParser::parse(to_json(m));
+    CHECK(j["applied"].num() == 12);
+    CHECK(j["slack_s_p99"].num() == Approx(0.0015));
+    CHECK(j.obj().size() == 18);
   }
   SECTION("TaskCommand and TaskResult") {
     amc::msg::TaskCommand c;

@@ -1,6 +1,8 @@
 // MpcNode: states in, a solve, its MpcStatus out; MpcSettings applied or refused.
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -111,14 +113,37 @@ TEST_CASE("MpcNode: a state, a solve and its MpcStatus, settings of the wrong di
   CHECK(status.steps() == 100);
 }
 
+TEST_CASE("MpcNode: a schedule link's measured transit becomes the communication part of delta", "[mpc][node]") {
+  const BallbotRobot robot;
+  Node node(robot, shipped_config(), ball_at(0.0, 0.0));
+  CHECK(node.solver().prediction_delay(0.001) == Approx(0.003));  // fixed_delay_s 2 ms + the last solve
+  amc::msg::ScheduleLinkStatus link;
+  link.arrival_rate_hz(200);
+  link.transit_s_p50(0.0215);
+  CHECK(node.on_link_status(link));
+  CHECK(node.solver().prediction_delay(0.001) == Approx(0.0225));
+  SECTION("a window without schedules or a figure that is no delay changes nothing") {
+    amc::msg::ScheduleLinkStatus empty;
+    empty.transit_s_p50(0.5);
+    CHECK_FALSE(node.on_link_status(empty));
+    link.transit_s_p50(std::numeric_limits<double>::quiet_NaN());
+    CHECK_FALSE(node.on_link_status(link));
+    link.transit_s_p50(-0.001);
+    CHECK_FALSE(node.on_link_status(link));
+    CHECK(node.solver().prediction_delay(0.001) == Approx(0.0225));
+  }
+}
+
 TEST_CASE("MpcNode: the heartbeat and the log lines of a report and of settings", "[mpc][node]") {
   const BallbotRobot robot;
   Node node(robot, shipped_config(), ball_at(0.0, 0.0));
   auto check_counters = [](const amc::dds::ComponentHealth& h, double solves, double failures, double rate_hz,
                            double solve_ms) {
-    REQUIRE(h.counters.size() == 5);
-    CHECK(h.counters[4].name == "model_version");
-    CHECK(h.counters[4].value == 0);
+    REQUIRE(h.counters.size() == 6);
+    CHECK(h.counters[4].name == "communication_delay_ms");
+    CHECK(h.counters[4].value == Approx(2.0));  // fixed_delay_s of the shipped mpc.toml
+    CHECK(h.counters[5].name == "model_version");
+    CHECK(h.counters[5].value == 0);
     CHECK(h.counters[0].name == "solves");
     CHECK(h.counters[0].value == solves);
     CHECK(h.counters[1].name == "failures");

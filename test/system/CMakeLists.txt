@@ -78,3 +78,17 @@ if(NOT AMC_UNIT_TESTS_ONLY)
 endif()
 
 amc_slow_python_first()  # test/CMakeLists.txt
+
+# The system split over two hosts (network namespaces, a veth pair; deploy/amc demo --two-hosts), root only.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  foreach(case
+      "split|20 s push-recovery demo split over two network namespaces: no fall, at the goal, MPC at 150 Hz, sockets on the link only"
+      "cut|the link cut for 2 s: LQR within the age limit and a tick, no fall, MPC again within 1.5 s")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 kind)
+    list(GET parts 1 title)
+    add_test(NAME "system: two hosts: ${title}"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${kind})
+    set_tests_properties("system: two hosts: ${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+  endforeach()
+endif()

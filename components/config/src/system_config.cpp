@@ -88,6 +88,10 @@ LaunchConfig read_launch(TableReader& launch) {
 
 }  // namespace
 
+std::string_view to_string(GainsTransport transport) {
+  return transport == GainsTransport::dds ? "dds" : "shm";
+}
+
 std::string_view to_string(RestartPolicy policy) {
   switch (policy) {
     case RestartPolicy::no: return "no";
@@ -127,6 +131,13 @@ SystemConfig read_system_config(TableReader& root) {
   }
   config.dds.participant_profile =
       dds.optional<std::string>("participant_profile", "amc_loopback", non_empty());
+
+  if (std::optional<TableReader> gains = root.optional_table("gains")) {
+    config.gains.transport = gains->optional<std::string>("transport", "shm", one_of({"shm", "dds"})) == "dds"
+                                 ? GainsTransport::dds
+                                 : GainsTransport::shm;
+    config.gains.send_s = gains->optional<double>("send_s", 0.16, in_range(0.0, 60.0, Bound::exclusive, Bound::inclusive));
+  }
 
   if (std::optional<TableReader> log_table = root.optional_table("log")) {
     const std::string level =

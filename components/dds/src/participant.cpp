@@ -1,5 +1,7 @@
 #include "amc/dds/participant.hpp"
 
+#include "amc/common/clock.hpp"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -49,11 +51,7 @@ std::string xml_problem(const std::filesystem::path& file) {
 
 }  // namespace
 
-std::uint64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull + static_cast<std::uint64_t>(ts.tv_nsec);
-}
+std::uint64_t monotonic_ns() { return amc::monotonic_ns(); }
 
 void register_type_objects() {
   static std::once_flag once;

@@ -152,12 +152,14 @@ Json json_of(const msg::MpcStatus& m) {
 
 Json json_of(const msg::GainSchedule& m) {
   return {{"header", header(m)},
+          {"epoch", m.epoch()},
           {"solve_seq", m.solve_seq()},
           {"nx", m.nx()},
           {"nu", m.nu()},
           {"start_ns", m.start_ns()},
           {"step_s", m.step_s()},
           {"steps", m.steps()},
+          {"compute_s", m.compute_s()},
           {"gains", m.gains()},
           {"nominal_states", m.nominal_states()}};
 }
@@ -211,6 +213,27 @@ Json json_of(const msg::RtLoopStatus& m) {
           {"schedule_age_s", m.schedule_age_s()},
           {"fallbacks", m.fallbacks()},
           {"writer_alive", m.writer_alive()}};
+}
+
+Json json_of(const msg::ScheduleLinkStatus& m) {
+  return {{"header", header(m)},
+          {"window_s", m.window_s()},
+          {"received", m.received()},
+          {"applied", m.applied()},
+          {"lost", m.lost()},
+          {"out_of_order", m.out_of_order()},
+          {"stale", m.stale()},
+          {"refused", m.refused()},
+          {"arrival_rate_hz", m.arrival_rate_hz()},
+          {"slack_s_p01", m.slack_s_p01()},
+          {"slack_s_p50", m.slack_s_p50()},
+          {"slack_s_p99", m.slack_s_p99()},
+          {"latency_s_p50", m.latency_s_p50()},
+          {"latency_s_p99", m.latency_s_p99()},
+          {"transit_s_p50", m.transit_s_p50()},
+          {"transit_s_p99", m.transit_s_p99()},
+          {"last_applied_age_s", m.last_applied_age_s()},
+          {"last_solve_seq", m.last_solve_seq()}};
 }
 
 Json json_of(const msg::ModelEstimate& m) {

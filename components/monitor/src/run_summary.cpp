@@ -130,6 +130,21 @@ void RunSummary::on_model_estimate(const msg::ModelEstimate& m) {
   model_estimate_ = std::move(e);
 }
 
+void RunSummary::on_schedule_link(const msg::ScheduleLinkStatus& m) {
+  // A window without schedules has no slack to speak of (the link was cut): its counters still count.
+  if (m.arrival_rate_hz() > 0) {
+    const bool first = link_rate_.empty();
+    link_slack_p01_min_ = first ? m.slack_s_p01() : std::min(link_slack_p01_min_, m.slack_s_p01());
+    link_slack_p99_max_ = first ? m.slack_s_p99() : std::max(link_slack_p99_max_, m.slack_s_p99());
+    link_latency_p99_max_ = first ? m.latency_s_p99() : std::max(link_latency_p99_max_, m.latency_s_p99());
+    link_slack_p50_.push_back(m.slack_s_p50());
+    link_latency_p50_.push_back(m.latency_s_p50());
+    link_transit_p50_.push_back(m.transit_s_p50());
+  }
+  link_rate_.push_back(m.arrival_rate_hz());
+  link_last_ = m;
+}
+
 Summary RunSummary::summary(std::uint64_t now_ns) const {
   Summary s;
   s.duration_s = start_ns_ && now_ns > *start_ns_ ? static_cast<double>(now_ns - *start_ns_) * 1e-9 : 0.0;
@@ -164,6 +179,24 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.applied_inputs = inputs_;
   s.nonfinite_torques = nonfinite_inputs_;
   s.model_estimate = model_estimate_;
+  if (link_last_) {
+    ScheduleLinkSummary l;
+    l.reports = link_rate_.size();
+    l.received = link_last_->received();
+    l.applied = link_last_->applied();
+    l.lost = link_last_->lost();
+    l.out_of_order = link_last_->out_of_order();
+    l.stale = link_last_->stale();
+    l.refused = link_last_->refused();
+    l.arrival_rate_hz_median = median(link_rate_);
+    l.slack_s_p01_min = link_slack_p01_min_;
+    l.slack_s_p50_median = median(link_slack_p50_);
+    l.slack_s_p99_max = link_slack_p99_max_;
+    l.latency_s_p50_median = median(link_latency_p50_);
+    l.latency_s_p99_max = link_latency_p99_max_;
+    l.transit_s_p50_median = median(link_transit_p50_);
+    s.schedule_link = l;
+  }
   return s;
 }
 
@@ -196,6 +229,23 @@ Json Summary::json_value() const {
                            {"values", std::move(values)},
                            {"std_devs", std::move(std_devs)}};
   }
+  if (schedule_link) {
+    const ScheduleLinkSummary& l = *schedule_link;
+    j["schedule_link"] = {{"reports", l.reports},
+                          {"received", l.received},
+                          {"applied", l.applied},
+                          {"lost", l.lost},
+                          {"out_of_order", l.out_of_order},
+                          {"stale", l.stale},
+                          {"refused", l.refused},
+                          {"arrival_rate_hz_median", rounded(l.arrival_rate_hz_median, "%.1f")},
+                          {"slack_s_p01_min", rounded(l.slack_s_p01_min, "%.6f")},
+                          {"slack_s_p50_median", rounded(l.slack_s_p50_median, "%.6f")},
+                          {"slack_s_p99_max", rounded(l.slack_s_p99_max, "%.6f")},
+                          {"latency_s_p50_median", rounded(l.latency_s_p50_median, "%.6f")},
+                          {"latency_s_p99_max", rounded(l.latency_s_p99_max, "%.6f")},
+                          {"transit_s_p50_median", rounded(l.transit_s_p50_median, "%.6f")}};
+  }
   return j;
 }
 
@@ -213,7 +263,16 @@ std::string Summary::line() const {
       static_cast<unsigned long long>(mpc_failed_solves), rt_period_error_us_p99, rt_period_error_us_max,
       static_cast<unsigned long long>(rt_overruns), static_cast<unsigned long long>(rt_ticks), fallback_s,
       prediction_error_median, prediction_error_without_median, restarts);
-  return buf;
+  if (!schedule_link) return buf;
+  const ScheduleLinkSummary& l = *schedule_link;
+  char link[256];
+  std::snprintf(link, sizeof link,
+                "; link: %.0f schedules/s median, slack p50 %.2f ms (p01 %.2f, p99 %.2f), latency p50 %.2f ms, "
+                "%llu lost, %llu out of order, %llu stale",
+                l.arrival_rate_hz_median, l.slack_s_p50_median * 1e3, l.slack_s_p01_min * 1e3, l.slack_s_p99_max * 1e3,
+                l.latency_s_p50_median * 1e3, static_cast<unsigned long long>(l.lost),
+                static_cast<unsigned long long>(l.out_of_order), static_cast<unsigned long long>(l.stale));
+  return std::string(buf) + link;
 }
 
 std::string Summary::json() const { return dump_indented(json_value()) + "\n"; }

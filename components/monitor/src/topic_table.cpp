@@ -91,6 +91,7 @@ std::vector<TopicEntry> make_table() {
   add(table, t::task_result);
   add(table, t::component_status);
   add(table, t::rt_status);
+  add(table, t::schedule_link_status);
   add(table, t::model_estimate);
   return table;
 }

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include "amc/common/clock.hpp"
+
 #include <cmath>
 
 namespace amc::process {
@@ -24,6 +26,16 @@ std::filesystem::path robot_file(const config::SystemConfig& system, const std::
 
 std::string segment_name(const config::SystemConfig& system, std::string_view kind) {
   return "/amc_" + system.robot + "_" + std::string(kind);
+}
+
+void declare_clock_offset(CommandLine& cl) {
+  cl.option("--clock-offset-s", "S",
+            "tests: this process's clock reads S seconds ahead of the host's, as another computer's would", "0")
+      .numeric(0, 1e6);  // ahead only: a clock behind by more than the uptime would wrap
+}
+
+void apply_clock_offset(const CommandLine& cl) {
+  amc::set_clock_offset_ns(std::llround(cl.number("--clock-offset-s") * 1e9));
 }
 
 StatusPublisher::StatusPublisher(dds::Participant& participant, std::string name, double period_s)

@@ -1,5 +1,7 @@
 #include "amc/process/realtime.hpp"
 
+#include "amc/common/clock.hpp"
+
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -10,13 +12,10 @@
 
 namespace amc::process {
 
-std::uint64_t now_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull + static_cast<std::uint64_t>(ts.tv_nsec);
-}
+std::uint64_t now_ns() noexcept { return amc::monotonic_ns(); }
 
 void sleep_until(std::uint64_t deadline_ns) noexcept {
+  deadline_ns -= static_cast<std::uint64_t>(amc::clock_offset_ns());  // back to the kernel's clock
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000ull);
   ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000ull);

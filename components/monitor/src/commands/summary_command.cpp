@@ -61,6 +61,7 @@ int summary_command(int argc, const char* const* argv) {
     auto components = participant.sample_reader(dds::topics::component_status);
     auto settings_reader = participant.sample_reader(dds::topics::mpc_settings);
     auto estimates = participant.sample_reader(dds::topics::model_estimate);
+    auto link = participant.sample_reader(dds::topics::schedule_link_status);
     RunSummary run(settings);
     msg::State state;
     msg::MpcStatus status;
@@ -69,6 +70,7 @@ int summary_command(int argc, const char* const* argv) {
     msg::ComponentStatus component;
     msg::MpcSettings mpc_settings;
     msg::ModelEstimate estimate;
+    msg::ScheduleLinkStatus link_status;
     const bool quiet = cl.given("--quiet");
     const std::uint64_t begin = process::now_ns();
     std::uint64_t next_line = begin + 1'000'000'000ull;
@@ -96,6 +98,7 @@ int summary_command(int argc, const char* const* argv) {
       while (rt_status.take(rt)) {
         run.on_rt_status(rt.stamp_ns(), rt.ticks(), rt.overruns(), rt.period_error_us_p99(), rt.period_error_us_max());
       }
+      while (link.take(link_status)) run.on_schedule_link(link_status);
       while (components.take(component)) run.on_component_status(component.name().c_str(), component.pid());
       while (estimates.take(estimate)) {
         run.on_model_estimate(estimate);

@@ -21,6 +21,24 @@ struct DdsConfig {
   bool operator==(const DdsConfig&) const = default;
 };
 
+// How the MPC's gain schedules reach the RT loop ([gains]).
+enum class GainsTransport {
+  shm,  // one host: the MPC writes the shared-memory segment the RT loop reads
+  dds,  // two hosts: the MPC publishes mpc/gain_schedule; the RT loop's receiver writes its local segment
+};
+std::string_view to_string(GainsTransport transport);
+
+struct GainsConfig {
+  GainsTransport transport = GainsTransport::shm;
+  // dds: the first send_s seconds of each schedule are sent (whole steps,
+  // at least two). The RT loop uses a schedule only until it is
+  // max_schedule_age_s old (rt_loop.toml), so more steps cross the link for
+  // nothing; the receiver says so when the steps end before that age.
+  double send_s = 0.16;
+
+  bool operator==(const GainsConfig&) const = default;
+};
+
 struct LogConfig {
   amc::log::Level level = amc::log::Level::info;  // what a process passes to log::set_level()
 
@@ -86,6 +104,7 @@ struct SystemConfig {
   // components load unless told another with --robot; empty: none named.
   std::filesystem::path robot_file;
   DdsConfig dds;
+  GainsConfig gains;
   LogConfig log;
   LaunchConfig launch;
 

@@ -29,6 +29,7 @@ AMC_DDS_TYPE(TaskCommand)
 AMC_DDS_TYPE(TaskResult)
 AMC_DDS_TYPE(ComponentStatus)
 AMC_DDS_TYPE(RtLoopStatus)
+AMC_DDS_TYPE(ScheduleLinkStatus)
 AMC_DDS_TYPE(ModelEstimate)
 #undef AMC_DDS_TYPE
 

@@ -57,6 +57,7 @@ Json json_of(const msg::TaskCommand& m);
 Json json_of(const msg::TaskResult& m);
 Json json_of(const msg::ComponentStatus& m);
 Json json_of(const msg::RtLoopStatus& m);
+Json json_of(const msg::ScheduleLinkStatus& m);
 Json json_of(const msg::ModelEstimate& m);
 
 // One message as one line of JSON.

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <amc/msg/estimator.h>
+#include <amc/msg/status.h>
 #include "amc/common/control_mode.hpp"
 #include "amc/robots/registry.hpp"
 
@@ -32,6 +33,20 @@ struct ModelEstimateSummary {
   std::uint64_t version = 0;
   std::vector<std::string> names;
   std::vector<double> values, std_devs;
+};
+
+// The robot side's reports of a schedule link (two hosts): its counters at
+// the last report, and its windows' figures over the run.
+struct ScheduleLinkSummary {
+  std::uint64_t reports = 0;
+  std::uint64_t received = 0, applied = 0, lost = 0, out_of_order = 0, stale = 0, refused = 0;
+  double arrival_rate_hz_median = 0;  // of the windows
+  double slack_s_p01_min = 0;         // the worst window's 1st percentile (negative: applied after its start)
+  double slack_s_p50_median = 0;
+  double slack_s_p99_max = 0;
+  double latency_s_p50_median = 0;
+  double latency_s_p99_max = 0;
+  double transit_s_p50_median = 0;
 };
 
 struct Summary {
@@ -57,6 +72,8 @@ struct Summary {
   std::uint64_t nonfinite_torques = 0;  // of them, how many carried a NaN or infinite torque
   // The last estimate the estimator published; none without an estimator or before its first.
   std::optional<ModelEstimateSummary> model_estimate;
+  // Only when schedules crossed a link (an RT loop on another host reported it).
+  std::optional<ScheduleLinkSummary> schedule_link;
 
   // One object, the fields above by name in this order (model_estimate only
   // when there is one: version, names, values, std_devs); each double rounded
@@ -95,6 +112,7 @@ class RunSummary {
   // The estimator's newest estimate; does not start the run's clock (a
   // transient-local estimate can arrive before anything else).
   void on_model_estimate(const msg::ModelEstimate& m);
+  void on_schedule_link(const msg::ScheduleLinkStatus& m);
   // The goal moved (a task's profile, a live goal): distances from now on are to it.
   void set_goal(const robots::TaskPoint& goal) { settings_.goal = goal; }
 
@@ -135,6 +153,9 @@ class RunSummary {
   std::map<std::string, std::set<std::uint32_t>> pids_;
   // estimator
   std::optional<ModelEstimateSummary> model_estimate_;
+  std::optional<msg::ScheduleLinkStatus> link_last_;
+  std::vector<double> link_rate_, link_slack_p50_, link_latency_p50_, link_transit_p50_;
+  double link_slack_p01_min_ = 0, link_slack_p99_max_ = 0, link_latency_p99_max_ = 0;
 };
 
 }  // namespace amc::monitor

@@ -8,6 +8,7 @@
 //   node.on_model_estimate(msg)   a new estimate of the robot's parameters: its
 //                                 model, predictor and goal, before the next solve
 //   node.on_state(msg)            every measured state (prediction errors; the newest is solved from)
+//   node.on_link_status(msg)      an RT loop on another host measured the link: the delay predicted
 //   if (node.ready()) {
 //     const auto& o = node.solve();               // settings, prediction, iLQG
 //     if (o.success) writer.publish(node.schedule() ...);   // the caller's hand-over
@@ -123,6 +124,18 @@ class MpcNode {
   // The estimate in force; 0: the robot file's parameters.
   std::uint64_t model_version() const { return model_version_; }
 
+  // The robot side of a schedule link reported its window: the state's and
+  // the schedule's transit (the median of arrival - measured stamp - compute
+  // time, all on the robot's clock but the duration) becomes the
+  // communication part of delta, in place of fixed_delay_s. False (nothing
+  // changes) for a window without schedules or a figure outside [0, 1] s.
+  bool on_link_status(const msg::ScheduleLinkStatus& m) {
+    const double transit = m.transit_s_p50();
+    if (m.arrival_rate_hz() <= 0.0 || !(transit >= 0.0 && transit <= 1.0)) return false;
+    solver_.set_communication_delay(transit);
+    return true;
+  }
+
   // A measured state: false (ignored) when it has another dimension.
   bool on_state(const msg::State& m) {
     State x;
@@ -207,6 +220,7 @@ class MpcNode {
                   {"failures", static_cast<double>(failures_)},
                   {"rate_hz", r.rate_hz},
                   {"solve_ms_median", r.solve_ms_median},
+                  {"communication_delay_ms", solver_.communication_delay() * 1e3},
                   {"model_version", static_cast<double>(model_version_)}};
     return h;
   }

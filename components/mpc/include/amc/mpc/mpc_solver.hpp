@@ -131,6 +131,11 @@ class MpcSolver {
   // duration (the paper assumes it constant over two solves); 0 when
   // prediction is off.
   double prediction_delay(double last_solve_s) const;
+  // The communication part of delta: fixed_delay_s as configured until a
+  // schedule link measures it (state to the MPC, schedule to an RT loop on
+  // another host: MpcNode::on_link_status).
+  double communication_delay() const { return prediction_.fixed_delay_s; }
+  void set_communication_delay(double s) { prediction_.fixed_delay_s = s; }
   bool prediction_enabled() const { return prediction_.enabled; }
   void set_prediction_enabled(bool on) { prediction_.enabled = on; }
 

@@ -51,6 +51,14 @@ std::filesystem::path robot_file(const config::SystemConfig& system, const std::
 // "/amc_<robot>_<kind>", the names amc-launch cleans up (kind: gains, port).
 std::string segment_name(const config::SystemConfig& system, std::string_view kind);
 
+// --clock-offset-s S for a process of the planning host (amc-mpc,
+// amc-supervisor, amc-estimator): its clock reads S seconds ahead of the
+// host's CLOCK_MONOTONIC (amc/common/clock.hpp), as another computer's
+// would, for tests that prove nothing assumes the hosts' clocks agree.
+void declare_clock_offset(CommandLine& cl);
+// Applies it; call right after parse(), before any clock is read.
+void apply_clock_offset(const CommandLine& cl);
+
 // make()'s value once it stops throwing Error: for a segment whose other
 // side may not have created it yet. Up to `retries` more tries, `interval`
 // apart; a default (empty) value when a shutdown is requested meanwhile;

@@ -9,10 +9,11 @@
 
 namespace amc::process {
 
-// CLOCK_MONOTONIC in nanoseconds (the stamp of every AMC message and shm slot).
+// CLOCK_MONOTONIC in nanoseconds (the stamp of every AMC message and shm
+// slot), with the test offset of amc/common/clock.hpp.
 std::uint64_t now_ns() noexcept;
 
-// Sleeps until the absolute CLOCK_MONOTONIC time deadline_ns
+// Sleeps until the absolute time deadline_ns on now_ns()'s clock
 // (clock_nanosleep TIMER_ABSTIME, resumed after signals). Returns at once
 // when the deadline has passed. Safe on the RT path: no allocation, no lock.
 void sleep_until(std::uint64_t deadline_ns) noexcept;

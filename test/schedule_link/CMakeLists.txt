@@ -1,0 +1,1 @@
+amc_add_test(NAME test_schedule_link SOURCES schedule_link_test.cpp LIBS amc_schedule_link)

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# The ballbot split over two hosts, as deploy/amc demo --two-hosts runs it:
+# network namespaces amc-robot (sim, RT loop) and amc-planner (MPC,
+# supervisor, estimator) joined by a veth pair, gain schedules over DDS.
+# Arguments: ROOT BIN_DIR CASE:
+#   split  20 s of the push-recovery demo: no fall, the ball within 5 mm of
+#          the goal at the end, the MPC at 150 Hz or more, the link's slack
+#          reported; every socket of the components bound to the namespaces'
+#          addresses (10.77.0.x), none to any address or a multicast group
+#   cut    the link down at 8 s for 2 s: LQR no later than the last schedule's
+#          age limit (0.1 s) and one tick (5 ms) after its start, no fall, the
+#          MPC in charge again within 1.5 s after the link is back, no
+#          non-finite torque
+# For both: the namespaces are gone afterwards (also when the test fails).
+set -euo pipefail
+root="$1"
+bin="$2"
+kind="$3"
+py=/usr/bin/python3
+tmp="$(mktemp -d /tmp/amc_two_hosts_test.XXXXXX)"
+demo=""
+cleanup() {
+  [ -z "$demo" ] || kill -INT "$demo" 2>/dev/null || true
+  [ -z "$demo" ] || wait "$demo" 2>/dev/null || true
+  # shellcheck source=../../deploy/two_hosts.sh
+  source "$root/deploy/two_hosts.sh"
+  two_hosts_down
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+logs="$(dirname "$bin")/demo"
+fail() {
+  echo "FAIL: $*" >&2
+  tail -n 30 "$logs/robot.log" "$logs/planner.log" >&2 || true
+  exit 1
+}
+[ "$(id -u)" -eq 0 ] || fail "network namespaces need root"
+
+args=()
+case "$kind" in
+  split) args=() ;;
+  cut) args=(--fault cut@8:2) ;;
+  *) echo "two_hosts_test.sh: unknown case '$kind'" >&2; exit 2 ;;
+esac
+"$root/deploy/amc" demo --two-hosts --bin-dir "$bin" --duration 20 --summary "$tmp/summary.json" --csv "$tmp/csv" \
+  ${args[@]+"${args[@]}"} >"$tmp/demo.log" 2>&1 &
+demo=$!
+if [ "$kind" = split ]; then
+  # Mid-run: what the components have bound in each namespace.
+  sleep 10
+  ip netns exec amc-robot ss -uanpH >"$tmp/ss_robot.txt" || fail "ss in amc-robot"
+  ip netns exec amc-planner ss -uanpH >"$tmp/ss_planner.txt" || fail "ss in amc-planner"
+  ip netns exec amc-robot ip maddr show dev amc-r >"$tmp/maddr_robot.txt"
+fi
+status=0
+wait "$demo" || status=$?
+demo=""
+[ "$status" -eq 0 ] || { cat "$tmp/demo.log" >&2; fail "deploy/amc demo --two-hosts exited with $status"; }
+ip netns list | grep -q '^amc-' && fail "namespaces left behind: $(ip netns list)"
+
+"$py" - "$kind" "$tmp" "$logs" <<'PY' || fail "the checks above"
+import csv, json, re, sys
+kind, tmp, logs = sys.argv[1:]
+s = json.load(open(f"{tmp}/summary.json"))
+errors = []
+def need(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        errors.append(what)
+link = s.get("schedule_link")
+need(link is not None, "the summary has the schedule link's figures")
+need(s["falls"] == 0, f"no fall (falls {s['falls']}, max tilt {s['max_tilt_rad']} rad)")
+need(s["nonfinite_torques"] == 0, f"no non-finite torque ({s['nonfinite_torques']})")
+if kind == "split":
+    need(s["final_goal_distance_m"] < 0.005, f"final distance {s['final_goal_distance_m']} m < 5 mm")
+    need(s["mpc_rate_hz_median"] >= 150, f"MPC {s['mpc_rate_hz_median']} Hz >= 150 Hz")
+    if link:
+        need(link["applied"] > 0 and "slack_s_p99_max" in link,
+             f"slack p99 reported: {link.get('slack_s_p99_max')} s, {link['applied']} schedules applied")
+    for host in ("robot", "planner"):
+        rows = [l.split() for l in open(f"{tmp}/ss_{host}.txt") if "amc-" in l]
+        need(len(rows) >= 4, f"{host}: {len(rows)} UDP sockets of AMC's components")
+        bad = [r[3] for r in rows if not r[3].startswith("10.77.0.")]
+        need(not bad, f"{host}: every socket bound to 10.77.0.x (others: {bad})")
+    groups = [l.split()[1] for l in open(f"{tmp}/maddr_robot.txt") if l.strip().startswith("inet ")]
+    need(groups == ["224.0.0.1"], f"robot's link: multicast groups {groups} (only the kernel's all-hosts group)")
+else:
+    times = dict((m.group(1), int(m.group(2))) for m in
+                 (re.match(r"link (down|up) at (\d+) ns", l) for l in open(f"{logs}/link.log")) if m)
+    need("down" in times and "up" in times, f"the link was cut and restored: {times}")
+    rows = list(csv.DictReader(open(f"{tmp}/csv/applied_input.csv")))
+    ticks = [(int(r["stamp_ns"]), int(r["mode"]), float(r["schedule_age_s"])) for r in rows]
+    down, up = times["down"], times["up"]
+    lqr = next((i for i, t in enumerate(ticks) if t[0] >= down and t[1] == 1), None)
+    need(lqr is not None, "LQR after the cut")
+    if lqr is not None:
+        last = ticks[lqr - 1]
+        start = last[0] - last[2] * 1e9
+        late = (ticks[lqr][0] - start) * 1e-9
+        need(last[1] == 0 and late <= 0.1 + 0.005 + 1e-4,
+             f"LQR {late * 1e3:.1f} ms after the last schedule's start (its age limit 100 ms + a tick)")
+    back = None
+    for i, t in enumerate(ticks):
+        if t[0] >= up and t[1] == 0 and all(u[1] == 0 for u in ticks[i:i + 200]):
+            back = (t[0] - up) * 1e-9
+            break
+    need(back is not None and back <= 1.5, f"MPC in charge again {back} s after the link is back (<= 1.5 s)")
+    print(f"fallback_s {s['fallback_s']}, link {link}")
+sys.exit(1 if errors else 0)
+PY
+echo "PASS: two hosts, $kind"
