@@ -86,7 +86,9 @@ monotonic_ns() { /usr/bin/python3 -c 'import time; print(time.monotonic_ns())'; 
 
 two_hosts_cut() {
   local at="$1" for_s="$2" r="$two_hosts_prefix-robot" dev="$two_hosts_prefix-r"
-  ( sleep "$at"; ip -n "$r" link set "$dev" down; echo "link down at $(monotonic_ns) ns"
-    sleep "$for_s"; ip -n "$r" link set "$dev" up; echo "link up at $(monotonic_ns) ns" ) &
+  # Each stamp is read before its command: the interpreter's start would make it late.
+  ( local t
+    sleep "$at"; t="$(monotonic_ns)"; ip -n "$r" link set "$dev" down; echo "link down at $t ns"
+    sleep "$for_s"; t="$(monotonic_ns)"; ip -n "$r" link set "$dev" up; echo "link up at $t ns" ) &
   two_hosts_cutter=$!
 }

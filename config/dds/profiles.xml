@@ -40,12 +40,24 @@
         <type>UDPv4</type>
         <interfaceWhiteList><address>10.77.0.1</address></interfaceWhiteList>  <!-- robot -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Every RTPS message in one Ethernet frame: larger samples are
+             fragmented by DDS, not by IP. A lost IP fragment leaves the rest
+             of its datagram in the kernel's reassembly queue for 30 s; at 10 %
+             loss that queue (4 MB) filled within 9 s and then refused every
+             fragmented datagram, schedules included, for 24 s. -->
+        <maxMessageSize>1400</maxMessageSize>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>amc_udp_planner_host</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>10.77.0.2</address></interfaceWhiteList>  <!-- planner -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Every RTPS message in one Ethernet frame: larger samples are
+             fragmented by DDS, not by IP. A lost IP fragment leaves the rest
+             of its datagram in the kernel's reassembly queue for 30 s; at 10 %
+             loss that queue (4 MB) filled within 9 s and then refused every
+             fragmented datagram, schedules included, for 24 s. -->
+        <maxMessageSize>1400</maxMessageSize>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>amc_shm</transport_id>

@@ -286,6 +286,46 @@ TEST_CASE("run summary: the last model estimate, in the JSON only when there is 
   CHECK_THAT(s.json(), Catch::Contains("\"model_estimate\": {"));
 }
 
+TEST_CASE("run summary: the schedule link's windows, a window without schedules counted but not in the slack") {
+  RunSummary run = ballbot_run();
+  run.on_true_state(1 * s_ns, std::vector<double>(10, 0.0));
+  CHECK_FALSE(run.summary(2 * s_ns).schedule_link.has_value());
+  CHECK(run.summary(2 * s_ns).json_value().count("schedule_link") == 0);
+  auto report = [&](double rate, double p01, double p50, double p99, std::uint64_t applied, std::uint64_t lost) {
+    amc::msg::ScheduleLinkStatus m;
+    m.arrival_rate_hz(rate);
+    m.slack_s_p01(p01);
+    m.slack_s_p50(p50);
+    m.slack_s_p99(p99);
+    m.latency_s_p50(0.0025);
+    m.latency_s_p99(0.004);
+    m.transit_s_p50(0.002);
+    m.applied(applied);
+    m.received(applied + lost);
+    m.lost(lost);
+    run.on_schedule_link(m);
+  };
+  report(200, -0.004, 0.0001, 0.0015, 100, 0);
+  report(198, -0.002, 0.0003, 0.0021, 199, 1);
+  report(0, 0, 0, 0, 199, 1);  // the link cut: no schedules in the window
+  report(200, -0.006, 0.0002, 0.0012, 299, 1);
+  const Summary s = run.summary(3 * s_ns);
+  REQUIRE(s.schedule_link.has_value());
+  const ScheduleLinkSummary& l = *s.schedule_link;
+  CHECK(l.reports == 4);
+  CHECK(l.applied == 299);
+  CHECK(l.lost == 1);
+  CHECK(l.arrival_rate_hz_median == Approx(200));  // of 0, 198, 200, 200: the upper middle
+  CHECK(l.slack_s_p01_min == Approx(-0.006));
+  CHECK(l.slack_s_p50_median == Approx(0.0002));
+  CHECK(l.slack_s_p99_max == Approx(0.0021));
+  CHECK(l.latency_s_p50_median == Approx(0.0025));
+  const auto j = s.json_value();
+  REQUIRE(j.count("schedule_link") == 1);
+  CHECK(j["schedule_link"]["slack_s_p99_max"].get<double>() == Approx(0.0021));
+  CHECK_THAT(s.line(), Catch::Contains("link: 200 schedules/s median, slack p50 0.20 ms (p01 -6.00, p99 2.10)"));
+}
+
 TEST_CASE("run summary: counts the applied inputs that carried a non-finite torque") {
   RunSummary run = ballbot_run();
   const double ok[3] = {0.1, -0.2, 0.3};

@@ -86,6 +86,11 @@ double Dashboard::median_solve_ms(std::uint64_t now_ns) const {
   return median(v);
 }
 
+void Dashboard::on_schedule_link(std::uint64_t now_ns, const msg::ScheduleLinkStatus& m) {
+  link_ = m;
+  link_seen_ns_ = now_ns;
+}
+
 std::string Dashboard::render(std::uint64_t now_ns) const {
   std::string out;
   char buf[512];
@@ -129,6 +134,22 @@ std::string Dashboard::render(std::uint64_t now_ns) const {
     std::snprintf(buf, sizeof buf, "RT loop: - (no rt_loop/status yet)\n");
   }
   out += buf;
+  if (link_) {
+    // Only when schedules cross hosts: a single-host system has no link to show.
+    const msg::ScheduleLinkStatus& l = *link_;
+    const double age = now_ns > link_seen_ns_ ? static_cast<double>(now_ns - link_seen_ns_) * 1e-9 : 0.0;
+    std::snprintf(buf, sizeof buf,
+                  "schedule link: %.0f schedules/s   slack p50 %.2f ms  p01 %.2f ms  p99 %.2f ms   latency p50 %.2f ms"
+                  "  p99 %.2f ms\n"
+                  "  %llu received, %llu applied, %llu lost, %llu out of order, %llu stale, %llu refused;"
+                  " newest applied %.3f s before the report, reported %.1f s ago\n",
+                  l.arrival_rate_hz(), l.slack_s_p50() * 1e3, l.slack_s_p01() * 1e3, l.slack_s_p99() * 1e3,
+                  l.latency_s_p50() * 1e3, l.latency_s_p99() * 1e3, static_cast<unsigned long long>(l.received()),
+                  static_cast<unsigned long long>(l.applied()), static_cast<unsigned long long>(l.lost()),
+                  static_cast<unsigned long long>(l.out_of_order()), static_cast<unsigned long long>(l.stale()),
+                  static_cast<unsigned long long>(l.refused()), l.last_applied_age_s(), age);
+    out += buf;
+  }
   return out;
 }
 

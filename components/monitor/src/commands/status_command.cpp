@@ -26,7 +26,8 @@ int status_command(int argc, const char* const* argv) {
                           "A live view of the running system, refreshed twice a second: every component seen on\n"
                           "status/component (pid, health, heartbeat age, detail), the RT loop's mode and the fallbacks\n"
                           "(changes from MPC to LQR), the MPC's rate, median solve time and horizon, the RT loop's\n"
-                          "period error and overruns. On a terminal it redraws in place; otherwise one block per refresh.");
+                          "period error and overruns, and with the MPC on another host the schedule link (arrivals,\n"
+                          "slack, latency, losses). On a terminal it redraws in place; otherwise one block per refresh.");
   add_system_option(cl);
   cl.option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0").numeric(0);
   cl.parse(argc, argv);
@@ -58,6 +59,10 @@ int status_command(int argc, const char* const* argv) {
     std::lock_guard lock(mutex);
     board.on_rt_status(s.recv_ns, m.rate_hz(), m.ticks(), m.overruns(), m.period_error_us_p50(),
                        m.period_error_us_p99(), m.period_error_us_max(), m.fallbacks());
+  }));
+  taps.push_back(find_topic("rt_loop/schedule_link", "")->make_tap(participant, {}, [&](const TapSample& s) {
+    std::lock_guard lock(mutex);
+    board.on_schedule_link(s.recv_ns, *static_cast<const msg::ScheduleLinkStatus*>(s.message));
   }));
   const bool tty = ::isatty(STDOUT_FILENO) == 1;
   const std::uint64_t begin = process::now_ns();

@@ -2,8 +2,10 @@
 // components seen on status/component (name, pid, health, detail, heartbeat
 // age), the RT loop's mode (applied_input), the MPC's rate, median solve time
 // and horizon (mpc/status), the RT loop's period error and overruns
-// (rt_loop/status), and the fallbacks: changes of the applied mode from MPC
-// to LQR. A plain class fed with samples and their receive times (ns).
+// (rt_loop/status), the schedule link when the MPC is on another host
+// (rt_loop/schedule_link: arrivals, slack, latency, losses), and the
+// fallbacks: changes of the applied mode from MPC to LQR. A plain class fed
+// with samples and their receive times (ns).
 #pragma once
 
 #include <cstdint>
@@ -26,6 +28,7 @@ class Dashboard {
   void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, double solve_ms, double horizon_s, bool success);
   void on_rt_status(std::uint64_t now_ns, double rate_hz, std::uint64_t ticks, std::uint64_t overruns, double p50_us,
                     double p99_us, double max_us, std::uint64_t rt_fallbacks);
+  void on_schedule_link(std::uint64_t now_ns, const msg::ScheduleLinkStatus& m);
 
   // Solves in the last second before now_ns (from the MPC's own solve count,
   // so statuses the keep-last-1 topic replaced still count); empty until
@@ -61,6 +64,8 @@ class Dashboard {
   bool have_rt_ = false;
   double rt_rate_hz_ = 0, p50_us_ = 0, p99_us_ = 0, max_us_ = 0;
   std::uint64_t ticks_ = 0, overruns_ = 0, rt_fallbacks_ = 0;
+  std::optional<msg::ScheduleLinkStatus> link_;
+  std::uint64_t link_seen_ns_ = 0;
 };
 
 }  // namespace amc::monitor
