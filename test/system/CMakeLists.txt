@@ -83,7 +83,12 @@ amc_slow_python_first()  # test/CMakeLists.txt
 if(NOT AMC_UNIT_TESTS_ONLY)
   foreach(case
       "split|20 s push-recovery demo split over two network namespaces: no fall, at the goal, MPC at 150 Hz, sockets on the link only"
-      "cut|the link cut for 2 s: LQR within the age limit and a tick, no fall, MPC again within 1.5 s")
+      "cut|the link cut for 2 s: LQR within the age limit and a tick, no fall, MPC again within 1.5 s"
+      "loss10|10 % of the frames lost: no fall, MPC 90 % of the time or more"
+      "loss30|30 % of the frames lost: no fall"
+      "delay|schedules held 50 ms: no fall, the predicted delay follows, prediction pays"
+      "reorder|schedules out of order for 2 s: no fall, the overtaken ones dropped, none applied after a newer one"
+      "offset|the planner's clock 1000 s ahead: no fall, at the goal, nothing refused")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 kind)
     list(GET parts 1 title)
