@@ -8,13 +8,11 @@
 // With [gains] transport = "dds" (the MPC on another host) a third thread
 // receives the schedules and writes them into this host's segment, which
 // it creates; the RT thread reads it as it reads the MPC's on one host.
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "amc/common/log.hpp"
 #include "amc/common/shutdown.hpp"
@@ -26,59 +24,11 @@
 #include "amc/robots/registry.hpp"
 #include "amc/rt_loop/rt_loop_node.hpp"
 #include "amc/rt_loop/rt_thread.hpp"
-#include "amc/schedule_link/schedule_receiver.hpp"
+#include "amc/schedule_link/schedule_link_thread.hpp"
 
 namespace {
 
 using namespace amc;
-
-// The receiving end of the schedule link, on its own thread: polls the
-// schedules every 0.2 ms, writes each one due into the local segment (and
-// beats it as the MPC does on one host: a schedule arrived), and reports the
-// link once per status period.
-struct ScheduleLink {
-  amc::dds::SampleReader<msg::GainSchedule> reader;
-  amc::dds::Writer<msg::ScheduleLinkStatus> status_writer;
-  schedule_link::ScheduleReceiver receiver;
-  shm::GainScheduleWriter segment;
-};
-
-void receive_schedules(ScheduleLink& link, double status_period_s, const std::atomic<bool>& stop) noexcept {
-  auto& [reader, status_writer, receiver, segment] = link;
-  msg::GainSchedule m;
-  msg::ScheduleLinkStatus status;
-  const auto status_period_ns = static_cast<std::uint64_t>(std::llround(status_period_s * 1e9));
-  std::uint64_t next_status_ns = process::now_ns() + status_period_ns;
-  std::uint64_t refusals_logged = 0;
-  bool short_logged = false;
-  while (!stop.load(std::memory_order_relaxed)) {
-    std::uint64_t now = process::now_ns();
-    while (reader.take(m)) {
-      now = process::now_ns();
-      if (receiver.on_arrival(m, now) == schedule_link::Arrival::refused) {
-        if (refusals_logged++ < 10) log::warn("schedule ", m.solve_seq(), " refused: ", receiver.last_refusal());
-        continue;
-      }
-      segment.beat(now);  // the MPC is there
-      const double covers_s = m.step_s() * static_cast<double>(m.steps());
-      if (!short_logged && covers_s < receiver.config().max_age_s) {
-        short_logged = true;
-        log::warn("schedules cover ", covers_s, " s, less than the age limit of ", receiver.config().max_age_s,
-                  " s: the loop falls back when one ends ([gains] send_s of the MPC's system file)");
-      }
-    }
-    while (const auto* p = receiver.next_due(now)) {
-      segment.publish(p->meta, p->gains.data(), p->states.data(), now);
-      receiver.applied(now);
-    }
-    if (now >= next_status_ns) {
-      next_status_ns = now + status_period_ns;
-      receiver.fill_status(now, status);
-      status_writer.write(status);
-    }
-    process::sleep_until(now + 200'000);
-  }
-}
 
 template <robots::Robot R>
 int run(const R& robot, const process::CommandLine& cl, const config::SystemConfig& system) {
@@ -111,25 +61,18 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   process::StatusPublisher heartbeat(participant, "rt_loop");
   const std::string gains_name = process::segment_name(system, "gains");
   // The MPC on another host: this process owns the segment and a thread fills it from DDS.
-  std::unique_ptr<ScheduleLink> link;
-  std::atomic<bool> stop_receiving{false};
-  std::thread receiving;
+  std::unique_ptr<schedule_link::ScheduleLinkThread> link;
   if (system.gains.transport == config::GainsTransport::dds) {
-    const auto capacity = static_cast<std::uint32_t>(mpc.capacity());
     schedule_link::ReceiverConfig rc;
     rc.nx = R::Model::nx;
     rc.nu = R::Model::nu;
-    rc.capacity = capacity;
+    rc.capacity = static_cast<std::uint32_t>(mpc.capacity());
     rc.max_age_s = config.controller.max_schedule_age_s;
     rc.origin_ns = process::now_ns();
     rc.faults = schedule_link::parse_link_faults(cl.values("--inject-link"));
-    link = std::unique_ptr<ScheduleLink>(new ScheduleLink{
-        participant.sample_reader(amc::dds::topics::gain_schedule, amc::dds::ReaderHistory::keep_all),
-        participant.writer(amc::dds::topics::schedule_link_status), schedule_link::ScheduleReceiver(rc),
-        shm::GainScheduleWriter(gains_name, shm::GainScheduleGeometry{R::Model::nx, R::Model::nu, capacity})});
+    link = std::make_unique<schedule_link::ScheduleLinkThread>(participant, rc, gains_name, 1.0 / config.status_rate_hz);
     log::info("schedules from ", participant.topic_name(amc::dds::topics::gain_schedule.name), " into ", gains_name,
               rc.faults.any() ? "; injected: " + schedule_link::describe(rc.faults) : std::string());
-    receiving = std::thread(receive_schedules, std::ref(*link), 1.0 / config.status_rate_hz, std::cref(stop_receiving));
   } else if (!cl.values("--inject-link").empty()) {
     throw std::invalid_argument("--inject-link: schedules come over shared memory here ([gains] transport = \"shm\")");
   }
@@ -199,8 +142,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
     if (now - last_tick_seen_ns < tick_silence_ns) service.watchdog(now);
   }
   service.stopping();
-  stop_receiving.store(true);
-  if (receiving.joinable()) receiving.join();
+  link.reset();
   rt.stop();
   port->write_command(process::now_ns(), R::Model::Input::Zero());  // the motors off, not at the last torque
   log::info("stopped after ", rt_loop::describe(rt.statistics()), "; ", node.fallbacks(), " fallbacks");
