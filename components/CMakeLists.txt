@@ -1,8 +1,9 @@
 # Shared libraries of the components, one folder each (order: dependencies first).
 add_subdirectory(common)   # logging, latest-value box, shutdown signals
 add_subdirectory(config)   # TOML loading into checked, typed settings
-add_subdirectory(dds)      # participant factory over the XML profiles, typed readers/writers
+add_subdirectory(dds)      # participant factory over the XML profiles, typed readers/writers, DDS Security checks
 add_subdirectory(process)  # what process shells share: command line, status heartbeat, RT scheduling
+add_subdirectory(security) # the DDS Security documents made from the topic table; amc-security
 add_subdirectory(model)    # model interface, RK4 discretization, the robots' models
 add_subdirectory(robots)   # robot descriptions: task space, goal state, tilt, limits, pushes; the registry; amc-model
 add_subdirectory(optcon)   # costs, iLQG, LQR

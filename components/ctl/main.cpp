@@ -28,6 +28,7 @@ constexpr const char* exit_status =
     "exit status: 0 delivered (goal, task: and accepted), 1 nobody answered or refused, 2 bad arguments.";
 
 void declare(process::CommandLine& cl) {
+  process::declare_identity(cl);
   cl.option("--system", "FILE", "system configuration (robot, DDS)", "config/system.toml")
       .option("--timeout", "S", "how long to wait for the other side", "3")
       .numeric_above(0, 600);
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
     return process::exit_usage;
   }
   try {
-    amc::dds::Participant participant(process::dds_settings(system), "amc-ctl");
+    amc::dds::Participant participant(process::dds_settings(system, cl), "amc-ctl");
     const auto patience = std::chrono::milliseconds(static_cast<long>(cl.number("--timeout") * 1000));
     return ctl::deliver(participant, request, patience);
   } catch (const std::exception& e) {

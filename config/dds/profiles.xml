@@ -19,6 +19,13 @@
                    /dev/shm, and a link test must cross the link). On two
                    real computers: put their addresses here (four places
                    each, marked "robot" and "planner").
+    amc_secure     not a participant's own: DDS Security's builtin plugins
+                   (authentication by certificate, access by signed
+                   permissions, AES-GCM encryption), added on top of the
+                   participant profile when the system file has a
+                   [dds.security] table. Each process adds its identity's
+                   files from certs_dir (deploy/amc certs makes them); the
+                   signed governance document there says what is protected.
   Every participant of one system must use the same transport set: a UDP+SHM
   participant does not discover an SHM-only one.
 -->
@@ -150,6 +157,26 @@
 
     <!-- Measured and true state: newest only, lost samples are replaced by the
          next. The deadline makes a silent source visible to its readers. -->
+    <participant profile_name="amc_secure">
+      <rtps>
+        <propertiesPolicy>
+          <properties>
+            <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+            <property><name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value></property>
+            <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+            <!-- AMC's, not passed to Fast DDS: the participant's UDP
+                 transports carry messages of up to this size. The
+                 authentication handshake sends the certificate, the signed
+                 permissions and the discovery data in one message of about
+                 4 KB that Fast DDS never fragments, so the multi-host
+                 profiles' 1400 bytes would fail it. Larger messages are
+                 fragmented by IP again (see amc_udp_robot_host). -->
+            <property><name>amc.security.udp_max_message_size</name><value>8192</value></property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+
     <data_writer profile_name="state">
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>

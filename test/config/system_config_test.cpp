@@ -240,3 +240,18 @@ TEST_CASE("[launch] values outside their ranges and character sets are refused",
                     "s.toml", read_system_config);
         }) == "s.toml:2:10: launch: expected a table, got an integer");
 }
+
+TEST_CASE("the dds.security table names a profile and a certs folder that exists", "[config][system]") {
+  auto load = [](const std::string& text) { return load_string(text, AMC_SOURCE_DIR "/config/s.toml", read_system_config); };
+  auto error = [&](const std::string& text) { return error_of([&] { load(text); }); };
+  const std::string head = "robot = 'r'\n[dds]\ndomain_id = 0\n";
+  CHECK(load(head).dds.security_profile.empty());  // no table: no security
+  const SystemConfig c = load(head + "[dds.security]\ncerts_dir = 'dds'\n");
+  CHECK(c.dds.security_profile == "amc_secure");
+  CHECK(c.dds.certs_dir == std::filesystem::path(AMC_SOURCE_DIR) / "config/dds");  // relative to the file
+  CHECK(error(head + "[dds.security]\ncerts_dir = 'no_such_certs'\n") ==
+        AMC_SOURCE_DIR "/config/s.toml:5:13: dds.security.certs_dir: no such folder: " AMC_SOURCE_DIR
+                       "/config/no_such_certs (deploy/amc certs DIR makes one)");
+  CHECK(error(head + "[dds.security]\nprofile = 'amc_secure'\n") ==
+        AMC_SOURCE_DIR "/config/s.toml:4:1: dds.security.certs_dir: missing required key");
+}

@@ -131,6 +131,14 @@ SystemConfig read_system_config(TableReader& root) {
   }
   config.dds.participant_profile =
       dds.optional<std::string>("participant_profile", "amc_loopback", non_empty());
+  if (std::optional<TableReader> security = dds.optional_table("security")) {
+    config.dds.security_profile = security->optional<std::string>("profile", "amc_secure", non_empty());
+    config.dds.certs_dir = security->resolve(security->required<std::string>("certs_dir", non_empty()));
+    if (!std::filesystem::is_directory(config.dds.certs_dir, ec)) {
+      security->fail("certs_dir", "no such folder: " + config.dds.certs_dir.string() +
+                                      " (deploy/amc certs DIR makes one)");
+    }
+  }
 
   if (std::optional<TableReader> gains = root.optional_table("gains")) {
     config.gains.transport = gains->optional<std::string>("transport", "shm", one_of({"shm", "dds"})) == "dds"

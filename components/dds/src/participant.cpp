@@ -1,11 +1,13 @@
 #include "amc/dds/participant.hpp"
 
 #include "amc/common/clock.hpp"
+#include "amc/dds/security.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <amc/msg/commonTypeObject.h>
 #include <amc/msg/estimatorTypeObject.h>
@@ -18,6 +20,7 @@
 
 #include <tinyxml2.h>
 
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -47,6 +50,24 @@ std::string xml_problem(const std::filesystem::path& file) {
     return file.string() + ": not a Fast DDS XML profiles file (the root element must be <dds> or <profiles>)";
   }
   return {};
+}
+
+// The authentication handshake sends a participant's certificate, its signed
+// permissions and its discovery data in one RTPS message of about 4 KB, which
+// Fast DDS never fragments: with a transport's maxMessageSize below it the
+// handshake fails ("Cannot serialize ParticipantGenericMessage") and nobody
+// matches. The security profile says how large messages may then be.
+constexpr const char* udp_message_size_property = "amc.security.udp_max_message_size";
+
+void raise_udp_message_size(fdds::DomainParticipantQos& qos, std::uint32_t size) {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  for (auto& t : qos.transport().user_transports) {
+    const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(t.get());
+    if (!udp || udp->maxMessageSize >= size) continue;
+    auto copy = std::make_shared<UDPv4TransportDescriptor>(*udp);  // the profile's descriptor is shared: change a copy
+    copy->maxMessageSize = size;
+    t = copy;
+  }
 }
 
 }  // namespace
@@ -99,11 +120,14 @@ Participant::Participant(Settings settings, std::string_view name, fdds::DomainP
                    "'");
   }
   qos.name(std::string(name));
+  if (!settings_.security.profile.empty()) add_security(qos, name);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), qos, listener,
                                              listener ? fdds::StatusMask::none() : fdds::StatusMask::all());
   if (!participant_) {
     throw DdsError("could not create DDS participant '" + std::string(name) + "' on domain " +
-                   std::to_string(settings_.domain_id) + " with profile '" + settings_.participant_profile + "'");
+                   std::to_string(settings_.domain_id) + " with profile '" + settings_.participant_profile + "'" +
+                   (identity_.empty() ? std::string()
+                                      : " and DDS Security as identity '" + identity_ + "' (Fast DDS's log above says why)"));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -114,6 +138,56 @@ Participant::Participant(Settings settings, std::string_view name, fdds::DomainP
   }
   log::debug("DDS participant '", name, "' up on domain ", settings_.domain_id, " (profile ",
              settings_.participant_profile, ")");
+}
+
+void Participant::add_security(fdds::DomainParticipantQos& qos, std::string_view name) {
+  const SecuritySettings& sec = settings_.security;
+  std::optional<Identity> identity = sec.identity.empty() ? default_identity(name) : parse_identity(sec.identity);
+  if (!identity) {
+    std::string known;
+    for (Identity i : all_identities) known += (known.empty() ? "" : ", ") + std::string(to_string(i));
+    throw DdsError(sec.identity.empty()
+                       ? "participant '" + std::string(name) + "' has no identity of its own for DDS Security: give one (" + known + ")"
+                       : "no identity '" + sec.identity + "' (the identities are " + known + ")");
+  }
+  auto* factory = DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos secure;
+  if (factory->get_participant_qos_from_profile(sec.profile, secure) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(settings_.profiles_file.string() + ": no participant profile '" + sec.profile +
+                   "' (the security profile)");
+  }
+  bool has_plugin = false;
+  unsigned long udp_message_size = 0;
+  for (const auto& p : secure.properties().properties()) {
+    if (p.name() == udp_message_size_property) {
+      char* end = nullptr;
+      udp_message_size = std::strtoul(p.value().c_str(), &end, 10);
+      if (*end != '\0' || udp_message_size < 1400 || udp_message_size > 65500) {
+        throw DdsError(settings_.profiles_file.string() + ": the security profile's " + udp_message_size_property +
+                       " '" + p.value() + "' is not a number of bytes in [1400, 65500]");
+      }
+      continue;  // AMC's, not Fast DDS's
+    }
+    has_plugin = has_plugin || p.name() == "dds.sec.auth.plugin";
+    qos.properties().properties().push_back(p);
+  }
+  raise_udp_message_size(qos, static_cast<std::uint32_t>(udp_message_size));
+  if (!has_plugin) {
+    throw DdsError(settings_.profiles_file.string() + ": the security profile '" + sec.profile +
+                   "' selects no authentication plugin (property dds.sec.auth.plugin)");
+  }
+  const SecurityFiles files = security_files(sec.certs_dir, *identity);
+  check_security_files(files, settings_.domain_id, std::time(nullptr));
+  add_security_properties(qos.properties(), files);
+  identity_ = std::string(to_string(*identity));
+  permissions_ = files.permissions;
+  log::debug("DDS Security: '", name, "' is identity ", identity_, " (", certificate_subject(files.certificate), ")");
+}
+
+std::string Participant::refused_because_of_permissions(std::string_view what) const {
+  if (identity_.empty()) return {};
+  return " (with DDS Security, identity '" + identity_ + "' needs its permissions, " + permissions_.string() +
+         ", to allow it to " + std::string(what) + ")";
 }
 
 Participant::~Participant() {
@@ -159,7 +233,10 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, std::string_vie
     throw DdsError(settings_.profiles_file.string() + ": no data_writer profile '" + std::string(profile) + "'");
   }
   fdds::DataWriter* w = publisher_->create_datawriter(topic, qos);
-  if (!w) throw DdsError("could not create a DDS writer on '" + topic->get_name() + "'");
+  if (!w) {
+    throw DdsError("could not create a DDS writer on '" + topic->get_name() + "'" +
+                   refused_because_of_permissions("write it"));
+  }
   return w;
 }
 
@@ -173,7 +250,10 @@ fdds::DataReader* Participant::create_reader(fdds::Topic* topic, std::string_vie
   // The listener only needs data_available; other statuses are polled.
   fdds::DataReader* r = subscriber_->create_datareader(
       topic, qos, listener, listener ? fdds::StatusMask::data_available() : fdds::StatusMask::none());
-  if (!r) throw DdsError("could not create a DDS reader on '" + topic->get_name() + "'");
+  if (!r) {
+    throw DdsError("could not create a DDS reader on '" + topic->get_name() + "'" +
+                   refused_because_of_permissions("read it"));
+  }
   return r;
 }
 

@@ -79,20 +79,7 @@ std::vector<TopicEntry> make_table() {
   namespace t = dds::topics;
   std::vector<TopicEntry> table;
   table.reserve(table_capacity);
-  add(table, t::state);
-  add(table, t::true_state);
-  add(table, t::applied_input);
-  add(table, t::push);
-  add(table, t::mpc_settings);
-  add(table, t::mpc_status);
-  add(table, t::gain_schedule);
-  add(table, t::mode_command);
-  add(table, t::task_command);
-  add(table, t::task_result);
-  add(table, t::component_status);
-  add(table, t::rt_status);
-  add(table, t::schedule_link_status);
-  add(table, t::model_estimate);
+  t::for_each([&](const auto& def) { add(table, def); });
   return table;
 }
 

@@ -15,6 +15,21 @@ dds::Settings dds_settings(const config::SystemConfig& system) {
   s.topic_prefix = system.dds.topic_prefix;
   s.profiles_file = system.dds.profiles_file;
   s.participant_profile = system.dds.participant_profile;
+  s.security.profile = system.dds.security_profile;
+  s.security.certs_dir = system.dds.certs_dir;
+  return s;
+}
+
+void declare_identity(CommandLine& cl) {
+  cl.option("--identity", "NAME",
+            "with DDS Security ([dds.security] in the system file): act as this identity (its certificate and "
+            "permissions in certs_dir) instead of this tool's own",
+            "");
+}
+
+dds::Settings dds_settings(const config::SystemConfig& system, const CommandLine& cl) {
+  dds::Settings s = dds_settings(system);
+  s.security.identity = cl.get("--identity");
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "amc/common/log.hpp"
+#include "amc/process/node.hpp"
 #include "amc/process/realtime.hpp"
 
 namespace amc::monitor {
@@ -11,6 +12,7 @@ namespace amc::monitor {
 void add_system_option(process::CommandLine& cl) {
   cl.option("--system", "FILE", "system configuration (robot, DDS domain, topic prefix, QoS profiles)",
             "config/system.toml");
+  process::declare_identity(cl);
 }
 
 std::optional<config::SystemConfig> load_system(const process::CommandLine& cl) {

@@ -30,7 +30,7 @@ int echo_command(int argc, const char* const* argv) {
   if (topic == nullptr) return process::exit_usage;
   const bool one_line = cl.given("--json");
 
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor");
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor");
   std::mutex mutex;
   std::uint64_t printed = 0;
   TapOptions options;

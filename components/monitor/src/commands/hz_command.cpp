@@ -41,7 +41,7 @@ int hz_command(int argc, const char* const* argv) {
   const TopicEntry* topic = topic_or_complain(cl.get("TOPIC"), *system);
   if (topic == nullptr) return process::exit_usage;
 
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor");
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor");
   std::mutex mutex;
   auto tap = topic->make_tap(participant, {}, [&](const TapSample& s) {
     std::lock_guard lock(mutex);

@@ -25,7 +25,7 @@ int list_command(int argc, const char* const* argv) {
   const double wait_s = cl.number("--wait");
   DiscoveredGraph discovered;
   dds::DiscoveryListener listener(discovered);
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor", &listener);
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor", &listener);
   discovered.exclude(participant.guid_prefix());
   ShutdownSignal::wait_for(std::chrono::nanoseconds(static_cast<std::int64_t>(wait_s * 1e9)));
   const TopicGraph graph = discovered.snapshot();

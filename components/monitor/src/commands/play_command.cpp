@@ -61,7 +61,7 @@ int play_command(int argc, const char* const* argv) {
     log::error(e.what());
     return 1;
   }
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor");
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor");
   std::map<std::string, std::unique_ptr<Player>> players;
   for (const auto& [name, t] : used) players[name] = t->make_player(participant);
   ShutdownSignal::wait_for(std::chrono::nanoseconds(static_cast<std::int64_t>(wait_s * 1e9)));

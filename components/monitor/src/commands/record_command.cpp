@@ -73,7 +73,7 @@ int record_command(int argc, const char* const* argv) {
     return 1;
   }
 
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor");
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor");
   std::mutex mutex;
   std::string failure;
   std::map<std::string_view, std::uint64_t> counts;

@@ -34,7 +34,7 @@ int status_command(int argc, const char* const* argv) {
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
   const double duration_s = cl.number("--duration");
-  dds::Participant participant(process::dds_settings(*system), "amc-monitor");
+  dds::Participant participant(process::dds_settings(*system, cl), "amc-monitor");
   std::mutex mutex;
   Dashboard board;
   std::vector<std::unique_ptr<Tap>> taps;

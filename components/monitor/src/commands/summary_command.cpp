@@ -53,7 +53,7 @@ int summary_command(int argc, const char* const* argv) {
     std::unique_ptr<RunCsv> csv;
     if (!cl.get("--csv").empty()) csv = std::make_unique<RunCsv>(cl.get("--csv"), settings.robot);
 
-    dds::Participant participant(process::dds_settings(system), "amc-monitor");
+    dds::Participant participant(process::dds_settings(system, cl), "amc-monitor");
     auto true_state = participant.sample_reader(dds::topics::true_state);
     auto mpc_status = participant.sample_reader(dds::topics::mpc_status);
     auto applied = participant.sample_reader(dds::topics::applied_input);

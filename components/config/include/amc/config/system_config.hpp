@@ -17,6 +17,12 @@ struct DdsConfig {
   std::string topic_prefix = "amc";  // topics are named <topic_prefix>/<topic>
   std::filesystem::path profiles_file;  // Fast DDS XML profiles; absolute, exists when loaded
   std::string participant_profile = "amc_loopback";  // participant profile name in that file
+  // [dds.security]: DDS Security on when security_profile is not empty. That
+  // profile's properties (the plugins) are added to the participant profile's;
+  // certs_dir (absolute, a folder when loaded) holds the CAs, the governance and
+  // every identity's certificate, key and permissions (deploy/amc certs).
+  std::string security_profile;
+  std::filesystem::path certs_dir;
 
   bool operator==(const DdsConfig&) const = default;
 };

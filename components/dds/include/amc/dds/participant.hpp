@@ -48,12 +48,23 @@ struct DdsError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// DDS Security (config/system.toml [dds.security]).
+struct SecuritySettings {
+  // A participant profile whose properties select the builtin plugins
+  // (config/dds/profiles.xml, amc_secure); they are added to the participant
+  // profile's. Empty: no security.
+  std::string profile;
+  std::filesystem::path certs_dir;  // made by deploy/amc certs; security_files() gives the layout
+  std::string identity;             // empty: the participant name's (default_identity)
+};
+
 struct Settings {
   int domain_id = 0;
   std::string robot;                       // key of every sample this participant writes
   std::string topic_prefix = "amc";        // topic "state" is "<prefix>/state" on the wire
   std::filesystem::path profiles_file;     // Fast DDS XML profiles
   std::string participant_profile = "amc_loopback";
+  SecuritySettings security;
 };
 
 // Loads a Fast DDS XML profiles file into the process (once per path).
@@ -85,6 +96,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   const Settings& settings() const { return settings_; }
+  // With DDS Security, the identity whose certificate and permissions it has; else empty.
+  const std::string& identity() const { return identity_; }
   std::string topic_name(std::string_view topic) const;
   // This participant's GUID prefix as discovery reports it (dds::DiscoverySink).
   std::string guid_prefix() const;
@@ -115,8 +128,13 @@ class Participant {
   template <class MakeType>
   fdds::Topic* topic_impl(std::string_view name, MakeType make_type);
   fdds::Topic* find_or_create_topic(const std::string& full_name, fdds::TypeSupport type);
+  // Adds the security profile's properties and the identity's files to qos (after checking them).
+  void add_security(fdds::DomainParticipantQos& qos, std::string_view name);
+  std::string refused_because_of_permissions(std::string_view what) const;
 
   Settings settings_;
+  std::string identity_;             // with DDS Security: whose permissions this participant has
+  std::filesystem::path permissions_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

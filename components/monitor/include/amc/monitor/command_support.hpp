@@ -12,7 +12,7 @@
 
 namespace amc::monitor {
 
-// --system FILE, by default config/system.toml.
+// --system FILE, by default config/system.toml, and --identity NAME (DDS Security).
 void add_system_option(process::CommandLine& cl);
 // The configuration of --system (its log level applied), or nullopt after logging why.
 std::optional<config::SystemConfig> load_system(const process::CommandLine& cl);

@@ -22,6 +22,10 @@
 namespace amc::process {
 
 dds::Settings dds_settings(const config::SystemConfig& system);
+// A tool's (amc-ctl, amc-monitor): with DDS Security, as the identity of its
+// --identity option (declare_identity) instead of its own.
+void declare_identity(CommandLine& cl);
+dds::Settings dds_settings(const config::SystemConfig& system, const CommandLine& cl);
 
 // Runs a component's body and turns what it throws into the exit status
 // every AMC process has: a refused configuration or argument
