@@ -15,4 +15,12 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration TIMEOUT 60)
 endif()
 
+# deploy/amc certs: files, modes, subjects and signatures checked with openssl; keys kept, --rotate; refusals at start.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "deploy: certs makes verifiable credentials, keeps keys unless rotated, and a bad key or foreign CA stops a process at start"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/certs_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties("deploy: certs makes verifiable credentials, keeps keys unless rotated, and a bad key or foreign CA stops a process at start"
+                       PROPERTIES LABELS integration TIMEOUT 120)
+endif()
+
 amc_slow_python_first()  # test/CMakeLists.txt

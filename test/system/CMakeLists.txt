@@ -97,3 +97,12 @@ if(NOT AMC_UNIT_TESTS_ONLY)
     set_tests_properties("system: two hosts: ${title}" PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
   endforeach()
 endif()
+
+# DDS Security between the two hosts (deploy/amc demo --two-hosts --secure), root only: rogue
+# participants, the observer's permissions, another CA, a capture of the link against a plain run.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "system: two hosts with DDS Security: no rogue reads or commands, the link carries no name nor sample in the clear"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/secure_two_hosts_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties("system: two hosts with DDS Security: no rogue reads or commands, the link carries no name nor sample in the clear"
+                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180)
+endif()

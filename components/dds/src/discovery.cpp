@@ -59,4 +59,10 @@ void DiscoveryListener::on_publisher_discovery(eprosima::fastdds::dds::DomainPar
   }
 }
 
+void DiscoveryListener::onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                                    rtps::ParticipantAuthenticationInfo&& info) {
+  sink_.participant_authenticated(text(info.guid.guidPrefix),
+                                  info.status == rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT);
+}
+
 }  // namespace amc::dds

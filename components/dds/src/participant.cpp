@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <amc/msg/commonTypeObject.h>
@@ -21,6 +22,7 @@
 #include <tinyxml2.h>
 
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -69,6 +71,36 @@ void raise_udp_message_size(fdds::DomainParticipantQos& qos, std::uint32_t size)
     t = copy;
   }
 }
+
+// With DDS Security, a participant that fails the handshake stays invisible
+// to every AMC topic; this says so in the component's log, once per
+// participant, so an operator sees that someone with foreign credentials tries.
+class AuthenticationLog final : public fdds::DomainParticipantListener {
+ public:
+  explicit AuthenticationLog(std::string own) : own_(std::move(own)) {}
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard lock(mutex_);
+    names_[info.info.m_guid.guidPrefix] = info.info.m_participantName.to_string();
+  }
+  void onParticipantAuthentication(fdds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    std::lock_guard lock(mutex_);
+    if (!refused_.insert(info.guid.guidPrefix).second) return;
+    std::ostringstream prefix;
+    prefix << info.guid.guidPrefix;
+    const auto name = names_.find(info.guid.guidPrefix);
+    log::warn("DDS Security: ", own_, " refused participant ", prefix.str(),
+              name == names_.end() ? std::string() : " ('" + name->second + "')",
+              " at authentication: its certificate or permissions are not of this system's CAs, or it refused ours");
+  }
+
+ private:
+  std::string own_;
+  std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> names_;
+  std::set<eprosima::fastrtps::rtps::GuidPrefix_t> refused_;
+};
 
 }  // namespace
 
@@ -120,7 +152,13 @@ Participant::Participant(Settings settings, std::string_view name, fdds::DomainP
                    "'");
   }
   qos.name(std::string(name));
-  if (!settings_.security.profile.empty()) add_security(qos, name);
+  if (!settings_.security.profile.empty()) {
+    add_security(qos, name);
+    if (!listener) {
+      authentication_log_ = std::make_unique<AuthenticationLog>(std::string(name));
+      listener = authentication_log_.get();
+    }
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), qos, listener,
                                              listener ? fdds::StatusMask::none() : fdds::StatusMask::all());
   if (!participant_) {

@@ -23,6 +23,11 @@ void DiscoveredGraph::endpoint_lost(const std::string& guid) {
   graph_.endpoint_lost(guid);
 }
 
+void DiscoveredGraph::participant_authenticated(const std::string& guid_prefix, bool authorized) {
+  std::lock_guard lock(mutex_);
+  graph_.participant_authenticated(guid_prefix, authorized);
+}
+
 void DiscoveredGraph::exclude(const std::string& guid_prefix) {
   std::lock_guard lock(mutex_);
   excluded_ = guid_prefix;

@@ -11,8 +11,13 @@ void TopicGraph::participant_found(const std::string& guid_prefix, const std::st
   participants_[guid_prefix] = name;
 }
 
+void TopicGraph::participant_authenticated(const std::string& guid_prefix, bool authorized) {
+  authorized_[guid_prefix] = authorized;
+}
+
 void TopicGraph::participant_lost(const std::string& guid_prefix) {
   participants_.erase(guid_prefix);
+  authorized_.erase(guid_prefix);
   std::erase_if(endpoints_, [&](const auto& e) { return e.second.participant == guid_prefix; });
 }
 
@@ -25,7 +30,11 @@ void TopicGraph::endpoint_lost(const std::string& guid) { endpoints_.erase(guid)
 
 std::vector<TopicGraph::Participant> TopicGraph::participants() const {
   std::vector<Participant> out;
-  for (const auto& [prefix, name] : participants_) out.push_back({name, prefix});
+  for (const auto& [prefix, name] : participants_) {
+    const auto a = authorized_.find(prefix);
+    out.push_back({name, prefix,
+                   a == authorized_.end() ? std::string() : a->second ? "authenticated" : "refused at authentication"});
+  }
   std::sort(out.begin(), out.end(), [](const Participant& a, const Participant& b) {
     return a.name != b.name ? a.name < b.name : a.guid_prefix < b.guid_prefix;
   });
@@ -60,7 +69,10 @@ std::string TopicGraph::text() const {
   std::string out;
   const auto ps = participants();
   out += "participants (" + std::to_string(ps.size()) + "):\n";
-  for (const auto& p : ps) out += "  " + (p.name.empty() ? std::string("(unnamed)") : p.name) + "  " + p.guid_prefix + "\n";
+  for (const auto& p : ps) {
+    out += "  " + (p.name.empty() ? std::string("(unnamed)") : p.name) + "  " + p.guid_prefix +
+           (p.authentication.empty() ? std::string() : "  (" + p.authentication + ")") + "\n";
+  }
   const auto ts = topics();
   std::size_t width = 5;
   for (const auto& t : ts) width = std::max(width, t.name.size());
@@ -80,7 +92,11 @@ std::string TopicGraph::text() const {
 
 std::string TopicGraph::json() const {
   Json ps = Json::array(), ts = Json::array();
-  for (const auto& p : participants()) ps.push_back({{"name", p.name}, {"guid_prefix", p.guid_prefix}});
+  for (const auto& p : participants()) {
+    Json j{{"name", p.name}, {"guid_prefix", p.guid_prefix}};
+    if (!p.authentication.empty()) j["authentication"] = p.authentication;
+    ps.push_back(std::move(j));
+  }
   for (const auto& t : topics()) {
     ts.push_back({{"name", t.name}, {"types", t.types}, {"writers", t.writers}, {"readers", t.readers}});
   }

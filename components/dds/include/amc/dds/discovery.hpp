@@ -19,6 +19,11 @@ class DiscoverySink {
   virtual void endpoint_found(const std::string& guid, const std::string& guid_prefix, const std::string& topic,
                               const std::string& type, bool writer) = 0;
   virtual void endpoint_lost(const std::string& guid) = 0;
+  // With DDS Security: the handshake with that participant ended, with
+  // authentication (and permission to join) or without.
+  virtual void participant_authenticated(const std::string& guid_prefix, bool authorized) {
+    (void)guid_prefix, (void)authorized;
+  }
 };
 
 class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
@@ -30,6 +35,8 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 
  private:
   DiscoverySink& sink_;

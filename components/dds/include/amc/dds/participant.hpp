@@ -135,6 +135,7 @@ class Participant {
   Settings settings_;
   std::string identity_;             // with DDS Security: whose permissions this participant has
   std::filesystem::path permissions_;
+  std::unique_ptr<fdds::DomainParticipantListener> authentication_log_;  // with security and no listener of the caller's
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

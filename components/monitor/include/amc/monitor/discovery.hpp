@@ -18,6 +18,7 @@ class DiscoveredGraph final : public dds::DiscoverySink {
   void endpoint_found(const std::string& guid, const std::string& guid_prefix, const std::string& topic,
                       const std::string& type, bool writer) override;
   void endpoint_lost(const std::string& guid) override;
+  void participant_authenticated(const std::string& guid_prefix, bool authorized) override;
 
   // Leaves this participant (our own) out of snapshot().
   void exclude(const std::string& guid_prefix);

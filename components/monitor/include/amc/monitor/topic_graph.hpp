@@ -17,6 +17,9 @@ class TopicGraph {
   struct Participant {
     std::string name;
     std::string guid_prefix;
+    // With DDS Security: "authenticated" or "refused at authentication"
+    // (this participant's handshake with it); empty when none ended.
+    std::string authentication;
   };
   struct Topic {
     std::string name;
@@ -32,6 +35,7 @@ class TopicGraph {
   void endpoint_found(const std::string& guid, const std::string& guid_prefix, const std::string& topic,
                       const std::string& type, bool writer);
   void endpoint_lost(const std::string& guid);
+  void participant_authenticated(const std::string& guid_prefix, bool authorized);
 
   std::vector<Participant> participants() const;  // by name, then prefix
   std::vector<Topic> topics() const;              // by name
@@ -46,6 +50,7 @@ class TopicGraph {
   };
   std::map<std::string, std::string> participants_;  // prefix -> name
   std::map<std::string, Endpoint> endpoints_;        // guid -> endpoint
+  std::map<std::string, bool> authorized_;           // prefix -> the handshake's outcome
 };
 
 }  // namespace amc::monitor
