@@ -3,7 +3,7 @@
 # certificate and permissions, signatures that verify with openssl, keys kept
 # on a second run and new with --rotate; and processes refused at start, with
 # the file and the reason, for a key others may read or a certificate of
-# another CA. Arguments: ROOT BIN_DIR.
+# another CA; the README's access table as amc-security prints it. Arguments: ROOT BIN_DIR.
 set -euo pipefail
 root="$1"
 bin="$2"
@@ -74,4 +74,8 @@ cp "$tmp/other/operator/cert.pem" "$tmp/other/operator/key.pem" "$c/operator/"
 if "$bin/amc-ctl" --system "$tmp/system.toml" --timeout 1 mode lqr >"$tmp/out.txt" 2>&1; then fail "another CA's certificate was accepted"; fi
 grep -qF "$c/operator/cert.pem: not issued by the identity CA $c/identity_ca.pem" "$tmp/out.txt" ||
   { cat "$tmp/out.txt" >&2; fail "another CA's certificate: not the file and the reason"; }
+# The README's access table is the code's.
+mapfile -t rows < <("$bin/amc-security" table | grep '^| `')
+[ "${#rows[@]}" -ge 14 ] || fail "amc-security table printed ${#rows[@]} topics"
+for row in "${rows[@]}"; do grep -qxF "$row" "$root/README.md" || fail "README.md lacks the access table's row: $row"; done
 echo "deploy/amc certs: pass"
