@@ -92,7 +92,7 @@ class AuthenticationLog final : public fdds::DomainParticipantListener {
     const auto name = names_.find(info.guid.guidPrefix);
     log::warn("DDS Security: ", own_, " refused participant ", prefix.str(),
               name == names_.end() ? std::string() : " ('" + name->second + "')",
-              " at authentication: its certificate or permissions are not of this system's CAs, or it refused ours");
+              " at authentication: it has no credentials, none of this system's CAs, or it refused ours");
   }
 
  private:
