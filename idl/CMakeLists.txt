@@ -28,3 +28,14 @@ add_library(amc_idl ${gen_sources})
 set_source_files_properties(${gen_sources} PROPERTIES COMPILE_OPTIONS "-w")
 target_include_directories(amc_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(amc_idl PUBLIC fastrtps fastcdr)
+
+# One self-contained OMG IDL text per message type (amc/msg/idl_schemas.hpp), the schemas of MCAP and Foxglove channels.
+add_custom_command(
+  OUTPUT ${gen_dir}/idl_schemas.hpp
+  COMMAND ${CMAKE_COMMAND} -DIDL_DIR=${CMAKE_CURRENT_SOURCE_DIR} "-DNAMES=${AMC_IDL_FILES}" -DOUT=${gen_dir}/idl_schemas.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/idl_schemas.cmake
+  DEPENDS ${idl_sources} ${CMAKE_CURRENT_SOURCE_DIR}/idl_schemas.cmake
+  COMMENT "idl_schemas.cmake: the AMC types as OMG IDL texts"
+  VERBATIM)
+add_custom_target(amc_idl_schemas DEPENDS ${gen_dir}/idl_schemas.hpp)
+add_dependencies(amc_idl amc_idl_schemas)

@@ -2,10 +2,10 @@
 // AMC. `summary` (the demo's): a status line per second and a summary of the
 // run, with --csv the samples themselves. `list`: what discovery shows of the
 // domain. `hz`, `echo`: one topic's rate, its samples (JSON with --json).
-// `status`: a live dashboard. `record` / `play`: samples to a file as CDR and
-// back onto the bus. Each command is a function of components/monitor
-// (commands.hpp) with its own command line; this file picks one by the first
-// word.
+// `status`: a live dashboard. `record` / `play`: samples to a file as CDR
+// (MCAP or AMC's own format) and back onto the bus; `convert`: one format into
+// the other. Each command is a function of components/monitor (commands.hpp)
+// with its own command line; this file picks one by the first word.
 #include <array>
 #include <cstdio>
 #include <exception>
@@ -34,8 +34,10 @@ constexpr std::array commands{
     Command{"echo", "a topic's samples, as indented or one-line JSON", monitor::echo_command},
     Command{"status", "a live dashboard: components, mode, MPC rate and solve time, RT timing, fallbacks",
             monitor::status_command},
-    Command{"record", "every AMC topic's samples (serialized CDR, receive times) into a file", monitor::record_command},
+    Command{"record", "every AMC topic's samples (serialized CDR, receive times) into a file (FILE.mcap: MCAP)",
+            monitor::record_command},
     Command{"play", "a recording back onto the bus with its timing", monitor::play_command},
+    Command{"convert", "a recording into the other format (AMC's own, MCAP)", monitor::convert_command},
 };
 
 void usage(FILE* out) {

@@ -13,6 +13,11 @@
 #            of the best-effort state topics at least 98 % (a sample lost on
 #            the way is not resent; none is lost at the start: play waits 1 s
 #            for the recorder to match before its first sample).
+#   mcap     the same 3 s also recorded as MCAP (FILE.mcap) at once; played into
+#            the fresh domain and recorded again, it must hold the same samples
+#            as the MCAP file does (read by `convert` into AMC's format), and
+#            the AMC recording converted to MCAP and back keeps every topic's
+#            receive times and payloads.
 # Arguments: ROOT BIN_DIR. AMC_TEST_KEEP=1 keeps the files.
 set -euo pipefail
 root="$1"
@@ -92,8 +97,12 @@ $py -c 'import sys; r, m = float(sys.argv[1]), float(sys.argv[2]); sys.exit(0 if
 # 3 s of everything, with the dashboard running alongside.
 "$bin/amc-monitor" status --duration 2.2 --system "$tmp/system.toml" >"$tmp/status.txt" &
 status_pid=$!
+"$bin/amc-monitor" record "$tmp/a.mcap" --duration 3 --system "$tmp/system.toml" 2>"$tmp/record_mcap.log" &
+mcap_pid=$!
 mon record "$tmp/a.amcrec" --duration 3 --system "$tmp/system.toml" 2>"$tmp/record_a.log" \
   || fail "amc-monitor record failed: $(cat "$tmp/record_a.log")"
+wait "$mcap_pid" || fail "amc-monitor record a.mcap failed: $(cat "$tmp/record_mcap.log")"
+cat "$tmp/record_mcap.log"
 wait "$status_pid" || fail "amc-monitor status failed"
 cat "$tmp/record_a.log"
 tail -n 8 "$tmp/status.txt"
@@ -112,17 +121,20 @@ stop_system >/dev/null
 
 # Play into a fresh domain, the same robot, while a second recorder listens there.
 sed -e "s/^domain_id = .*/domain_id = $play_domain/" "$tmp/system.toml" >"$tmp/play.toml"
-"$bin/amc-monitor" record "$tmp/b.amcrec" --system "$tmp/play.toml" 2>"$tmp/record_b.log" &
-record_b=$!
-sleep 0.5
-mon play "$tmp/a.amcrec" --system "$tmp/play.toml" --wait 1 2>"$tmp/play.log" || fail "amc-monitor play failed: $(cat "$tmp/play.log")"
-cat "$tmp/play.log"
-sleep 0.3
-kill -INT "$record_b"
-wait "$record_b" || fail "the second amc-monitor record failed: $(cat "$tmp/record_b.log")"
-cat "$tmp/record_b.log"
+replay() {  # RECORDING OUT.amcrec: plays the one while recording the other
+  "$bin/amc-monitor" record "$2" --system "$tmp/play.toml" 2>"$2.log" &
+  local recorder=$!
+  sleep 0.5
+  mon play "$1" --system "$tmp/play.toml" --wait 1 2>"$1.play.log" || fail "amc-monitor play $1 failed: $(cat "$1.play.log")"
+  cat "$1.play.log"
+  sleep 0.3
+  kill -INT "$recorder"
+  wait "$recorder" || fail "amc-monitor record $2 (of the replay) failed: $(cat "$2.log")"
+  cat "$2.log"
+}
+replay "$tmp/a.amcrec" "$tmp/b.amcrec"
 
-$py - "$tmp/a.amcrec" "$tmp/b.amcrec" <<'PY' || fail "the replayed recording differs from the original"
+cat >"$tmp/compare.py" <<'PY'
 import struct, sys
 from collections import defaultdict
 
@@ -161,5 +173,28 @@ print(f"time span: recorded {span_a:.3f} s, replayed {span_b:.3f} s")
 if abs(span_b - span_a) > 0.05 * span_a + 0.05: problems.append(f"replay took {span_b:.3f} s for {span_a:.3f} s")
 for p in problems: print("replay:", p, file=sys.stderr)
 sys.exit(1 if problems else 0)
+PY
+$py "$tmp/compare.py" "$tmp/a.amcrec" "$tmp/b.amcrec" || fail "the replayed recording differs from the original"
+
+# The MCAP recording: played and recorded again, against its own contents (convert reads it).
+replay "$tmp/a.mcap" "$tmp/b2.amcrec"
+mon convert "$tmp/a.mcap" "$tmp/a2.amcrec" --system "$tmp/system.toml" || fail "amc-monitor convert a.mcap"
+$py "$tmp/compare.py" "$tmp/a2.amcrec" "$tmp/b2.amcrec" || fail "the replayed MCAP recording differs from the MCAP file"
+mon convert "$tmp/a.amcrec" "$tmp/c.mcap" --system "$tmp/system.toml" || fail "amc-monitor convert a.amcrec"
+mon convert "$tmp/c.mcap" "$tmp/c.amcrec" --system "$tmp/system.toml" || fail "amc-monitor convert c.mcap"
+$py - "$tmp/a.amcrec" "$tmp/c.amcrec" <<'PY' || fail "AMC's format to MCAP and back changed records"
+import struct, sys
+from collections import defaultdict
+def read(path):
+    data, i, out = open(path, "rb").read(), 16, defaultdict(list)
+    while i < len(data):
+        t, n = struct.unpack_from("<QH", data, i); i += 10
+        topic = data[i:i + n].decode(); i += n
+        (m,) = struct.unpack_from("<I", data, i); i += 4
+        out[topic].append((t, data[i:i + m])); i += m
+    return out
+a, c = read(sys.argv[1]), read(sys.argv[2])
+print("round trip through MCAP:", ", ".join(f"{t} {len(v)}" for t, v in sorted(c.items())))
+sys.exit(0 if a == c else 1)
 PY
 echo "PASS"

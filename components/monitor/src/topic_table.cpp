@@ -1,5 +1,6 @@
 #include "amc/monitor/topic_table.hpp"
 
+#include <cstring>
 #include <stdexcept>
 
 #include "amc/dds/sample_tap.hpp"
@@ -22,6 +23,7 @@ class TypedTap final : public Tap {
                TapSample s;
                s.topic = &entry;
                s.recv_ns = recv_ns;
+               s.stamp_ns = m.stamp_ns();
                s.message = &m;
                s.cdr = cdr;
                if (options.json) {
@@ -73,6 +75,15 @@ void add(std::vector<TopicEntry>& table, const dds::TopicDef<T>& def) {
     return std::make_unique<TypedPlayer<T>>(p, def);
   };
   e.to_json = [](const void* m) { return to_json(*static_cast<const T*>(m)); };
+  e.stamp_of = [](std::span<const std::uint8_t> cdr) -> std::optional<std::uint64_t> {
+    typename dds::TypeSupportOf<T>::type type;
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
+    std::memcpy(payload.data, cdr.data(), cdr.size());
+    payload.length = static_cast<std::uint32_t>(cdr.size());
+    T m;
+    if (!type.deserialize(&payload, &m)) return std::nullopt;
+    return m.stamp_ns();
+  };
 }
 
 std::vector<TopicEntry> make_table() {

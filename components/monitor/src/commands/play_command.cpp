@@ -1,5 +1,6 @@
 // amc-monitor play: a recording's samples back on their topics at the
-// recorded pace, on absolute deadlines (RecordReader, the topics' players).
+// recorded pace, on absolute deadlines (AnyRecordReader, recording.hpp: AMC's
+// format or MCAP; the topics' players).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -7,7 +8,6 @@
 #include <exception>
 #include <map>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -15,7 +15,7 @@
 #include "amc/common/shutdown.hpp"
 #include "amc/monitor/command_support.hpp"
 #include "amc/monitor/commands.hpp"
-#include "amc/monitor/record_file.hpp"
+#include "recording.hpp"
 #include "amc/process/node.hpp"
 #include "amc/process/realtime.hpp"
 
@@ -28,7 +28,7 @@ int play_command(int argc, const char* const* argv) {
                           "deadlines; --rate 2 plays twice as fast). Meant for a domain where the recorded components\n"
                           "do NOT run (a fresh --system domain, tools, plots): played State or MpcSettings in a live\n"
                           "system would fight its RT loop and supervisor.");
-  cl.positional("FILE", "a recording of amc-monitor record");
+  cl.positional("FILE", "a recording of amc-monitor record (FILE.mcap: MCAP, its topics below --system's prefix)");
   add_system_option(cl);
   cl.option("--rate", "X", "speed factor", "1")
       .numeric_above(0)
@@ -42,21 +42,21 @@ int play_command(int argc, const char* const* argv) {
   // A first pass: the file is whole and every topic known, before anything is written.
   std::map<std::string, const TopicEntry*> used;
   std::uint64_t total = 0;
-  std::unique_ptr<RecordReader> reader;
+  std::unique_ptr<AnyRecordReader> reader;
   try {
-    RecordReader scan(cl.get("FILE"));
+    AnyRecordReader scan(cl.get("FILE"), system->dds.topic_prefix);
     Record r;
     while (scan.next(r)) {
       ++total;
       if (used.count(r.topic)) continue;
-      const TopicEntry* t = find_topic(r.topic, "");
+      const TopicEntry* t = scan.topic_of(r);
       if (t == nullptr) {
         throw std::runtime_error(cl.get("FILE") + ": record " + std::to_string(scan.index() - 1) + " is on topic '" +
                                  r.topic + "', not an AMC topic (" + known_topic_names() + ")");
       }
       used[r.topic] = t;
     }
-    reader = std::make_unique<RecordReader>(cl.get("FILE"));
+    reader = std::make_unique<AnyRecordReader>(cl.get("FILE"), system->dds.topic_prefix);
   } catch (const std::exception& e) {
     log::error(e.what());
     return 1;
@@ -71,18 +71,19 @@ int play_command(int argc, const char* const* argv) {
   try {
     Record r;
     std::uint64_t base_ns = process::now_ns();  // wall time of the file's first record
-    std::optional<std::uint64_t> first_ns;
+    bool started = false;  // first_ns holds this pass's first record time
+    std::uint64_t first_ns = 0;
     std::uint64_t last_deadline = base_ns;
     while (!ShutdownSignal::requested()) {
       if (!reader->next(r)) {
         if (!cl.given("--loop") || total == 0) break;
         reader->rewind();
         base_ns = last_deadline;
-        first_ns.reset();
+        started = false;
         continue;
       }
-      if (!first_ns) first_ns = r.time_ns;
-      const double offset = static_cast<double>(r.time_ns >= *first_ns ? r.time_ns - *first_ns : 0) / rate;
+      if (!started) first_ns = r.time_ns, started = true;
+      const double offset = static_cast<double>(r.time_ns >= first_ns ? r.time_ns - first_ns : 0) / rate;
       last_deadline = base_ns + static_cast<std::uint64_t>(offset);
       // Absolute deadlines, in steps of at most 100 ms so SIGINT ends a sparse recording's wait.
       for (std::uint64_t now = process::now_ns(); now < last_deadline && !ShutdownSignal::requested();

@@ -1,5 +1,6 @@
 // amc-monitor record: every sample of the AMC topics (or --topics) with its
-// receive time and CDR bytes into a file (RecordWriter, record_file.hpp).
+// receive time and CDR bytes into a file: MCAP for FILE.mcap, else AMC's own
+// format (AnyRecordWriter, recording.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -17,7 +18,7 @@
 #include "amc/common/shutdown.hpp"
 #include "amc/monitor/command_support.hpp"
 #include "amc/monitor/commands.hpp"
-#include "amc/monitor/record_file.hpp"
+#include "recording.hpp"
 #include "amc/process/node.hpp"
 
 namespace amc::monitor {
@@ -53,7 +54,9 @@ int record_command(int argc, const char* const* argv) {
                           "Records every sample of the configured robot on the AMC topics (or --topics) into FILE: its\n"
                           "receive time (CLOCK_MONOTONIC ns), its topic and its serialized CDR bytes. Readers keep all\n"
                           "history, so a sample is not replaced before it is written. Ends after --duration or at\n"
-                          "SIGINT/SIGTERM, flushing the file. The format: components/monitor/include/amc/monitor/record_file.hpp.");
+                          "SIGINT/SIGTERM, flushing the file. FILE.mcap is MCAP (a channel per topic, CDR with OMG IDL\n"
+                          "schemas, zstd chunks: Foxglove and the MCAP tools read it; mcap_file.hpp), any other name\n"
+                          "AMC's own format (components/monitor/include/amc/monitor/record_file.hpp).");
   cl.positional("FILE", "the recording to write (created or truncated)");
   add_system_option(cl);
   cl.option("--duration", "S", "stop after S seconds; 0: at SIGINT/SIGTERM", "0")
@@ -65,9 +68,9 @@ int record_command(int argc, const char* const* argv) {
   const double duration_s = cl.number("--duration");
   const auto topics = topics_from(cl.get("--topics"), *system);
   if (topics.empty()) return process::exit_usage;
-  std::unique_ptr<RecordWriter> file;
+  std::unique_ptr<AnyRecordWriter> file;
   try {
-    file = std::make_unique<RecordWriter>(cl.get("FILE"));
+    file = std::make_unique<AnyRecordWriter>(cl.get("FILE"), system->dds.topic_prefix);
   } catch (const std::exception& e) {
     log::error(e.what());
     return 1;
@@ -87,7 +90,7 @@ int record_command(int argc, const char* const* argv) {
       std::lock_guard lock(mutex);
       if (!failure.empty()) return;
       try {
-        file->write(s.recv_ns, s.topic->name, s.cdr.data(), static_cast<std::uint32_t>(s.cdr.size()));
+        file->write(s.recv_ns, s.stamp_ns, *s.topic, s.cdr);
         ++counts[s.topic->name];
       } catch (const std::exception& e) {
         failure = e.what();

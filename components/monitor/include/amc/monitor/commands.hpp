@@ -13,5 +13,6 @@ int echo_command(int argc, const char* const* argv);     // a topic's samples as
 int status_command(int argc, const char* const* argv);   // the live dashboard
 int record_command(int argc, const char* const* argv);   // samples to a file as CDR
 int play_command(int argc, const char* const* argv);     // a recording back onto the bus
+int convert_command(int argc, const char* const* argv);  // a recording into the other format (AMC's, MCAP)
 
 }  // namespace amc::monitor

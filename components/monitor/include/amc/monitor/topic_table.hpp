@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -24,6 +25,7 @@ struct TopicEntry;
 struct TapSample {
   const TopicEntry* topic = nullptr;
   std::uint64_t recv_ns = 0;              // CLOCK_MONOTONIC when it was taken from the reader
+  std::uint64_t stamp_ns = 0;             // the sample's header stamp (its writer's CLOCK_MONOTONIC)
   const void* message = nullptr;          // the typed message (TopicEntry says which type)
   std::span<const std::uint8_t> cdr;      // serialized payload, when TapOptions::serialize
   const std::string* json = nullptr;      // one JSON object, when TapOptions::json
@@ -66,6 +68,8 @@ struct TopicEntry {
   std::function<std::unique_ptr<Player>(dds::Participant&)> make_player;
   // JSON of a message of this type (TapSample::message).
   std::function<std::string(const void*)> to_json;
+  // The header stamp of a serialized sample of this type; nullopt when the bytes are not one.
+  std::function<std::optional<std::uint64_t>(std::span<const std::uint8_t>)> stamp_of;
 };
 
 // Every topic of amc/dds/topics.hpp, in that order.

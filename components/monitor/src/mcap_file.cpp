@@ -1,0 +1,172 @@
+// The one translation unit that compiles the MCAP library's implementation.
+#define MCAP_IMPLEMENTATION
+#include <mcap/mcap.hpp>  // the reader too: play and the tests use it
+
+#include "amc/monitor/mcap_file.hpp"
+
+#include <time.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include <amc/msg/idl_schemas.hpp>
+
+namespace amc::monitor {
+
+namespace detail {
+
+// The library's FileWriter ignores what fwrite returns; this keeps the first
+// error, so that a full disk is reported and not a silently short file.
+class CheckedFile final : public mcap::IWritable {
+ public:
+  explicit CheckedFile(std::FILE* f) : file_(f) {}
+  ~CheckedFile() override { end(); }
+  void end() override {
+    if (!file_) return;
+    if (std::fflush(file_) != 0 && error_.empty()) error_ = std::strerror(errno);
+    if (std::fclose(file_) != 0 && error_.empty()) error_ = std::strerror(errno);
+    file_ = nullptr;
+  }
+  std::uint64_t size() const override { return size_; }
+  const std::string& error() const { return error_; }
+
+ protected:
+  void handleWrite(const std::byte* data, std::uint64_t n) override {
+    if (!file_ || !error_.empty()) return;
+    if (std::fwrite(data, 1, n, file_) != n) error_ = std::strerror(errno);
+    size_ += n;
+  }
+
+ private:
+  std::FILE* file_;
+  std::uint64_t size_ = 0;
+  std::string error_;
+};
+
+}  // namespace detail
+
+namespace {
+
+std::int64_t clock_ns(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace
+
+McapRecordWriter::McapRecordWriter(const std::string& path)
+    : path_(path), writer_(std::make_unique<mcap::McapWriter>()) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw RecordFileError(path + ": cannot create: " + std::strerror(errno));
+  file_ = std::make_unique<detail::CheckedFile>(f);
+  mcap::McapWriterOptions options("");
+  options.compression = mcap::Compression::Zstd;
+  writer_->open(*file_, options);
+  open_ = true;
+  mcap::Metadata clock;
+  clock.name = "amc";
+  clock.metadata["time"] = "CLOCK_MONOTONIC ns: log time on receipt, publish time the sample's stamp";
+  clock.metadata["realtime_minus_monotonic_ns"] = std::to_string(clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC));
+  if (const mcap::Status s = writer_->write(clock); !s.ok()) throw RecordFileError(path + ": " + s.message);
+}
+
+McapRecordWriter::~McapRecordWriter() {
+  if (open_) writer_->close();
+}
+
+std::uint16_t McapRecordWriter::channel_of(std::string_view topic, std::string_view type) {
+  if (auto it = channels_.find(topic); it != channels_.end()) return it->second;
+  auto schema = schemas_.find(type);
+  if (schema == schemas_.end()) {
+    const std::string_view text = amc::msg::idl_schema_of(type);
+    if (text.empty()) throw RecordFileError(path_ + ": no IDL schema for type " + std::string(type));
+    mcap::Schema s(std::string(type), "omgidl", std::string(text));
+    writer_->addSchema(s);
+    schema = schemas_.emplace(std::string(type), s.id).first;
+  }
+  mcap::Channel c(std::string(topic), "cdr", schema->second);
+  writer_->addChannel(c);
+  channels_.emplace(std::string(topic), c.id);
+  return c.id;
+}
+
+void McapRecordWriter::write(std::uint64_t recv_ns, std::uint64_t publish_ns, std::string_view topic,
+                             std::string_view type, const std::uint8_t* payload, std::uint32_t length) {
+  mcap::Message m;
+  m.channelId = channel_of(topic, type);
+  m.sequence = ++sequence_[m.channelId];
+  m.logTime = recv_ns;
+  m.publishTime = publish_ns;
+  m.data = reinterpret_cast<const std::byte*>(payload);
+  m.dataSize = length;
+  if (const mcap::Status s = writer_->write(m); !s.ok()) throw RecordFileError(path_ + ": " + s.message);
+  if (!file_->error().empty()) throw RecordFileError(path_ + ": write failed: " + file_->error());
+  ++records_;
+  bytes_ += length;
+}
+
+void McapRecordWriter::close() {
+  if (!open_) return;
+  open_ = false;
+  writer_->close();  // writes the last chunk and the summary, then ends the file
+  if (!file_->error().empty()) throw RecordFileError(path_ + ": write failed: " + file_->error());
+}
+
+struct McapRecordReader::Cursor {
+  mcap::LinearMessageView view;
+  mcap::LinearMessageView::Iterator it;
+  Cursor(mcap::McapReader& reader, std::string& problem)
+      : view(reader.readMessages(
+            [&problem](const mcap::Status& s) {
+              if (problem.empty()) problem = s.message;
+            },
+            log_time_order())),
+        it(view.begin()) {}
+  // Log-time order (play paces by it), whatever order the records were written in.
+  static mcap::ReadMessageOptions log_time_order() {
+    mcap::ReadMessageOptions o;
+    o.readOrder = mcap::ReadMessageOptions::ReadOrder::LogTimeOrder;
+    return o;
+  }
+};
+
+McapRecordReader::McapRecordReader(const std::string& path)
+    : path_(path), reader_(std::make_unique<mcap::McapReader>()) {
+  if (const mcap::Status s = reader_->open(path); !s.ok()) throw RecordFileError(path + ": " + s.message);
+  rewind();
+}
+
+McapRecordReader::~McapRecordReader() {
+  cursor_.reset();
+  reader_->close();
+}
+
+void McapRecordReader::rewind() {
+  cursor_.reset();
+  problem_.clear();
+  index_ = 0;
+  cursor_ = std::make_unique<Cursor>(*reader_, problem_);
+}
+
+bool McapRecordReader::next(Record& out) {
+  if (cursor_->it == cursor_->view.end()) {
+    if (!problem_.empty()) throw RecordFileError(path_ + ": after message " + std::to_string(index_) + ": " + problem_);
+    return false;
+  }
+  const mcap::MessageView& m = *cursor_->it;
+  if (m.channel->messageEncoding != "cdr") {
+    throw RecordFileError(path_ + ": message " + std::to_string(index_) + " is on channel '" + m.channel->topic +
+                          "' of encoding '" + m.channel->messageEncoding + "', not cdr");
+  }
+  out.time_ns = m.message.logTime;
+  out.topic = m.channel->topic;
+  const auto* data = reinterpret_cast<const std::uint8_t*>(m.message.data);
+  out.payload.assign(data, data + m.message.dataSize);
+  ++index_;
+  ++cursor_->it;
+  return true;
+}
+
+}  // namespace amc::monitor
