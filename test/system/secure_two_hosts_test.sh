@@ -22,27 +22,9 @@
 set -euo pipefail
 root="$1"
 bin="$2"
-py=/usr/bin/python3
-tmp="$(mktemp -d /tmp/amc_secure_test.XXXXXX)"
-demo=""
-cleanup() {
-  [ -z "$demo" ] || kill -INT "$demo" 2>/dev/null || true
-  [ -z "$demo" ] || wait "$demo" 2>/dev/null || true
-  # shellcheck source=../../deploy/two_hosts.sh
-  source "$root/deploy/two_hosts.sh"
-  two_hosts_down
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-logs="$(dirname "$bin")/demo"
-fail() {
-  echo "FAIL: $*" >&2
-  tail -n 20 "$logs/robot.log" "$logs/planner.log" >&2 || true
-  exit 1
-}
-[ "$(id -u)" -eq 0 ] || fail "network namespaces need root"
-robot() { ip netns exec amc-robot "$@"; }
-planner() { ip netns exec amc-planner "$@"; }
+# shellcheck source=two_hosts_lib.sh
+source "$root/test/system/two_hosts_lib.sh"
+two_hosts_test_start secure_test
 plain_robot="$root/config/two_hosts/robot.toml"
 plain_planner="$root/config/two_hosts/planner.toml"
 
@@ -54,7 +36,7 @@ plain_planner="$root/config/two_hosts/planner.toml"
 wait_for_state() {
   local i
   for i in $(seq 1 40); do
-    robot timeout 2 "$bin/amc-monitor" echo state --count 1 --json --system "$1" >/dev/null 2>&1 && return 0
+    in_robot timeout 2 "$bin/amc-monitor" echo state --count 1 --json --system "$1" >/dev/null 2>&1 && return 0
     sleep 0.5
   done
   return 1
@@ -65,15 +47,15 @@ wait_for_state() {
 capture() {  # NAME SYSTEM [--identity ...]
   local name="$1" system="$2"
   shift 2
-  robot "$py" "$root/test/system/link_capture.py" amc-r 6 "$tmp/$name.cap" 2>>"$tmp/capture.log" &
+  in_robot "$py" "$root/test/system/link_capture.py" amc-r 6 "$tmp/$name.cap" 2>>"$tmp/capture.log" &
   local capturer=$!
   sleep 0.5
-  robot timeout 5 "$bin/amc-monitor" list --wait 3 --system "$system" >"$tmp/$name.joiner.txt" 2>/dev/null || true
-  robot timeout 4 "$bin/amc-monitor" echo state --count 40 --json --system "$system" >"$tmp/$name.states.jsonl" 2>/dev/null || true
+  in_robot timeout 5 "$bin/amc-monitor" list --wait 3 --system "$system" >"$tmp/$name.joiner.txt" 2>/dev/null || true
+  in_robot timeout 4 "$bin/amc-monitor" echo state --count 40 --json --system "$system" >"$tmp/$name.states.jsonl" 2>/dev/null || true
   wait "$capturer" || fail "capture on amc-r"
 }
 rt_mode() {  # SYSTEM: the RT loop's mode as its status says
-  robot timeout 4 "$bin/amc-monitor" echo rt_loop/status --count 1 --json --system "$1" 2>/dev/null |
+  in_robot timeout 4 "$bin/amc-monitor" echo rt_loop/status --count 1 --json --system "$1" 2>/dev/null |
     "$py" -c 'import json, sys; print(json.loads(sys.stdin.readline())["mode"])'
 }
 
@@ -88,18 +70,18 @@ capture secure "$secure_robot"
 for host in robot planner; do
   plain="$plain_robot"
   [ "$host" = robot ] || plain="$plain_planner"
-  "$host" timeout 6 "$bin/amc-monitor" list --wait 3 --system "$plain" >"$tmp/rogue_$host.txt" 2>/dev/null ||
+  "in_$host" timeout 6 "$bin/amc-monitor" list --wait 3 --system "$plain" >"$tmp/rogue_$host.txt" 2>/dev/null ||
     fail "amc-monitor list without credentials in amc-$host"
   grep -q '^topics (0):' "$tmp/rogue_$host.txt" || { cat "$tmp/rogue_$host.txt" >&2; fail "a participant without credentials in amc-$host sees topics"; }
-  if "$host" timeout 3 "$bin/amc-monitor" echo state --count 1 --json --system "$plain" >"$tmp/rogue_state_$host.txt" 2>/dev/null; then
+  if "in_$host" timeout 3 "$bin/amc-monitor" echo state --count 1 --json --system "$plain" >"$tmp/rogue_state_$host.txt" 2>/dev/null; then
     fail "a participant without credentials in amc-$host received a State"
   fi
   [ ! -s "$tmp/rogue_state_$host.txt" ] || fail "a participant without credentials in amc-$host printed a State"
 done
-if robot "$bin/amc-ctl" mode lqr --system "$plain_robot" --timeout 3 >"$tmp/rogue_ctl.txt" 2>&1; then
+if in_robot "$bin/amc-ctl" mode lqr --system "$plain_robot" --timeout 3 >"$tmp/rogue_ctl.txt" 2>&1; then
   fail "amc-ctl without credentials delivered a mode command: $(cat "$tmp/rogue_ctl.txt")"
 fi
-if robot "$bin/amc-ctl" --identity observer mode lqr --system "$secure_robot" --timeout 3 >"$tmp/observer_ctl.txt" 2>&1; then
+if in_robot "$bin/amc-ctl" --identity observer mode lqr --system "$secure_robot" --timeout 3 >"$tmp/observer_ctl.txt" 2>&1; then
   fail "amc-ctl as the observer delivered a mode command"
 fi
 grep -q "could not create a DDS writer on 'amc/mode_command' (with DDS Security, identity 'observer' needs its permissions" \
@@ -107,7 +89,7 @@ grep -q "could not create a DDS writer on 'amc/mode_command' (with DDS Security,
 mode="$(rt_mode "$secure_robot")" || fail "the observer read no rt_loop/status"
 [ "$mode" = MODE_MPC ] || fail "the RT loop's mode is $mode after the refused mode commands"
 sed "s#^certs_dir = .*#certs_dir = \"$tmp/other\"#" "$secure_robot" >"$tmp/other_robot.toml"
-robot timeout 8 "$bin/amc-monitor" list --wait 4 --system "$tmp/other_robot.toml" >"$tmp/other_ca.txt" 2>/dev/null ||
+in_robot timeout 8 "$bin/amc-monitor" list --wait 4 --system "$tmp/other_robot.toml" >"$tmp/other_ca.txt" 2>/dev/null ||
   fail "amc-monitor list with another CA's credentials"
 wait "$demo" || { cat "$tmp/secure_demo.log" >&2; fail "deploy/amc demo --two-hosts --secure failed"; }
 demo=""
@@ -120,11 +102,11 @@ demo=$!
 for _ in $(seq 1 100); do grep -q '^\[dds.security\]' "$logs/robot.toml" 2>/dev/null || break; sleep 0.1; done
 wait_for_state "$plain_robot" || fail "no State within 20 s without security"
 capture plain "$plain_robot"
-robot "$bin/amc-ctl" mode lqr --system "$plain_robot" --timeout 3 >"$tmp/plain_ctl.txt" 2>&1 ||
+in_robot "$bin/amc-ctl" mode lqr --system "$plain_robot" --timeout 3 >"$tmp/plain_ctl.txt" 2>&1 ||
   fail "amc-ctl mode lqr without security: $(cat "$tmp/plain_ctl.txt")"
 sleep 0.3
 plain_mode="$(rt_mode "$plain_robot")" || fail "no rt_loop/status without security"
-robot "$bin/amc-ctl" mode mpc --system "$plain_robot" --timeout 3 >/dev/null 2>&1 || true
+in_robot "$bin/amc-ctl" mode mpc --system "$plain_robot" --timeout 3 >/dev/null 2>&1 || true
 wait "$demo" || { cat "$tmp/plain_demo.log" >&2; fail "deploy/amc demo --two-hosts failed"; }
 demo=""
 ip netns list | grep -q '^amc-' && fail "namespaces left behind: $(ip netns list)"

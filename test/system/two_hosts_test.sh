@@ -28,25 +28,9 @@ set -euo pipefail
 root="$1"
 bin="$2"
 kind="$3"
-py=/usr/bin/python3
-tmp="$(mktemp -d /tmp/amc_two_hosts_test.XXXXXX)"
-demo=""
-cleanup() {
-  [ -z "$demo" ] || kill -INT "$demo" 2>/dev/null || true
-  [ -z "$demo" ] || wait "$demo" 2>/dev/null || true
-  # shellcheck source=../../deploy/two_hosts.sh
-  source "$root/deploy/two_hosts.sh"
-  two_hosts_down
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-logs="$(dirname "$bin")/demo"
-fail() {
-  echo "FAIL: $*" >&2
-  tail -n 30 "$logs/robot.log" "$logs/planner.log" >&2 || true
-  exit 1
-}
-[ "$(id -u)" -eq 0 ] || fail "network namespaces need root"
+# shellcheck source=two_hosts_lib.sh
+source "$root/test/system/two_hosts_lib.sh"
+two_hosts_test_start two_hosts_test
 
 args=()
 case "$kind" in
