@@ -2,14 +2,27 @@
 # the type's file with common.idl before it, preprocessor lines removed. MCAP
 # files and the Foxglove server name these as their channels' schemas
 # (schema_encoding "omgidl"), so a viewer decodes the CDR without our files.
+# Foxglove's OMG IDL parser (@foxglove/omgidl-parser, what the Foxglove app
+# decodes with) has no struct inheritance, so `struct State : MessageHeader {`
+# is written `struct State { MessageHeader header; ...`: in CDR a base's
+# members come first, exactly as a first member's do, so the bytes are the
+# same, and the decoded object nests the header as amc-monitor's JSON does.
 # cmake -DIDL_DIR=... -DNAMES="common;robot;..." -DOUT=... -P idl_schemas.cmake
 function(idl_body file out_var)
   file(STRINGS ${file} lines)
   set(body "")
   foreach(line IN LISTS lines)
-    if(NOT line MATCHES "^#")
-      string(APPEND body "${line}\n")
+    if(line MATCHES "^#")
+      continue()
     endif()
+    if(line MATCHES "^struct [A-Za-z0-9_]+ *: *([A-Za-z0-9_]+)")
+      if(NOT CMAKE_MATCH_1 STREQUAL "MessageHeader")
+        message(FATAL_ERROR "${file}: ${line}: only MessageHeader is written as a first member")
+      endif()
+      string(REGEX REPLACE "^struct ([A-Za-z0-9_]+) *: *MessageHeader *\\{(.*)$"
+             "struct \\1 {\\2\n    MessageHeader header;  // the IDL's base type, as its first member" line "${line}")
+    endif()
+    string(APPEND body "${line}\n")
   endforeach()
   set(${out_var} "${body}" PARENT_SCOPE)
 endfunction()

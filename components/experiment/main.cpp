@@ -1,13 +1,14 @@
 // amc-experiment: a scenario on a simulated clock, in one process, with the
 // classes of amc-sim, amc-rt-loop, amc-mpc and amc-supervisor
 // (ExperimentRunner), written out as CSV files and a summary.json
-// (CsvRecorder). A file with a [sweep] runs once per distance and
+// (CsvRecorder) and an MCAP file for Foxglove (McapRecorder). A file with a [sweep] runs once per distance and
 // controller, each into its own folder, plus comparison.csv.
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "amc/estimator/input_corruption.hpp"
 #include "amc/experiment/csv_recorder.hpp"
 #include "amc/experiment/experiment_file.hpp"
+#include "amc/experiment/mcap_recorder.hpp"
 #include "amc/experiment/output.hpp"
 #include "amc/experiment/progress_bar.hpp"
 #include "amc/experiment/runner.hpp"
@@ -27,8 +29,10 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   process::CommandLine cl("amc-experiment",
                           "A scenario on a simulated clock: the simulator, RT loop, MPC and supervisor classes of the\n"
-                          "processes in one thread, faster than real time and repeatable. Writes CSV files and\n"
-                          "summary.json into --out; tools/plot_experiment.py turns them into figures.");
+                          "processes in one thread, faster than real time and repeatable. Writes CSV files,\n"
+                          "summary.json and run.mcap into --out; tools/plot_experiment.py turns the CSV files into\n"
+                          "figures, Foxglove opens run.mcap (the topics a running system has, the 3D scene and the\n"
+                          "plot channel of amc-monitor serve; simulated time).");
   cl.positional("SCENARIO", "experiment file (config/scenarios/*.toml: a scenario with an [experiment] table)")
       .option("--out", "DIR", "output folder (created; files in it are replaced)", std::nullopt)
       .option("--controller", "C", "mpc, lqr (the RT loop's clipped LQR) or plain_lqr; default: the file's", "")
@@ -48,8 +52,9 @@ int main(int argc, char** argv) {
             "the same run without the parameter estimator: the MPC and the RT loop keep the robot file's model")
       .option_repeated("--corrupt-estimator", "SPEC",
                        "corrupt the states the estimator receives (only its): repeatable or comma-separated, see below")
-      .option("--paths-every", "N", "record the predicted path of every N-th solve", "10")
+      .option("--paths-every", "N", "record the predicted path (and run.mcap's mpc/status) of every N-th solve", "10")
       .numeric(1)
+      .flag("--no-mcap", "no run.mcap")
       .option("--threads", "N", "threads of the MPC's linearization: the same results for any number, only sooner",
               "2")
       .numeric(1, 64)
@@ -106,10 +111,15 @@ int main(int argc, char** argv) {
     for (const experiment::Run& run : runs) {
       experiment::ExperimentRunner runner(run.setup, run.options);
       experiment::CsvRecorder recorder(run.dir, path_every);
+      std::unique_ptr<experiment::McapRecorder> mcap;
+      if (!cl.given("--no-mcap")) mcap = std::make_unique<experiment::McapRecorder>(run.dir / "run.mcap", path_every);
+      experiment::ObserverList observers(mcap ? std::vector<experiment::RunObserver*>{&recorder, mcap.get()}
+                                              : std::vector<experiment::RunObserver*>{&recorder});
       experiment::ProgressBar bar(run.name, run.setup.scenario.duration_s);
-      const experiment::RunResult r = runner.run(recorder, [&](double t) { bar.update(t); });
+      const experiment::RunResult r = runner.run(observers, [&](double t) { bar.update(t); });
       bar.done();
       recorder.close();
+      if (mcap) mcap->close();
       all.push_back(experiment::run_json(run, r));
       experiment::write_text(run.dir / "summary.json", monitor::dump_indented(all.back()) + "\n");
       std::printf("%s\n", experiment::describe(run, r).c_str());

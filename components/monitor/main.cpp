@@ -4,7 +4,7 @@
 // domain. `hz`, `echo`: one topic's rate, its samples (JSON with --json).
 // `status`: a live dashboard. `record` / `play`: samples to a file as CDR
 // (MCAP or AMC's own format) and back onto the bus; `convert`: one format into
-// the other. Each command is a function of components/monitor (commands.hpp)
+// the other. `serve`: a live Foxglove WebSocket server. Each command is a function of components/monitor (commands.hpp)
 // with its own command line; this file picks one by the first word.
 #include <array>
 #include <cstdio>
@@ -38,6 +38,8 @@ constexpr std::array commands{
             monitor::record_command},
     Command{"play", "a recording back onto the bus with its timing", monitor::play_command},
     Command{"convert", "a recording into the other format (AMC's own, MCAP)", monitor::convert_command},
+    Command{"serve", "a Foxglove WebSocket server: every topic, the robot in 3D, a plot channel",
+            monitor::serve_command},
 };
 
 void usage(FILE* out) {

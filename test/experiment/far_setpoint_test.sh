@@ -9,7 +9,7 @@ root="$1" bin="$2"
 out="$(mktemp -d /tmp/amc_far_setpoint.XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 "$bin/amc-experiment" "$root/config/scenarios/far_setpoint.toml" --out "$out" --config-dir "$root/config" \
-  --robot "$root/config/robots/rezero.toml"
+  --robot "$root/config/robots/rezero.toml" --no-mcap
 /usr/bin/python3 - "$out/comparison.csv" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))

@@ -53,7 +53,11 @@ std::vector<Sample> some_samples(int n) {
 TEST_CASE("every type of idl/ has a self-contained OMG IDL schema", "[monitor][mcap]") {
   const std::string_view state = amc::msg::idl_schema_of("amc::msg::State");
   CHECK(state.find("struct MessageHeader") != std::string_view::npos);  // common.idl, before its use
-  CHECK(state.find("struct State : MessageHeader") > state.find("struct MessageHeader"));
+  // The base type as the first member (what Foxglove's OMG IDL parser reads), after its definition.
+  const std::size_t member = state.find("struct State {\n    MessageHeader header;");
+  REQUIRE(member != std::string_view::npos);
+  CHECK(member > state.find("struct MessageHeader"));
+  CHECK(state.find(": MessageHeader") == std::string_view::npos);
   CHECK(state.find("#include") == std::string_view::npos);
   CHECK(state.find("module amc") != std::string_view::npos);
   for (const char* t : {"amc::msg::GainSchedule", "amc::msg::ModeCommand", "amc::msg::ScheduleLinkStatus",
@@ -117,6 +121,29 @@ TEST_CASE("an MCAP recording reads back with the reference reader: channels, sch
   CHECK(i == samples.size());
   reader.close();
   std::filesystem::remove(path);
+}
+
+TEST_CASE("an MCAP recording names a declared topic without samples as a channel", "[monitor][mcap]") {
+  const std::string path = temp_path("declared.mcap");
+  {
+    McapRecordWriter w(path);
+    w.add_channel("amc/sim/push", "amc::msg::Push");
+    w.add_channel("amc/state", "amc::msg::State");
+    const std::uint8_t payload[8] = {0, 1, 0, 0, 1, 2, 3, 4};
+    w.write(10, 9, "amc/state", "amc::msg::State", payload, 8);  // the declared channel, not a second one
+    w.close();
+  }
+  mcap::McapReader reader;
+  REQUIRE(reader.open(path).ok());
+  REQUIRE(reader.readSummary(mcap::ReadSummaryMethod::NoFallbackScan).ok());
+  std::map<std::string, std::string> channel_type;
+  for (const auto& [id, c] : reader.channels()) channel_type[c->topic] = reader.schema(c->schemaId)->name;
+  CHECK(channel_type == std::map<std::string, std::string>{{"amc/sim/push", "amc::msg::Push"},
+                                                          {"amc/state", "amc::msg::State"}});
+  REQUIRE(reader.statistics());
+  CHECK(reader.statistics()->messageCount == 1);
+  CHECK(reader.statistics()->channelCount == 2);
+  reader.close();
 }
 
 TEST_CASE("McapRecordReader gives play the records in log-time order, again after rewind", "[monitor][mcap]") {

@@ -56,7 +56,7 @@ std::int64_t clock_ns(clockid_t clock) {
 
 }  // namespace
 
-McapRecordWriter::McapRecordWriter(const std::string& path)
+McapRecordWriter::McapRecordWriter(const std::string& path, Clock clock_kind)
     : path_(path), writer_(std::make_unique<mcap::McapWriter>()) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw RecordFileError(path + ": cannot create: " + std::strerror(errno));
@@ -67,8 +67,13 @@ McapRecordWriter::McapRecordWriter(const std::string& path)
   open_ = true;
   mcap::Metadata clock;
   clock.name = "amc";
-  clock.metadata["time"] = "CLOCK_MONOTONIC ns: log time on receipt, publish time the sample's stamp";
-  clock.metadata["realtime_minus_monotonic_ns"] = std::to_string(clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC));
+  if (clock_kind == Clock::monotonic) {
+    clock.metadata["time"] = "CLOCK_MONOTONIC ns: log time on receipt, publish time the sample's stamp";
+    clock.metadata["realtime_minus_monotonic_ns"] =
+        std::to_string(clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC));
+  } else {
+    clock.metadata["time"] = "simulated clock ns (amc-experiment): log and publish time the sample's stamp";
+  }
   if (const mcap::Status s = writer_->write(clock); !s.ok()) throw RecordFileError(path + ": " + s.message);
 }
 
@@ -92,14 +97,38 @@ std::uint16_t McapRecordWriter::channel_of(std::string_view topic, std::string_v
   return c.id;
 }
 
+void McapRecordWriter::add_json_channel(std::string_view topic, std::string_view schema_name,
+                                        std::string_view json_schema) {
+  if (channels_.count(topic) != 0) throw RecordFileError(path_ + ": a second channel for " + std::string(topic));
+  mcap::Schema s(std::string(schema_name), "jsonschema", std::string(json_schema));
+  writer_->addSchema(s);
+  mcap::Channel c(std::string(topic), "json", s.id);
+  writer_->addChannel(c);
+  channels_.emplace(std::string(topic), c.id);
+  json_channels_.emplace(std::string(topic), c.id);
+}
+
 void McapRecordWriter::write(std::uint64_t recv_ns, std::uint64_t publish_ns, std::string_view topic,
                              std::string_view type, const std::uint8_t* payload, std::uint32_t length) {
+  if (json_channels_.count(topic) != 0) throw RecordFileError(path_ + ": " + std::string(topic) + " is a JSON channel");
+  write_record(channel_of(topic, type), recv_ns, publish_ns, reinterpret_cast<const std::byte*>(payload), length);
+}
+
+void McapRecordWriter::write_json(std::uint64_t log_ns, std::uint64_t publish_ns, std::string_view topic,
+                                  std::string_view json) {
+  const auto it = json_channels_.find(topic);
+  if (it == json_channels_.end()) throw RecordFileError(path_ + ": no JSON channel " + std::string(topic));
+  write_record(it->second, log_ns, publish_ns, reinterpret_cast<const std::byte*>(json.data()), json.size());
+}
+
+void McapRecordWriter::write_record(std::uint16_t channel, std::uint64_t log_ns, std::uint64_t publish_ns,
+                                    const std::byte* data, std::uint64_t length) {
   mcap::Message m;
-  m.channelId = channel_of(topic, type);
+  m.channelId = channel;
   m.sequence = ++sequence_[m.channelId];
-  m.logTime = recv_ns;
+  m.logTime = log_ns;
   m.publishTime = publish_ns;
-  m.data = reinterpret_cast<const std::byte*>(payload);
+  m.data = data;
   m.dataSize = length;
   if (const mcap::Status s = writer_->write(m); !s.ok()) throw RecordFileError(path_ + ": " + s.message);
   if (!file_->error().empty()) throw RecordFileError(path_ + ": write failed: " + file_->error());
@@ -151,6 +180,9 @@ void McapRecordReader::rewind() {
 }
 
 bool McapRecordReader::next(Record& out) {
+  // JSON channels hold views made of the topics (amc-experiment's scene and
+  // plot), nothing that goes back onto the bus.
+  while (cursor_->it != cursor_->view.end() && cursor_->it->channel->messageEncoding == "json") ++cursor_->it;
   if (cursor_->it == cursor_->view.end()) {
     if (!problem_.empty()) throw RecordFileError(path_ + ": after message " + std::to_string(index_) + ": " + problem_);
     return false;

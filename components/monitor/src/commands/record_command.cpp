@@ -71,6 +71,7 @@ int record_command(int argc, const char* const* argv) {
   std::unique_ptr<AnyRecordWriter> file;
   try {
     file = std::make_unique<AnyRecordWriter>(cl.get("FILE"), system->dds.topic_prefix);
+    for (const TopicEntry* t : topics) file->add_topic(*t);
   } catch (const std::exception& e) {
     log::error(e.what());
     return 1;

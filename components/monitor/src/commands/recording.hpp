@@ -28,17 +28,23 @@ class AnyRecordWriter {
   void write(std::uint64_t recv_ns, std::uint64_t stamp_ns, const TopicEntry& topic, std::span<const std::uint8_t> cdr) {
     const auto size = static_cast<std::uint32_t>(cdr.size());
     if (mcap_) {
-      full_name_.assign(prefix_.empty() ? "" : prefix_ + "/").append(topic.name);
-      mcap_->write(recv_ns, stamp_ns, full_name_, topic.type_name, cdr.data(), size);
+      mcap_->write(recv_ns, stamp_ns, full_name(topic), topic.type_name, cdr.data(), size);
     } else {
       amcrec_->write(recv_ns, topic.name, cdr.data(), size);
     }
+  }
+  // MCAP: the topic's channel, before its first sample; AMC's format names topics with their samples only.
+  void add_topic(const TopicEntry& topic) {
+    if (mcap_) mcap_->add_channel(full_name(topic), topic.type_name);
   }
   void close() { mcap_ ? mcap_->close() : amcrec_->close(); }
   std::uint64_t records() const { return mcap_ ? mcap_->records() : amcrec_->records(); }
   std::uint64_t bytes() const { return mcap_ ? mcap_->bytes() : amcrec_->bytes(); }
 
  private:
+  const std::string& full_name(const TopicEntry& topic) {
+    return full_name_.assign(prefix_.empty() ? "" : prefix_ + "/").append(topic.name);
+  }
   std::string prefix_;
   std::string full_name_;
   std::unique_ptr<McapRecordWriter> mcap_;

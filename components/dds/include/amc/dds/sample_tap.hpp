@@ -82,11 +82,8 @@ class SampleTap final : fdds::DataReaderListener {
       const std::uint64_t recv_ns = monotonic_ns();
       std::span<const std::uint8_t> cdr;
       if (options_.serialize) {
-        detail::reserve(payload_, type_.getSerializedSizeProvider(&sample_)());
-        payload_.length = 0;
-        payload_.pos = 0;
-        if (!type_.serialize(&sample_, &payload_)) continue;  // cannot happen for a sample DDS just deserialized
-        cdr = std::span<const std::uint8_t>(payload_.data, payload_.length);
+        cdr = serializer_(sample_);
+        if (cdr.empty()) continue;  // cannot happen for a sample DDS just deserialized
       }
       taken_.fetch_add(1, std::memory_order_relaxed);
       callback_(sample_, recv_ns, cdr);
@@ -97,9 +94,8 @@ class SampleTap final : fdds::DataReaderListener {
   std::string robot_;
   SampleTapOptions options_;
   Callback callback_;
-  typename TypeSupportOf<T>::type type_;
+  CdrSerializer<T> serializer_;
   T sample_;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload_;
   std::atomic<std::uint64_t> taken_{0};
   fdds::Subscriber* subscriber_ = nullptr;
   fdds::DataReader* reader_ = nullptr;

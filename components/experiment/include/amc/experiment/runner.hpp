@@ -138,6 +138,36 @@ class RunObserver {
   virtual void on_estimate(std::uint64_t /*t_ns*/, const EstimateRecord&) {}
 };
 
+// Several observers as one, each told in the order given.
+class ObserverList final : public RunObserver {
+ public:
+  explicit ObserverList(std::vector<RunObserver*> observers) : observers_(std::move(observers)) {}
+  void on_start(std::uint64_t origin_ns, const std::shared_ptr<const robots::RobotDescription>& robot) override {
+    for (RunObserver* o : observers_) o->on_start(origin_ns, robot);
+  }
+  void on_tick(const msg::State& true_state, const msg::AppliedInput& input) override {
+    for (RunObserver* o : observers_) o->on_tick(true_state, input);
+  }
+  void on_push(std::uint64_t t_ns, const sim::PushEvent& p) override {
+    for (RunObserver* o : observers_) o->on_push(t_ns, p);
+  }
+  void on_settings(std::uint64_t t_ns, const msg::MpcSettings& m, double wanted_horizon_s) override {
+    for (RunObserver* o : observers_) o->on_settings(t_ns, m, wanted_horizon_s);
+  }
+  void on_solve(const SolveRecord& s, const msg::MpcStatus& status, std::span<const double> first_gain) override {
+    for (RunObserver* o : observers_) o->on_solve(s, status, first_gain);
+  }
+  void on_mode_request(std::uint64_t t_ns, ControlMode mode, const std::string& reason) override {
+    for (RunObserver* o : observers_) o->on_mode_request(t_ns, mode, reason);
+  }
+  void on_estimate(std::uint64_t t_ns, const EstimateRecord& e) override {
+    for (RunObserver* o : observers_) o->on_estimate(t_ns, e);
+  }
+
+ private:
+  std::vector<RunObserver*> observers_;
+};
+
 struct RunResult {
   monitor::Summary summary;  // as the demo's (RT period figures: exact in simulated time)
   double simulated_s = 0;

@@ -14,5 +14,6 @@ int status_command(int argc, const char* const* argv);   // the live dashboard
 int record_command(int argc, const char* const* argv);   // samples to a file as CDR
 int play_command(int argc, const char* const* argv);     // a recording back onto the bus
 int convert_command(int argc, const char* const* argv);  // a recording into the other format (AMC's, MCAP)
+int serve_command(int argc, const char* const* argv);    // a Foxglove WebSocket server of the topics and views
 
 }  // namespace amc::monitor

@@ -22,6 +22,7 @@
 #include "amc/model/ballbot.hpp"
 #include "amc/model/robot_file.hpp"
 #include "amc/robots/robot.hpp"
+#include "amc/robots/scene.hpp"
 
 namespace amc::robots {
 
@@ -87,6 +88,32 @@ class BallbotRobot {
     return p;
   }
   double tilt(const State& x) const { return Model::tilt(x); }
+  // The ball on the floor at its position; the body a cylinder of length 2 l
+  // from the ball centre along its axis (its centre the CoM at l, as a
+  // uniform body's), oriented R = Rz(th_z) Ry(th_y) Rx(th_x).
+  SceneShapes shapes(const State& x) const {
+    const Parameters& p = parameters();
+    const Eigen::Vector2d b = model_.ball_position(x);
+    const Eigen::Vector3d centre(b.x(), b.y(), p.ball_radius);
+    const Eigen::Quaterniond r = Eigen::AngleAxisd(x(Model::Index::theta_z), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(x(Model::Index::theta_y), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(x(Model::Index::theta_x), Eigen::Vector3d::UnitX());
+    SceneShapes out(2);
+    out[0].kind = SceneShape::Kind::sphere;
+    out[0].name = "ball";
+    out[0].position = centre;
+    out[0].size = Eigen::Vector3d::Constant(2.0 * p.ball_radius);
+    out[0].rgba = {0.85, 0.35, 0.15, 1.0};
+    out[1].kind = SceneShape::Kind::cylinder;
+    out[1].name = "body";
+    out[1].position = centre + r * Eigen::Vector3d(0.0, 0.0, p.body_com_height);
+    out[1].orientation = r;
+    out[1].size = Eigen::Vector3d(3.0 * p.ball_radius, 3.0 * p.ball_radius, 2.0 * p.body_com_height);
+    out[1].rgba = {0.25, 0.45, 0.8, 0.9};
+    return out;
+  }
+  // A point of the floor.
+  Eigen::Vector3d world_point(const TaskPoint& p) const { return Eigen::Vector3d(p[0], p[1], 0.0); }
   bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad); }  // NaN: fallen
   // Ball position (r phi_y, -r phi_x).
   PositionCoordinates position() const {

@@ -13,6 +13,7 @@
 #include "amc/model/cartpole.hpp"
 #include "amc/model/robot_file.hpp"
 #include "amc/robots/robot.hpp"
+#include "amc/robots/scene.hpp"
 
 namespace amc::robots {
 
@@ -55,6 +56,28 @@ class CartPoleRobot {
   // |th - pi| wrapped: 0 upright, pi hanging down.
   double tilt(const State& x) const { return std::abs(wrap_angle(x[I::angle] - std::numbers::pi)); }
   bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad); }  // NaN: fallen
+  // The cart on a rail along world x, high enough (l + 0.1 m) for the pole to
+  // hang; the pole a thin cylinder from the pivot at the cart's centre.
+  SceneShapes shapes(const State& x) const {
+    const double l = parameters().pole_length;
+    const Eigen::Vector3d pivot(x[I::position], 0.0, l + 0.1);
+    const Eigen::Quaterniond pole = planar_rotation(x[I::angle] + std::numbers::pi);  // local z: pivot to tip
+    SceneShapes out(2);
+    out[0].kind = SceneShape::Kind::cube;
+    out[0].name = "cart";
+    out[0].position = pivot;
+    out[0].size = Eigen::Vector3d(0.3, 0.2, 0.12);
+    out[0].rgba = {0.3, 0.3, 0.35, 1.0};
+    out[1].kind = SceneShape::Kind::cylinder;
+    out[1].name = "pole";
+    out[1].position = pivot + pole * Eigen::Vector3d(0.0, 0.0, 0.5 * l);
+    out[1].orientation = pole;
+    out[1].size = Eigen::Vector3d(0.03, 0.03, l);
+    out[1].rgba = {0.85, 0.35, 0.15, 1.0};
+    return out;
+  }
+  // A point of the floor below the rail.
+  Eigen::Vector3d world_point(const TaskPoint& p) const { return Eigen::Vector3d(p[0], 0.0, 0.0); }
   PositionCoordinates position() const { return {1, {I::position, -1, -1}, {1.0, 1.0, 1.0}}; }
   Input input_lower() const { return Input::Constant(-parameters().max_force); }
   Input input_upper() const { return Input::Constant(parameters().max_force); }

@@ -14,6 +14,7 @@
 
 #include "amc/model/quadrotor.hpp"
 #include "amc/robots/robot.hpp"
+#include "amc/robots/scene.hpp"
 
 namespace amc::robots {
 
@@ -64,6 +65,30 @@ class QuadrotorRobot {
   double tilt(const State& x) const { return std::abs(wrap_angle(x[I::pitch])); }
   // Pitched beyond fall_tilt_rad, or on the ground (NaN: fallen).
   bool fallen(const State& x) const { return !(tilt(x) <= fall_tilt_rad) || !(x[I::z] > 0.0); }
+  // The frame a flat box across both rotors, each rotor a disc at its end.
+  SceneShapes shapes(const State& x) const {
+    const double l = parameters().arm_length;
+    const Eigen::Vector3d centre(x[I::x], 0.0, x[I::z]);
+    const Eigen::Quaterniond r = planar_rotation(x[I::pitch]);
+    SceneShapes out(3);
+    out[0].kind = SceneShape::Kind::cube;
+    out[0].name = "frame";
+    out[0].position = centre;
+    out[0].orientation = r;
+    out[0].size = Eigen::Vector3d(2.0 * l, 0.06, 0.03);
+    out[0].rgba = {0.3, 0.3, 0.35, 1.0};
+    for (int i = 1; i <= 2; ++i) {
+      out[i].kind = SceneShape::Kind::cylinder;
+      out[i].name = i == 1 ? "rotor_1" : "rotor_2";
+      out[i].position = centre + r * Eigen::Vector3d(i == 1 ? l : -l, 0.0, 0.025);
+      out[i].orientation = r;
+      out[i].size = Eigen::Vector3d(0.12, 0.12, 0.01);
+      out[i].rgba = {0.85, 0.35, 0.15, 0.8};
+    }
+    return out;
+  }
+  // (x, z) in the x-z plane.
+  Eigen::Vector3d world_point(const TaskPoint& p) const { return Eigen::Vector3d(p[0], 0.0, p[1]); }
   PositionCoordinates position() const { return {2, {I::x, I::z, -1}, {1.0, 1.0, 1.0}}; }
   Input input_lower() const { return Input::Zero(); }  // rotors push, never pull
   Input input_upper() const { return Input::Constant(parameters().max_thrust); }

@@ -114,6 +114,9 @@ class RobotDescription {
   virtual TaskPoint task_position(std::span<const double> x) const = 0;
   virtual double tilt(std::span<const double> x) const = 0;
   virtual bool fallen(std::span<const double> x) const = 0;
+  // How it looks at x and where task point p is, in a 3D viewer's world (scene.hpp).
+  virtual SceneShapes shapes(std::span<const double> x) const = 0;
+  virtual Eigen::Vector3d world_point(const TaskPoint& p) const = 0;
   // The robot's estimated parameters (robots::EstimableRobot; none for the others).
   virtual std::size_t estimated_parameter_count() const = 0;
   virtual std::string_view estimated_parameter_name(std::size_t i) const = 0;
@@ -147,6 +150,11 @@ class DescriptionOf final : public RobotDescription {
   TaskPoint task_position(std::span<const double> x) const override { return robot_.task_position(state(x)); }
   double tilt(std::span<const double> x) const override { return robot_.tilt(state(x)); }
   bool fallen(std::span<const double> x) const override { return robot_.fallen(state(x)); }
+  SceneShapes shapes(std::span<const double> x) const override { return robot_.shapes(state(x)); }
+  Eigen::Vector3d world_point(const TaskPoint& p) const override {
+    if (p.size() != R::task_dim) throw std::invalid_argument("world_point: the task point has the wrong dimension");
+    return robot_.world_point(p);
+  }
   std::size_t estimated_parameter_count() const override {
     if constexpr (EstimableRobot<R>) return estimated_parameter_count_v;
     return 0;

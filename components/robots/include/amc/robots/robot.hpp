@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "amc/model/model.hpp"
+#include "amc/robots/scene.hpp"
 
 namespace amc::robots {
 
@@ -74,6 +75,8 @@ inline double wrap_angle(double a) {
 //   fall_tilt_rad             up is a tilt below half of it (a robot that starts down has not fallen)
 //   fallen(x)                 beyond recovery (its tilt beyond fall_tilt_rad, the ground hit, ...):
 //                             a fall once the robot has been up
+//   shapes(x), world_point(p) how it looks at x in a 3D viewer, and where task point p is in its
+//                             world (scene.hpp)
 //   position()                the task position's state coordinates (for the LQR's clipped position error)
 //   input_lower(), input_upper()  the actuators' limits
 //   push(kind, x, y, state)   a velocity push or a placement applied to a state
@@ -101,6 +104,8 @@ concept Robot =
       { r.task_position(x) } -> std::same_as<TaskPoint>;
       { r.tilt(x) } -> std::convertible_to<double>;
       { r.fallen(x) } -> std::same_as<bool>;
+      { r.shapes(x) } -> std::same_as<SceneShapes>;
+      { r.world_point(p) } -> std::same_as<Eigen::Vector3d>;
       { r.position() } -> std::same_as<PositionCoordinates>;
       { r.input_lower() } -> std::same_as<typename R::Model::Input>;
       { r.input_upper() } -> std::same_as<typename R::Model::Input>;
