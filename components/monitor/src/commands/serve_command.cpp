@@ -49,7 +49,7 @@ int serve_command(int argc, const char* const* argv) {
       "measured state, the goal, the MPC's predicted path) and PREFIX/view/plot (JSON: tilt, inputs, mode,\n"
       "horizon, solve time, prediction error, distance to the goal; one per measured state). Message times are\n"
       "receive times on the wall clock (CLOCK_REALTIME). Open ws://ADDRESS:PORT in Foxglove; the layout\n"
-      "tools/foxglove/amc_layout.json shows the scene and the plots. Ends after --duration or at SIGINT/SIGTERM.");
+      "tools/foxglove/ballbot_layout.json shows the scene and the plots. Ends after --duration or at SIGINT/SIGTERM.");
   add_system_option(cl);
   cl.option("--robot", "FILE", "robot file (how to draw it); default: the system file's robot_file", "")
       .option("--address", "IP", "the address to listen on (0.0.0.0: every interface)", "127.0.0.1")
