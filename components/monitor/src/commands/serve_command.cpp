@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -62,6 +63,10 @@ int serve_command(int argc, const char* const* argv) {
   cl.parse(argc, argv);
   const auto system = load_system(cl);
   if (!system) return process::exit_usage;
+  if (cl.number("--port") != std::floor(cl.number("--port"))) {
+    log::error("serve: --port must be a whole number, not ", cl.get("--port"));
+    return process::exit_usage;
+  }
   std::shared_ptr<const robots::RobotDescription> robot;
   try {
     robot = robots::load_description(process::robot_file(*system, cl.get("--robot")));
