@@ -9,6 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "amc/config/reader.hpp"
 #include "test_support.hpp"
 
@@ -141,6 +144,15 @@ TEST_CASE("a missing file is refused with the reason", "[config][reader]") {
         path + ": cannot open file: No such file or directory");
   const std::string dir = fixture("bad");
   CHECK(error_of([&] { open_file(dir); }) == dir + ": cannot read file: not a regular file");
+}
+
+TEST_CASE("a FIFO named as a configuration file is refused at once, not waited on", "[config][reader]") {
+  const std::string fifo = "/tmp/amc_reader_test_fifo_" + std::to_string(::getpid());
+  ::unlink(fifo.c_str());
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  // Without a writer, a blocking open would never return: the test would hang.
+  CHECK(error_of([&] { open_file(fifo); }) == fifo + ": cannot read file: not a regular file");
+  ::unlink(fifo.c_str());
 }
 
 TEST_CASE("ConfigError exposes its parts", "[config][reader]") {

@@ -6,7 +6,12 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "amc/dds/types.hpp"
 
@@ -216,4 +221,71 @@ TEST_CASE("ModelEstimate round-trips with its names", "[idl]") {
   m.residual_rms(0.0123);
   m.residual_rms_nominal(0.0456);
   REQUIRE(roundtrip(m) == m);
+}
+
+TEST_CASE("bytes that are no sample of the type are dropped, never thrown at the reader", "[idl][cdr]") {
+  State s;
+  fill_header(s);
+  s.x({0.1, 0.2});
+  amc::dds::CdrSerializer<State> serialize;
+  const auto good = serialize(s);
+  REQUIRE(good.size() > 8);
+  std::vector<std::uint8_t> bytes(good.begin(), good.end());
+  amc::dds::CdrDeserializer<State> deserialize;
+  State out;
+  REQUIRE(deserialize(bytes, out));
+  CHECK(out.x() == s.x());
+
+  // An encapsulation that is not CDR: Fast CDR throws BadParamException, which the
+  // generated deserialize does not catch; the registered type drops the sample.
+  auto not_cdr = bytes;
+  not_cdr[0] = 0x7f;
+  CHECK_FALSE(deserialize(not_cdr, out));
+  // Too short for the type: the generated code's own refusal.
+  CHECK_FALSE(deserialize(std::span<const std::uint8_t>(bytes.data(), 12), out));
+  CHECK_FALSE(deserialize({}, out));
+
+  // A boolean that is neither 0 nor 1 (TaskResult::accepted, the byte after request_id).
+  TaskResult r;
+  fill_header(r);
+  r.request_id(7);
+  r.accepted(true);
+  amc::dds::CdrSerializer<TaskResult> serialize_result;
+  const auto result_bytes = serialize_result(r);
+  std::vector<std::uint8_t> bad_bool(result_bytes.begin(), result_bytes.end());
+  const std::size_t accepted_at = 4 + 32 + 8;  // encapsulation, header (robot padded to 16, stamp, seq), request_id
+  REQUIRE(bad_bool[accepted_at] == 1);
+  bad_bool[accepted_at] = 2;
+  TaskResult decoded;
+  CHECK_FALSE(amc::dds::CdrDeserializer<TaskResult>()(bad_bool, decoded));
+  bad_bool[accepted_at] = 1;
+  CHECK(amc::dds::CdrDeserializer<TaskResult>()(bad_bool, decoded));
+  CHECK(decoded.request_id() == 7);
+}
+
+TEST_CASE("a model estimate claiming more names than its bound is dropped before anything is allocated", "[idl][cdr]") {
+  ModelEstimate m;
+  fill_header(m);
+  m.version(3);
+  m.names().resize(3);
+  m.names()[0] = "body_com_offset_x";
+  m.names()[1] = "body_com_offset_y";
+  m.names()[2] = "body_mass";
+  m.values({0.008, -0.002, 9.1});
+  amc::dds::CdrSerializer<ModelEstimate> serialize;
+  const auto good = serialize(m);
+  std::vector<std::uint8_t> bytes(good.begin(), good.end());
+  ModelEstimate out;
+  REQUIRE(amc::dds::CdrDeserializer<ModelEstimate>()(bytes, out));
+  REQUIRE(out.names().size() == 3);
+  CHECK(std::string(out.names()[2].c_str()) == "body_mass");
+
+  const std::size_t count_at = 4 + 32 + 8;  // encapsulation, header (robot padded to 16, stamp, seq), version
+  std::uint32_t count = 0;
+  std::memcpy(&count, bytes.data() + count_at, 4);
+  REQUIRE(count == 3);
+  for (std::uint32_t claimed : {9u, 0x10000u, 0xffffffffu}) {
+    std::memcpy(bytes.data() + count_at, &claimed, 4);
+    CHECK_FALSE(amc::dds::CdrDeserializer<ModelEstimate>()(bytes, out));  // generated code alone: 256 GB for the last
+  }
 }

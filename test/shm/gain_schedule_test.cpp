@@ -179,6 +179,20 @@ TEST_CASE("a torn or corrupted slot is never used", "[shm]") {
     REQUIRE(r.read(t, s) == ReadStatus::ok);
     CHECK(s.schedule_id == 1);
   }
+  SECTION("a published index that names neither slot is never followed") {
+    REQUIRE(r.read(t, s) == ReadStatus::ok);  // a good copy of schedule 2
+    for (std::uint32_t bad : {2u, 7u, 0x10000u, kNoSlot - 1}) {
+      raw.header().published.store(bad);
+      ScheduleSample<10, 3> got;
+      REQUIRE(r.read(t, got) == ReadStatus::last_good);
+      CHECK(got.schedule_id == 2);
+      CHECK(matches_pattern(got));
+    }
+    GainScheduleReader<10, 3> fresh(name, Interpolation::zero_order_hold);
+    ScheduleSample<10, 3> none;
+    CHECK(fresh.read(t, none) == ReadStatus::no_schedule);
+    CHECK(fresh.torn_reads() == 1);
+  }
 }
 
 TEST_CASE("reading allocates nothing", "[shm]") {

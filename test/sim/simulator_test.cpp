@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -385,6 +386,33 @@ TEST_CASE("push refuses what it cannot apply", "[sim][simulator]") {
   CHECK(sim.state() == State::Zero());
 }
 
+TEST_CASE("a push beyond the limits is refused and leaves the state as it was", "[sim]") {
+  SimConfig config;
+  config.step_s = 0.001;
+  config.push_limits = {2.0, 50.0, 1.0, 3.0};
+  BallbotSimulator sim(BallbotRobot{}, config, State::Zero());
+  using Kind = PushEvent::Kind;
+  const auto refusal = [&](PushEvent p) -> std::string {
+    try {
+      sim.push(p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "applied";
+  };
+  CHECK(refusal({0.0, Kind::body_rate, 2.5, 0.0, 0.0}) == "push: beyond the limit of 2 per axis ([sim.push_limits])");
+  CHECK(refusal({0.0, Kind::force, 0.0, -60.0, 0.2}) == "push: beyond the limit of 50 per axis ([sim.push_limits])");
+  CHECK(refusal({0.0, Kind::force, 10.0, 0.0, 1.5}) == "push: a force longer than 1 s ([sim.push_limits])");
+  CHECK(refusal({0.0, Kind::place, 3.5, 0.0, 0.0}) == "push: beyond the limit of 3 per axis ([sim.push_limits])");
+  CHECK(sim.state() == State::Zero());
+  CHECK(sim.active_forces() == 0);
+  // At the limits: applied.
+  sim.push({0.0, Kind::body_rate, 2.0, -2.0, 0.0});
+  sim.push({0.0, Kind::force, 50.0, 0.0, 1.0});
+  CHECK(sim.state() != State::Zero());
+  CHECK(sim.active_forces() == 1);
+}
+
 TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
   const SimConfig c = amc::sim::load_sim_config(std::string(AMC_SOURCE_DIR) + "/config/sim.toml");
   CHECK(c.step_s == 0.001);
@@ -392,6 +420,10 @@ TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
   CHECK(c.seed == 1);
   CHECK(c.true_state_rate_hz == 50.0);
   CHECK(c.fall_tilt_rad == 0.8);
+  CHECK(c.push_limits.body_rate_rad_s == 10.0);
+  CHECK(c.push_limits.force_n == 1000.0);
+  CHECK(c.push_limits.force_duration_s == 10.0);
+  CHECK(c.push_limits.place_m == 100.0);
 
   auto error_in = [](const std::string& body) {
     return amc::test::error_of(

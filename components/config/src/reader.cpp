@@ -359,7 +359,9 @@ TableReader open_file(const std::filesystem::path& path) {
   auto refuse = [&](std::string problem) -> ConfigError {
     return ConfigError(file, 0, 0, "", std::move(problem));
   };
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO named as a task file must not hold the caller until a
+  // writer comes (it is refused as no regular file below; reads of a regular file ignore the flag).
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw refuse(std::string("cannot open file: ") + std::strerror(errno));
   struct Closer {
     int fd;

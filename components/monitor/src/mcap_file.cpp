@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <set>
 
 #include <amc/msg/idl_schemas.hpp>
 
@@ -161,9 +162,48 @@ struct McapRecordReader::Cursor {
   }
 };
 
+namespace {
+
+// The library sizes a chunk's buffer by the size the chunk claims before it
+// decompresses, and reads an uncompressed chunk by that size: a damaged file
+// could make it allocate without bound or read past the chunk.
+// So every chunk record is parsed first, nothing decompressed, and checked;
+// and every chunk the summary indexes must be one of them.
+void check_chunks(mcap::McapReader& reader, const std::string& path) {
+  constexpr std::uint64_t max_chunk = max_record_payload + (1u << 20);  // one message of the largest size, and framing
+  std::set<mcap::ByteOffset> chunks;
+  mcap::RecordReader records(*reader.dataSource(), sizeof(mcap::Magic), mcap::EndOffset);
+  while (const auto record = records.next()) {
+    if (record->opcode != mcap::OpCode::Chunk) continue;
+    const mcap::ByteOffset at = records.curRecordOffset();
+    mcap::Chunk chunk;
+    if (const mcap::Status s = mcap::McapReader::ParseChunk(*record, &chunk); !s.ok()) {
+      throw RecordFileError(path + ": the chunk at byte " + std::to_string(at) + ": " + s.message);
+    }
+    if (chunk.compression.empty() ? chunk.uncompressedSize != chunk.compressedSize : chunk.uncompressedSize > max_chunk) {
+      throw RecordFileError(path + ": the chunk at byte " + std::to_string(at) + " claims " +
+                            std::to_string(chunk.uncompressedSize) + " bytes from " +
+                            std::to_string(chunk.compressedSize) + (chunk.compression.empty() ? " uncompressed" : "") +
+                            " (damaged)");
+    }
+    chunks.insert(at);
+  }
+  // A summary the library cannot read is its problem to report (as the messages are read).
+  if (!reader.readSummary(mcap::ReadSummaryMethod::AllowFallbackScan).ok()) return;
+  for (const mcap::ChunkIndex& index : reader.chunkIndexes()) {
+    if (!chunks.contains(index.chunkStartOffset)) {
+      throw RecordFileError(path + ": the summary indexes a chunk at byte " + std::to_string(index.chunkStartOffset) +
+                            ", where there is none (damaged)");
+    }
+  }
+}
+
+}  // namespace
+
 McapRecordReader::McapRecordReader(const std::string& path)
     : path_(path), reader_(std::make_unique<mcap::McapReader>()) {
   if (const mcap::Status s = reader_->open(path); !s.ok()) throw RecordFileError(path + ": " + s.message);
+  check_chunks(*reader_, path);
   rewind();
 }
 

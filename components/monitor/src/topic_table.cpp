@@ -76,12 +76,8 @@ void add(std::vector<TopicEntry>& table, const dds::TopicDef<T>& def) {
   };
   e.to_json = [](const void* m) { return to_json(*static_cast<const T*>(m)); };
   e.stamp_of = [](std::span<const std::uint8_t> cdr) -> std::optional<std::uint64_t> {
-    typename dds::TypeSupportOf<T>::type type;
-    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
-    std::memcpy(payload.data, cdr.data(), cdr.size());
-    payload.length = static_cast<std::uint32_t>(cdr.size());
     T m;
-    if (!type.deserialize(&payload, &m)) return std::nullopt;
+    if (!dds::CdrDeserializer<T>()(cdr, m)) return std::nullopt;
     return m.stamp_ns();
   };
 }

@@ -35,6 +35,14 @@ SimConfig read_sim_config(TableReader& root) {
                                                                        Bound::inclusive))) {
     c.fall_tilt_rad = *f;
   }
+  if (auto limits = t.optional_table("push_limits")) {
+    const auto positive = config::greater_than(0.0);
+    PushLimits& l = c.push_limits;
+    l.body_rate_rad_s = limits->optional<double>("body_rate_rad_s", l.body_rate_rad_s, positive, finite);
+    l.force_n = limits->optional<double>("force_n", l.force_n, positive, finite);
+    l.force_duration_s = limits->optional<double>("force_duration_s", l.force_duration_s, positive, finite);
+    l.place_m = limits->optional<double>("place_m", l.place_m, positive, finite);
+  }
   return c;
 }
 

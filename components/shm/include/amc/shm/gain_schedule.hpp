@@ -129,6 +129,12 @@ class GainScheduleReader {
     ++reads_;
     const std::uint32_t p = view_.header().published.load(std::memory_order_acquire);
     if (p == kNoSlot) return have_last_ ? ReadStatus::expired : ReadStatus::no_schedule;
+    if (p > 1) {  // neither slot: a damaged header; nothing to index with it
+      ++torn_;
+      if (!have_last_) return ReadStatus::no_schedule;
+      out = last_;
+      return ReadStatus::last_good;
+    }
     for (std::uint32_t attempt = 0; attempt < 2; ++attempt) {
       const std::uint32_t s = attempt == 0 ? p : 1 - p;
       switch (read_slot(s, now_ns, out)) {

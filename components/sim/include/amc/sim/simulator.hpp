@@ -24,11 +24,22 @@
 #include <boost/numeric/odeint/algebra/vector_space_algebra.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
 
+#include "amc/common/log.hpp"
 #include "amc/config/reader.hpp"
 #include "amc/robots/robot.hpp"
 #include "amc/sim/scenario.hpp"
 
 namespace amc::sim {
+
+// The largest push the simulator applies ([sim.push_limits]); a larger one,
+// from a scenario or a sim/push message, is refused: the plant's state must
+// stay a robot's (a body-rate change of 1e209 rad/s integrates to infinity).
+struct PushLimits {
+  double body_rate_rad_s = 10;   // |x|, |y| of a body_rate push
+  double force_n = 1000;         // |x|, |y| of a force push
+  double force_duration_s = 10;  // its duration_s
+  double place_m = 100;          // |x|, |y| of a place push
+};
 
 struct SimConfig {
   double step_s = 0.001;                 // integration step = hardware-port state period (s)
@@ -36,6 +47,7 @@ struct SimConfig {
   std::uint64_t seed = 0;                // of the noise generator (std::mt19937_64)
   double true_state_rate_hz = 50;        // amc-sim's ground-truth DDS topic
   double fall_tilt_rad = -1;             // beyond it the robot counts as fallen; < 0: the robot's own
+  PushLimits push_limits;
 };
 
 // The [sim] table of an open document (finish() is the caller's).
@@ -57,6 +69,7 @@ class Simulator {
   Simulator(const R& robot, const SimConfig& config, const State& x0)
       : robot_(robot),
         step_s_(config.step_s),
+        limits_(config.push_limits),
         fall_tilt_rad_(config.fall_tilt_rad >= 0 ? config.fall_tilt_rad : R::fall_tilt_rad),
         x_(x0),
         lower_(robot_.input_lower()),
@@ -89,11 +102,22 @@ class Simulator {
   //   force: the robot's force (x, y) from now for duration_s, through its
   //          dynamics_with_force. A step that the force covers in part gets
   //          the force times the covered fraction, so the impulse is exact.
-  // Throws std::invalid_argument for non-finite values or a force duration
-  // <= 0, std::length_error when kMaxActiveForces forces already act, and
-  // what the robot's push() throws. Does not allocate.
+  // Throws std::invalid_argument for non-finite values, a force duration
+  // <= 0 and values beyond the push limits, std::length_error when
+  // kMaxActiveForces forces already act, and what the robot's push() throws.
+  // Does not allocate but for the message of a refusal.
   void push(const PushEvent& p) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw std::invalid_argument("push: x and y must be finite");
+    const double limit = p.kind == PushEvent::Kind::body_rate ? limits_.body_rate_rad_s
+                         : p.kind == PushEvent::Kind::force   ? limits_.force_n
+                                                              : limits_.place_m;
+    if (std::abs(p.x) > limit || std::abs(p.y) > limit) {
+      throw std::invalid_argument(log::text("push: beyond the limit of ", limit, " per axis ([sim.push_limits])"));
+    }
+    if (p.kind == PushEvent::Kind::force && p.duration_s > limits_.force_duration_s) {
+      throw std::invalid_argument(log::text("push: a force longer than ", limits_.force_duration_s,
+                                            " s ([sim.push_limits])"));
+    }
     if (p.kind == PushEvent::Kind::body_rate || p.kind == PushEvent::Kind::place) {
       robot_.push(p.kind == PushEvent::Kind::place ? robots::PushKind::place : robots::PushKind::velocity, p.x, p.y, x_);
       return;
@@ -178,6 +202,7 @@ class Simulator {
 
   R robot_;
   double step_s_;
+  PushLimits limits_;
   Input sigma_;
   double fall_tilt_rad_;
   State x_;
