@@ -19,6 +19,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(AMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AMC_UNIT_TESTS_ONLY "Build only the libraries and unit tests (the sanitizer pass)" OFF)
 
+option(AMC_FUZZ "Build the libFuzzer targets of test/fuzz (clang; with AMC_SANITIZE in the sanitizer pass)" OFF)
+
 option(AMC_REQUIRE_INTEROP "Fail the configuration when Cyclone DDS, which the interop test needs, is missing" OFF)
 
 option(AMC_NATIVE "Optimise for the CPU of the building machine (-march=native without AVX-512)" ON)
@@ -36,9 +38,20 @@ if(AMC_NATIVE)
     add_compile_options(-march=native -mno-avx512f)
   endif()
 endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # Fast DDS 2.9's fastrtps/types/TypesBase.h declares operator== templates that
+  # C++20's reversed candidates make ambiguous inside fastcdr/Cdr.h's templates
+  # under clang. With Cdr.h parsed first, its bodies bind before those exist.
+  add_compile_options(-include fastcdr/Cdr.h)
+endif()
 if(AMC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(AMC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AMC_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
 endif()
 
 find_package(fastcdr REQUIRED)

@@ -50,7 +50,11 @@ target_link_libraries(amc_test_main PUBLIC Catch2::Catch2)
 # (used by Catch2's runner) when built with the sanitizers; not our code.
 # -O0: Catch2's runner took 47 s to compile at -O2 and its speed does not
 # matter (the tests' own code keeps the build type's optimization).
-set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-Wno-maybe-uninitialized")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-Wno-maybe-uninitialized")
+else()
+  set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0")
+endif()
 target_compile_definitions(amc_test_main PUBLIC AMC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(amc_test_main PUBLIC support)   # helpers every test may use
 
@@ -98,6 +102,7 @@ add_subdirectory(experiment)
 add_subdirectory(system)
 add_subdirectory(deploy)
 add_subdirectory(interop)
+add_subdirectory(fuzz)
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_subdirectory(bench)
 endif()
