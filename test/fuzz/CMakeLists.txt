@@ -13,12 +13,13 @@ if(NOT AMC_FUZZ)
   return()
 endif()
 
-# Coverage feedback from the libraries that read what the targets feed in (a
-# target's own file, with the node templates it instantiates, has it anyway).
+# Coverage feedback from the libraries that read what the targets feed in,
+# the generated CDR code among them (a target's own file, with the node
+# templates it instantiates, has it anyway).
 # Not from the numerics (model, optcon) or the unit tests: at the tests' -O0
 # it made the sanitizer pass's tests 2.5 times slower.
-foreach(lib amc_common amc_config amc_robots amc_dds amc_shm amc_monitor amc_monitor_dds amc_schedule_link amc_sim
-            amc_sim_node amc_rt_loop amc_supervisor)
+foreach(lib amc_idl amc_common amc_config amc_robots amc_dds amc_shm amc_monitor amc_monitor_dds amc_schedule_link
+            amc_sim amc_sim_node amc_rt_loop amc_supervisor)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 # Of the estimator and the experiment runner, their files' loaders only.
