@@ -204,6 +204,20 @@ TEST_CASE("run summary: MPC rate per whole second, fallback time after the first
   CHECK(s.fallback_s == Approx(0.5).margin(1e-9));
 }
 
+TEST_CASE("run summary: an MPC status stamped on a host whose clock is ahead does not start the run") {
+  RunSummary run = ballbot_run();
+  const std::uint64_t t = 50 * s_ns, ahead = 1000 * s_ns;  // the planner's clock 1000 s ahead of the robot's
+  run.on_mpc_status(t + ahead, 1, true, 3.0, 3.0, 0, 0, 0);
+  const std::vector<double> upright(10, 0.0);
+  for (int i = 0; i <= 100; ++i) {
+    run.on_true_state(t + i * (s_ns / 50), upright);
+    if (i % 4 == 0) run.on_mpc_status(t + ahead + i * (s_ns / 50), 2 + i, true, 3.0, 3.0, 0, 0, 0);
+  }
+  const Summary s = run.summary(t + 2 * s_ns);
+  CHECK(s.duration_s == Approx(2.0));
+  CHECK(run.status_line(t + 2 * s_ns).rfind("t=   2.0 s", 0) == 0);
+}
+
 TEST_CASE("run summary: the MPC rate counts the solves of statuses the monitor missed, and across a restart") {
   RunSummary run = ballbot_run();
   const std::uint64_t t = 50 * s_ns;

@@ -55,7 +55,9 @@ void RunSummary::on_true_state(std::uint64_t now_ns, std::span<const double> x) 
 void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms,
                                double horizon_s, std::uint64_t prediction_for_seq, double prediction_error,
                                double prediction_error_without) {
-  start(now_ns);
+  // Not start(now_ns): the status is stamped on the MPC's host, whose clock
+  // need not be the robot's (two hosts, --clock-offset-s); the run starts
+  // with the robot's own samples. The rate below only differences its stamps.
   // Solves since the last status seen; after a restart the new MPC counts from 1.
   solves_ += solve_seq > last_seq_ ? solve_seq - last_seq_ : std::max<std::uint64_t>(solve_seq, 1);
   last_seq_ = solve_seq;
