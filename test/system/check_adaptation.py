@@ -110,9 +110,14 @@ def check_horizon(csv_dir, task, problems, require_range):
           f"{bad} beyond {HORIZON_TOLERANCE_S * 1000:.0f} ms")
     if len(errors) < 0.5 * len(statuses):
         problems.append(f"horizon: only {len(errors)} of {len(statuses)} solves could be checked")
-    if bad:
+    # A machine hiccup (an RT period 12 ms late was seen in CI) delays one
+    # solve's settings past the window: one in a thousand may miss the law by
+    # up to twice the tolerance. A wrong law misses it at every solve.
+    allowed = len(errors) // 1000
+    if bad > allowed or errors[-1] > 2 * HORIZON_TOLERANCE_S:
         problems.append(f"horizon: {bad} solves off the law by more than {HORIZON_TOLERANCE_S * 1000:.0f} ms "
-                        f"(worst {errors[-1] * 1000:.1f} ms)")
+                        f"(worst {errors[-1] * 1000:.1f} ms; {allowed} allowed, none beyond "
+                        f"{2 * HORIZON_TOLERANCE_S * 1000:.0f} ms)")
     if max(horizons) < require_range:
         problems.append(f"horizon: never above {max(horizons):.2f} s; the run did not exercise the law "
                         f"(needs > {require_range} s)")
