@@ -92,6 +92,7 @@ sleep 0.2
 pid=$(supervisor_pid)
 [ -n "$pid" ] || fail "no amc-supervisor process"
 mark=$(lines)
+t_sup_kill=$(now)
 kill -KILL "$pid"
 wait_line "started supervisor \(pid" "$mark" 10 >/dev/null || fail "supervisor: the launcher did not restart the supervisor"
 sleep 3
@@ -99,6 +100,18 @@ sleep 3
 left=$(tail -n +"$((mark + 1))" "$tmp/launch.log" | grep -E "amc-rt-loop +(INFO|WARN) +mode (LQR|HOLD)" || true)
 [ -z "$left" ] || fail "supervisor: the RT loop left MPC mode after the supervisor's SIGKILL: $left"
 echo "supervisor: SIGKILL, restarted by the launcher; the RT loop stayed in MPC mode for the 3 s after"
+# The restarted supervisor must hear the MPC again. It usually does within
+# 1-2 s; once in CI it had not 4.5 s after the restart, with the MPC solving
+# at 200 Hz all along (the new participant not yet matched to the MPC's
+# status writer), so wait up to 15 s and say how long it took.
+heard=""
+for i in $(seq 30); do
+  ctl status --timeout 1.0 >"$tmp/status.out" 2>/dev/null || true
+  if grep -E "^supervisor " "$tmp/status.out" | grep -qE " ok +station_keeping"; then heard=yes; break; fi
+  sleep 0.5
+done
+[ -n "$heard" ] || fail "supervisor: the restarted supervisor never reported the MPC healthy: $(cat "$tmp/status.out")"
+echo "supervisor: the restarted one healthy with the MPC's status $(ms "$(now)" "$t_sup_kill") ms after the kill"
 cat >"$tmp/bad_task.toml" <<'TOML'
 [task]
 name = "bad"
