@@ -8,6 +8,9 @@
 // predicted delay). Between solves it polls every 0.2 ms; one log line a second. SIGINT/SIGTERM end it
 // normally (exit 0, the segment removed). --inject makes it misbehave on
 // purpose (components/mpc/README.md).
+#include <signal.h>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -34,6 +37,17 @@ namespace {
 using namespace amc;
 constexpr std::uint64_t kPollNs = 200'000, kSecondNs = 1'000'000'000;
 
+// SIGUSR1 / SIGUSR2 for the faults --inject arms by signal (handled only then).
+std::atomic<int> g_usr1{0}, g_usr2{0};
+void on_usr(int sig) { (sig == SIGUSR1 ? g_usr1 : g_usr2).fetch_add(1, std::memory_order_relaxed); }
+void handle_signal_faults(const mpc::FaultInjector& faults) {
+  struct sigaction sa {};
+  sa.sa_handler = on_usr;
+  sigemptyset(&sa.sa_mask);
+  if (faults.uses(mpc::FaultTrigger::usr1)) sigaction(SIGUSR1, &sa, nullptr);
+  if (faults.uses(mpc::FaultTrigger::usr2)) sigaction(SIGUSR2, &sa, nullptr);
+}
+
 template <robots::Robot R>
 int run(const R& robot, const process::CommandLine& cl, const config::SystemConfig& system) {
   const optcon::MpcConfig config = optcon::load_mpc_config(cl.get("--config"), R::Model::nx, R::Model::nu);
@@ -42,6 +56,7 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   if (cl.given("--no-prediction")) node.solver().set_prediction_enabled(false);
   const auto capacity = static_cast<std::uint32_t>(node.schedule().capacity());
   mpc::FaultInjector faults(mpc::parse_faults(cl.values("--inject")), capacity * R::Model::nu * (R::Model::nx + 1));
+  handle_signal_faults(faults);
 
   const bool over_dds = system.gains.transport == config::GainsTransport::dds;
   const std::string gains_name = process::segment_name(system, "gains");
@@ -87,6 +102,8 @@ int run(const R& robot, const process::CommandLine& cl, const config::SystemConf
   while (!ShutdownSignal::requested()) {
     std::uint64_t now = process::now_ns();
     const double t_s = static_cast<double>(now - start_ns) * 1e-9;
+    if (g_usr1.exchange(0, std::memory_order_relaxed) > 0) faults.trigger(mpc::FaultTrigger::usr1, t_s);
+    if (g_usr2.exchange(0, std::memory_order_relaxed) > 0) faults.trigger(mpc::FaultTrigger::usr2, t_s);
     for (const std::string& line : faults.announce(t_s)) log::error(line);
     if (faults.crash(t_s)) std::abort();
     if (const double stall_s = faults.take_stall(t_s); stall_s >= 0.0) {

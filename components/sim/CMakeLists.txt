@@ -6,7 +6,7 @@
 # hardware port.
 add_library(amc_sim src/plant.cpp src/scenario.cpp src/simulator.cpp src/step_pacing.cpp)
 target_include_directories(amc_sim PUBLIC include)
-target_link_libraries(amc_sim PUBLIC amc_robots amc_model amc_config amc_common Eigen3::Eigen Boost::headers)
+target_link_libraries(amc_sim PUBLIC amc_robots amc_model amc_config amc_realtime amc_common Eigen3::Eigen Boost::headers)
 
 add_library(amc_sim_node src/sim_node.cpp)
 target_link_libraries(amc_sim_node PUBLIC amc_sim amc_dds)

@@ -10,8 +10,13 @@
 // state to the port stamped with the monotonic time it is valid for
 // (StepPacing: a loop that fell behind makes up the missed steps, beyond
 // kMaxCatchUp_s it skips them). The ground truth also goes to
-// sim/true_state at true_state_rate_hz.
+// sim/true_state at true_state_rate_hz. With --sensor-dropout-s, each SIGUSR1
+// silences the port's state for that long while the plant runs on, as a
+// sensor bus gone quiet would (for tests).
+#include <signal.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -34,6 +39,9 @@ namespace {
 
 using namespace amc;
 constexpr double kMaxCatchUp_s = 0.1;  // behind by more, the missed steps are dropped rather than made up
+
+std::atomic<int> g_dropouts{0};
+void on_usr1(int) { g_dropouts.fetch_add(1, std::memory_order_relaxed); }
 
 // plant: what is simulated; plant_note: the start-up line's word on it.
 template <robots::Robot R>
@@ -65,6 +73,20 @@ int run(const R& plant, const std::string& plant_note, const process::CommandLin
   // The port exists and holds the first state, the participant is up: the RT loop may start.
   process::ServiceNotifier service;
   service.ready(scenario.name.empty() ? "simulating" : "simulating " + scenario.name);
+
+  const auto dropout_ns =
+      cl.given("--sensor-dropout-s") ? static_cast<std::uint64_t>(std::llround(cl.number("--sensor-dropout-s") * 1e9)) : 0;
+  if (dropout_ns > 0) {
+    struct sigaction sa {};
+    sa.sa_handler = on_usr1;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGUSR1, &sa, nullptr);
+    log::warn("fault injection armed: each SIGUSR1 silences the port's state for ", cl.get("--sensor-dropout-s"), " s");
+  }
+  std::uint64_t dropout_end_ns = 0;  // the port gets no state before this
+  bool dropping = false;
+
+  log::info(process::enter_realtime(config.realtime).summary);
 
   bool had_command = false;
   typename R::Model::Input u;
@@ -98,7 +120,18 @@ int run(const R& plant, const std::string& plant_note, const process::CommandLin
     const sim::StepPacing::Step paced = pacing.after_step(sim.steps(), now);
     if (paced.skipped_steps > 0) log::warn(pacing.describe(paced, sim.time_s()));
     if (paced.sleep) process::sleep_until(paced.valid_ns);
-    port.write_state(paced.valid_ns, sim.state());
+    if (g_dropouts.exchange(0, std::memory_order_relaxed) > 0) {
+      dropout_end_ns = paced.valid_ns + dropout_ns;
+      dropping = true;
+      log::error("*** FAULT INJECTED: sensor dropout for ", cl.get("--sensor-dropout-s"), " s at t = ", sim.time_s(), " s ***");
+    }
+    if (!dropping) {
+      port.write_state(paced.valid_ns, sim.state());
+    } else if (paced.valid_ns >= dropout_end_ns) {
+      dropping = false;
+      port.write_state(paced.valid_ns, sim.state());
+      log::error("*** FAULT INJECTED: sensor dropout over at t = ", sim.time_s(), " s ***");
+    }
     if (sim.steps() % true_state_every == 0) {
       node.true_state(paced.valid_ns, true_state);
       true_state_writer.write(true_state);
@@ -134,6 +167,9 @@ int main(int argc, char** argv) {
               "the simulated plant's robot file: --robot's kind of robot, parameters of its own; default: the robot file",
               "")
       .option("--scenario", "FILE", "initial state and timed pushes (none: the goal state at the origin, no pushes)", "")
+      .option("--sensor-dropout-s", "S",
+              "fault injection, for tests: at each SIGUSR1 the port gets no new state for S s (the plant runs on)", "")
+      .numeric_above(0.0, 10.0)
       .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when the port or DDS cannot be set up or the state\n"
               "diverges, 2 for bad arguments or a refused configuration.");
   cl.parse(argc, argv);

@@ -1,11 +1,16 @@
-// remove_stale_segments: dead writers' segments go, live ones and foreign ones stay.
+// remove_stale_segments: dead writers' segments go, live ones and foreign ones stay;
+// remove_dead_fastdds_segments: the same for what Fast DDS leaves of a killed process.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -94,4 +99,50 @@ TEST_CASE("segments of dead writers are removed, live and foreign ones are left 
   const SegmentCleanup again = remove_stale_segments(robot);
   CHECK(again.removed.empty());
   CHECK(again.kept.size() == 2);
+}
+
+TEST_CASE("remove_dead_fastdds_segments: a dead participant's pair goes, but not a live, a young or a port's",
+          "[launch][shm]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("amc_fastdds_cleanup_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  struct Remove {
+    fs::path d;
+    ~Remove() { fs::remove_all(d); }
+  } remove_dir{dir};
+  auto touch = [&](const std::string& name, bool old) {
+    { std::ofstream(dir / name) << "x"; }
+    if (old) fs::last_write_time(dir / name, fs::file_time_type::clock::now() - std::chrono::seconds(60));
+  };
+  const std::string dead = "fastrtps_00ace5562ccbb939", live = "fastrtps_0123456789abcdef",
+                    young = "fastrtps_fedcba9876543210", no_lock = "fastrtps_1111111111111111";
+  for (const std::string& n : {dead, live}) {
+    touch(n, true);
+    touch(n + "_el", true);
+  }
+  touch(young, true);
+  touch(young + "_el", false);
+  touch(no_lock, true);
+  touch("fastrtps_port7411", true);
+  touch("fastrtps_port7411_el", true);
+  touch("fastrtps_0123", true);  // not 16 hex digits
+  touch("fastrtps_0123_el", true);
+  // The live participant's process holds its lock (another open file description: flock conflicts).
+  const int held = ::open((dir / (live + "_el")).c_str(), O_RDONLY);
+  REQUIRE(held >= 0);
+  REQUIRE(::flock(held, LOCK_EX | LOCK_NB) == 0);
+
+  CHECK(remove_dead_fastdds_segments(dir, 5.0) == std::vector<std::string>{dead});
+  CHECK_FALSE(fs::exists(dir / dead));
+  CHECK_FALSE(fs::exists(dir / (dead + "_el")));
+  for (const std::string& n : {live, live + "_el", young, young + "_el", no_lock, std::string("fastrtps_port7411"),
+                               std::string("fastrtps_port7411_el"), std::string("fastrtps_0123")}) {
+    CHECK(fs::exists(dir / n));
+  }
+  // Once its process ends (the lock dropped), the live one goes too; the young one once it is old enough.
+  ::close(held);
+  CHECK(remove_dead_fastdds_segments(dir, 5.0) == std::vector<std::string>{live});
+  CHECK(remove_dead_fastdds_segments(dir, 0.0) == std::vector<std::string>{young});
+  CHECK(remove_dead_fastdds_segments(dir, 0.0).empty());
 }

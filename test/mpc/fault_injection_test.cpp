@@ -39,21 +39,44 @@ TEST_CASE("inject specs parse into faults", "[mpc][inject]") {
   CHECK(parse_faults(std::vector<std::string>{}).empty());
   for (const Fault& f : several) CHECK(parse_faults(std::string_view(describe(f))) == std::vector<Fault>{f});
   CHECK(describe(several[2]) == "stall@1:2");
+
+  // With a duration, and armed by a signal.
+  CHECK(parse_faults(std::string_view("nan-gains@2:0.3")) == std::vector<Fault>{{FaultKind::nan_gains, 2.0, 0.3, 1.0}});
+  CHECK(parse_faults(std::string_view("slow-solve@1:50:2")) ==
+        std::vector<Fault>{{FaultKind::slow_solve, 1.0, 2.0, 50.0}});
+  const std::vector<Fault> by_signal =
+      parse_faults(std::string_view("nan-gains@usr1:0.3,slow-solve@usr2:50:1,stall@usr1:0.5,crash@usr2"));
+  REQUIRE(by_signal.size() == 4);
+  CHECK(by_signal[0] == Fault{FaultKind::nan_gains, 0.0, 0.3, 1.0, FaultTrigger::usr1});
+  CHECK(by_signal[1] == Fault{FaultKind::slow_solve, 0.0, 1.0, 50.0, FaultTrigger::usr2});
+  CHECK(by_signal[3].trigger == FaultTrigger::usr2);
+  CHECK(describe(by_signal[1]) == "slow-solve@usr2:50:1");
+  for (const Fault& f : by_signal) CHECK(parse_faults(std::string_view(describe(f))) == std::vector<Fault>{f});
 }
 
 TEST_CASE("inject specs that are wrong say what they need", "[mpc][inject]") {
   CHECK(error_of("stall@2") == "stall@2: stall needs @T:DURATION");
   CHECK(error_of("stall") == "stall: stall needs @T:DURATION");
-  CHECK(error_of("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR");
-  CHECK(error_of("nan-gains") == "nan-gains: nan-gains needs @T");
+  CHECK(error_of("stall@1:2:3") == "stall@1:2:3: stall needs @T:DURATION");
+  CHECK(error_of("slow-solve@1") == "slow-solve@1: slow-solve needs @T:FACTOR[:DURATION]");
+  CHECK(error_of("nan-gains") == "nan-gains: nan-gains needs @T[:DURATION]");
+  CHECK(error_of("nan-gains@1:2:3") == "nan-gains@1:2:3: nan-gains needs @T[:DURATION]");
   CHECK(error_of("crash@1:2") == "crash@1:2: crash needs @T, nothing after T");
-  CHECK(error_of("nan-gains@soon") == "nan-gains@soon: T must be a number of seconds >= 0");
-  CHECK(error_of("nan-gains@-1") == "nan-gains@-1: T must be a number of seconds >= 0");
-  CHECK(error_of("nan-gains@inf") == "nan-gains@inf: T must be a number of seconds >= 0");
+  const std::string t_needs = ": T must be a number of seconds >= 0, or usr1 or usr2";
+  CHECK(error_of("nan-gains@soon") == "nan-gains@soon" + t_needs);
+  CHECK(error_of("nan-gains@-1") == "nan-gains@-1" + t_needs);
+  CHECK(error_of("nan-gains@inf") == "nan-gains@inf" + t_needs);
+  CHECK(error_of("nan-gains@usr3:1") == "nan-gains@usr3:1" + t_needs);
   CHECK(error_of("stall@1:0") == "stall@1:0: DURATION must be a number of seconds > 0");
+  CHECK(error_of("nan-gains@1:-1") == "nan-gains@1:-1: DURATION must be a number of seconds > 0");
   CHECK(error_of("slow-solve@1:0.5") == "slow-solve@1:0.5: FACTOR must be a number >= 1");
+  CHECK(error_of("slow-solve@1:2:0") == "slow-solve@1:2:0: DURATION must be a number of seconds > 0");
+  // A signal can come again and again: what it starts must end by itself.
+  CHECK(error_of("nan-gains@usr1") == "nan-gains@usr1: a fault armed by a signal needs a DURATION");
+  CHECK(error_of("slow-solve@usr2:4") == "slow-solve@usr2:4: a fault armed by a signal needs a DURATION");
   CHECK(error_of("hang@1") ==
-        "hang@1: unknown injection 'hang' (known: nan-gains@T, stall@T:DURATION, crash@T, slow-solve@T:FACTOR)");
+        "hang@1: unknown injection 'hang' (known: nan-gains@T[:DURATION], stall@T:DURATION, crash@T, "
+        "slow-solve@T:FACTOR[:DURATION])");
   CHECK(error_of("nan-gains@1,") == "empty injection in 'nan-gains@1,'");
   CHECK(error_of("") == "empty injection in ''");
 }
@@ -82,6 +105,49 @@ TEST_CASE("FaultSchedule: when each fault is active, and each reported once", "[
   CHECK(s.crash(5.0));
   s.fired(10.0, fired);
   CHECK(fired == std::vector<int>{1, 2, 3, 4});
+}
+
+TEST_CASE("FaultSchedule: faults with a duration end, and a signal arms its faults at each signal", "[mpc][inject]") {
+  FaultSchedule timed(parse_faults(std::string_view("nan-gains@1:0.5,slow-solve@2:4:1")));
+  CHECK_FALSE(timed.nan_gains(0.9));
+  CHECK(timed.nan_gains(1.0));
+  CHECK(timed.nan_gains(1.49));
+  CHECK_FALSE(timed.nan_gains(1.5));
+  CHECK(timed.slow_factor(2.5) == 4.0);
+  CHECK(timed.slow_factor(3.0) == 1.0);
+  CHECK_FALSE(timed.uses(FaultTrigger::usr1));
+
+  FaultSchedule s(parse_faults(std::string_view("nan-gains@usr1:0.3,stall@usr1:0.2,slow-solve@usr2:50:1")));
+  CHECK(s.uses(FaultTrigger::usr1));
+  CHECK(s.uses(FaultTrigger::usr2));
+  std::vector<int> fired;
+  // Until its signal, a signal fault never acts, however late.
+  s.fired(1000.0, fired);
+  CHECK(fired.empty());
+  CHECK_FALSE(s.nan_gains(1000.0));
+  CHECK(s.take_stall(1000.0) < 0.0);
+  CHECK(s.slow_factor(1000.0) == 1.0);
+
+  s.trigger(FaultTrigger::usr1, 10.0);
+  s.fired(10.0, fired);
+  CHECK(fired == std::vector<int>{0, 1});
+  CHECK(s.nan_gains(10.1));
+  CHECK_FALSE(s.nan_gains(10.3));
+  CHECK(s.take_stall(10.0) == Approx(10.2));
+  CHECK(s.take_stall(10.1) < 0.0);
+  CHECK(s.slow_factor(10.1) == 1.0);  // usr2's fault waits for usr2
+
+  // The same signal again: the faults run, and are reported, anew.
+  s.trigger(FaultTrigger::usr1, 20.0);
+  s.fired(20.0, fired);
+  CHECK(fired == std::vector<int>{0, 1});
+  CHECK(s.nan_gains(20.0));
+  CHECK(s.take_stall(20.05) == Approx(20.2));
+
+  s.trigger(FaultTrigger::usr2, 30.0);
+  CHECK(s.slow_factor(30.5) == 50.0);
+  CHECK(s.slow_factor(31.0) == 1.0);
+  CHECK_FALSE(s.nan_gains(30.0));
 }
 
 TEST_CASE("FaultInjector: the lines, the rest of a stall, the longer solve, the NaN gains", "[mpc][inject]") {
@@ -126,7 +192,7 @@ TEST_CASE("FaultInjector: the lines, the rest of a stall, the longer solve, the 
 
 TEST_CASE("the fault injection help lists every kind", "[mpc][inject]") {
   const std::string help = fault_injection_help();
-  for (const char* spec : {"nan-gains@T ", "stall@T:DURATION ", "crash@T ", "slow-solve@T:FACTOR "}) {
+  for (const char* spec : {"nan-gains@T[:DURATION] ", "stall@T:DURATION ", "crash@T ", "slow-solve@T:FACTOR[:DURATION] "}) {
     CHECK_THAT(help, Catch::Matchers::Contains(std::string("\n  ") + spec));
   }
 }

@@ -452,6 +452,25 @@ TEST_CASE("sim.toml: the shipped file and refused values", "[sim][config]") {
   CHECK_THAT(error_in("step_s = 0.01\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 101\nfall_tilt_rad = 0.8\n"), Catch::Matchers::StartsWith("sim.toml:5:22: sim.true_state_rate_hz: must be at most 1 / step_s = 100 Hz"));
   CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = 1\ntrue_state_rate_hz = 50\nfall_tilt_rad = 2\n"), Catch::Matchers::StartsWith("sim.toml:6:17: sim.fall_tilt_rad: must be in (0, "));
   CHECK_THAT(error_in("step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\n" + rest + "noise = 1\n"), Catch::Matchers::StartsWith("sim.toml:7:9: sim.noise: unknown key"));
+
+  // [sim.realtime]: the shipped values are the defaults; each is checked.
+  CHECK(c.realtime.lock_memory);
+  CHECK(c.realtime.fifo_priority == 70);
+  CHECK(c.realtime.cpu == -1);
+  CHECK(no_fall.realtime.fifo_priority == 70);
+  const std::string base = "step_s = 0.001\ninput_noise_sigma = [0, 0, 0]\n" + rest;  // lines 2-6
+  const SimConfig own = amc::config::load_string(
+      "[sim]\n" + base + "[sim.realtime]\nlock_memory = false\nfifo_priority = 0\ncpu = 1\n", "sim.toml",
+      amc::sim::read_sim_config);
+  CHECK_FALSE(own.realtime.lock_memory);
+  CHECK(own.realtime.fifo_priority == 0);
+  CHECK(own.realtime.cpu == 1);
+  CHECK_THAT(error_in(base + "[sim.realtime]\nfifo_priority = 100\n"),
+             Catch::Matchers::StartsWith("sim.toml:8:17: sim.realtime.fifo_priority: must be in [0, 99]"));
+  CHECK_THAT(error_in(base + "[sim.realtime]\ncpu = -2\n"),
+             Catch::Matchers::StartsWith("sim.toml:8:7: sim.realtime.cpu: must be >= -1"));
+  CHECK_THAT(error_in(base + "[sim.realtime]\npriority = 1\n"),
+             Catch::Matchers::StartsWith("sim.toml:8:12: sim.realtime.priority: unknown key"));
 }
 
 TEST_CASE("input_noise_sigma of another length than the robot's inputs is refused when the simulator is made",

@@ -1,7 +1,13 @@
 #include "amc/launch/segment_cleanup.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <chrono>
 #include <filesystem>
 #include <system_error>
 
@@ -76,6 +82,50 @@ SegmentCleanup remove_stale_segments(const std::string& robot) {
     }
   }
   return result;
+}
+
+
+
+namespace {
+
+// fastrtps_ and 16 hex digits: a participant's segment (not a port's).
+bool participant_segment_name(const std::string& file) {
+  constexpr std::string_view prefix = "fastrtps_";
+  if (file.size() != prefix.size() + 16 || file.compare(0, prefix.size(), prefix) != 0) return false;
+  return std::all_of(file.begin() + static_cast<std::ptrdiff_t>(prefix.size()), file.end(),
+                     [](unsigned char c) { return std::isxdigit(c) != 0; });
+}
+
+// Whether a process holds the lock file: it does while it lives (the kernel drops a dead one's flock).
+bool lock_held(const std::filesystem::path& lock_file) {
+  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return true;  // cannot judge it: leave it
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+  ::close(fd);  // also releases the lock taken just now
+  return held;
+}
+
+}  // namespace
+
+std::vector<std::string> remove_dead_fastdds_segments(const std::filesystem::path& dir, double min_age_s) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> removed;
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (!participant_segment_name(file)) continue;
+    const fs::path lock = dir / (file + "_el");
+    std::error_code time_ec;
+    const auto written = fs::last_write_time(lock, time_ec);
+    if (time_ec) continue;  // no lock file: not Fast DDS's pair, or being made
+    if (std::chrono::duration<double>(now - written).count() < min_age_s || lock_held(lock)) continue;
+    std::error_code rm_ec;
+    if (fs::remove(it->path(), rm_ec)) removed.push_back(file);
+    fs::remove(lock, rm_ec);
+  }
+  std::sort(removed.begin(), removed.end());
+  return removed;
 }
 
 }  // namespace amc::launch

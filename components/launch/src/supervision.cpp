@@ -31,14 +31,27 @@ int poll_timeout_ms(const std::optional<TimePoint>& deadline, TimePoint now) {
   return ms > INT_MAX ? INT_MAX : static_cast<int>(ms);
 }
 
+void remove_dead_participants() {
+  const std::vector<std::string> removed = remove_dead_fastdds_segments();
+  if (!removed.empty()) {
+    log::info("removed ", removed.size(), " Fast DDS shared-memory segments of dead processes (", removed.front(),
+              removed.size() > 1 ? ", ..." : "", ")");
+  }
+}
+
 void reap(ChildProcesses& children, Launcher& launcher) {
+  bool died = false;
   for (;;) {
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-    if (pid <= 0) return;  // none left to reap now (0), or no children at all (-1, ECHILD)
-    children.drain(pid);   // its last lines before the report of its end
-    launcher.on_exit(pid, ExitStatus::from_wait_status(status), Clock::now());
+    if (pid <= 0) break;  // none left to reap now (0), or no children at all (-1, ECHILD)
+    children.drain(pid);  // its last lines before the report of its end
+    const ExitStatus exit = ExitStatus::from_wait_status(status);
+    died = died || !exit.clean();
+    launcher.on_exit(pid, exit, Clock::now());
   }
+  // A component killed by a signal could not remove its Fast DDS segment.
+  if (died) remove_dead_participants();
 }
 
 // The signals, blocked so that they arrive only through the returned
@@ -122,6 +135,7 @@ int supervise(const LaunchPlan& plan, const std::string& robot) {
   children.drain_all();
   ::close(sigfd);
   report_cleanup(robot);
+  remove_dead_participants();
   const int code = launcher.exit_code();
   log::info("exiting with status ", code, launcher.stop_requested() ? " after a requested stop" : "");
   return code;

@@ -43,6 +43,12 @@ SimConfig read_sim_config(TableReader& root) {
     l.force_duration_s = limits->optional<double>("force_duration_s", l.force_duration_s, positive, finite);
     l.place_m = limits->optional<double>("place_m", l.place_m, positive, finite);
   }
+  if (auto rt = t.optional_table("realtime")) {
+    process::RealtimeRequest& r = c.realtime;
+    r.lock_memory = rt->optional<bool>("lock_memory", r.lock_memory);
+    r.fifo_priority = rt->optional<int>("fifo_priority", r.fifo_priority, config::in_range(0, 99));
+    r.cpu = rt->optional<int>("cpu", r.cpu, config::at_least(-1));
+  }
   return c;
 }
 

@@ -1,7 +1,10 @@
 // After the last component ended: remove the robot's shared-memory segments
-// that nobody writes any more, so a stopped system leaves nothing in /dev/shm.
+// that nobody writes any more, so a stopped system leaves nothing in /dev/shm;
+// after a component died by a signal: the Fast DDS segments it left.
 #pragma once
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -23,5 +26,17 @@ struct SegmentCleanup {
 // alone, and says why, every segment with a live writer and every segment it
 // cannot judge (not AMC's layout, empty, another user's).
 SegmentCleanup remove_stale_segments(const std::string& robot);
+
+// Fast DDS's shared-memory transport gives each participant a segment
+// fastrtps_<16 hex digits> (about 0.5 MB) and a lock file of that name plus
+// "_el", which the participant's process holds (flock) while it lives. A
+// process killed by a signal leaves both behind, and Fast DDS 2.9 removes
+// them only when asked (fastdds shm clean). Removes, in dir, each pair whose
+// lock nobody holds and whose lock file is older than min_age_s (a
+// participant being made has its files a moment before it takes the lock).
+// Leaves the port segments (fastrtps_port<N>) alone: the next participant on
+// that port reuses them. Returns the names removed.
+std::vector<std::string> remove_dead_fastdds_segments(const std::filesystem::path& dir = "/dev/shm",
+                                                      double min_age_s = 5.0);
 
 }  // namespace amc::launch

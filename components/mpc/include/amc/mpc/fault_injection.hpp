@@ -1,17 +1,21 @@
 // Faults amc-mpc can inject on purpose (--inject SPEC), to test that the RT
 // loop and the supervisor notice a misbehaving MPC. Off unless asked for.
 //
-//   nan-gains@T            from T s on, every published schedule has NaN gains (continuously:
-//                          a single bad schedule would be replaced by a good one 5 ms later)
+//   nan-gains@T[:DURATION] from T s on, every published schedule has NaN gains (continuously, or
+//                          for DURATION s: a single bad schedule would be replaced 5 ms later)
 //   stall@T:DURATION       at T, the main loop stops for DURATION s: no solve, no shared-memory
 //                          heartbeat, no status, as if the process hung
 //   crash@T                at T, abort(): SIGABRT, no cleanup (the segment stays behind)
-//   slow-solve@T:FACTOR    from T s on, each solve takes FACTOR times as long (sleeps the rest
-//                          after the solve, before the schedule is published)
+//   slow-solve@T:FACTOR[:DURATION]
+//                          from T s on (for DURATION s), each solve takes FACTOR times as long
+//                          (sleeps the rest after the solve, before the schedule is published)
 //
-// T counts from the start of amc-mpc's loop. Several specs: repeat --inject
-// or separate them with commas. Parsing is separate from the process so the
-// error messages can be tested.
+// T counts from the start of amc-mpc's loop; in its place, usr1 or usr2 arms
+// the fault at each SIGUSR1 or SIGUSR2 the process gets (then nan-gains and
+// slow-solve need a DURATION), so a long test can inject at times it picks
+// while the MPC runs. Several specs: repeat --inject or separate them with
+// commas. Parsing is separate from the process so the error messages can be
+// tested.
 #pragma once
 
 #include <cstddef>
@@ -23,14 +27,17 @@
 namespace amc::mpc {
 
 enum class FaultKind { nan_gains, stall, crash, slow_solve };
+// What starts a fault: its time T, or each SIGUSR1 / SIGUSR2.
+enum class FaultTrigger { time, usr1, usr2 };
 
 const char* to_string(FaultKind kind);
 
 struct Fault {
   FaultKind kind = FaultKind::nan_gains;
-  double at_s = 0.0;        // T, seconds after the start
-  double duration_s = 0.0;  // stall
+  double at_s = 0.0;        // T, seconds after the start (trigger time)
+  double duration_s = 0.0;  // stall; nan-gains and slow-solve: 0 for ever
   double factor = 1.0;      // slow-solve, >= 1
+  FaultTrigger trigger = FaultTrigger::time;
 
   bool operator==(const Fault&) const = default;
 };
@@ -54,6 +61,10 @@ class FaultSchedule {
 
   bool empty() const { return faults_.empty(); }
   const std::vector<Fault>& faults() const { return faults_; }
+  // Whether some fault waits for this signal.
+  bool uses(FaultTrigger signal) const;
+  // The signal came at t: each fault it arms starts (again) at t, to be reported and run anew.
+  void trigger(FaultTrigger signal, double t);
 
   // Faults whose time has come and that were not reported yet; marks them reported.
   // Fills `out` (cleared first) with their indices.
@@ -67,7 +78,11 @@ class FaultSchedule {
   double slow_factor(double t) const;
 
  private:
+  // Whether fault i acts at t: begun (start_) and, with a duration, not over.
+  bool active(std::size_t i, double t) const;
+
   std::vector<Fault> faults_;
+  std::vector<double> start_;  // T, or the last signal's time; +inf while a signal fault waits
   std::vector<bool> reported_, stalled_;
 };
 
@@ -86,6 +101,8 @@ class FaultInjector {
   FaultInjector(std::vector<Fault> faults, std::size_t gains_size);
 
   const FaultSchedule& schedule() const { return schedule_; }
+  bool uses(FaultTrigger signal) const { return schedule_.uses(signal); }
+  void trigger(FaultTrigger signal, double t) { schedule_.trigger(signal, t); }
   // "fault injection armed: stall@2:1", one line per fault, for the start.
   std::vector<std::string> armed() const;
   // "*** FAULT INJECTED: stall@2:1 ***" for each fault that has begun by t

@@ -27,6 +27,7 @@
 #include "amc/common/log.hpp"
 #include "amc/config/reader.hpp"
 #include "amc/robots/robot.hpp"
+#include "amc/process/realtime.hpp"
 #include "amc/sim/scenario.hpp"
 
 namespace amc::sim {
@@ -48,6 +49,11 @@ struct SimConfig {
   double true_state_rate_hz = 50;        // amc-sim's ground-truth DDS topic
   double fall_tilt_rad = -1;             // beyond it the robot counts as fallen; < 0: the robot's own
   PushLimits push_limits;
+  // amc-sim's stepping thread ([sim.realtime]): it stands in for the robot's
+  // sensors, whose states the RT loop holds the robot without after
+  // rt_loop.toml's sensor_timeout_s (20 ms), so it must not wait behind a
+  // busy machine's other work. Below the RT loop's priority (80).
+  process::RealtimeRequest realtime{.lock_memory = true, .fifo_priority = 70, .cpu = -1};
 };
 
 // The [sim] table of an open document (finish() is the caller's).

@@ -1,0 +1,693 @@
+#!/usr/bin/python3
+"""The chaos soak: the whole system under amc-launch for a long time, with
+random pushes and a random fault every 15-45 s, measured from the system's
+own log, the monitor's summary and CSV, and /proc.
+
+  soak.py run --root ROOT --bin BIN --out DIR [--minutes M] [--seed S]
+      Runs it. M minutes mean round(2 M) faults (a mean gap of 30 s; --gaps
+      MIN,MAX changes the 15-45 s), drawn
+      from a shuffled deck of every kind, so each kind comes as often as the
+      others; S makes the run repeatable (the same faults, gaps and pushes).
+      Writes DIR/soak.json (every fault with its figures, the resource
+      samples, the verdict), DIR/matrix.md (the fault matrix), the launch log
+      and the monitor's summary and CSV; prints the matrix and the verdict.
+      Exit 0 when the run meets its limits, 1 when it does not, 2 for bad use.
+  soak.py analyse DIR
+      Measures and judges a finished run's files again (soak.json, matrix.md).
+  soak.py matrix DIR/soak.json
+      Prints the matrix of a finished run again.
+  soak.py readme DIR/soak.json README.md
+      Writes it between README.md's fault-matrix markers.
+
+Faults (kind: what is done; what the system must do):
+  mpc_kill         SIGKILL of amc-mpc: LQR, the launcher restarts it, MPC again
+  mpc_stop         SIGSTOP of amc-mpc for 0.5-3 s, then SIGCONT: LQR, MPC again
+  supervisor_kill  SIGKILL of amc-supervisor: the RT loop stays in MPC mode,
+                   the launcher restarts it and it hears the MPC again
+  nan_gains        amc-mpc publishes NaN gains for 0.3 s (SIGUSR1 to its
+                   --inject nan-gains@usr1:0.3): LQR at once, MPC again
+  slow_solve       amc-mpc's solves take 300 times as long for 1 s (SIGUSR2):
+                   the supervisor sees the solve budget broken, LQR, MPC again
+  sensor_dropout   amc-sim's state stops reaching the port for 0.08 s
+                   (SIGUSR1 to its --sensor-dropout-s): HOLD, then MPC again
+  bad_task         amc-ctl task with a broken task file: refused with its
+                   file:line:column, the running task goes on, no mode change
+  goal_jump        amc-ctl goal to a random point within 1 m of the origin:
+                   accepted; the ball within 5 cm of it
+  operator_lqr     amc-ctl mode lqr, 1-4 s later amc-ctl mode mpc: LQR, MPC
+A fault "survives" when the robot did not fall, no torque was non-finite, and
+the system did what its line says within 10 s (the goal: within 20 s).
+"""
+import argparse
+import json
+import math
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+
+KINDS = ["mpc_kill", "mpc_stop", "supervisor_kill", "nan_gains", "slow_solve", "sensor_dropout",
+         "bad_task", "goal_jump", "operator_lqr"]
+# The faults whose handling leaves MPC mode (the RT loop falls back); the others must not.
+LEAVES_MPC = {"mpc_kill", "mpc_stop", "nan_gains", "slow_solve", "sensor_dropout", "operator_lqr"}
+MPC_INJECT = "nan-gains@usr1:0.3,slow-solve@usr2:300:1"
+DROPOUT_S = 0.08
+RECOVERY_LIMIT_S = 10.0
+GOAL_LIMIT_S = 20.0
+GOAL_REACHED_M = 0.05
+SAMPLE_EVERY_S = 10.0
+# RSS growth is judged after this much of a process's life (start-up allocates).
+SETTLE_S = 120.0
+RSS_GROWTH_LIMIT = 0.05
+COMPONENTS = {"sim": "amc-sim", "rt_loop": "amc-rt-loop", "mpc": "amc-mpc", "supervisor": "amc-supervisor",
+              "estimator": "amc-estimator"}
+BAD_TASKS = [
+    ("out_of_range", '[task]\nname = "bad"\n[horizon]\ngain_s_per_m = 1.5\nmax_s = 9.0\n'),
+    ("syntax", '[task]\nname = "bad"\n[horizon\ngain_s_per_m = 1.5\n'),
+    ("unknown_key", '[task]\nname = "bad"\nhorizon_gain = 2\n'),
+    ("wrong_type", '[task]\nname = "bad"\n[horizon]\ngain_s_per_m = "fast"\n'),
+]
+STAMP = re.compile(r"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d+)Z")
+RT_MODE = re.compile(r"amc-rt-loop +(?:INFO|WARN) +mode (MPC|LQR|HOLD)(?! requested)")
+
+
+def utc_ns(text):
+    """ns since the epoch of the ISO stamp 2026-12-21T13:56:21.036 (UTC)."""
+    import calendar
+    day, clock = text.split("T")
+    y, mo, d = map(int, day.split("-"))
+    h, mi, s = clock.split(":")
+    whole, _, frac = s.partition(".")
+    secs = calendar.timegm((y, mo, d, int(h), int(mi), int(whole), 0, 0, 0))
+    return secs * 1_000_000_000 + int((frac + "000000000")[:9])
+
+
+def percentile(values, p):
+    if not values:
+        return None
+    v = sorted(values)
+    k = (len(v) - 1) * p / 100.0
+    lo, hi = math.floor(k), math.ceil(k)
+    return v[lo] + (v[hi] - v[lo]) * (k - lo)
+
+
+class System:
+    """The system under amc-launch on a robot name and DDS domain of its own, and its monitor."""
+
+    def __init__(self, root, bin_dir, out, domain):
+        self.root, self.bin, self.out = root, bin_dir, out
+        self.robot = f"soak_{os.getpid()}"
+        self.system_file = os.path.join(out, "system.toml")
+        self.launch_log = os.path.join(out, "launch.log")
+        self.launcher = self.monitor = None
+        self.write_system_file(domain)
+
+    def write_system_file(self, domain):
+        cfg = os.path.join(self.root, "config")
+        text = open(os.path.join(cfg, "system.toml")).read()
+        text = re.sub(r'(?m)^robot = .*', f'robot = "{self.robot}"', text)
+        text = re.sub(r'(?m)^domain_id = .*', f'domain_id = {domain}', text)
+        text = re.sub(r'(?m)^profiles_file = .*', f'profiles_file = "{cfg}/dds/profiles.xml"', text)
+        text = re.sub(r'(?m)^robot_file = .*', f'robot_file = "{cfg}/robots/rezero.toml"', text)
+        # The soak pushes; no scenario. The MPC and the sim get their signal-armed faults.
+        text = re.sub(r',\s*"--scenario", "\{config_dir\}/scenarios/[a-z_]+\.toml"', "", text)
+        if "--scenario" in text:
+            raise SystemExit("soak: could not take the scenario out of config/system.toml")
+        text = text.replace("{config_dir}", cfg)
+        text = add_args(text, "mpc", ["--inject", MPC_INJECT])
+        text = add_args(text, "sim", ["--sensor-dropout-s", str(DROPOUT_S)])
+        with open(self.system_file, "w") as f:
+            f.write(text)
+
+    def start(self):
+        log = open(self.launch_log, "w")
+        self.launcher = subprocess.Popen([os.path.join(self.bin, "amc-launch"), "--config", self.system_file],
+                                         stdout=log, stderr=subprocess.STDOUT)
+        self.monitor = subprocess.Popen(
+            [os.path.join(self.bin, "amc-monitor"), "summary", "--system", self.system_file, "--robot",
+             os.path.join(self.root, "config/robots/rezero.toml"), "--json", os.path.join(self.out, "summary.json"),
+             "--csv", os.path.join(self.out, "csv"), "--quiet"],
+            stdout=open(os.path.join(self.out, "monitor.log"), "w"), stderr=subprocess.STDOUT)
+
+    def stop(self):
+        status = {}
+        for name, proc in (("monitor", self.monitor), ("launcher", self.launcher)):
+            if proc is None:
+                continue
+            proc.send_signal(signal.SIGINT)
+            try:
+                status[name] = proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                status[name] = "killed after 30 s"
+        self.launcher = self.monitor = None
+        return status
+
+    def kill_all(self):
+        for proc in (self.monitor, self.launcher):
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+        for pid in self.pids().values():
+            for p in pid:
+                try:
+                    os.kill(p, signal.SIGCONT)
+                    os.kill(p, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+
+    def pids(self):
+        """Every component's processes (name -> [pid]), from their command lines."""
+        found = {name: [] for name in COMPONENTS}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                argv = open(f"/proc/{entry}/cmdline", "rb").read().split(b"\0")
+            except OSError:
+                continue
+            if len(argv) < 3 or self.system_file.encode() not in argv:
+                continue
+            exe = os.path.basename(argv[0].decode(errors="replace"))
+            for name, binary in COMPONENTS.items():
+                if exe == binary:
+                    found[name].append(int(entry))
+        return found
+
+    def pid(self, name):
+        p = self.pids()[name]
+        return p[0] if p else None
+
+    def ctl(self, *args, timeout=3.0):
+        return subprocess.Popen([os.path.join(self.bin, "amc-ctl"), "--system", self.system_file, "--timeout",
+                                 str(timeout), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def add_args(text, component, extra):
+    """Appends args to one [[launch.component]]'s args list."""
+    block = text.index(f'name = "{component}"')
+    end = text.index("]", text.index("args", block))
+    return text[:end] + "".join(f', "{a}"' for a in extra) + text[end:]
+
+
+def proc_sample(pid):
+    try:
+        rss = None
+        for line in open(f"/proc/{pid}/status"):
+            if line.startswith("VmRSS:"):
+                rss = int(line.split()[1])
+        return rss, len(os.listdir(f"/proc/{pid}/fd"))
+    except OSError:
+        return None, None
+
+
+def plan(seed, faults, gaps=(15.0, 45.0)):
+    """The run's faults (kind, gap before it, its parameters) and the push times, from the seed alone."""
+    rng = random.Random(seed)
+    deck, out = [], []
+    for _ in range(faults):
+        if not deck:
+            deck = KINDS[:]
+            rng.shuffle(deck)
+        kind = deck.pop()
+        p = {}
+        if kind == "mpc_stop":
+            p["stop_s"] = round(rng.uniform(0.5, 3.0), 2)
+        elif kind == "operator_lqr":
+            p["lqr_s"] = round(rng.uniform(1.0, 4.0), 2)
+        elif kind == "goal_jump":
+            r, a = rng.uniform(0.2, 1.0), rng.uniform(0, 2 * math.pi)
+            p["goal"] = [round(r * math.cos(a), 3), round(r * math.sin(a), 3)]
+        elif kind == "bad_task":
+            p["file"] = rng.choice(BAD_TASKS)[0]
+        out.append({"kind": kind, "gap_s": round(rng.uniform(*gaps), 2), "params": p})
+    total = 10.0 + sum(f["gap_s"] for f in out) + 15.0
+    pushes, t = [], 5.0
+    while t < total:
+        t += rng.uniform(3.0, 10.0)
+        a, m = rng.uniform(0, 2 * math.pi), rng.uniform(0.3, 1.5)
+        pushes.append({"t_s": round(t, 2), "rates": [round(m * math.cos(a), 3), round(m * math.sin(a), 3)]})
+    return out, pushes
+
+
+def read_log(path):
+    """The launch log's lines with their stamps (ns since the epoch): (ns, tick_ns, text)."""
+    out = []
+    for line in open(path, errors="replace"):
+        stamps = STAMP.findall(line)
+        if stamps:
+            out.append((utc_ns(stamps[0]), utc_ns(stamps[-1]), line.rstrip("\n")))
+    return out
+
+
+def read_states(csv_dir):
+    """(monotonic ns, x, y, tilt) of every state the monitor saw."""
+    rows = []
+    with open(os.path.join(csv_dir, "state.csv")) as f:
+        head = f.readline().strip().split(",")
+        ix, iy, it = head.index("x_m"), head.index("y_m"), head.index("tilt_rad")
+        for line in f:
+            v = line.split(",")
+            try:
+                rows.append((int(v[0]), float(v[ix]), float(v[iy]), float(v[it])))
+            except (ValueError, IndexError):
+                pass
+    return rows
+
+
+def first(lines, t0, t1, pattern, use_tick=False):
+    rx = re.compile(pattern)
+    for ns, tick, text in lines:
+        if t0 <= ns < t1 and rx.search(text):
+            return tick if use_tick else ns
+    return None
+
+
+def analyse_fault(f, nxt_ns, lines, states, goal_before):
+    """Fills f's figures (s after the fault) from the log and the states; says whether it survived."""
+    t = f["at_ns"]
+    window_end = min(nxt_ns, t + int(30e9))
+    rt = [(tick, m.group(1)) for ns, tick, text in lines if t <= ns < window_end
+          for m in [RT_MODE.search(text)] if m]
+    kind = f["kind"]
+    det_pattern = {
+        "mpc_kill": r"amc-launch +WARN +mpc \(pid \d+\) failed|amc-rt-loop .*mode LQR|amc-supervisor +WARN +mode LQR",
+        "mpc_stop": r"amc-rt-loop .*mode LQR|amc-supervisor +WARN +mode LQR",
+        "supervisor_kill": r"amc-launch +WARN +supervisor \(pid \d+\) failed",
+        "nan_gains": r"amc-rt-loop .*mode LQR|amc-supervisor +WARN",
+        "slow_solve": r"amc-supervisor +WARN +mode LQR|amc-rt-loop .*mode LQR",
+        "sensor_dropout": r"amc-rt-loop .*mode HOLD",
+        "bad_task": r"amc-supervisor +WARN +task file refused",
+        "goal_jump": r"amc-supervisor +INFO +goal \(",
+        "operator_lqr": r"amc-rt-loop +INFO +mode LQR requested by amc-ctl",
+    }[kind]
+    det = first(lines, t, window_end, det_pattern)
+    f["detection_s"] = None if det is None else (det - t) / 1e9
+    fallback = next((tick for tick, mode in rt if mode in ("LQR", "HOLD")), None)
+    f["fallback_s"] = None if fallback is None else (fallback - t) / 1e9
+    back = None
+    if fallback is not None:
+        back = next((tick for tick, mode in rt if mode == "MPC" and tick > fallback), None)
+    problems = []
+    if kind in LEAVES_MPC:
+        if fallback is None:
+            problems.append("the RT loop never left MPC mode")
+        if back is None:
+            problems.append("MPC mode never came back")
+        f["recovery_s"] = None if back is None else (back - t) / 1e9
+        if back is not None and (back - t) / 1e9 > RECOVERY_LIMIT_S:
+            problems.append(f"MPC mode back only after {(back - t) / 1e9:.1f} s")
+    else:
+        # Until when the fault could act on the mode: it must not.
+        quiet_until = t + int(3e9) if det is None else det + int(1e9)
+        if kind == "supervisor_kill":
+            restart = first(lines, t, window_end, r"amc-launch +INFO +supervisor \(pid \d+\) ready")
+            f["recovery_s"] = None if restart is None else (restart - t) / 1e9
+            if restart is None:
+                problems.append("the supervisor was not restarted")
+            else:
+                quiet_until = restart + int(3e9)
+        elif kind == "bad_task":
+            f["recovery_s"] = 0.0
+            if not f.get("ctl_ok"):
+                problems.append("amc-ctl task: " + f.get("ctl_detail", "no answer"))
+        elif kind == "goal_jump":
+            gx, gy = f["params"]["goal"]
+            reached = None
+            for mono, x, y, _ in states:
+                if mono >= f["at_mono_ns"] and mono < f["at_mono_ns"] + (window_end - t) and \
+                        math.hypot(x - gx, y - gy) < GOAL_REACHED_M:
+                    reached = mono
+                    break
+            f["recovery_s"] = None if reached is None else (reached - f["at_mono_ns"]) / 1e9
+            if not f.get("ctl_ok"):
+                problems.append("amc-ctl goal: " + f.get("ctl_detail", "no answer"))
+            if reached is None:
+                problems.append(f"the ball never came within {GOAL_REACHED_M} m of the goal")
+            else:
+                quiet_until = t + (reached - f["at_mono_ns"])
+                if f["recovery_s"] > GOAL_LIMIT_S:
+                    problems.append(f"at the goal only after {f['recovery_s']:.1f} s")
+        if fallback is not None and fallback < quiet_until:
+            problems.append(f"the RT loop left MPC mode {(fallback - t) / 1e9:.3f} s after it")
+        if fallback is not None and fallback >= quiet_until:
+            f["fallback_s"] = None  # not the fault's: see the unprovoked fallbacks
+        f["quiet_until_s"] = (quiet_until - t) / 1e9
+    if f["detection_s"] is None:
+        problems.append("no component's log noticed it")
+    # The tilt from the fault until 2 s after its recovery (or the window's end).
+    end_mono = f["at_mono_ns"] + (window_end - t)
+    if f.get("recovery_s") is not None:
+        end_mono = min(end_mono, f["at_mono_ns"] + int((f["recovery_s"] + 2.0) * 1e9))
+    tilts = [tilt for mono, _, _, tilt in states if f["at_mono_ns"] <= mono <= end_mono]
+    f["max_tilt_rad"] = max(tilts) if tilts else None
+    if not tilts:
+        problems.append("no state recorded over it")
+    f["problems"] = problems
+    f["survived"] = not problems
+    return f
+
+
+def run(args):
+    os.makedirs(args.out, exist_ok=True)
+    out = os.path.abspath(args.out)
+    gaps = tuple(float(g) for g in args.gaps.split(","))
+    n_faults = max(1, round(args.minutes * 60 / (sum(gaps) / 2)))
+    faults, pushes = plan(args.seed, n_faults, gaps)
+    shm_before = set(os.listdir("/dev/shm"))
+    system = System(os.path.abspath(args.root), os.path.abspath(args.bin), out, args.domain)
+    for name, text in BAD_TASKS:
+        with open(os.path.join(out, f"bad_task_{name}.toml"), "w") as f:
+            f.write(text)
+    print(f"soak: {n_faults} faults, seed {args.seed}, about {(25 + sum(f['gap_s'] for f in faults)) / 60:.1f} min; "
+          f"in {out}", flush=True)
+    samples, pending, done = [], [], []
+    t_start = time.monotonic()
+    system.start()
+    verdict = {}
+    try:
+        # Start-up: the supervisor hands the robot to the MPC.
+        deadline = time.monotonic() + 30
+        while not any("mode MPC requested by supervisor" in l for l in open(system.launch_log, errors="replace")):
+            if time.monotonic() > deadline or system.launcher.poll() is not None:
+                raise RuntimeError("the MPC never took charge: " + open(system.launch_log).read()[-3000:])
+            time.sleep(0.2)
+        t0 = time.monotonic() + 10.0
+        events = []
+        t = t0
+        for f in faults:
+            t += f["gap_s"]
+            f["planned_s"] = round(t - t0, 2)
+            events.append((t, "fault", f))
+        t_end = t + 15.0
+        for p in pushes:
+            if t0 - 5 + p["t_s"] < t_end:
+                events.append((t0 - 5 + p["t_s"], "push", p))
+        next_sample = time.monotonic()
+        events.sort(key=lambda e: e[0])
+        count = 0
+        while events or time.monotonic() < t_end:
+            now = time.monotonic()
+            if now >= next_sample:
+                pids = system.pids()
+                row = {"t_s": round(now - t_start, 1), "procs": {}}
+                for name, plist in pids.items():
+                    for pid in plist:
+                        rss, fds = proc_sample(pid)
+                        if rss is not None:
+                            row["procs"][f"{name}:{pid}"] = [rss, fds]
+                for name, proc in (("launch", system.launcher), ("monitor", system.monitor)):
+                    rss, fds = proc_sample(proc.pid)
+                    if rss is not None:
+                        row["procs"][f"{name}:{proc.pid}"] = [rss, fds]
+                samples.append(row)
+                next_sample += SAMPLE_EVERY_S
+            # Finished amc-ctl calls and timed follow-ups.
+            for item in pending[:]:
+                when, action = item
+                if now >= when:
+                    action()
+                    pending.remove(item)
+            if system.launcher.poll() is not None:
+                raise RuntimeError(f"amc-launch ended with status {system.launcher.returncode}")
+            if events and now >= events[0][0]:
+                _, what, e = events.pop(0)
+                if what == "push":
+                    system.ctl("push", str(e["rates"][0]), str(e["rates"][1]))
+                else:
+                    count += 1
+                    inject(system, e, pending, out)
+                    print(f"  {count:3d}/{n_faults} {time.monotonic() - t0:7.1f} s  {e['kind']} {e['params'] or ''}",
+                          flush=True)
+                    done.append(e)
+                continue
+            time.sleep(0.02)
+        for when, action in sorted(pending, key=lambda p: p[0]):
+            action()
+        time.sleep(2.0)
+        verdict["stop"] = system.stop()
+    finally:
+        system.kill_all()
+    verdict["duration_s"] = round(time.monotonic() - t_start, 1)
+    left = sorted(set(os.listdir("/dev/shm")) - shm_before)
+    verdict["amc_segments_left"] = [n for n in left if n.startswith(f"amc_{system.robot}_")]
+    verdict["fastdds_segments_left"] = [n for n in left if "fastrtps" in n]
+    result = {"seed": args.seed, "minutes": args.minutes, "gaps": list(gaps), "faults": done, "pushes": len(pushes),
+              "samples": samples, "verdict": verdict}
+    return finish(out, result)
+
+
+def finish(out, result):
+    """Measures every fault from the run's files, judges the run, writes soak.json and matrix.md."""
+    lines = read_log(os.path.join(out, "launch.log"))
+    states = read_states(os.path.join(out, "csv"))
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    done, verdict = result["faults"], result["verdict"]
+    for i, f in enumerate(done):
+        nxt = done[i + 1]["at_ns"] if i + 1 < len(done) else f["at_ns"] + int(60e9)
+        analyse_fault(f, nxt, lines, states, None)
+    verdict["unprovoked_fallbacks"] = unprovoked(done, lines)
+    verdict.update(resources(result["samples"]))
+    for key in ("falls", "nonfinite_torques", "max_tilt_rad", "restarts"):
+        verdict[key] = summary.get(key)
+    result["summary"] = summary
+    problems = judge(result)
+    result["problems"] = problems
+    with open(os.path.join(out, "soak.json"), "w") as f:
+        json.dump(result, f, indent=1)
+    text = matrix(result)
+    with open(os.path.join(out, "matrix.md"), "w") as f:
+        f.write(text)
+    print(text)
+    if problems:
+        print("soak: FAILED:\n  " + "\n  ".join(problems))
+        return 1
+    print("soak: passed")
+    return 0
+
+
+def unprovoked(faults, lines):
+    """The RT loop's departures from MPC mode that no fault explains: after the
+    start-up's first MPC mode and outside every fault's span (from it to its
+    recovery, or the end of its quiet span, plus 0.5 s). With their reasons."""
+    spans = []
+    for f in faults:
+        end = f.get("recovery_s") if f["kind"] in LEAVES_MPC else f.get("quiet_until_s")
+        spans.append((f["at_ns"], f["at_ns"] + int(((end if end is not None else 10.0) + 0.5) * 1e9)))
+    started = None
+    out = []
+    for ns, tick, text in lines:
+        m = RT_MODE.search(text)
+        if not m:
+            continue
+        if started is None:
+            started = m.group(1) == "MPC" or None
+            continue
+        if m.group(1) == "MPC" or any(a <= tick < b for a, b in spans):
+            continue
+        out.append(text[text.index("mode "):][:160])
+    return out
+
+
+def inject(system, f, pending, out):
+    """Does fault f now; follow-ups (SIGCONT, mode mpc, amc-ctl's answer) go to pending."""
+    f["at_ns"] = time.time_ns()
+    f["at_mono_ns"] = time.monotonic_ns()
+    kind, p = f["kind"], f["params"]
+    now = time.monotonic()
+
+    def send(name, sig):
+        pid = system.pid(name)
+        if pid is None:
+            f["problems_at_injection"] = f"no {name} process"
+            return None
+        os.kill(pid, sig)
+        return pid
+
+    if kind == "mpc_kill":
+        send("mpc", signal.SIGKILL)
+    elif kind == "supervisor_kill":
+        send("supervisor", signal.SIGKILL)
+    elif kind == "mpc_stop":
+        pid = send("mpc", signal.SIGSTOP)
+        if pid is not None:
+            pending.append((now + p["stop_s"], lambda: os.kill(pid, signal.SIGCONT)))
+    elif kind == "nan_gains":
+        send("mpc", signal.SIGUSR1)
+    elif kind == "slow_solve":
+        send("mpc", signal.SIGUSR2)
+    elif kind == "sensor_dropout":
+        send("sim", signal.SIGUSR1)
+    elif kind == "operator_lqr":
+        first_call = system.ctl("mode", "lqr")
+        pending.append((now + p["lqr_s"], lambda: system.ctl("mode", "mpc")))
+        pending.append((now + 5.0, lambda: answer(f, first_call, 0)))
+    elif kind == "bad_task":
+        call = system.ctl("task", os.path.join(out, f"bad_task_{p['file']}.toml"))
+        pending.append((now + 5.0, lambda: answer(f, call, 1, r"bad_task_[a-z_]+\.toml:\d+:\d+: ")))
+    elif kind == "goal_jump":
+        call = system.ctl("goal", str(p["goal"][0]), str(p["goal"][1]))
+        pending.append((now + 5.0, lambda: answer(f, call, 0)))
+
+
+def answer(f, call, expected, pattern=None):
+    """Whether an amc-ctl call ended as expected (its exit status, and pattern in its stderr)."""
+    try:
+        outs, errs = call.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        call.kill()
+        f["ctl_ok"], f["ctl_detail"] = False, "no answer within 15 s"
+        return
+    ok = call.returncode == expected and (pattern is None or re.search(pattern, errs))
+    f["ctl_ok"] = bool(ok)
+    f["ctl_detail"] = f"exit {call.returncode}: {(errs or outs).strip()[:300]}"
+
+
+def resources(samples):
+    """Per process: RSS growth after SETTLE_S of its life, fd counts over the same span."""
+    series = {}
+    for row in samples:
+        for key, (rss, fds) in row["procs"].items():
+            series.setdefault(key, []).append((row["t_s"], rss, fds))
+    out = {}
+    for key, s in series.items():
+        t_first = s[0][0]
+        settled = [x for x in s if x[0] - t_first >= SETTLE_S]
+        entry = {"samples": len(s), "rss_kb_first": s[0][1], "rss_kb_last": s[-1][1],
+                 "fds_min": min(x[2] for x in s), "fds_max": max(x[2] for x in s)}
+        if len(settled) >= 2:
+            base = settled[0][1]
+            entry["rss_growth"] = (max(x[1] for x in settled) - base) / base
+            entry["settled_fds"] = sorted({x[2] for x in settled})
+        out[key] = entry
+    return {"processes": out}
+
+
+def judge(result):
+    v, problems = result["verdict"], []
+    if v.get("falls"):
+        problems.append(f"{v['falls']} falls")
+    if v.get("nonfinite_torques"):
+        problems.append(f"{v['nonfinite_torques']} non-finite torques")
+    for f in result["faults"]:
+        if not f["survived"]:
+            problems.append(f"fault {f['kind']} at {f['planned_s']} s: " + "; ".join(f["problems"]))
+    for key, e in v["processes"].items():
+        # The monitor is the measuring instrument, not a component: its summary keeps every solve time and
+        # prediction error for exact medians (about 1 MB a minute at 200 Hz), by design.
+        if key.startswith("monitor:"):
+            continue
+        if e.get("rss_growth") is not None and e["rss_growth"] > RSS_GROWTH_LIMIT:
+            problems.append(f"{key}: RSS grew {100 * e['rss_growth']:.1f} % after its first {SETTLE_S:.0f} s")
+        if e.get("settled_fds") is not None and len(e["settled_fds"]) > 1:
+            problems.append(f"{key}: open file descriptors changed: {e['settled_fds']}")
+    if v["amc_segments_left"] or v["fastdds_segments_left"]:
+        problems.append("shared memory left: " + " ".join(v["amc_segments_left"] + v["fastdds_segments_left"]))
+    stop = v.get("stop", {})
+    if stop.get("launcher") != 0:
+        problems.append(f"amc-launch's exit: {stop.get('launcher')}")
+    return problems
+
+
+def fmt(x, digits=3):
+    return "–" if x is None else f"{x:.{digits}f}"
+
+
+def matrix(result):
+    by = {}
+    for f in result["faults"]:
+        by.setdefault(f["kind"], []).append(f)
+    v = result["verdict"]
+    lines = [f"Soak: seed {result['seed']}, {len(result['faults'])} faults and {result['pushes']} pushes over "
+             f"{v['duration_s'] / 60:.1f} min; falls {v['falls']}, non-finite torques {v['nonfinite_torques']}, "
+             f"max tilt {fmt(v['max_tilt_rad'])} rad, {v['restarts']} restarts.",
+             "",
+             "| fault | trials | survived | detection p50 / p99 (s) | fallback p50 / p99 (s) | recovery p50 / p99 (s) "
+             "| max tilt (rad) |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for kind in KINDS:
+        fs = by.get(kind, [])
+        if not fs:
+            continue
+
+        def pair(key):
+            vals = [f[key] for f in fs if f.get(key) is not None]
+            return f"{fmt(percentile(vals, 50))} / {fmt(percentile(vals, 99))}" if vals else "–"
+        tilt = max((f["max_tilt_rad"] for f in fs if f.get("max_tilt_rad") is not None), default=None)
+        lines.append(f"| {kind} | {len(fs)} | {sum(f['survived'] for f in fs)} | {pair('detection_s')} | "
+                     f"{pair('fallback_s') if kind in LEAVES_MPC else 'none (stays in MPC)'} | {pair('recovery_s')} | "
+                     f"{fmt(tilt)} |")
+    lines.append("")
+    lines.append("Every process, sampled every 10 s (a restarted component is a new process; the monitor, the "
+                 "measuring instrument, keeps every solve time for its exact medians and is not judged):")
+    lines.append("")
+    lines.append("| process | samples | RSS first → last (MB) | RSS growth after 2 min | open fds |")
+    lines.append("|---|---:|---:|---:|---:|")
+    for key, e in sorted(v["processes"].items()):
+        growth = "–" if e.get("rss_growth") is None else f"{100 * e['rss_growth']:+.1f} %"
+        fds = f"{e['fds_min']}" if e["fds_min"] == e["fds_max"] else f"{e['fds_min']}–{e['fds_max']}"
+        lines.append(f"| {key.split(':')[0]} (pid {key.split(':')[1]}) | {e['samples']} | "
+                     f"{e['rss_kb_first'] / 1024:.1f} → {e['rss_kb_last'] / 1024:.1f} | {growth} | {fds} |")
+    lines.append("")
+    unprov = v.get("unprovoked_fallbacks", [])
+    lines.append(f"Fallbacks no fault explains: {len(unprov)}" + (": " + "; ".join(sorted(set(
+        re.sub(r" \(tick at .*\)", "", u) for u in unprov))) if unprov else "") + ".")
+    lines.append("")
+    lines.append(f"Shared memory left: {len(v['amc_segments_left'])} AMC segments; "
+                 f"{len(v['fastdds_segments_left'])} Fast DDS files (amc-launch removes those of the components killed).")
+    return "\n".join(lines) + "\n"
+
+
+README_BEGIN = "<!-- soak matrix: begin (written by deploy/amc soak --readme from its soak.json) -->"
+README_END = "<!-- soak matrix: end -->"
+
+
+def write_readme(result, path):
+    """Puts the matrix of a run between the README's two markers."""
+    text = open(path).read()
+    if README_BEGIN not in text or README_END not in text:
+        print(f"soak: {path} has no fault-matrix markers ({README_BEGIN} ... {README_END})", file=sys.stderr)
+        return 1
+    head, rest = text.split(README_BEGIN, 1)
+    _, tail = rest.split(README_END, 1)
+    with open(path, "w") as f:
+        f.write(head + README_BEGIN + "\n" + matrix(result) + README_END + tail)
+    return 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description="AMC's chaos soak (see the module's text).")
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--root", required=True)
+    r.add_argument("--bin", required=True)
+    r.add_argument("--out", required=True)
+    r.add_argument("--minutes", type=float, default=30.0)
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--domain", type=int, default=153)
+    r.add_argument("--gaps", default="15,45", help="MIN,MAX s between two faults (default 15,45)")
+    m = sub.add_parser("matrix")
+    m.add_argument("json")
+    w = sub.add_parser("readme")
+    w.add_argument("json")
+    w.add_argument("readme")
+    a = sub.add_parser("analyse")
+    a.add_argument("dir")
+    args = ap.parse_args()
+    if args.command == "matrix":
+        print(matrix(json.load(open(args.json))), end="")
+        return 0
+    if args.command == "readme":
+        return write_readme(json.load(open(args.json)), args.readme)
+    if args.command == "analyse":
+        out = os.path.abspath(args.dir)
+        return finish(out, json.load(open(os.path.join(out, "soak.json"))))
+    if not (0 < args.minutes <= 24 * 60):
+        ap.error("--minutes must be in (0, 1440]")
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
