@@ -346,6 +346,11 @@ def analyse_fault(f, nxt_ns, lines, states, goal_before):
         f["unexpected_fallback"] = None
         if fallback is not None and fallback < quiet_until:
             reason = next((text for ns, tick, text in lines if tick == fallback and RT_MODE.search(text)), "")
+            # "mode LQR" alone: the reason is the request's, logged just before.
+            request = [text for ns, tick, text in lines
+                       if fallback - int(50e6) <= ns <= fallback + int(5e6) and " requested by " in text]
+            if request and not re.search(r"mode \w+:", reason):
+                reason = request[-1]
             f["unexpected_fallback"] = re.sub(r" \(tick at .*\)", "", reason[reason.find("mode "):])[:120]
         f["fallback_s"] = None  # none expected; an unexpected one is above
         f["quiet_until_s"] = (quiet_until - t) / 1e9
@@ -492,14 +497,20 @@ def unprovoked(faults, lines):
         spans.append((f["at_ns"], f["at_ns"] + int(((end if end is not None else 10.0) + 0.5) * 1e9)))
     started = None
     out = []
+    previous = None
     for ns, tick, text in lines:
+        if re.search(r"amc-launch +INFO +received SIG", text):
+            break  # the stop: the MPC goes before the RT loop
         m = RT_MODE.search(text)
         if not m:
             continue
+        mode = m.group(1)
+        was, previous = previous, mode
         if started is None:
-            started = m.group(1) == "MPC" or None
+            started = mode == "MPC" or None
             continue
-        if m.group(1) == "MPC" or any(a <= tick < b for a, b in spans):
+        # One per departure from MPC mode (a HOLD followed by an LQR is one).
+        if mode == "MPC" or was != "MPC" or any(a <= tick < b for a, b in spans):
             continue
         out.append(text[text.index("mode "):][:160])
     return out
