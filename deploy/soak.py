@@ -452,7 +452,10 @@ def run(args):
     verdict["duration_s"] = round(time.monotonic() - t_start, 1)
     left = sorted(set(os.listdir("/dev/shm")) - shm_before)
     verdict["amc_segments_left"] = [n for n in left if n.startswith(f"amc_{system.robot}_")]
-    verdict["fastdds_segments_left"] = [n for n in left if "fastrtps" in n]
+    # A participant's segment and lock file (one per process: a leak when left); the port files are one per
+    # port number, reused by the next participant on that port.
+    verdict["fastdds_segments_left"] = [n for n in left if "fastrtps" in n and "fastrtps_port" not in n]
+    verdict["fastdds_ports_left"] = [n for n in left if "fastrtps_port" in n]
     result = {"seed": args.seed, "minutes": args.minutes, "gaps": list(gaps), "faults": done, "pushes": len(pushes),
               "samples": samples, "verdict": verdict}
     return finish(out, result)
@@ -590,6 +593,9 @@ def resources(samples):
             base = settled[0][1]
             entry["rss_growth"] = (max(x[1] for x in settled) - base) / base
             entry["settled_fds"] = sorted({x[2] for x in settled})
+            # A leak is an increase that lasts: the last samples against the first settled one. (A sample
+            # can catch the launcher between forking a restarted component and its exec: two pipes more.)
+            entry["fd_growth"] = min(x[2] for x in settled[-3:]) - settled[0][2]
         out[key] = entry
     return {"processes": out}
 
@@ -610,8 +616,9 @@ def judge(result):
             continue
         if e.get("rss_growth") is not None and e["rss_growth"] > RSS_GROWTH_LIMIT:
             problems.append(f"{key}: RSS grew {100 * e['rss_growth']:.1f} % after its first {SETTLE_S:.0f} s")
-        if e.get("settled_fds") is not None and len(e["settled_fds"]) > 1:
-            problems.append(f"{key}: open file descriptors changed: {e['settled_fds']}")
+        if e.get("fd_growth") is not None and e["fd_growth"] > 0:
+            problems.append(f"{key}: open file descriptors from {e['settled_fds'][0]} to {e['settled_fds'][-1]}, "
+                            f"{e['fd_growth']:+d} at the end")
     if v["amc_segments_left"] or v["fastdds_segments_left"]:
         problems.append("shared memory left: " + " ".join(v["amc_segments_left"] + v["fastdds_segments_left"]))
     stop = v.get("stop", {})
@@ -673,7 +680,10 @@ def matrix(result):
         re.sub(r" \(tick at .*\)", "", u) for u in unprov))) if unprov else "") + ".")
     lines.append("")
     lines.append(f"Shared memory left: {len(v['amc_segments_left'])} AMC segments; "
-                 f"{len(v['fastdds_segments_left'])} Fast DDS files (amc-launch removes those of the components killed).")
+                 f"{len(v['fastdds_segments_left'])} Fast DDS participant segments (amc-launch removes those of the "
+                 f"components killed); {len(v.get('fastdds_ports_left', []))} new Fast DDS port files (one per port "
+                 f"number, kept by Fast DDS after a process that had the port open was killed, and reused by the next "
+                 f"participant on that port).")
     return "\n".join(lines) + "\n"
 
 
