@@ -43,6 +43,7 @@ system's answer to something real (the MPC's statuses late at the
 supervisor), and it came back.
 """
 import argparse
+import calendar
 import json
 import math
 import os
@@ -80,7 +81,6 @@ RT_MODE = re.compile(r"amc-rt-loop +(?:INFO|WARN) +mode (MPC|LQR|HOLD)(?! reques
 
 def utc_ns(text):
     """ns since the epoch of the ISO stamp 2026-12-21T13:56:21.036 (UTC)."""
-    import calendar
     day, clock = text.split("T")
     y, mo, d = map(int, day.split("-"))
     h, mi, s = clock.split(":")
@@ -261,15 +261,15 @@ def read_states(csv_dir):
     return rows
 
 
-def first(lines, t0, t1, pattern, use_tick=False):
+def first(lines, t0, t1, pattern):
     rx = re.compile(pattern)
     for ns, tick, text in lines:
         if t0 <= ns < t1 and rx.search(text):
-            return tick if use_tick else ns
+            return ns
     return None
 
 
-def analyse_fault(f, nxt_ns, lines, states, goal_before):
+def analyse_fault(f, nxt_ns, lines, states):
     """Fills f's figures (s after the fault) from the log and the states; says whether it survived."""
     t = f["at_ns"]
     window_end = min(nxt_ns, t + int(30e9))
@@ -354,6 +354,8 @@ def analyse_fault(f, nxt_ns, lines, states, goal_before):
             f["unexpected_fallback"] = re.sub(r" \(tick at .*\)", "", reason[reason.find("mode "):])[:120]
         f["fallback_s"] = None  # none expected; an unexpected one is above
         f["quiet_until_s"] = (quiet_until - t) / 1e9
+    if f.get("problems_at_injection"):
+        problems.append(f["problems_at_injection"])
     if f["detection_s"] is None:
         problems.append("no component's log noticed it")
     # The tilt from the fault until 2 s after its recovery (or the window's end).
@@ -469,7 +471,7 @@ def finish(out, result):
     done, verdict = result["faults"], result["verdict"]
     for i, f in enumerate(done):
         nxt = done[i + 1]["at_ns"] if i + 1 < len(done) else f["at_ns"] + int(60e9)
-        analyse_fault(f, nxt, lines, states, None)
+        analyse_fault(f, nxt, lines, states)
     verdict["unprovoked_fallbacks"] = unprovoked(done, lines)
     verdict.update(resources(result["samples"]))
     for key in ("falls", "nonfinite_torques", "max_tilt_rad", "restarts"):

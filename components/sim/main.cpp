@@ -33,6 +33,7 @@
 #include "amc/robots/registry.hpp"
 #include "amc/shm/hardware_port.hpp"
 #include "amc/sim/plant.hpp"
+#include "amc/sim/sensor_dropout.hpp"
 #include "amc/sim/sim_node.hpp"
 
 namespace {
@@ -83,8 +84,7 @@ int run(const R& plant, const std::string& plant_note, const process::CommandLin
     sigaction(SIGUSR1, &sa, nullptr);
     log::warn("fault injection armed: each SIGUSR1 silences the port's state for ", cl.get("--sensor-dropout-s"), " s");
   }
-  std::uint64_t dropout_end_ns = 0;  // the port gets no state before this
-  bool dropping = false;
+  sim::SensorDropout dropout(dropout_ns);
 
   log::info(process::enter_realtime(config.realtime).summary);
 
@@ -121,15 +121,12 @@ int run(const R& plant, const std::string& plant_note, const process::CommandLin
     if (paced.skipped_steps > 0) log::warn(pacing.describe(paced, sim.time_s()));
     if (paced.sleep) process::sleep_until(paced.valid_ns);
     if (g_dropouts.exchange(0, std::memory_order_relaxed) > 0) {
-      dropout_end_ns = paced.valid_ns + dropout_ns;
-      dropping = true;
+      dropout.start(paced.valid_ns);
       log::error("*** FAULT INJECTED: sensor dropout for ", cl.get("--sensor-dropout-s"), " s at t = ", sim.time_s(), " s ***");
     }
-    if (!dropping) {
-      port.write_state(paced.valid_ns, sim.state());
-    } else if (paced.valid_ns >= dropout_end_ns) {
-      dropping = false;
-      port.write_state(paced.valid_ns, sim.state());
+    const sim::SensorDropout::Gate gate = dropout.at(paced.valid_ns);
+    if (gate != sim::SensorDropout::Gate::drop) port.write_state(paced.valid_ns, sim.state());
+    if (gate == sim::SensorDropout::Gate::over) {
       log::error("*** FAULT INJECTED: sensor dropout over at t = ", sim.time_s(), " s ***");
     }
     if (sim.steps() % true_state_every == 0) {

@@ -25,6 +25,7 @@
 #include "amc/robots/ballbot_robot.hpp"
 #include "amc/robots/cartpole_robot.hpp"
 #include "amc/robots/quadrotor_robot.hpp"
+#include "amc/sim/sensor_dropout.hpp"
 #include "amc/sim/simulator.hpp"
 #include "config_error.hpp"
 
@@ -630,4 +631,21 @@ TEST_CASE("before its first command the robot holds its equilibrium input: a qua
   sim.set_torque(QuadrotorRobot::Model::Input::Zero());
   for (int k = 0; k < 100; ++k) sim.step();
   CHECK(sim.state()(1) == Approx(1.0 - 0.5 * robot.parameters().gravity * 0.01).epsilon(1e-6));
+}
+
+TEST_CASE("SensorDropout: no state for its duration from each start, then the first one again", "[sim]") {
+  amc::sim::SensorDropout d(80);
+  using Gate = amc::sim::SensorDropout::Gate;
+  CHECK(d.at(0) == Gate::write);
+  d.start(100);
+  CHECK(d.at(100) == Gate::drop);
+  CHECK(d.at(179) == Gate::drop);
+  CHECK(d.at(180) == Gate::over);
+  CHECK(d.at(181) == Gate::write);
+  // A start during a dropout runs it from then on.
+  d.start(200);
+  CHECK(d.at(250) == Gate::drop);
+  d.start(260);
+  CHECK(d.at(300) == Gate::drop);
+  CHECK(d.at(340) == Gate::over);
 }
