@@ -161,7 +161,7 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
   CHECK(first_line(a.path / "applied_input.csv") ==
         "stamp_ns,mode,schedule_seq,saturated,tau_1,tau_2,tau_3,fallback,schedule_age_s");
   CHECK(first_line(a.path / "mpc_settings.csv") ==
-        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go");
+        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go,state_age_s");
   CHECK(first_line(a.path / "predicted_paths.csv") == "stamp_ns,solve_seq,k,x_m,y_m,tilt_rad");
   CHECK(first_line(a.path / "pushes.csv") == "stamp_ns,kind,x,y,duration_s");
   CHECK(first_line(a.path / "estimates.csv")

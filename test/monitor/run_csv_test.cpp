@@ -91,6 +91,7 @@ TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names, rows 
     settings.terminal_cost_to_go(0.4);
     settings.goal_state({0, 0, 0, 0, 0, 0, -8.0, 0, 4.0, 0});  // ball at (0.5, 1)
     settings.iterations(4);
+    settings.stamp_ns(origin + 4'500);  // made from the state of 4.5 us
     CHECK(csv.settings(origin + 5'000, settings, 2.75));
     settings.goal_state({0, 0});
     CHECK_FALSE(csv.settings(origin + 6'000, settings, 2.75));
@@ -105,8 +106,8 @@ TEST_CASE("run CSV (ballbot): the ball's (x, y), tilt and the state names, rows 
         "stamp_ns,mode,schedule_seq,saturated,tau_1,tau_2,tau_3,fallback,schedule_age_s\n"
         "3000,1,17,1,1,-2,0.5,2,0.125\n");
   CHECK(read_all(dir.path / "mpc_settings.csv") ==
-        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go\n"
-        "5000,3,2.5,0.5,1,4,2.75,0.4\n");
+        "received_ns,version,horizon_s,goal_x_m,goal_y_m,iterations,wanted_horizon_s,terminal_cost_to_go,state_age_s\n"
+        "5000,3,2.5,0.5,1,4,2.75,0.4,5e-07\n");
   CHECK(read_all(dir.path / "mpc_status.csv").rfind("stamp_ns,solve_seq,settings_version,success,", 0) == 0);
 }
 
@@ -134,7 +135,7 @@ TEST_CASE("run CSV (cart-pole): the cart's x, the pole's tilt, its state and inp
         "stamp_ns,mode,schedule_seq,saturated,force,fallback,schedule_age_s\n"
         "30,0,0,0,-4,0,-1\n");
   CHECK(read_all(dir.path / "mpc_settings.csv") ==
-        "received_ns,version,horizon_s,goal_x_m,iterations,wanted_horizon_s,terminal_cost_to_go\n");
+        "received_ns,version,horizon_s,goal_x_m,iterations,wanted_horizon_s,terminal_cost_to_go,state_age_s\n");
 }
 
 TEST_CASE("run CSV: model_estimates.csv from the first estimate on, its columns from its names, other names skipped") {

@@ -3,9 +3,10 @@
 # checked by check_adaptation.py against what amc-monitor recorded.
 #   horizon  experiment 1, station keeping (config/tasks/station_keeping.toml,
 #            the paper's T_min = 0.5 s):
-#            a push and a live goal 1 m away (amc-ctl goal); every MPC solve's
-#            horizon follows clamp(k_T d + k_tilt tilt, T_min, T_max) within
-#            one MPC cycle;
+#            a push and a live goal 1 m away (amc-ctl goal); every published
+#            horizon is clamp(k_T d + k_tilt tilt, T_min, T_max) at the state
+#            it was made from, and every MPC solve has the settings made from
+#            states up to one MPC cycle before its own;
 #            3 s of LQR at the new goal (amc-ctl mode lqr) end within 5 cm of
 #            it: the RT loop's LQR follows the supervisor's goal.
 #   profile  experiment 2 (config/tasks/goal_profile.toml): the published goal
@@ -27,6 +28,11 @@ case "$mode" in
   profile) task="$root/config/tasks/goal_profile.toml" ;;
   *) echo "adaptation_test.sh: unknown mode '$mode' (horizon or profile)" >&2; exit 2 ;;
 esac
+# The true state at every step of the sim (its stamps are those of the states the supervisor reads): the
+# check finds the state each published horizon was made from.
+sim_config="$tmp/sim.toml"
+sed 's/^true_state_rate_hz = .*/true_state_rate_hz = 1000/' "$root/config/sim.toml" >"$sim_config"
+grep -q '^true_state_rate_hz = 1000$' "$sim_config" || fail "true_state_rate_hz not set in the test's sim.toml"
 start_system "$task"
 wait_line "amc-rt-loop .*mode MPC requested by supervisor" 0 20 >/dev/null || fail "the MPC never took charge"
 

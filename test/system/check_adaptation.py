@@ -14,14 +14,25 @@ import math
 import sys
 import tomllib
 
-# The supervisor computes a horizon from each new state; the MPC takes the
-# newest settings before each solve (5 ms cycle). The horizon a solve used
-# must match the law at the state it started from, or at one up to this much
-# older (one MPC cycle and the settings' way through DDS).
-WINDOW_S = 0.010
-# Whole steps (0.02 s; rounding: 0.01) and the supervisor publishing a new
-# horizon only once it moved by half a step (0.01).
-HORIZON_TOLERANCE_S = 0.02 + 1e-9
+# The supervisor makes settings from each new state, stamped with that
+# state's stamp (the settings' received_ns - state_age_s); their horizon is
+# the law at that state, rounded to whole steps (0.02 s): at most half a
+# step off; and 1 ms for the tilt, which the supervisor measures from the
+# estimator's equilibrium (a plant like the model: within 0.05 mrad of 0).
+LAW_TOLERANCE_S = 0.011
+# The MPC takes the newest settings before each solve (5 ms cycle): settings
+# made from a state this much older than a solve's state must have reached
+# that solve (one MPC cycle, the supervisor's 2 ms poll, DDS both ways).
+DELIVERY_S = 0.010
+# A state between two recorded ones at most this far apart is interpolated;
+# how far off the law that can make the horizon right after a push (tilt
+# accelerations of up to ~100 rad/s^2: a h^2 / 8 = 0.3 mrad, 20 s/rad).
+INTERPOLATE_NS = 6_000_000
+INTERPOLATION_S = 0.006
+# What a busy machine may do to that: a share of the solves late, none by
+# more than this (the RT loop's limit on a schedule's age).
+DELIVERY_LATE_SHARE = 0.005
+DELIVERY_WORST_S = 0.100
 
 
 def load(path):
@@ -73,51 +84,98 @@ def horizon_law(task):
 
 
 def check_horizon(csv_dir, task, problems, require_range):
+    """Two things, so that neither hides behind the other: every published
+    horizon is the law at the state it was made from (exact, the law), and
+    every solve used settings no older than DELIVERY_S before its state
+    allows (timing, which a busy machine can break now and then). Right after
+    a push the law moves ~30 ms of horizon per ms, so a solve's horizon
+    against the law at the solve's own state mixes the two; it is printed."""
     law = horizon_law(task)
-    path = Path(load(f"{csv_dir}/state.csv"))
+    states = sorted(load(f"{csv_dir}/state.csv"), key=lambda r: r["stamp_ns"])
+    path = Path(states)
+    stamps = [r["stamp_ns"] for r in states]
     settings = {int(r["version"]): r for r in load(f"{csv_dir}/mpc_settings.csv")}
     statuses = [r for r in load(f"{csv_dir}/mpc_status.csv") if r["success"] == 1.0]
-    errors, horizons, skipped = [], [], 0
+
+    def state_at(t_ns):
+        """(position, tilt) of the state of this stamp: the recorded one, or interpolated between two
+        recorded within INTERPOLATE_NS (the true state is the measured one without sensor noise; the
+        test's sim.toml publishes it at every step, the monitor records what it takes, about every 5 ms)."""
+        i = bisect.bisect_left(stamps, t_ns - 1_000)
+        if i < len(stamps) and abs(stamps[i] - t_ns) <= 1_000:
+            return (states[i]["x_m"], states[i]["y_m"]), states[i]["tilt_rad"], True
+        if 0 < i < len(stamps) and stamps[i] - stamps[i - 1] <= INTERPOLATE_NS:
+            return path.at(t_ns), path.tilt_at(t_ns), False
+        return None
+
+    # The law: each published horizon against the law at its own state.
+    law_errors, unmatched, made_ns = [], 0, {}
+    for v, r in sorted(settings.items()):
+        t_ns = r["received_ns"] - int(round(r["state_age_s"] * 1e9))
+        made_ns[v] = t_ns
+        x = state_at(t_ns)
+        if x is None:
+            unmatched += 1  # the first settings (no state yet), or none recorded near its state
+            continue
+        d = math.dist(x[0], (r["goal_x_m"], r["goal_y_m"]))
+        law_errors.append((abs(r["horizon_s"] - law(d, x[1])), v, x[2]))
+    if not law_errors:
+        problems.append("horizon: no published settings could be matched to the state they were made from")
+        return
+    parts = []
+    for exact, limit, what in ((True, LAW_TOLERANCE_S, "its recorded state"),
+                               (False, LAW_TOLERANCE_S + INTERPOLATION_S, "its state interpolated")):
+        errors = [(e, v) for e, v, x in law_errors if x == exact]
+        if not errors:
+            continue
+        worst = max(errors)
+        parts.append(f"{len(errors)} at {what}: at most {worst[0] * 1000:.1f} ms (version {worst[1]}; "
+                     f"limit {limit * 1000:.0f} ms)")
+        bad = sum(e > limit for e, _ in errors)
+        if bad:
+            problems.append(f"horizon: {bad} published horizons off the law at {what} by more than "
+                            f"{limit * 1000:.0f} ms (worst {worst[0] * 1000:.1f} ms, version {worst[1]})")
+    print(f"horizon: published settings against clamp(k_T d + k_tilt tilt, T_min, T_max) at the state each was "
+          f"made from ({unmatched} without one): " + "; ".join(parts))
+
+    # The timing: the settings a solve used against the newest it could have had.
+    versions = sorted(made_ns)
+    made = [made_ns[v] for v in versions]
+    lateness, horizons, on_own_state, checked = [], [], [], 0
     for s in statuses:
         v = int(s["settings_version"])
         if v not in settings:
-            skipped += 1  # settings the monitor did not see (the topic keeps the newest only)
             continue
-        goal = (settings[v]["goal_x_m"], settings[v]["goal_y_m"])
+        checked += 1
         measured_ns = s["stamp_ns"] - int(round(s["measured_age_s"] * 1e9))
-        best = None
-        # 0.1 ms apart: right after a push the tilt term moves the law by ~30 ms per ms.
-        for k in range(0, int(WINDOW_S * 10000) + 1):
-            t = measured_ns - k * 100_000
-            p = path.at(t)
-            if p is None:
-                continue
-            err = abs(s["horizon_s"] - law(math.dist(p, goal), path.tilt_at(t)))
-            best = err if best is None else min(best, err)
-        if best is None:
-            skipped += 1
-            continue
-        errors.append(best)
         horizons.append(s["horizon_s"])
-    if not errors:
+        # The first version newer than the one used, as the monitor recorded them: how long before the
+        # solve's state was its state?
+        i = bisect.bisect_right(versions, v)
+        late = (measured_ns - made[i]) * 1e-9 if i < len(versions) and made[i] < measured_ns else 0.0
+        lateness.append(late)
+        p = path.at(measured_ns)
+        if p is not None:
+            goal = (settings[v]["goal_x_m"], settings[v]["goal_y_m"])
+            on_own_state.append(abs(s["horizon_s"] - law(math.dist(p, goal), path.tilt_at(measured_ns))))
+    if not checked:
         problems.append("horizon: no solve could be checked")
         return
-    errors.sort()
-    bad = sum(e > HORIZON_TOLERANCE_S for e in errors)
-    print(f"horizon: {len(errors)} solves checked ({skipped} without recorded settings or state), "
-          f"horizon {min(horizons):.2f}..{max(horizons):.2f} s; |T - clamp(k_T d + k_tilt tilt, T_min, T_max)| "
-          f"median {errors[len(errors) // 2] * 1000:.1f} ms, max {errors[-1] * 1000:.1f} ms; "
-          f"{bad} beyond {HORIZON_TOLERANCE_S * 1000:.0f} ms")
-    if len(errors) < 0.5 * len(statuses):
-        problems.append(f"horizon: only {len(errors)} of {len(statuses)} solves could be checked")
-    # A machine hiccup (an RT period 12 ms late was seen in CI) delays one
-    # solve's settings past the window: one in a thousand may miss the law by
-    # up to twice the tolerance. A wrong law misses it at every solve.
-    allowed = len(errors) // 1000
-    if bad > allowed or errors[-1] > 2 * HORIZON_TOLERANCE_S:
-        problems.append(f"horizon: {bad} solves off the law by more than {HORIZON_TOLERANCE_S * 1000:.0f} ms "
-                        f"(worst {errors[-1] * 1000:.1f} ms; {allowed} allowed, none beyond "
-                        f"{2 * HORIZON_TOLERANCE_S * 1000:.0f} ms)")
+    lateness.sort()
+    late = sum(x > DELIVERY_S for x in lateness)
+    print(f"horizon: {checked} solves, horizon {min(horizons):.2f}..{max(horizons):.2f} s; settings newer than "
+          f"the ones used, made from a state more than {DELIVERY_S * 1000:.0f} ms before the solve's: {late} solves "
+          f"(worst {lateness[-1] * 1000:.1f} ms; allowed {DELIVERY_LATE_SHARE * 100:.1f} %, none beyond "
+          f"{DELIVERY_WORST_S * 1000:.0f} ms)")
+    if on_own_state:
+        on_own_state.sort()
+        print(f"horizon: against the law at each solve's own state: median {on_own_state[len(on_own_state) // 2] * 1000:.1f} ms, "
+              f"{sum(e > 0.02 for e in on_own_state)} beyond 20 ms, worst {on_own_state[-1] * 1000:.1f} ms (not judged)")
+    if checked < 0.5 * len(statuses):
+        problems.append(f"horizon: only {checked} of {len(statuses)} solves could be checked")
+    if late > DELIVERY_LATE_SHARE * checked or lateness[-1] > DELIVERY_WORST_S:
+        problems.append(f"horizon: {late} solves used settings older than they could have ({DELIVERY_S * 1000:.0f} ms "
+                        f"allowed; worst {lateness[-1] * 1000:.1f} ms)")
     if max(horizons) < require_range:
         problems.append(f"horizon: never above {max(horizons):.2f} s; the run did not exercise the law "
                         f"(needs > {require_range} s)")

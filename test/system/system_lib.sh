@@ -51,6 +51,10 @@ start_system() {
       -e "s#{config_dir}#$root/config#g" \
       "$root/config/system.toml" >"$tmp/system.toml"
   grep -q -- "--scenario" "$tmp/system.toml" && fail "the scenario was not removed from the test's system.toml"
+  if [ -n "${sim_config:-}" ]; then
+    sed -i "s#\"$root/config/sim.toml\"#\"$sim_config\"#" "$tmp/system.toml"
+    grep -qF "\"$sim_config\"" "$tmp/system.toml" || fail "the sim's configuration was not set in the test's system.toml"
+  fi
   if [ $# -gt 0 ]; then
     # The MPC's args end its component's block: add the extra ones there.
     "$py" - "$tmp/system.toml" "$@" <<'PY'

@@ -30,6 +30,7 @@ std::vector<std::string> columns(const robots::RobotDescription& r, const char* 
     c.emplace_back("iterations");
     c.emplace_back("wanted_horizon_s");
     c.emplace_back("terminal_cost_to_go");
+    c.emplace_back("state_age_s");
   }
   return c;
 }
@@ -91,6 +92,8 @@ bool RunCsv::settings(std::uint64_t received_ns, const msg::MpcSettings& m, doub
   row_.push_back(static_cast<double>(m.iterations()));
   row_.push_back(wanted_horizon_s);
   row_.push_back(m.terminal_cost_to_go());
+  // As an age, not a time: 10 significant digits keep it to the ns.
+  row_.push_back(static_cast<double>(static_cast<std::int64_t>(received_ns - m.stamp_ns())) * 1e-9);
   settings_.row(received_ns - origin_ns_, row_);
   return true;
 }

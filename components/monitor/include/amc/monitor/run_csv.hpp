@@ -10,7 +10,8 @@
 //   applied_input.csv   stamp_ns, mode (0 MPC, 1 LQR, 2 HOLD), schedule_seq, saturated, u_1 .. u_m,
 //                       fallback (control::Fallback's order, 0 none), schedule_age_s (-1: none)
 //   mpc_settings.csv    received_ns, version, horizon_s, goal_x_m, goal_y_m, iterations, wanted_horizon_s
-//                       (nan when the writer does not know it), terminal_cost_to_go
+//                       (nan when the writer does not know it), terminal_cost_to_go, state_age_s (the age
+//                       at received_ns of the state the settings were made from)
 //   mpc_status.csv      stamp_ns, solve_seq, settings_version, success, solve_ms, iterations, cost, horizon_s,
 //                       steps, measured_age_s, predicted_delay_s, measured_s, start_s, prediction_for_seq,
 //                       prediction_error, prediction_error_without (-1: none)
