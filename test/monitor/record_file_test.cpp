@@ -156,6 +156,20 @@ TEST_CASE("record file: another file, a missing file and an unwritable path are 
                     "/nonexistent_dir/x.amcrec: cannot write: No such file or directory");
 }
 
+// What the message fuzz targets found: each refused file kept its descriptor open, and after as many
+// inputs as the fd limit (ulimit -n) the next open failed.
+TEST_CASE("record file: a refused file leaves no file descriptor open") {
+  const auto open_fds = [] {
+    return std::distance(std::filesystem::directory_iterator("/proc/self/fd"), std::filesystem::directory_iterator{});
+  };
+  const std::string path = temp_path("refused");
+  std::ofstream(path) << "not a recording";
+  const auto before = open_fds();
+  for (int i = 0; i < 50; ++i) CHECK_THROWS_AS(RecordReader(path), RecordFileError);
+  CHECK(open_fds() == before);
+  std::filesystem::remove(path);
+}
+
 TEST_CASE("record file: a full disk is an error at write or close, not a silent loss") {
   if (!std::filesystem::exists("/dev/full")) return;
   RecordWriter w("/dev/full");

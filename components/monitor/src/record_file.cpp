@@ -25,8 +25,8 @@ RecordFileError io_error(const std::string& path, const char* doing, int err) {
 }  // namespace
 
 RecordWriter::RecordWriter(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) throw io_error(path_, "write", errno);
+  file_.reset(std::fopen(path.c_str(), "wb"));
+  if (!file_) throw io_error(path_, "write", errno);
   std::uint8_t header[record_header_bytes];
   std::memcpy(header, record_magic, sizeof record_magic);
   put_le(header + 8, record_version, 4);
@@ -34,19 +34,17 @@ RecordWriter::RecordWriter(const std::string& path) : path_(path) {
   put(header, sizeof header);
 }
 
-RecordWriter::~RecordWriter() {
-  if (file_ != nullptr) std::fclose(file_);
-}
+RecordWriter::~RecordWriter() = default;
 
 void RecordWriter::put(const void* data, std::size_t n) {
   if (n == 0) return;
-  if (std::fwrite(data, 1, n, file_) != n) throw io_error(path_, "write", errno ? errno : EIO);
+  if (std::fwrite(data, 1, n, file_.get()) != n) throw io_error(path_, "write", errno ? errno : EIO);
   bytes_ += n;
 }
 
 void RecordWriter::write(std::uint64_t time_ns, std::string_view topic, const std::uint8_t* payload,
                          std::uint32_t length) {
-  if (file_ == nullptr) throw RecordFileError(path_ + ": already closed");
+  if (!file_) throw RecordFileError(path_ + ": already closed");
   if (topic.size() > 0xffff) throw RecordFileError(path_ + ": topic name longer than 65535 bytes");
   std::uint8_t head[8 + 2];
   put_le(head, time_ns, 8);
@@ -61,19 +59,18 @@ void RecordWriter::write(std::uint64_t time_ns, std::string_view topic, const st
 }
 
 void RecordWriter::close() {
-  if (file_ == nullptr) return;
-  const bool flushed = std::fflush(file_) == 0;
+  if (!file_) return;
+  const bool flushed = std::fflush(file_.get()) == 0;
   const int err = errno;
-  const bool closed = std::fclose(file_) == 0;
-  file_ = nullptr;
+  const bool closed = std::fclose(file_.release()) == 0;
   if (!flushed || !closed) throw io_error(path_, "write", flushed ? errno : err);
 }
 
 RecordReader::RecordReader(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "rb");
-  if (file_ == nullptr) throw io_error(path_, "read", errno);
+  file_.reset(std::fopen(path.c_str(), "rb"));
+  if (!file_) throw io_error(path_, "read", errno);
   std::uint8_t header[record_header_bytes];
-  if (std::fread(header, 1, sizeof header, file_) != sizeof header ||
+  if (std::fread(header, 1, sizeof header, file_.get()) != sizeof header ||
       std::memcmp(header, record_magic, sizeof record_magic) != 0) {
     throw RecordFileError(path_ + ": not an amc-monitor recording (no AMCREC header)");
   }
@@ -85,16 +82,14 @@ RecordReader::RecordReader(const std::string& path) : path_(path) {
   offset_ = record_header_bytes;
 }
 
-RecordReader::~RecordReader() {
-  if (file_ != nullptr) std::fclose(file_);
-}
+RecordReader::~RecordReader() = default;
 
 bool RecordReader::get(void* data, std::size_t n, bool allow_eof, const char* what) {
   if (n == 0) return true;
-  const std::size_t got = std::fread(data, 1, n, file_);
+  const std::size_t got = std::fread(data, 1, n, file_.get());
   offset_ += got;
   if (got == n) return true;
-  if (std::ferror(file_)) throw io_error(path_, "read", errno ? errno : EIO);
+  if (std::ferror(file_.get())) throw io_error(path_, "read", errno ? errno : EIO);
   if (got == 0 && allow_eof) return false;
   throw RecordFileError(path_ + ": record " + std::to_string(index_) + " (at byte " + std::to_string(record_offset_) +
                         ") is truncated: the file ends inside its " + what + " (" + std::to_string(got) + " of " +
@@ -123,8 +118,8 @@ bool RecordReader::next(Record& out) {
 }
 
 void RecordReader::rewind() {
-  if (std::fseek(file_, static_cast<long>(record_header_bytes), SEEK_SET) != 0) throw io_error(path_, "seek", errno);
-  std::clearerr(file_);
+  if (std::fseek(file_.get(), static_cast<long>(record_header_bytes), SEEK_SET) != 0) throw io_error(path_, "seek", errno);
+  std::clearerr(file_.get());
   offset_ = record_header_bytes;
   index_ = 0;
 }

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -28,6 +29,12 @@ inline constexpr std::uint64_t max_record_payload = 256u << 20;  // a longer len
 struct RecordFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// Owns a C file: a constructor that throws after opening it still closes it.
+struct FileCloser {
+  void operator()(std::FILE* f) const noexcept { std::fclose(f); }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
 
 struct Record {
   std::uint64_t time_ns = 0;
@@ -54,7 +61,7 @@ class RecordWriter {
  private:
   void put(const void* data, std::size_t n);
   std::string path_;
-  std::FILE* file_ = nullptr;
+  File file_;
   std::uint64_t records_ = 0;
   std::uint64_t bytes_ = 0;
 };
@@ -78,7 +85,7 @@ class RecordReader {
   // Reads n bytes; false at end of file before the first byte when allow_eof, else throws.
   bool get(void* data, std::size_t n, bool allow_eof, const char* what);
   std::string path_;
-  std::FILE* file_ = nullptr;
+  File file_;
   std::uint64_t index_ = 0;
   std::uint64_t offset_ = 0;         // bytes consumed
   std::uint64_t record_offset_ = 0;  // where the current record began
