@@ -12,6 +12,11 @@ own log, the monitor's summary and CSV, and /proc.
       samples, the verdict), DIR/matrix.md (the fault matrix), the launch log
       and the monitor's summary and CSV; prints the matrix and the verdict.
       Exit 0 when the run meets its limits, 1 when it does not, 2 for bad use.
+      --two-hosts runs the system split over two hosts as deploy/amc demo
+      --two-hosts does (network namespaces amcsoak-robot and amcsoak-planner, a
+      veth pair; needs root, removes them afterwards), with two more kinds
+      of fault: link_cut and link_loss. The monitor watches from the
+      robot's side, amc-ctl (the operator) runs on the planner's.
   soak.py analyse DIR
       Measures and judges a finished run's files again (soak.json, matrix.md).
   soak.py matrix DIR/soak.json
@@ -35,6 +40,11 @@ Faults (kind: what is done; what the system must do):
   goal_jump        amc-ctl goal to a random point within 1 m of the origin:
                    accepted; the ball within 5 cm of it
   operator_lqr     amc-ctl mode lqr, 1-4 s later amc-ctl mode mpc: LQR, MPC
+  link_cut         (two hosts) the link down for 0.5-3 s: LQR once the last
+                   schedule is too old, MPC again after the link is back
+  link_loss        (two hosts) 5, 10 or 20 % of the frames lost both ways
+                   for 3-6 s: the RT loop may leave MPC mode meanwhile; it is
+                   in MPC mode again, for good, within 10 s after the loss
 A fault "survives" when the robot did not fall, no torque was non-finite, and
 the system did what its line says within 10 s (the goal: within 20 s). A
 fallback during a fault that asks for none (a bad task file, a goal jump, a
@@ -56,8 +66,13 @@ import time
 
 KINDS = ["mpc_kill", "mpc_stop", "supervisor_kill", "nan_gains", "slow_solve", "sensor_dropout",
          "bad_task", "goal_jump", "operator_lqr"]
-# The faults whose handling leaves MPC mode (the RT loop falls back); the others must not.
-LEAVES_MPC = {"mpc_kill", "mpc_stop", "nan_gains", "slow_solve", "sensor_dropout", "operator_lqr"}
+# On two hosts, the link's faults too.
+LINK_KINDS = ["link_cut", "link_loss"]
+# The faults whose handling leaves MPC mode (the RT loop falls back); the others must not, but link_loss may.
+LEAVES_MPC = {"mpc_kill", "mpc_stop", "nan_gains", "slow_solve", "sensor_dropout", "operator_lqr", "link_cut"}
+LOSS_PERCENT = [5, 10, 20]
+# The prefix of the two hosts' network namespaces (deploy/two_hosts.sh), not the tests' "amc".
+NETNS = "amcsoak"
 MPC_INJECT = "nan-gains@usr1:0.3,slow-solve@usr2:300:1"
 DROPOUT_S = 0.08
 RECOVERY_LIMIT_S = 10.0
@@ -67,6 +82,7 @@ SAMPLE_EVERY_S = 10.0
 # RSS growth is judged after this much of a process's life (start-up allocates).
 SETTLE_S = 120.0
 RSS_GROWTH_LIMIT = 0.05
+ROBOT_SIDE = {"sim", "rt_loop"}
 COMPONENTS = {"sim": "amc-sim", "rt_loop": "amc-rt-loop", "mpc": "amc-mpc", "supervisor": "amc-supervisor",
               "estimator": "amc-estimator"}
 BAD_TASKS = [
@@ -99,46 +115,93 @@ def percentile(values, p):
 
 
 class System:
-    """The system under amc-launch on a robot name and DDS domain of its own, and its monitor."""
+    """The system under amc-launch on a robot name and DDS domain of its own, and its monitor. On one host
+    (config/system.toml), or on two (config/two_hosts/: network namespaces joined by a veth pair, made with
+    deploy/two_hosts.sh): the robot's (sim, RT loop, and the monitor beside them) and the planner's (MPC,
+    supervisor, estimator, and amc-ctl, the operator's)."""
 
-    def __init__(self, root, bin_dir, out, domain):
+    def __init__(self, root, bin_dir, out, domain, two_hosts=False):
         self.root, self.bin, self.out = root, bin_dir, out
         self.robot = f"soak_{os.getpid()}"
-        self.system_file = os.path.join(out, "system.toml")
-        self.launch_log = os.path.join(out, "launch.log")
-        self.launcher = self.monitor = None
-        self.write_system_file(domain)
+        cfg = os.path.join(root, "config")
+        if two_hosts:
+            self.hosts = [
+                {"name": "robot", "source": os.path.join(cfg, "two_hosts/robot.toml"), "netns": f"{NETNS}-robot"},
+                {"name": "planner", "source": os.path.join(cfg, "two_hosts/planner.toml"),
+                 "netns": f"{NETNS}-planner"}]
+        else:
+            self.hosts = [{"name": "", "source": os.path.join(cfg, "system.toml"), "netns": None}]
+        for h in self.hosts:
+            stem = h["name"] or "system"
+            h["file"] = os.path.join(out, f"{stem}.toml")
+            h["log"] = os.path.join(out, f"{h['name']}.log" if h["name"] else "launch.log")
+            h["launcher"] = None
+            self.write_system_file(h, domain)
+        self.monitor = None
+        self.two_hosts = two_hosts
 
-    def write_system_file(self, domain):
+    def write_system_file(self, host, domain):
         cfg = os.path.join(self.root, "config")
-        text = open(os.path.join(cfg, "system.toml")).read()
+        text = open(host["source"]).read()
         text = re.sub(r'(?m)^robot = .*', f'robot = "{self.robot}"', text)
         text = re.sub(r'(?m)^domain_id = .*', f'domain_id = {domain}', text)
         text = re.sub(r'(?m)^profiles_file = .*', f'profiles_file = "{cfg}/dds/profiles.xml"', text)
         text = re.sub(r'(?m)^robot_file = .*', f'robot_file = "{cfg}/robots/rezero.toml"', text)
         # The soak pushes; no scenario. The MPC and the sim get their signal-armed faults.
-        text = re.sub(r',\s*"--scenario", "\{config_dir\}/scenarios/[a-z_]+\.toml"', "", text)
+        text = re.sub(r',\s*"--scenario", "\{config_dir\}/[./a-z_]*scenarios/[a-z_]+\.toml"', "", text)
         if "--scenario" in text:
-            raise SystemExit("soak: could not take the scenario out of config/system.toml")
-        text = text.replace("{config_dir}", cfg)
-        text = add_args(text, "mpc", ["--inject", MPC_INJECT])
-        text = add_args(text, "sim", ["--sensor-dropout-s", str(DROPOUT_S)])
-        with open(self.system_file, "w") as f:
+            raise SystemExit(f"soak: could not take the scenario out of {host['source']}")
+        text = text.replace("{config_dir}", os.path.dirname(host["source"]))
+        if 'name = "mpc"' in text:
+            text = add_args(text, "mpc", ["--inject", MPC_INJECT])
+        if 'name = "sim"' in text:
+            text = add_args(text, "sim", ["--sensor-dropout-s", str(DROPOUT_S)])
+        with open(host["file"], "w") as f:
             f.write(text)
 
+    def host(self, name):
+        """The host a component (or "robot", "planner") runs on; the only one on one host."""
+        if not self.two_hosts:
+            return self.hosts[0]
+        robot_side = name in ("robot", "sim", "rt_loop", "monitor")
+        return self.hosts[0] if robot_side else self.hosts[1]
+
+    def on(self, host, argv):
+        return argv if host["netns"] is None else ["ip", "netns", "exec", host["netns"], *argv]
+
     def start(self):
-        log = open(self.launch_log, "w")
-        self.launcher = subprocess.Popen([os.path.join(self.bin, "amc-launch"), "--config", self.system_file],
-                                         stdout=log, stderr=subprocess.STDOUT)
-        self.monitor = subprocess.Popen(
-            [os.path.join(self.bin, "amc-monitor"), "summary", "--system", self.system_file, "--robot",
-             os.path.join(self.root, "config/robots/rezero.toml"), "--json", os.path.join(self.out, "summary.json"),
-             "--csv", os.path.join(self.out, "csv"), "--quiet"],
+        if self.two_hosts:
+            two_hosts_sh(self.root, "two_hosts_up " + NETNS)
+        for h in reversed(self.hosts):  # the planner's first: the robot's RT loop waits in LQR for schedules
+            h["launcher"] = subprocess.Popen(self.on(h, [os.path.join(self.bin, "amc-launch"), "--config", h["file"]]),
+                                             stdout=open(h["log"], "w"), stderr=subprocess.STDOUT)
+        robot = self.host("monitor")
+        self.monitor = subprocess.Popen(self.on(robot, [
+            os.path.join(self.bin, "amc-monitor"), "summary", "--system", robot["file"], "--robot",
+            os.path.join(self.root, "config/robots/rezero.toml"), "--json", os.path.join(self.out, "summary.json"),
+            "--csv", os.path.join(self.out, "csv"), "--quiet"]),
             stdout=open(os.path.join(self.out, "monitor.log"), "w"), stderr=subprocess.STDOUT)
 
+    def launchers(self):
+        """(launch, proc) on one host; (launch@robot, proc), (launch@planner, proc) on two."""
+        return [("launch@" + h["name"] if h["name"] else "launch", h["launcher"]) for h in self.hosts
+                if h["launcher"] is not None]
+
+    def ended(self):
+        """A launcher that ended while it should run: (name, status), or None."""
+        for name, proc in self.launchers():
+            if proc.poll() is not None:
+                return name, proc.returncode
+        return None
+
+    def log_text(self):
+        return "".join(open(h["log"], errors="replace").read() for h in self.hosts)
+
     def stop(self):
+        """The monitor first (it writes its summary), then the planner's launcher (the MPC before the RT loop)."""
         status = {}
-        for name, proc in (("monitor", self.monitor), ("launcher", self.launcher)):
+        procs = [("monitor", self.monitor)] + list(reversed(self.launchers()))
+        for name, proc in procs:
             if proc is None:
                 continue
             proc.send_signal(signal.SIGINT)
@@ -147,11 +210,13 @@ class System:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 status[name] = "killed after 30 s"
-        self.launcher = self.monitor = None
+        self.monitor = None
+        for h in self.hosts:
+            h["launcher"] = None
         return status
 
     def kill_all(self):
-        for proc in (self.monitor, self.launcher):
+        for _, proc in [("monitor", self.monitor)] + self.launchers():
             if proc is not None and proc.poll() is None:
                 proc.kill()
         for pid in self.pids().values():
@@ -161,10 +226,13 @@ class System:
                     os.kill(p, signal.SIGKILL)
                 except ProcessLookupError:
                     pass
+        if self.two_hosts:
+            two_hosts_sh(self.root, f"two_hosts_prefix={NETNS}; two_hosts_down")
 
     def pids(self):
         """Every component's processes (name -> [pid]), from their command lines."""
         found = {name: [] for name in COMPONENTS}
+        files = [h["file"].encode() for h in self.hosts]
         for entry in os.listdir("/proc"):
             if not entry.isdigit():
                 continue
@@ -172,7 +240,7 @@ class System:
                 argv = open(f"/proc/{entry}/cmdline", "rb").read().split(b"\0")
             except OSError:
                 continue
-            if len(argv) < 3 or self.system_file.encode() not in argv:
+            if len(argv) < 3 or not any(f in argv for f in files):
                 continue
             exe = os.path.basename(argv[0].decode(errors="replace"))
             for name, binary in COMPONENTS.items():
@@ -185,8 +253,25 @@ class System:
         return p[0] if p else None
 
     def ctl(self, *args, timeout=3.0):
-        return subprocess.Popen([os.path.join(self.bin, "amc-ctl"), "--system", self.system_file, "--timeout",
-                                 str(timeout), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        h = self.host("operator")
+        return subprocess.Popen(self.on(h, [os.path.join(self.bin, "amc-ctl"), "--system", h["file"], "--timeout",
+                                            str(timeout), *args]),
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def link(self, up):
+        """The link at the robot's end up or down (two hosts only)."""
+        subprocess.run(["ip", "-n", f"{NETNS}-robot", "link", "set", f"{NETNS}-r", "up" if up else "down"],
+                       check=True)
+
+    def loss(self, percent):
+        """percent % of the frames lost at both ends of the link from now; 0: none (two hosts only)."""
+        two_hosts_sh(self.root, f"two_hosts_prefix={NETNS}; " +
+                     (f"two_hosts_loss {percent}" if percent else "two_hosts_loss_off"))
+
+
+def two_hosts_sh(root, command):
+    """One of deploy/two_hosts.sh's functions (the namespaces, the link, its loss), in bash."""
+    subprocess.run(["bash", "-c", f'set -e; source "{root}/deploy/two_hosts.sh"; {command}'], check=True)
 
 
 def add_args(text, component, extra):
@@ -207,13 +292,13 @@ def proc_sample(pid):
         return None, None
 
 
-def plan(seed, faults, gaps=(15.0, 45.0)):
+def plan(seed, faults, gaps=(15.0, 45.0), kinds=KINDS):
     """The run's faults (kind, gap before it, its parameters) and the push times, from the seed alone."""
     rng = random.Random(seed)
     deck, out = [], []
     for _ in range(faults):
         if not deck:
-            deck = KINDS[:]
+            deck = list(kinds)
             rng.shuffle(deck)
         kind = deck.pop()
         p = {}
@@ -226,6 +311,10 @@ def plan(seed, faults, gaps=(15.0, 45.0)):
             p["goal"] = [round(r * math.cos(a), 3), round(r * math.sin(a), 3)]
         elif kind == "bad_task":
             p["file"] = rng.choice(BAD_TASKS)[0]
+        elif kind == "link_cut":
+            p["cut_s"] = round(rng.uniform(0.5, 3.0), 2)
+        elif kind == "link_loss":
+            p["percent"], p["loss_s"] = rng.choice(LOSS_PERCENT), round(rng.uniform(3.0, 6.0), 2)
         out.append({"kind": kind, "gap_s": round(rng.uniform(*gaps), 2), "params": p})
     total = 10.0 + sum(f["gap_s"] for f in out) + 15.0
     pushes, t = [], 5.0
@@ -286,6 +375,9 @@ def analyse_fault(f, nxt_ns, lines, states):
         "bad_task": r"amc-supervisor +WARN +task file refused",
         "goal_jump": r"amc-supervisor +INFO +goal \(",
         "operator_lqr": r"amc-rt-loop +INFO +mode LQR requested by amc-ctl",
+        "link_cut": r"amc-rt-loop .*mode LQR|amc-rt-loop +WARN",
+        # Some loss goes unnoticed: a lost state or schedule is replaced by the next.
+        "link_loss": r"amc-rt-loop .*mode (LQR|HOLD)|amc-[a-z-]+ +WARN",
     }[kind]
     det = first(lines, t, window_end, det_pattern)
     f["detection_s"] = None if det is None else (det - t) / 1e9
@@ -295,7 +387,23 @@ def analyse_fault(f, nxt_ns, lines, states):
     if fallback is not None:
         back = next((tick for tick, mode in rt if mode == "MPC" and tick > fallback), None)
     problems = []
-    if kind in LEAVES_MPC:
+    if kind == "link_loss":
+        # The RT loop may leave MPC mode while frames are lost; it must be back in MPC mode, for good, within
+        # the recovery limit after the loss ended.
+        loss_end = t + int(f["params"]["loss_s"] * 1e9)
+        by = loss_end + int(RECOVERY_LIMIT_S * 1e9)
+        modes = [(tick, mode) for tick, mode in rt if tick <= by]
+        if fallback is not None and fallback > loss_end + int(1e9):
+            fallback = None  # after the loss: not its doing (an unprovoked one is counted as such)
+            f["fallback_s"] = None
+        f["recovery_s"] = None
+        if fallback is not None:
+            last_fallback = max(tick for tick, mode in modes if mode in ("LQR", "HOLD"))
+            back = next((tick for tick, mode in modes if mode == "MPC" and tick > last_fallback), None)
+            f["recovery_s"] = None if back is None else (back - t) / 1e9
+            if back is None:
+                problems.append(f"not in MPC mode {RECOVERY_LIMIT_S:.0f} s after the loss ended")
+    elif kind in LEAVES_MPC:
         if fallback is None:
             problems.append("the RT loop never left MPC mode")
         if back is None:
@@ -356,7 +464,7 @@ def analyse_fault(f, nxt_ns, lines, states):
         f["quiet_until_s"] = (quiet_until - t) / 1e9
     if f.get("problems_at_injection"):
         problems.append(f["problems_at_injection"])
-    if f["detection_s"] is None:
+    if f["detection_s"] is None and kind != "link_loss":
         problems.append("no component's log noticed it")
     # The tilt from the fault until 2 s after its recovery (or the window's end).
     end_mono = f["at_mono_ns"] + (window_end - t)
@@ -376,13 +484,15 @@ def run(args):
     out = os.path.abspath(args.out)
     gaps = tuple(float(g) for g in args.gaps.split(","))
     n_faults = max(1, round(args.minutes * 60 / (sum(gaps) / 2)))
-    faults, pushes = plan(args.seed, n_faults, gaps)
+    kinds = KINDS + LINK_KINDS if args.two_hosts else KINDS
+    faults, pushes = plan(args.seed, n_faults, gaps, kinds)
     shm_before = set(os.listdir("/dev/shm"))
-    system = System(os.path.abspath(args.root), os.path.abspath(args.bin), out, args.domain)
+    system = System(os.path.abspath(args.root), os.path.abspath(args.bin), out, args.domain, args.two_hosts)
     for name, text in BAD_TASKS:
         with open(os.path.join(out, f"bad_task_{name}.toml"), "w") as f:
             f.write(text)
-    print(f"soak: {n_faults} faults, seed {args.seed}, about {(25 + sum(f['gap_s'] for f in faults)) / 60:.1f} min; "
+    print(f"soak: {'two hosts (' + NETNS + '-robot, ' + NETNS + '-planner), ' if args.two_hosts else ''}"
+          f"{n_faults} faults, seed {args.seed}, about {(25 + sum(f['gap_s'] for f in faults)) / 60:.1f} min; "
           f"in {out}", flush=True)
     samples, pending, done = [], [], []
     t_start = time.monotonic()
@@ -391,9 +501,9 @@ def run(args):
     try:
         # Start-up: the supervisor hands the robot to the MPC.
         deadline = time.monotonic() + 30
-        while not any("mode MPC requested by supervisor" in l for l in open(system.launch_log, errors="replace")):
-            if time.monotonic() > deadline or system.launcher.poll() is not None:
-                raise RuntimeError("the MPC never took charge: " + open(system.launch_log).read()[-3000:])
+        while "mode MPC requested by supervisor" not in system.log_text():
+            if time.monotonic() > deadline or system.ended():
+                raise RuntimeError("the MPC never took charge: " + system.log_text()[-3000:])
             time.sleep(0.2)
         t0 = time.monotonic() + 10.0
         events = []
@@ -419,7 +529,7 @@ def run(args):
                         rss, fds = proc_sample(pid)
                         if rss is not None:
                             row["procs"][f"{name}:{pid}"] = [rss, fds]
-                for name, proc in (("launch", system.launcher), ("monitor", system.monitor)):
+                for name, proc in system.launchers() + [("monitor", system.monitor)]:
                     rss, fds = proc_sample(proc.pid)
                     if rss is not None:
                         row["procs"][f"{name}:{proc.pid}"] = [rss, fds]
@@ -431,8 +541,8 @@ def run(args):
                 if now >= when:
                     action()
                     pending.remove(item)
-            if system.launcher.poll() is not None:
-                raise RuntimeError(f"amc-launch ended with status {system.launcher.returncode}")
+            if system.ended():
+                raise RuntimeError("amc-launch (%s) ended with status %s" % system.ended())
             if events and now >= events[0][0]:
                 _, what, e = events.pop(0)
                 if what == "push":
@@ -459,13 +569,14 @@ def run(args):
     verdict["fastdds_segments_left"] = [n for n in left if "fastrtps" in n and "fastrtps_port" not in n]
     verdict["fastdds_ports_left"] = [n for n in left if "fastrtps_port" in n]
     result = {"seed": args.seed, "minutes": args.minutes, "gaps": list(gaps), "faults": done, "pushes": len(pushes),
-              "samples": samples, "verdict": verdict}
+              "samples": samples, "verdict": verdict, "setup": "two_hosts" if args.two_hosts else "one_host",
+              "kinds": kinds, "logs": [os.path.basename(h["log"]) for h in system.hosts]}
     return finish(out, result)
 
 
 def finish(out, result):
     """Measures every fault from the run's files, judges the run, writes soak.json and matrix.md."""
-    lines = read_log(os.path.join(out, "launch.log"))
+    lines = sorted(x for log in result.get("logs", ["launch.log"]) for x in read_log(os.path.join(out, log)))
     states = read_states(os.path.join(out, "csv"))
     summary = json.load(open(os.path.join(out, "summary.json")))
     done, verdict = result["faults"], result["verdict"]
@@ -498,7 +609,10 @@ def unprovoked(faults, lines):
     recovery, or the end of its quiet span, plus 0.5 s). With their reasons."""
     spans = []
     for f in faults:
-        end = f.get("recovery_s") if f["kind"] in LEAVES_MPC else f.get("quiet_until_s")
+        if f["kind"] == "link_loss":
+            end = max(f["params"]["loss_s"], f.get("recovery_s") or 0.0)
+        else:
+            end = f.get("recovery_s") if f["kind"] in LEAVES_MPC else f.get("quiet_until_s")
         spans.append((f["at_ns"], f["at_ns"] + int(((end if end is not None else 10.0) + 0.5) * 1e9)))
     started = None
     out = []
@@ -560,6 +674,12 @@ def inject(system, f, pending, out):
     elif kind == "goal_jump":
         call = system.ctl("goal", str(p["goal"][0]), str(p["goal"][1]))
         pending.append((now + 5.0, lambda: answer(f, call, 0)))
+    elif kind == "link_cut":
+        system.link(up=False)
+        pending.append((now + p["cut_s"], lambda: system.link(up=True)))
+    elif kind == "link_loss":
+        system.loss(p["percent"])
+        pending.append((now + p["loss_s"], lambda: system.loss(0)))
 
 
 def answer(f, call, expected, pattern=None):
@@ -580,10 +700,11 @@ def resources(samples):
     holds two pipes per running component, so its count is judged less those."""
     series = {}
     for row in samples:
-        running = sum(1 for key in row["procs"] if key.split(":")[0] in COMPONENTS)
         for key, (rss, fds) in row["procs"].items():
-            if key.startswith("launch:"):
-                fds -= 2 * running
+            if key.startswith("launch"):
+                host = key.split(":")[0].partition("@")[2]
+                fds -= 2 * sum(1 for k in row["procs"] if k.split(":")[0] in COMPONENTS and
+                               (not host or (k.split(":")[0] in ROBOT_SIDE) == (host == "robot")))
             series.setdefault(key, []).append((row["t_s"], rss, fds))
     out = {}
     for key, s in series.items():
@@ -624,8 +745,12 @@ def judge(result):
     if v["amc_segments_left"] or v["fastdds_segments_left"]:
         problems.append("shared memory left: " + " ".join(v["amc_segments_left"] + v["fastdds_segments_left"]))
     stop = v.get("stop", {})
-    if stop.get("launcher") != 0:
-        problems.append(f"amc-launch's exit: {stop.get('launcher')}")
+    launchers = {k: x for k, x in stop.items() if k.startswith("launch")}
+    if not launchers:
+        problems.append("no amc-launch was stopped")
+    for name, status in launchers.items():
+        if status != 0:
+            problems.append(f"amc-launch's exit ({name}): {status}")
     return problems
 
 
@@ -638,14 +763,15 @@ def matrix(result):
     for f in result["faults"]:
         by.setdefault(f["kind"], []).append(f)
     v = result["verdict"]
-    lines = [f"Soak: seed {result['seed']}, {len(result['faults'])} faults and {result['pushes']} pushes over "
+    where = "two hosts, the link's faults too" if result.get("setup") == "two_hosts" else "one host"
+    lines = [f"Soak ({where}): seed {result['seed']}, {len(result['faults'])} faults and {result['pushes']} pushes over "
              f"{v['duration_s'] / 60:.1f} min; falls {v['falls']}, non-finite torques {v['nonfinite_torques']}, "
              f"max tilt {fmt(v['max_tilt_rad'])} rad, {v['restarts']} restarts.",
              "",
              "| fault | trials | survived | detection p50 / p99 (s) | fallback p50 / p99 (s) | recovery p50 / p99 (s) "
              "| max tilt (rad) |",
              "|---|---:|---:|---:|---:|---:|---:|"]
-    for kind in KINDS:
+    for kind in result.get("kinds", KINDS):
         fs = by.get(kind, [])
         if not fs:
             continue
@@ -655,8 +781,13 @@ def matrix(result):
             return f"{fmt(percentile(vals, 50))} / {fmt(percentile(vals, 99))}" if vals else "–"
         tilt = max((f["max_tilt_rad"] for f in fs if f.get("max_tilt_rad") is not None), default=None)
         unexpected = sum(1 for f in fs if f.get("unexpected_fallback"))
-        fallback = pair('fallback_s') if kind in LEAVES_MPC else (
-            "none (stays in MPC)" if not unexpected else f"{unexpected} unexpected")
+        if kind in LEAVES_MPC:
+            fallback = pair('fallback_s')
+        elif kind == "link_loss":
+            fell = sum(1 for f in fs if f.get("fallback_s") is not None)
+            fallback = f"{fell} of {len(fs)} left MPC" + (f": {pair('fallback_s')}" if fell else "")
+        else:
+            fallback = "none (stays in MPC)" if not unexpected else f"{unexpected} unexpected"
         lines.append(f"| {kind} | {len(fs)} | {sum(f['survived'] for f in fs)} | {pair('detection_s')} | "
                      f"{fallback} | {pair('recovery_s')} | {fmt(tilt)} |")
     lines.append("")
@@ -668,7 +799,7 @@ def matrix(result):
     for key, e in sorted(v["processes"].items()):
         growth = "–" if e.get("rss_growth") is None else f"{100 * e['rss_growth']:+.1f} %"
         fds = f"{e['fds_min']}" if e["fds_min"] == e["fds_max"] else f"{e['fds_min']}–{e['fds_max']}"
-        if key.startswith("launch:"):
+        if key.startswith("launch"):
             fds += " + 2 per component"
         lines.append(f"| {key.split(':')[0]} (pid {key.split(':')[1]}) | {e['samples']} | "
                      f"{e['rss_kb_first'] / 1024:.1f} → {e['rss_kb_last'] / 1024:.1f} | {growth} | {fds} |")
@@ -689,20 +820,25 @@ def matrix(result):
     return "\n".join(lines) + "\n"
 
 
-README_BEGIN = "<!-- soak matrix: begin (written by deploy/amc soak --readme from its soak.json) -->"
-README_END = "<!-- soak matrix: end -->"
+README_MARKERS = {
+    "one_host": ("<!-- soak matrix: begin (written by deploy/amc soak --readme from its soak.json) -->",
+                 "<!-- soak matrix: end -->"),
+    "two_hosts": ("<!-- soak matrix, two hosts: begin (written by deploy/amc soak --two-hosts --readme from its "
+                  "soak.json) -->", "<!-- soak matrix, two hosts: end -->"),
+}
 
 
 def write_readme(result, path):
-    """Puts the matrix of a run between the README's two markers."""
+    """Puts the matrix of a run between the README's two markers for its setup (one host, two hosts)."""
+    begin, end = README_MARKERS[result.get("setup", "one_host")]
     text = open(path).read()
-    if README_BEGIN not in text or README_END not in text:
-        print(f"soak: {path} has no fault-matrix markers ({README_BEGIN} ... {README_END})", file=sys.stderr)
+    if begin not in text or end not in text:
+        print(f"soak: {path} has no fault-matrix markers ({begin} ... {end})", file=sys.stderr)
         return 1
-    head, rest = text.split(README_BEGIN, 1)
-    _, tail = rest.split(README_END, 1)
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
     with open(path, "w") as f:
-        f.write(head + README_BEGIN + "\n" + matrix(result) + README_END + tail)
+        f.write(head + begin + "\n" + matrix(result) + end + tail)
     return 0
 
 
@@ -717,6 +853,8 @@ def main():
     r.add_argument("--seed", type=int, default=1)
     r.add_argument("--domain", type=int, default=153)
     r.add_argument("--gaps", default="15,45", help="MIN,MAX s between two faults (default 15,45)")
+    r.add_argument("--two-hosts", action="store_true",
+                   help="the two-host system (network namespaces; needs root), with link cuts and loss")
     m = sub.add_parser("matrix")
     m.add_argument("json")
     w = sub.add_parser("readme")
@@ -735,6 +873,8 @@ def main():
         return finish(out, json.load(open(os.path.join(out, "soak.json"))))
     if not (0 < args.minutes <= 24 * 60):
         ap.error("--minutes must be in (0, 1440]")
+    if args.two_hosts and os.geteuid() != 0:
+        ap.error("--two-hosts makes network namespaces: run as root")
     return run(args)
 
 

@@ -9,6 +9,7 @@
 #                                removes what an earlier run of the same prefix left
 #   two_hosts_loss PERCENT       drops PERCENT % of the frames arriving at either end (nftables,
 #                                netdev ingress: every frame, IP fragments one by one)
+#   two_hosts_loss_off           no more loss (removes two_hosts_loss's rules)
 #   two_hosts_cut AT_S FOR_S     in the background: the robot's end down at AT_S s from now, up FOR_S s
 #                                later; prints "link down at NS ns", "link up at NS ns" (CLOCK_MONOTONIC)
 #   two_hosts_down               stops what runs in the namespaces and removes them (the link and
@@ -69,6 +70,13 @@ table netdev amc_loss {
   }
 }
 NFT
+  done
+}
+
+two_hosts_loss_off() {
+  local ns
+  for ns in robot planner; do
+    ip netns exec "$two_hosts_prefix-$ns" nft delete table netdev amc_loss 2>/dev/null || true
   done
 }
 
