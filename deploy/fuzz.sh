@@ -34,8 +34,10 @@ run_one() {
   rm -rf "$tmp"
   mkdir -p "$tmp"
   # From the source folder (seeds name shipped files relative to it); temporary files in tmp.
-  # -timeout: an input slower than 20 s is a finding; -rss_limit_mb: so is one that needs 2 GiB.
-  (cd "$root" && TMPDIR="$tmp" exec "$bin" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 \
+  # -timeout: an input slower than 20 s is a finding (-report_slow_units: only such a one is kept as slow;
+  # libFuzzer's 10 s catches a fuzzer that merely waited on a busy machine); -rss_limit_mb: so is one that
+  # needs 2 GiB.
+  (cd "$root" && TMPDIR="$tmp" exec "$bin" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 -report_slow_units=20 \
      -rss_limit_mb=2048 -artifact_prefix="$work/findings/$name/" "$work/corpus/$name") >"$log" 2>&1 &
   local pid=$!
   wait "$pid" || status=$?
