@@ -215,7 +215,9 @@ class System:
             h["launcher"] = None
         return status
 
-    def kill_all(self):
+    def kill_all(self, remove_segments=False):
+        """Kills whatever still runs; remove_segments (a run that did not finish): also the robot's shared
+        memory, which the killed components could not remove (a finished run judges what is left)."""
         for _, proc in [("monitor", self.monitor)] + self.launchers():
             if proc is not None and proc.poll() is None:
                 proc.kill()
@@ -228,6 +230,9 @@ class System:
                     pass
         if self.two_hosts:
             two_hosts_sh(self.root, f"two_hosts_prefix={NETNS}; two_hosts_down")
+        for name in os.listdir("/dev/shm") if remove_segments else []:
+            if name.startswith(f"amc_{self.robot}_"):
+                os.remove(os.path.join("/dev/shm", name))
 
     def pids(self):
         """Every component's processes (name -> [pid]), from their command lines."""
@@ -480,6 +485,8 @@ def analyse_fault(f, nxt_ns, lines, states):
 
 
 def run(args):
+    # SIGTERM as Ctrl-C: the processes are killed and the namespaces removed on the way out.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     os.makedirs(args.out, exist_ok=True)
     out = os.path.abspath(args.out)
     gaps = tuple(float(g) for g in args.gaps.split(","))
@@ -498,6 +505,7 @@ def run(args):
     t_start = time.monotonic()
     system.start()
     verdict = {}
+    finished = False
     try:
         # Start-up: the supervisor hands the robot to the MPC.
         deadline = time.monotonic() + 30
@@ -559,8 +567,9 @@ def run(args):
             action()
         time.sleep(2.0)
         verdict["stop"] = system.stop()
+        finished = True
     finally:
-        system.kill_all()
+        system.kill_all(remove_segments=not finished)
     verdict["duration_s"] = round(time.monotonic() - t_start, 1)
     left = sorted(set(os.listdir("/dev/shm")) - shm_before)
     verdict["amc_segments_left"] = [n for n in left if n.startswith(f"amc_{system.robot}_")]
