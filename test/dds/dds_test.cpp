@@ -260,7 +260,9 @@ TEST_CASE("a keep-all sample reader holds every sample of a stream until taken, 
     u.u({double(i)});
     REQUIRE(state_writer.write(s));
     REQUIRE(input_writer.write(u));
-    std::this_thread::sleep_for(100us);  // best effort: no burst faster than the transport takes it
+    // At the RT loop's own rate: state is best effort, and a burst faster than a busy machine's receive
+    // thread takes it (100 us apart) lost samples in the transport, which is not what this test is about.
+    std::this_thread::sleep_for(5ms);
   }
   std::vector<std::uint64_t> state_stamps, input_stamps;
   amc::msg::State got_s;
