@@ -206,7 +206,10 @@ Comparison compare(const test::Problem<Model>& p, const typename Model::State& x
   Ipopt::SmartPtr<ShootingNlp<Model>> nlp = new ShootingNlp<Model>(p.rk4, p.cost, x0, steps, x_guess, u_guess);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetStringValue("hessian_approximation", "limited-memory");
-  app->Options()->SetIntegerValue("limited_memory_max_history", 50);
+  // A long history: with 50 pairs a 1e-16 change of the dynamics' Jacobians
+  // decided whether the 3 s ballbot problem ended in a failed restoration
+  // near the rounding floor; with 100 all of them reach the tolerance.
+  app->Options()->SetIntegerValue("limited_memory_max_history", 100);
   app->Options()->SetNumericValue("tol", 1e-9);  // the dual infeasibility floor is ~2e-10 here (rounding)
   app->Options()->SetNumericValue("constr_viol_tol", 1e-11);
   app->Options()->SetIntegerValue("max_iter", 5000);

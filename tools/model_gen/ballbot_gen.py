@@ -236,14 +236,16 @@ def generate():
     shaped = lambda outs: [(lhs, codegen.monomial_form(e, rates_and_torques, trig)) for lhs, e in outs]
 
     def model_functions(d, derived, suffix):
-        fn = lambda sig, outs, returns=None: codegen.function_code(sig, shaped(outs), PRELUDE, derived, returns)
+        fn = lambda sig, outs, returns=None, generic=False: codegen.function_code(
+            sig, shaped(outs), PRELUDE, derived, returns, generic)
         return [
             fn("inline void mass_matrix_and_rhs%s(const Constants& c, %s, %s, %s M, %s rhs)"
                % (suffix, state_t, input_t, m55, v5), f_outputs(d)),
-            fn("inline void derivatives%s(const Constants& c, %s, %s, %s M, %s rhs,\n"
-               "                        %s dM_dth_x, %s dM_dth_y, %s dM_dth_z,\n"
-               "                        %s drhs_dq, %s drhs_ddq, %s drhs_dtau)"
-               % (suffix, state_t, input_t, m55, v5, m55, m55, m55, m55, m55, m53), deriv_outputs(d)),
+            fn("template <class StateVector, class InputVector, class Matrix55, class Vector5, class Matrix53>\n"
+               "inline void derivatives%s(const Constants& c, const StateVector& x, const InputVector& u,\n"
+               "                        Matrix55& M, Vector5& rhs, Matrix55& dM_dth_x, Matrix55& dM_dth_y,\n"
+               "                        Matrix55& dM_dth_z, Matrix55& drhs_dq, Matrix55& drhs_ddq, Matrix53& drhs_dtau)"
+               % suffix, deriv_outputs(d), generic=True),
             fn("inline double energy%s(const Constants& c, %s)" % (suffix, state_t),
                [("const double energy", d["energy"])], returns="energy"),
         ]
@@ -265,6 +267,8 @@ def generate():
 // Matrices are in q order (rows: equations, columns: coordinates).
 // The body CoM sits at R (0, 0, l) from the ball centre in the functions without a suffix, at R (o_x, o_y, l)
 // in the *_offset ones (their constants: compute_offset_derived_constants); wheel_speeds serves both.
+// derivatives and derivatives_offset are templates over their argument types: Eigen matrices of double, or
+// LaneMatrix (amc/model/lanes.hpp) for four evaluations at once, with the same operations.
 #pragma once
 
 #include <cmath>

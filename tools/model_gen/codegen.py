@@ -62,14 +62,14 @@ def cxx(expr):
     return _printer.doprint(expr)
 
 
-def emit_body(outputs, indent="    "):
+def emit_body(outputs, indent="    ", local="const double"):
     """outputs: list of (lhs C++ string, sympy expression). Returns code lines."""
     exprs = [e for _, e in outputs]
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), order="canonical",
                                    optimizations="basic")
     lines = []
     for sym, sub in replacements:
-        lines.append("%sconst double %s = %s;" % (indent, sym, cxx(sub)))
+        lines.append("%s%s %s = %s;" % (indent, local, sym, cxx(sub)))
     for (lhs, _), e in zip(outputs, reduced):
         lines.append("%s%s = %s;" % (indent, lhs, cxx(e)))
     return lines
@@ -140,17 +140,25 @@ class DerivedConstants:
         return emit_body([("%s" % sym, e) for sym, e in self.entries])
 
 
-def function_code(signature, outputs, prelude, derived, returns=None):
+def function_code(signature, outputs, prelude, derived, returns=None, generic=False):
     """A straight-line C++ function. prelude: [(local name, C++ initializer)],
-    declared only when an output uses the name; derived: DerivedConstants or None."""
+    declared only when an output uses the name; derived: DerivedConstants or None.
+    generic: the signature is a template over its argument types (doubles or
+    lanes of them); locals are `const auto` and sin/cos are called unqualified,
+    with std::sin/std::cos in scope for doubles."""
     if derived is not None:
         outputs = [(lhs, derived.hoist(e)) for lhs, e in outputs]
     used = set()
     for _, e in outputs:
         used |= {sym.name for sym in e.free_symbols}
     lines = [signature + " {"]
-    lines += ["    const double %s = %s;" % (n, v) for n, v in prelude if n in used]
-    lines += emit_body(outputs)
+    local = "const auto" if generic else "const double"
+    declared = [(n, v) for n, v in prelude if n in used]
+    if generic:
+        declared = [(n, v.replace("std::sin(", "sin(").replace("std::cos(", "cos(")) for n, v in declared]
+        lines += ["    using std::%s;" % f for f in ("cos", "sin") if any("%s(" % f in v for _, v in declared)]
+    lines += ["    %s %s = %s;" % (local, n, v) for n, v in declared]
+    lines += emit_body(outputs, local=local)
     if returns:
         lines.append("    return %s;" % returns)
     lines.append("}")

@@ -15,8 +15,7 @@ using Vector5 = Eigen::Matrix<double, 5, 1>;
 
 // Generalized coordinate i of q = (phi_x, phi_y, th_x, th_y, th_z) sits at state
 // index kPosition[i], its rate at kPosition[i] + 1.
-constexpr int kPosition[5] = {BallbotModel::Index::phi_x, BallbotModel::Index::phi_y, BallbotModel::Index::theta_x,
-                              BallbotModel::Index::theta_y, BallbotModel::Index::theta_z};
+constexpr const std::array<int, 5>& kPosition = BallbotModel::position_index;
 
 gen::Constants constants_of(const BallbotParameters& p) {
   const double alpha = p.wheel_zenith_angle_deg * std::numbers::pi / 180.0;
@@ -72,6 +71,14 @@ void BallbotModel::dynamics(const State& x, const Input& u, State& xdot) const {
 }
 
 void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateMatrix& A, InputMatrix& B) const {
+  AccelerationStateMatrix Ax;
+  AccelerationInputMatrix Au;
+  acceleration_jacobians(x, u, xdot, Ax, Au);
+  expand_acceleration_jacobians<5, 10, 3>(position_index, rate_index, Ax, Au, A, B);
+}
+
+void BallbotModel::acceleration_jacobians(const State& x, const Input& u, State& xdot, AccelerationStateMatrix& Ax,
+                                          AccelerationInputMatrix& Au) const {
   Matrix5 M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
   Vector5 rhs;
   Eigen::Matrix<double, 5, 3> drhs_dtau;
@@ -98,18 +105,55 @@ void BallbotModel::jacobians(const State& x, const Input& u, State& xdot, StateM
   D.rightCols<3>() = drhs_dtau;
   ldlt.solveInPlace(D);
 
-  A.setZero();
-  B.setZero();
-  for (int i = 0; i < 5; ++i) {
-    const int pos = kPosition[i];
-    A(pos, pos + 1) = 1.0;  // d(position)/dt = rate
-    for (int j = 0; j < 5; ++j) {
-      A(pos + 1, kPosition[j]) = D(i, j);
-      A(pos + 1, kPosition[j] + 1) = D(i, 5 + j);
-    }
-    for (int k = 0; k < 3; ++k) B(pos + 1, k) = D(i, 10 + k);
+  for (int j = 0; j < 5; ++j) {
+    Ax.col(kPosition[j]) = D.col(j);
+    Ax.col(kPosition[j] + 1) = D.col(5 + j);
   }
+  Au = D.rightCols<3>();
   write_state_derivative(x, qdd, xdot);
+}
+
+void BallbotModel::acceleration_jacobians(const LaneMatrix<10, 1>& x, const LaneMatrix<3, 1>& u,
+                                          LaneMatrix<10, 1>& xdot, LaneMatrix<5, 10>& Ax,
+                                          LaneMatrix<5, 3>& Au) const {
+  LaneMatrix<5, 5> M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
+  LaneMatrix<5, 1> rhs;
+  LaneMatrix<5, 3> drhs_dtau;
+  if (com_offset_) {
+    gen::derivatives_offset(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  } else {
+    gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  }
+
+  const detail::LaneLdlt<5> ldlt(M);
+  LaneMatrix<5, 1> qdd = rhs;
+  ldlt.solveInPlace(qdd);
+
+  // As in the scalar function: M d(qdd) = d(rhs) - d(M) qdd.
+  LaneMatrix<5, 13> D;
+  const LaneMatrix<5, 5>* dM[3] = {&dM_dthx, &dM_dthy, &dM_dthz};
+  for (int i = 0; i < 5; ++i) {
+    D(i, 0) = drhs_dq(i, 0);
+    D(i, 1) = drhs_dq(i, 1);
+    for (int c = 0; c < 3; ++c) {
+      Lanes dMqdd = (*dM[c])(i, 0) * qdd(0);
+      for (int j = 1; j < 5; ++j) dMqdd += (*dM[c])(i, j) * qdd(j);
+      D(i, 2 + c) = drhs_dq(i, 2 + c) - dMqdd;
+    }
+    for (int j = 0; j < 5; ++j) D(i, 5 + j) = drhs_ddq(i, j);
+    for (int k = 0; k < 3; ++k) D(i, 10 + k) = drhs_dtau(i, k);
+  }
+  ldlt.solveInPlace(D);
+
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      Ax(i, kPosition[j]) = D(i, j);
+      Ax(i, kPosition[j] + 1) = D(i, 5 + j);
+    }
+    for (int k = 0; k < 3; ++k) Au(i, k) = D(i, 10 + k);
+    xdot(kPosition[i]) = x(kPosition[i] + 1);
+    xdot(kPosition[i] + 1) = qdd(i);
+  }
 }
 
 void BallbotModel::dynamics_with_body_force(const State& x, const Input& u, const Eigen::Vector2d& force_world,

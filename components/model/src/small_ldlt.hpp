@@ -47,3 +47,46 @@ class SmallLdlt {
 };
 
 }  // namespace amc::model::detail
+
+#include "amc/model/lanes.hpp"
+
+namespace amc::model::detail {
+
+// The same factorization and solves on four matrices at once, one per lane,
+// with SmallLdlt's operations in SmallLdlt's order.
+template <int N>
+class LaneLdlt {
+ public:
+  explicit LaneLdlt(const LaneMatrix<N, N>& M) {
+    Lanes d[N];
+    for (int j = 0; j < N; ++j) {
+      Lanes dj = M(j, j);
+      for (int k = 0; k < j; ++k) dj -= L_(j, k) * L_(j, k) * d[k];
+      d[j] = dj;
+      inv_d_[j] = 1.0 / dj;
+      for (int i = j + 1; i < N; ++i) {
+        Lanes s = M(i, j);
+        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k) * d[k];
+        L_(i, j) = s * inv_d_[j];
+      }
+    }
+  }
+
+  template <int C>
+  void solveInPlace(LaneMatrix<N, C>& X) const {
+    for (int i = 0; i < N; ++i)
+      for (int k = 0; k < i; ++k)
+        for (int c = 0; c < C; ++c) X(i, c) -= L_(i, k) * X(k, c);
+    for (int i = 0; i < N; ++i)
+      for (int c = 0; c < C; ++c) X(i, c) *= inv_d_[i];
+    for (int i = N - 1; i >= 0; --i)
+      for (int k = i + 1; k < N; ++k)
+        for (int c = 0; c < C; ++c) X(i, c) -= L_(k, i) * X(k, c);
+  }
+
+ private:
+  LaneMatrix<N, N> L_;  // strictly lower part used
+  Lanes inv_d_[N];
+};
+
+}  // namespace amc::model::detail

@@ -23,6 +23,8 @@
 // construction, the first for a zero offset, so that a zero offset computes
 // exactly (to the last bit) what the model did before it had an offset.
 
+#include <array>
+
 #include "amc/model/generated/ballbot_constants.hpp"
 #include "amc/model/model.hpp"
 
@@ -58,6 +60,16 @@ class BallbotModel : public ModelTypes<10, 3> {
     static constexpr int phi_y = 8, phi_y_rate = 9;
   };
 
+  // Second-order form (SecondOrderModel), in the order of the generated
+  // equations q = (phi_x, phi_y, th_x, th_y, th_z).
+  static constexpr int nq = 5;
+  static constexpr std::array<int, 5> position_index{Index::phi_x, Index::phi_y, Index::theta_x, Index::theta_y,
+                                                     Index::theta_z};
+  static constexpr std::array<int, 5> rate_index{Index::phi_x_rate, Index::phi_y_rate, Index::theta_x_rate,
+                                                 Index::theta_y_rate, Index::theta_z_rate};
+  using AccelerationStateMatrix = Eigen::Matrix<double, 5, 10>;
+  using AccelerationInputMatrix = Eigen::Matrix<double, 5, 3>;
+
   BallbotModel() : BallbotModel(BallbotParameters{}) {}
   // Derives the generated code's constants once (including cos/sin of alpha).
   explicit BallbotModel(const BallbotParameters& parameters);
@@ -66,6 +78,12 @@ class BallbotModel : public ModelTypes<10, 3> {
 
   void dynamics(const State& x, const Input& u, State& xdot) const;
   void jacobians(const State& x, const Input& u, State& xdot, StateMatrix& A, InputMatrix& B) const;
+  // The rate rows of A and B alone: Ax = d qdd / dx, Au = d qdd / du, rows in q order.
+  void acceleration_jacobians(const State& x, const Input& u, State& xdot, AccelerationStateMatrix& Ax,
+                              AccelerationInputMatrix& Au) const;
+  // The same at four points at once, one per lane (LaneSecondOrderModel).
+  void acceleration_jacobians(const LaneMatrix<10, 1>& x, const LaneMatrix<3, 1>& u, LaneMatrix<10, 1>& xdot,
+                              LaneMatrix<5, 10>& Ax, LaneMatrix<5, 3>& Au) const;
 
   // Kinetic plus potential energy (J); potential zero with both centres at
   // ground level, so it is positive near upright.

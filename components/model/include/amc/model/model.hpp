@@ -8,9 +8,12 @@
 // and no evaluation allocates. Workspaces (e.g. for the RK4 discretization)
 // are separate objects that the caller keeps.
 
+#include <array>
 #include <concepts>
 
 #include <Eigen/Core>
+
+#include "amc/model/lanes.hpp"
 
 namespace amc::model {
 
@@ -49,5 +52,56 @@ concept DynamicsModel =
       model.dynamics(x, u, xdot);
       model.jacobians(x, u, xdot, A, B);
     };
+
+// A mechanical model in second-order form: its state holds nq coordinates and
+// their rates, and f only copies the rates, xdot[position_index[i]] =
+// x[rate_index[i]]. Then half of A's rows are unit rows and half of B's are
+// zero, and a model can give just the rows that are not:
+//   acceleration_jacobians(x, u, xdot, Ax, Au)
+//     xdot = f(x, u); Ax = d qdd / dx (nq x nx, columns in state order),
+//     Au = d qdd / du (nq x nu); row i is the rate row rate_index[i] of A, B.
+// The RK4 discretization's Jacobian chain then multiplies only those rows
+// (half the products of the general path). jacobians() must agree with it.
+template <class M>
+concept SecondOrderModel =
+    DynamicsModel<M> &&
+    requires {
+      { M::nq } -> std::convertible_to<int>;
+      { M::position_index } -> std::convertible_to<std::array<int, M::nq>>;
+      { M::rate_index } -> std::convertible_to<std::array<int, M::nq>>;
+    } &&
+    (2 * M::nq == M::nx) &&
+    requires(const M& model, const typename M::State& x, const typename M::Input& u, typename M::State& xdot,
+             Eigen::Matrix<double, M::nq, M::nx>& Ax, Eigen::Matrix<double, M::nq, M::nu>& Au) {
+      model.acceleration_jacobians(x, u, xdot, Ax, Au);
+    };
+
+// A second-order model that also evaluates its acceleration Jacobians at
+// four points at once, one per lane (amc/model/lanes.hpp): the batched
+// linearization of iLQG uses it. Each lane equals the scalar
+// acceleration_jacobians to rounding.
+template <class M>
+concept LaneSecondOrderModel =
+    SecondOrderModel<M> &&
+    requires(const M& model, const LaneMatrix<M::nx, 1>& x, const LaneMatrix<M::nu, 1>& u, LaneMatrix<M::nx, 1>& xdot,
+             LaneMatrix<M::nq, M::nx>& Ax, LaneMatrix<M::nq, M::nu>& Au) {
+      model.acceleration_jacobians(x, u, xdot, Ax, Au);
+    };
+
+// A, B of a second-order model from its acceleration rows (the unit rows of
+// the position rates filled in).
+template <int NQ, int NX, int NU>
+void expand_acceleration_jacobians(const std::array<int, NQ>& position_index, const std::array<int, NQ>& rate_index,
+                                   const Eigen::Matrix<double, NQ, NX>& Ax, const Eigen::Matrix<double, NQ, NU>& Au,
+                                   Eigen::Matrix<double, NX, NX>& A, Eigen::Matrix<double, NX, NU>& B) {
+  A.setZero();
+  B.setZero();
+  for (int i = 0; i < NQ; ++i) {
+    const auto n = static_cast<std::size_t>(i);
+    A(position_index[n], rate_index[n]) = 1.0;
+    A.row(rate_index[n]) = Ax.row(i);
+    B.row(rate_index[n]) = Au.row(i);
+  }
+}
 
 }  // namespace amc::model

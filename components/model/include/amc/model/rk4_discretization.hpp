@@ -11,7 +11,8 @@
 //   dF/dx = I + h/6 (K1 + 2 K2 + 2 K3 + K4),  dF/du = h/6 (L1 + 2 L2 + 2 L3 + L4)
 // (Ai, Bi are the model Jacobians at stage i.) The arithmetic of the state
 // update follows Boost.Odeint's runge_kutta4, so step() agrees with
-// OdeintRk4Integrator to rounding (tested to 1e-12).
+// OdeintRk4Integrator to rounding (tested to 1e-12). For a second-order model
+// (SecondOrderModel) the chain multiplies only the acceleration rows.
 
 #include <stdexcept>
 #include <utility>
@@ -20,15 +21,46 @@
 
 namespace amc::model {
 
+namespace detail {
+
+// A stage's model Jacobians: the full A, B in general ...
+template <class Model, bool = SecondOrderModel<Model>>
+struct Rk4StageJacobians {
+  typename Model::StateMatrix A;
+  typename Model::InputMatrix B;
+};
+
+// ... and for a second-order model only the acceleration rows, with their
+// products in the chain.
+template <class Model>
+struct Rk4StageJacobians<Model, true> {
+  Eigen::Matrix<double, Model::nq, Model::nx> Ax, AxP;
+  Eigen::Matrix<double, Model::nq, Model::nu> Au, AxL;
+};
+
+}  // namespace detail
+
 // Preallocated scratch for step_with_jacobians; one per thread.
 template <DynamicsModel Model>
 struct Rk4Workspace {
   typename Model::State stage_state;
   typename Model::State k1, k2, k3, k4;
-  typename Model::StateMatrix stage_A;
-  typename Model::InputMatrix stage_B;
+  detail::Rk4StageJacobians<Model> stage;
   typename Model::StateMatrix stage_dk_dx[2];  // current and previous stage, swapped
   typename Model::InputMatrix stage_dk_du[2];
+};
+
+// Scratch of the four-lane step_with_jacobians (LaneSecondOrderModel); one per thread.
+template <DynamicsModel Model>
+struct Rk4LaneWorkspace {};
+
+template <LaneSecondOrderModel Model>
+struct Rk4LaneWorkspace<Model> {
+  LaneMatrix<Model::nx, 1> stage_state, k1, k2, k3, k4;
+  LaneMatrix<Model::nq, Model::nx> Ax;
+  LaneMatrix<Model::nq, Model::nu> Au;
+  LaneMatrix<Model::nx, Model::nx> stage_dk_dx[2];
+  LaneMatrix<Model::nx, Model::nu> stage_dk_du[2];
 };
 
 template <DynamicsModel Model>
@@ -75,7 +107,13 @@ class Rk4Discretization {
     InputMatrix* Lcur = &ws.stage_dk_du[1];
 
     // Stage 1.
-    model_.jacobians(x, u, ws.k1, *Kprev, *Lprev);
+    if constexpr (SecondOrderModel<Model>) {
+      model_.acceleration_jacobians(x, u, ws.k1, ws.stage.Ax, ws.stage.Au);
+      expand_acceleration_jacobians<Model::nq, nx, nu>(Model::position_index, Model::rate_index, ws.stage.Ax,
+                                                       ws.stage.Au, *Kprev, *Lprev);
+    } else {
+      model_.jacobians(x, u, ws.k1, *Kprev, *Lprev);
+    }
     dF_dx = *Kprev;
     dF_du = *Lprev;
 
@@ -87,15 +125,33 @@ class Rk4Discretization {
     for (int i = 0; i < 3; ++i) {
       const double c = offset[i];
       ws.stage_state = x + c * (*k_prev);
-      model_.jacobians(ws.stage_state, u, *k_stage[i], ws.stage_A, ws.stage_B);
-      // K = A (I + c Kprev): scale Kprev in place, add the identity, one product.
+      // K = A (I + c Kprev): scale Kprev in place and add the identity, then one product.
       (*Kprev) *= c;
       Kprev->diagonal().array() += 1.0;
-      // lazyProduct: Eigen would send a fixed 10x10 product to its GEMM kernel (~2x slower).
-      Kcur->noalias() = ws.stage_A.lazyProduct(*Kprev);
       (*Lprev) *= c;
-      Lcur->noalias() = ws.stage_A.lazyProduct(*Lprev);
-      (*Lcur) += ws.stage_B;
+      if constexpr (SecondOrderModel<Model>) {
+        // The position rows of A pick the rate rows of I + c Kprev; only the
+        // acceleration rows need a product.
+        auto& J = ws.stage;
+        model_.acceleration_jacobians(ws.stage_state, u, *k_stage[i], J.Ax, J.Au);
+        J.AxP.noalias() = J.Ax.lazyProduct(*Kprev);
+        J.AxL.noalias() = J.Ax.lazyProduct(*Lprev);
+        J.AxL += J.Au;
+        for (int q = 0; q < Model::nq; ++q) {
+          const int position = Model::position_index[static_cast<std::size_t>(q)];
+          const int rate = Model::rate_index[static_cast<std::size_t>(q)];
+          Kcur->row(position) = Kprev->row(rate);
+          Kcur->row(rate) = J.AxP.row(q);
+          Lcur->row(position) = Lprev->row(rate);
+          Lcur->row(rate) = J.AxL.row(q);
+        }
+      } else {
+        model_.jacobians(ws.stage_state, u, *k_stage[i], ws.stage.A, ws.stage.B);
+        // lazyProduct: Eigen would send a fixed 10x10 product to its GEMM kernel (~2x slower).
+        Kcur->noalias() = ws.stage.A.lazyProduct(*Kprev);
+        Lcur->noalias() = ws.stage.A.lazyProduct(*Lprev);
+        (*Lcur) += ws.stage.B;
+      }
       dF_dx += weight[i] * (*Kcur);
       dF_du += weight[i] * (*Lcur);
       std::swap(Kprev, Kcur);
@@ -106,6 +162,79 @@ class Rk4Discretization {
     dF_dx.diagonal().array() += 1.0;
     dF_du *= h / 6;
     combine(x, ws.k1, ws.k2, ws.k3, ws.k4, h, x_next);
+  }
+
+  // The same step at four points at once, one per lane: the chain above with
+  // the second-order structure, each operation on four lanes. Each lane equals
+  // the scalar step_with_jacobians to rounding.
+  void step_with_jacobians(const LaneMatrix<nx, 1>& x, const LaneMatrix<nu, 1>& u, LaneMatrix<nx, 1>& x_next,
+                           LaneMatrix<nx, nx>& dF_dx, LaneMatrix<nx, nu>& dF_du, Rk4LaneWorkspace<Model>& ws) const
+    requires LaneSecondOrderModel<Model>
+  {
+    constexpr int nq = Model::nq;
+    const double h = step_length_;
+    LaneMatrix<nx, nx>* Kprev = &ws.stage_dk_dx[0];
+    LaneMatrix<nx, nx>* Kcur = &ws.stage_dk_dx[1];
+    LaneMatrix<nx, nu>* Lprev = &ws.stage_dk_du[0];
+    LaneMatrix<nx, nu>* Lcur = &ws.stage_dk_du[1];
+
+    // Stage 1: A, B with their unit and zero rows.
+    model_.acceleration_jacobians(x, u, ws.k1, ws.Ax, ws.Au);
+    for (Lanes& e : Kprev->data) e = 0.0;
+    for (int q = 0; q < nq; ++q) {
+      const int position = Model::position_index[static_cast<std::size_t>(q)];
+      const int rate = Model::rate_index[static_cast<std::size_t>(q)];
+      (*Kprev)(position, rate) = 1.0;
+      for (int j = 0; j < nx; ++j) (*Kprev)(rate, j) = ws.Ax(q, j);
+      for (int j = 0; j < nu; ++j) {
+        (*Lprev)(position, j) = 0.0;
+        (*Lprev)(rate, j) = ws.Au(q, j);
+      }
+    }
+    dF_dx = *Kprev;
+    dF_du = *Lprev;
+
+    LaneMatrix<nx, 1>* k_prev = &ws.k1;
+    LaneMatrix<nx, 1>* k_stage[3] = {&ws.k2, &ws.k3, &ws.k4};
+    const double offset[3] = {h / 2, h / 2, h};
+    const double weight[3] = {2.0, 2.0, 1.0};
+    for (int i = 0; i < 3; ++i) {
+      const double c = offset[i];
+      for (int j = 0; j < nx; ++j) ws.stage_state(j) = x(j) + c * (*k_prev)(j);
+      model_.acceleration_jacobians(ws.stage_state, u, *k_stage[i], ws.Ax, ws.Au);
+      for (Lanes& e : Kprev->data) e *= c;
+      for (int j = 0; j < nx; ++j) (*Kprev)(j, j) += 1.0;
+      for (Lanes& e : Lprev->data) e *= c;
+      for (int q = 0; q < nq; ++q) {
+        const int position = Model::position_index[static_cast<std::size_t>(q)];
+        const int rate = Model::rate_index[static_cast<std::size_t>(q)];
+        for (int j = 0; j < nx; ++j) (*Kcur)(position, j) = (*Kprev)(rate, j);
+        for (int j = 0; j < nu; ++j) (*Lcur)(position, j) = (*Lprev)(rate, j);
+        // Row q of Ax (I + c Kprev) and of Ax c Lprev + Au, summed over k in order.
+        Lanes K_row[nx];
+        Lanes L_row[nu];
+        for (int j = 0; j < nx; ++j) K_row[j] = ws.Ax(q, 0) * (*Kprev)(0, j);
+        for (int j = 0; j < nu; ++j) L_row[j] = ws.Ax(q, 0) * (*Lprev)(0, j);
+        for (int k = 1; k < nx; ++k) {
+          const Lanes a = ws.Ax(q, k);
+          for (int j = 0; j < nx; ++j) K_row[j] += a * (*Kprev)(k, j);
+          for (int j = 0; j < nu; ++j) L_row[j] += a * (*Lprev)(k, j);
+        }
+        for (int j = 0; j < nx; ++j) (*Kcur)(rate, j) = K_row[j];
+        for (int j = 0; j < nu; ++j) (*Lcur)(rate, j) = L_row[j] + ws.Au(q, j);
+      }
+      for (int e = 0; e < nx * nx; ++e) dF_dx.data[e] += weight[i] * Kcur->data[e];
+      for (int e = 0; e < nx * nu; ++e) dF_du.data[e] += weight[i] * Lcur->data[e];
+      std::swap(Kprev, Kcur);
+      std::swap(Lprev, Lcur);
+      k_prev = k_stage[i];
+    }
+    for (Lanes& e : dF_dx.data) e *= h / 6;
+    for (int j = 0; j < nx; ++j) dF_dx(j, j) += 1.0;
+    for (Lanes& e : dF_du.data) e *= h / 6;
+    const double b1 = h / 6, b2 = h / 3;
+    for (int j = 0; j < nx; ++j)
+      x_next(j) = x(j) + b1 * ws.k1(j) + b2 * ws.k2(j) + b2 * ws.k3(j) + b1 * ws.k4(j);
   }
 
  private:

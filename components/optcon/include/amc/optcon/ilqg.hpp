@@ -9,8 +9,9 @@
 // derivatives (no second-order dynamics terms, as in Tassa et al.).
 //
 // One iteration: linearize F along the nominal trajectory (exact RK4
-// Jacobians), expand the cost to second order, run the backward Riccati pass
-// with Levenberg-Marquardt regularization of Q_uu, then a forward pass with a
+// Jacobians; four steps at once for a LaneSecondOrderModel), expand the cost
+// to second order, run the backward Riccati pass with Levenberg-Marquardt
+// regularization of Q_uu, then a forward pass with a
 // backtracking line search that accepts a step when the actual cost reduction
 // is a large enough share of the reduction the quadratic model predicts.
 //
@@ -417,20 +418,45 @@ class Ilqg {
   void make_team() {
     team_ = std::make_unique<StepTeam>(settings_.threads);
     rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
+    if constexpr (model::LaneSecondOrderModel<Model>) lane_ws_.resize(static_cast<std::size_t>(settings_.threads));
   }
 
   // The steps are independent: each member of the team takes a chunk, with its own workspace.
   void linearize() {
-    auto chunk = [this](int begin, int end, int member) {
-      model::Rk4Workspace<Model>& ws = rk4_ws_[static_cast<std::size_t>(member)];
-      State x_next;
-      for (int k = begin; k < end; ++k) {
-        const auto i = static_cast<std::size_t>(k);
-        StepData& s = steps_data_[i];
-        dynamics_.step_with_jacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
-      }
-    };
-    team_->run(steps_, chunk);
+    if constexpr (model::LaneSecondOrderModel<Model>) {
+      // Blocks of four steps, one per lane, always the same four whatever the
+      // team's size (so the result does not depend on it); the last block
+      // repeats its last step in the lanes past the horizon.
+      constexpr int lanes = model::Lanes::size;
+      auto chunk = [this](int begin, int end, int member) {
+        LaneLinearization& w = lane_ws_[static_cast<std::size_t>(member)];
+        for (int b = begin; b < end; ++b) {
+          for (int l = 0; l < lanes; ++l) {
+            const auto i = static_cast<std::size_t>(std::min(lanes * b + l, steps_ - 1));
+            w.x.set_lane(l, x_[i]);
+            w.u.set_lane(l, u_[i]);
+          }
+          dynamics_.step_with_jacobians(w.x, w.u, w.x_next, w.A, w.B, w.rk4);
+          for (int l = 0; l < lanes && lanes * b + l < steps_; ++l) {
+            StepData& s = steps_data_[static_cast<std::size_t>(lanes * b + l)];
+            w.A.get_lane(l, s.A);
+            w.B.get_lane(l, s.B);
+          }
+        }
+      };
+      team_->run((steps_ + lanes - 1) / lanes, chunk);
+    } else {
+      auto chunk = [this](int begin, int end, int member) {
+        model::Rk4Workspace<Model>& ws = rk4_ws_[static_cast<std::size_t>(member)];
+        State x_next;
+        for (int k = begin; k < end; ++k) {
+          const auto i = static_cast<std::size_t>(k);
+          StepData& s = steps_data_[i];
+          dynamics_.step_with_jacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
+        }
+      };
+      team_->run(steps_, chunk);
+    }
   }
 
   void expand_cost() {
@@ -483,7 +509,16 @@ class Ilqg {
   std::vector<Input> u_, u_trial_;
   std::vector<Gain> policy_;
   TerminalCostDerivatives<nx> terminal_;
+  // Four steps' linearization at once (LaneSecondOrderModel).
+  struct LaneLinearization {
+    model::LaneMatrix<nx, 1> x, x_next;
+    model::LaneMatrix<nu, 1> u;
+    model::LaneMatrix<nx, nx> A;
+    model::LaneMatrix<nx, nu> B;
+    model::Rk4LaneWorkspace<Model> rk4;
+  };
   std::vector<model::Rk4Workspace<Model>> rk4_ws_;  // one per member of the team
+  std::vector<LaneLinearization> lane_ws_;          // likewise, for a LaneSecondOrderModel
   std::unique_ptr<StepTeam> team_;
   BackwardWorkspace bws_;
   IlqgResult result_;
