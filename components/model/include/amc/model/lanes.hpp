@@ -29,7 +29,7 @@ struct Lanes {
   Lanes() = default;
   // Implicit: constants and literals of model code broadcast to all lanes.
   Lanes(double d) : v{d, d, d, d} {}
-  explicit Lanes(Native n) : v(n) {}
+  explicit Lanes(const Native& n) : v(n) {}
   double operator[](int lane) const { return v[lane]; }
   void set(int lane, double value) { v[lane] = value; }
 
