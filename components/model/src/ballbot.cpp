@@ -4,7 +4,7 @@
 #include <numbers>
 
 #include "generated/ballbot_dynamics.hpp"
-#include "small_ldlt.hpp"
+#include "amc/model/small_ldlt.hpp"
 
 namespace amc::model {
 namespace {
@@ -66,7 +66,7 @@ void BallbotModel::dynamics(const State& x, const Input& u, State& xdot) const {
   mass_matrix_and_rhs(com_offset_, constants_, x, u, M, rhs);
   // M is symmetric positive definite (kinetic energy), so LDL^T needs no pivoting.
   Vector5 qdd = rhs;
-  detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  SmallLdlt<5>(M).solveInPlace(qdd);
   write_state_derivative(x, qdd, xdot);
 }
 
@@ -88,7 +88,7 @@ void BallbotModel::acceleration_jacobians(const State& x, const Input& u, State&
     gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
   }
 
-  const detail::SmallLdlt<5> ldlt(M);
+  const SmallLdlt<5> ldlt(M);
   Vector5 qdd = rhs;
   ldlt.solveInPlace(qdd);
 
@@ -125,7 +125,7 @@ void BallbotModel::acceleration_jacobians(const LaneMatrix<10, 1>& x, const Lane
     gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
   }
 
-  const detail::LaneLdlt<5> ldlt(M);
+  const LaneLdlt<5> ldlt(M);
   LaneMatrix<5, 1> qdd = rhs;
   ldlt.solveInPlace(qdd);
 
@@ -162,7 +162,7 @@ void BallbotModel::dynamics_with_body_force(const State& x, const Input& u, cons
   Vector5 rhs;
   mass_matrix_and_rhs(com_offset_, constants_, x, u, M, rhs);
   Vector5 qdd = rhs + body_force_generalized(x, force_world);
-  detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  SmallLdlt<5>(M).solveInPlace(qdd);
   write_state_derivative(x, qdd, xdot);
 }
 

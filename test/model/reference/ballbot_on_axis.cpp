@@ -4,7 +4,7 @@
 #include <numbers>
 
 #include "generated/ballbot_dynamics.hpp"
-#include "small_ldlt.hpp"
+#include "amc/model/small_ldlt.hpp"
 
 namespace amc::model::test {
 namespace {
@@ -68,7 +68,7 @@ void OnAxisBallbot::dynamics(const State& x, const Input& u, State& xdot) const 
   Vector5 rhs;
   gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
   Vector5 qdd = rhs;
-  model::detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  model::SmallLdlt<5>(M).solveInPlace(qdd);
   write_state_derivative(x, qdd, xdot);
 }
 
@@ -78,7 +78,7 @@ void OnAxisBallbot::jacobians(const State& x, const Input& u, State& xdot, State
   Eigen::Matrix<double, 5, 3> drhs_dtau;
   gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
 
-  const model::detail::SmallLdlt<5> ldlt(M);
+  const model::SmallLdlt<5> ldlt(M);
   Vector5 qdd = rhs;
   ldlt.solveInPlace(qdd);
 
@@ -112,7 +112,7 @@ void OnAxisBallbot::dynamics_with_body_force(const State& x, const Input& u, con
   Vector5 rhs;
   gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
   Vector5 qdd = rhs + body_force_generalized(x, force_world);
-  model::detail::SmallLdlt<5>(M).solveInPlace(qdd);
+  model::SmallLdlt<5>(M).solveInPlace(qdd);
   write_state_derivative(x, qdd, xdot);
 }
 

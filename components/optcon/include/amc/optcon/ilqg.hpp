@@ -36,11 +36,11 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "amc/model/model.hpp"
 #include "amc/model/rk4_discretization.hpp"
+#include "amc/model/small_ldlt.hpp"
 #include "amc/optcon/cost.hpp"
 #include "amc/optcon/policy.hpp"
 #include "amc/optcon/step_team.hpp"
@@ -127,7 +127,8 @@ class Ilqg {
   using StateMatrix = typename Model::StateMatrix;
   using InputMatrix = typename Model::InputMatrix;
   using Gain = AffineGain<nx, nu>;
-  using FeedbackGain = Eigen::Matrix<double, nu, nx>;
+  // Row-major, so that K^T in the backward pass is a plain column-major operand.
+  using FeedbackGain = Eigen::Matrix<double, nu, nx, Eigen::RowMajor>;
   using Dynamics = model::Rk4Discretization<Model>;
 
   // Everything the backward pass needs at step k, and what it leaves there.
@@ -150,10 +151,9 @@ class Ilqg {
     StateMatrix Qxx;
     Eigen::Matrix<double, nu, nu> Quu;
     Eigen::Matrix<double, nu, nu> Quu_reg;
-    Eigen::Matrix<double, nu, nx> Qux;
+    Eigen::Matrix<double, nu, nx, Eigen::RowMajor> Qux;  // row-major as FeedbackGain
     Eigen::Matrix<double, nu, nx> QuuK_Qux;
     Input Quuk_Qu;
-    Eigen::LLT<Eigen::Matrix<double, nu, nu>> llt;
   };
 
   Ilqg(const Dynamics& dynamics, const Cost& cost, int capacity, const IlqgSettings& settings = {})
@@ -363,12 +363,12 @@ class Ilqg {
     ws.Quu.noalias() += s.B.transpose().lazyProduct(ws.VxxB);
     ws.Quu_reg = ws.Quu;
     ws.Quu_reg.diagonal().array() += mu;
-    ws.llt.compute(ws.Quu_reg);
-    if (ws.llt.info() != Eigen::Success) return false;
-    s.k = ws.llt.solve(ws.Qu);
-    s.k = -s.k;
-    s.K = ws.llt.solve(ws.Qux);
-    s.K = -s.K;
+    const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
+    if (!ldlt.positive_definite()) return false;
+    s.k = -ws.Qu;
+    ldlt.solveInPlace(s.k);
+    s.K = -ws.Qux;
+    ldlt.solveInPlace(s.K);
     // Tassa et al. eq. (11): the value function of the regularized gains under the true Q.
     ws.Quuk_Qu.noalias() = ws.Quu.lazyProduct(s.k);
     dV1 += s.k.dot(ws.Qu);
@@ -383,8 +383,13 @@ class Ilqg {
     ws.Vxx.noalias() += s.K.transpose().lazyProduct(ws.QuuK_Qux);
     ws.Vxx.noalias() += ws.Qux.transpose().lazyProduct(s.K);
     // Keep V_xx exactly symmetric; rounding asymmetry would grow over the horizon.
-    ws.VxxA = 0.5 * (ws.Vxx + ws.Vxx.transpose());
-    ws.Vxx = ws.VxxA;
+    for (int j = 0; j < nx; ++j) {
+      for (int i = j + 1; i < nx; ++i) {
+        const double v = 0.5 * (ws.Vxx(i, j) + ws.Vxx(j, i));
+        ws.Vxx(i, j) = v;
+        ws.Vxx(j, i) = v;
+      }
+    }
     return true;
   }
 

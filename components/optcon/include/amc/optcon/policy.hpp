@@ -22,9 +22,10 @@ void apply_affine_gain(const AffineGain<NX, NU>& G, const Eigen::Matrix<double, 
 }
 
 // The affine form of u = u_ref + K (x - x_ref): feedback K, feedforward u_ref - K x_ref.
-template <int NX, int NU>
-void affine_gain_around(const Eigen::Matrix<double, NU, NX>& K, const Eigen::Matrix<double, NX, 1>& x_ref,
+template <int NX, int NU, class FeedbackDerived>
+void affine_gain_around(const Eigen::MatrixBase<FeedbackDerived>& K, const Eigen::Matrix<double, NX, 1>& x_ref,
                       const Eigen::Matrix<double, NU, 1>& u_ref, AffineGain<NX, NU>& G) {
+  static_assert(FeedbackDerived::RowsAtCompileTime == NU && FeedbackDerived::ColsAtCompileTime == NX);
   G.col(0) = u_ref;
   G.col(0).noalias() -= K.lazyProduct(x_ref);
   G.template rightCols<NX>() = K;

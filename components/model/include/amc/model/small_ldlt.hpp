@@ -1,15 +1,20 @@
 #pragma once
 
 // M = L D L^T (unit lower L, diagonal D) of a small fixed-size symmetric
-// positive definite matrix, with solves for many right-hand sides at once.
-// Why not Eigen's LLT: for a 5x5 it costs ~110 ns (factor + one solve) in its
-// generic code; this unrollable version ~50-70 ns, and avoiding square roots
-// (one division per pivot) shortens the dependency chain. The ballbot model
-// solves with its 5x5 mass matrix on every evaluation.
+// matrix, with solves for many right-hand sides at once. Why not Eigen's LLT:
+// for a 5x5 it costs ~110 ns (factor + one solve) in its generic code, for a
+// 3x3 with 11 right-hand sides ~160 ns; this unrollable version a fraction of
+// that, and avoiding square roots (one division per pivot) shortens the
+// dependency chain. The ballbot model solves with its 5x5 mass matrix on every
+// evaluation, iLQG with its nu x nu Q_uu at every step of the backward pass.
+
+#include <cmath>
 
 #include <Eigen/Core>
 
-namespace amc::model::detail {
+#include "amc/model/lanes.hpp"
+
+namespace amc::model {
 
 template <int N>
 class SmallLdlt {
@@ -22,6 +27,7 @@ class SmallLdlt {
       for (int k = 0; k < j; ++k) dj -= L_(j, k) * L_(j, k) * d[k];
       d[j] = dj;
       inv_d_[j] = 1.0 / dj;
+      positive_definite_ = positive_definite_ && dj > 0.0 && std::isfinite(dj);
       for (int i = j + 1; i < N; ++i) {
         double s = M(i, j);
         for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k) * d[k];
@@ -29,6 +35,10 @@ class SmallLdlt {
       }
     }
   }
+
+  // Whether every pivot is positive and finite: M is positive definite (to
+  // rounding) exactly then. The solves are meaningless otherwise.
+  bool positive_definite() const { return positive_definite_; }
 
   // X <- M^-1 X. A multi-column X is row-major so that each substitution step
   // is one vectorized operation on a whole row (all right-hand sides at once).
@@ -44,13 +54,8 @@ class SmallLdlt {
  private:
   Eigen::Matrix<double, N, N> L_;  // strictly lower part used
   double inv_d_[N];
+  bool positive_definite_ = true;
 };
-
-}  // namespace amc::model::detail
-
-#include "amc/model/lanes.hpp"
-
-namespace amc::model::detail {
 
 // The same factorization and solves on four matrices at once, one per lane,
 // with SmallLdlt's operations in SmallLdlt's order.
@@ -89,4 +94,4 @@ class LaneLdlt {
   Lanes inv_d_[N];
 };
 
-}  // namespace amc::model::detail
+}  // namespace amc::model
