@@ -38,6 +38,7 @@ void Adaptation::set_task(const Task& task) {
   settings_.input_weight_scales = task_.input_weight_scales;
   settings_.terminal_weight_scales = task_.terminal_weight_scales;
   settings_.iterations = static_cast<std::uint32_t>(task_.iterations);
+  settings_.max_solve_time_s = task_.max_solve_time_s;
   force_ = true;
 }
 

@@ -97,6 +97,7 @@ bool SupervisorNode::on_state(const msg::State& m) {
   settings_msg_.terminal_weight_scales().assign(v.terminal_weight_scales.begin(), v.terminal_weight_scales.end());
   settings_msg_.terminal_cost_to_go(v.terminal_cost_to_go);
   settings_msg_.iterations(v.iterations);
+  settings_msg_.max_solve_time_s(v.max_solve_time_s);
   return true;
 }
 

@@ -70,6 +70,7 @@ Task read_task(config::TableReader& root, const MpcLimits& limits) {
     task.name = t.required<std::string>("name", config::non_empty(), config::max_length(127));
     task.description = t.optional<std::string>("description", "");
     task.iterations = t.optional<int>("iterations", task.iterations, in_range(0, 1000));
+    task.max_solve_time_s = t.optional<double>("max_solve_time_s", task.max_solve_time_s, in_range(0.0, 1.0));
   }
   {
     config::TableReader h = root.table("horizon");

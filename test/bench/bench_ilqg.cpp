@@ -28,6 +28,9 @@
 #include <vector>
 
 #include "amc/model/ballbot.hpp"
+#include "amc/model/lanes.hpp"
+#include "amc/model/operation_count.hpp"
+#include "amc/model/small_ldlt.hpp"
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/optcon/ballbot_cost.hpp"
 #include "amc/optcon/ilqg.hpp"
@@ -49,6 +52,7 @@ inline void keep(T& value) {
 
 struct Options {
   std::vector<double> horizons{0.5, 1.0, 2.0, 3.0, 4.0, 5.0};
+  std::vector<double> budgets_ms{0.25, 0.5, 1.0, 2.0};  // IlqgSettings::max_solve_time_s, on the longest horizon
   int states = 16;     // initial states
   int repeats = 8;     // timed solves per initial state and horizon
   unsigned seed = 1;   // of the initial states
@@ -59,12 +63,14 @@ struct Options {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: amc-bench [--json] [--horizons 0.5,1,2,3,4,5] [--states N] [--repeats N] [--seed N]\n"
-               "                 [--threads N]\n"
+               "usage: amc-bench [--json] [--horizons 0.5,1,2,3,4,5] [--budgets 0.25,0.5,1,2] [--states N]\n"
+               "                 [--repeats N] [--seed N] [--threads N]\n"
                "  iLQG speed test of Neunert et al. (Sec. V-C, V-F): ballbot, paper cost, 4 iterations,\n"
                "  0.02 s RK4 steps, LQR initialization, seeded initial states 0.5-2 m from the goal.\n"
-               "  --json       print {\"rows\":[...],\"kernels_ns\":{...}} instead of a table\n"
+               "  --json       print {\"peak_gflops\":..,\"kernels\":[...],\"budgets\":[...],\"rows\":[...],...} instead of tables\n"
                "  --horizons   comma-separated horizons in seconds (multiples of 0.02)\n"
+               "  --budgets    time budgets of a solve in ms (max_solve_time_s), run on the longest horizon:\n"
+               "               iterations done, cost reached and solve times against each\n"
                "  --states     number of initial states (default 16)\n"
                "  --repeats    timed solves per state and horizon (default 8)\n"
                "  --seed       seed of the initial states (default 1)\n"
@@ -103,19 +109,22 @@ bool parse_options(int argc, char** argv, Options& o) {
       const char* v = value();
       if (!v) return false;
       o.robot = v;
-    } else if (arg == "--horizons") {
+    } else if (arg == "--horizons" || arg == "--budgets") {
       const char* v = value();
       if (!v) return false;
-      o.horizons.clear();
+      const bool horizons = arg == "--horizons";
+      std::vector<double>& out = horizons ? o.horizons : o.budgets_ms;
+      out.clear();
       std::stringstream list(v);
       std::string item;
       while (std::getline(list, item, ',')) {
         char* end = nullptr;
         const double h = std::strtod(item.c_str(), &end);
-        if (end == item.c_str() || *end != '\0' || !(h >= 0.02) || h > 60.0) return false;
-        o.horizons.push_back(h);
+        if (end == item.c_str() || *end != '\0') return false;
+        if (horizons ? !(h >= 0.02) || h > 60.0 : !(h > 0.0) || h > 1000.0) return false;
+        out.push_back(h);
       }
-      if (o.horizons.empty()) return false;
+      if (out.empty()) return false;
     } else {
       return false;
     }
@@ -145,11 +154,96 @@ double ns_per_call(Body&& body, int calls = 2000, int batches = 51) {
 }
 
 struct Kernels {
-  double rk4_jacobians_ns = 0.0;
+  double rk4_jacobians_ns = 0.0;       // per step, four steps at once as the solve linearizes
+  double rk4_jacobians_scalar_ns = 0.0;  // one step alone (the LQR's and the estimator's path)
   double backward_step_ns = 0.0;
   double forward_step_ns = 0.0;
+  double cost_expansion_ns = 0.0;
   double sum() const { return rk4_jacobians_ns + backward_step_ns + forward_step_ns; }
 };
+
+// Floating-point operations per call of each kernel (a fused multiply-add is
+// two). The model's parts are counted by running its code on CountedDouble
+// (BallbotModel::*_operations, LaneLdlt); the matrix algebra around them by
+// the sizes of its products, term by term as the code has them (an n-term
+// inner product: n multiplications and n - 1 additions).
+struct KernelFlops {
+  long rk4_jacobians = 0;
+  long backward_step = 0;
+  long forward_step = 0;
+  long cost_expansion = 0;
+  long transcendental_rk4 = 0;  // sin/cos per RK4 step with Jacobians (not in the flops)
+  long transcendental_forward = 0;
+};
+
+KernelFlops count_kernel_flops(const BallbotModel& model) {
+  constexpr long nx = 10, nu = 3, nq = 5;
+  const amc::model::OperationCount jac = model.acceleration_jacobians_operations();
+  const amc::model::OperationCount f = model.dynamics_operations();
+  KernelFlops c;
+  // RK4 with the second-order chain: 4 Jacobian evaluations; per stage 2..4
+  // the stage state (2 nx), I + c K (nx^2 + nx), c L (nx nu), the acceleration
+  // rows' products (nq (nx + nu) inner products of nx terms), + Au (nq nu),
+  // the weighted sums into dF/dx, dF/du (2 (nx^2 + nx nu)); at the end
+  // h/6 (.) + I (nx^2 + nx + nx nu) and the state update (8 nx).
+  const long stage = 2 * nx + nx * nx + nx + nx * nu + nq * (nx + nu) * (2 * nx - 1) + nq * nu + 2 * (nx * nx + nx * nu);
+  c.rk4_jacobians = 4 * jac.flops + 3 * stage + nx * nx + nx + nx * nu + 8 * nx;
+  c.transcendental_rk4 = 4 * jac.transcendental;
+
+  // Backward step: the products V_xx A, V_xx B (inner products of nx terms),
+  // Q_x, Q_u, Q_xx, Q_ux, Q_uu (nx terms plus the cost's term), the LDL^T of
+  // Q_uu + mu I and its solves for k and K (counted), the gains' value terms,
+  // V_x and V_xx (2 nu terms each, plus their Q), the symmetrization.
+  amc::model::LaneMatrix<nu, nu, amc::model::CountedDouble> Quu;
+  amc::model::LaneMatrix<nu, 1 + nx, amc::model::CountedDouble> rhs;
+  for (int i = 0; i < nu; ++i) Quu(i, i) = 1.0;
+  amc::model::operation_counter() = amc::model::OperationCount{};
+  amc::model::LaneLdlt<nu, amc::model::CountedDouble>(Quu).solveInPlace(rhs);
+  const long ldlt = amc::model::operation_counter().flops;
+  c.backward_step = (nx * nx + nx * nu) * (2 * nx - 1)            // V_xx A, V_xx B
+                    + (nx + nu) * 2 * nx                           // Q_x, Q_u
+                    + (nx * nx + nu * nx + nu * nu) * 2 * nx       // Q_xx, Q_ux, Q_uu
+                    + nu + ldlt + nu + nu * nx                     // + mu I, factor and solves, negations
+                    + nu * (2 * nu - 1) + 2 * nu + 2 * nu + 1 + nu // Q_uu k, dV1, dV2, + Q_u
+                    + nu * nx * 2 * nu                             // Q_uu K + Q_ux
+                    + 2 * nx * 2 * nu                              // V_x
+                    + 2 * nx * nx * 2 * nu                         // V_xx
+                    + nx * (nx - 1);                               // symmetrization
+  // Forward step: dx (nx), u + alpha k + K dx (nu + nu + nu 2 nx), the RK4
+  // step (4 f, 3 stage states of 2 nx, the update 8 nx), dt l: dx, du, the
+  // two quadratic forms (nx (2 nx - 1) + 2 nx - 1, likewise for nu), + and dt.
+  const long running_cost = nx + nu + nx * (2 * nx - 1) + 2 * nx - 1 + nu * (2 * nu - 1) + 2 * nu - 1 + 1;
+  c.forward_step = nx + 2 * nu + nu * 2 * nx + 4 * f.flops + 3 * 2 * nx + 8 * nx + running_cost + 1;
+  c.transcendental_forward = 4 * f.transcendental;
+  // Cost expansion (running_derivatives, then dt times each part): dx, du,
+  // l, l_x = 2 Q dx, l_u = 2 R du, l_xx = 2 Q, l_uu = 2 R, and the scaling by dt.
+  c.cost_expansion = running_cost + nx * (2 * nx - 1) + nx + nu * (2 * nu - 1) + nu + nx * nx + nu * nu +
+                     (1 + nx + nu + nx * nx + nu * nu + nu * nx);
+  return c;
+}
+
+// Peak double-precision rate of one core: independent chains of four-wide
+// fused multiply-adds (AVX2 FMA, as the kernels use), enough of them to hide
+// the FMA latency. Median over batches, in GFLOP/s.
+double measure_peak_gflops() {
+  using amc::model::Lanes;
+  constexpr int chains = 12;
+  constexpr int rounds = 20000;
+  Lanes acc[chains];
+  for (int c = 0; c < chains; ++c) acc[c] = 1.0 + 1e-3 * c;
+  const Lanes m = 1.0 - 1e-9, a = 1e-9;
+  std::vector<double> gflops;
+  for (int batch = 0; batch < 31; ++batch) {
+    const auto start = Clock::now();
+    for (int r = 0; r < rounds; ++r) {
+      for (int c = 0; c < chains; ++c) acc[c] = acc[c] * m + a;  // contracted to one FMA
+    }
+    keep(acc);  // once per batch: a barrier per round would put every chain through memory
+    const double s = std::chrono::duration<double>(Clock::now() - start).count();
+    gflops.push_back(2.0 * Lanes::size * chains * rounds / s * 1e-9);
+  }
+  return percentile(gflops, 0.5);
+}
 
 // The kernels on the data of a real 3 s solve, cycling through its steps.
 Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::optcon::AffineGain<10, 3>& lqr) {
@@ -162,13 +256,31 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
   std::vector<BallbotModel::Input> us(static_cast<std::size_t>(steps));
   amc::model::Rk4Workspace<BallbotModel> ws;
   BallbotModel::State x_next;
+  BallbotModel::StateMatrix A;
+  BallbotModel::InputMatrix B;
   for (int k = 0; k < steps; ++k) {
     const auto i = static_cast<std::size_t>(k);
     xs[i] = solver.state(k);
     us[i] = solver.input(k);
-    rk4.step_with_jacobians(xs[i], us[i], x_next, data[i].A, data[i].B, ws);
+    rk4.step_with_jacobians(xs[i], us[i], x_next, A, B, ws);
+    data[i].A = A;
+    data[i].B = B;
     cost.running_derivatives(xs[i], us[i], data[i].cost);
   }
+  // Four consecutive steps per lane block, as the solve's linearization has them.
+  const int blocks = steps / 4;
+  std::vector<amc::model::LaneMatrix<10, 1>> lane_x(static_cast<std::size_t>(blocks));
+  std::vector<amc::model::LaneMatrix<3, 1>> lane_u(static_cast<std::size_t>(blocks));
+  for (int b = 0; b < blocks; ++b) {
+    for (int l = 0; l < 4; ++l) {
+      lane_x[static_cast<std::size_t>(b)].set_lane(l, xs[static_cast<std::size_t>(4 * b + l)]);
+      lane_u[static_cast<std::size_t>(b)].set_lane(l, us[static_cast<std::size_t>(4 * b + l)]);
+    }
+  }
+  amc::model::Rk4LaneWorkspace<BallbotModel> lane_ws;
+  amc::model::LaneMatrix<10, 1> lane_x_next;
+  amc::model::LaneMatrix<10, 10> lane_A;
+  amc::model::LaneMatrix<10, 3> lane_B;
   xs.back() = solver.state(steps);
   amc::optcon::TerminalCostDerivatives<10> terminal;
   cost.terminal_derivatives(xs.back(), terminal);
@@ -177,10 +289,29 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
   auto at = [steps](int i) { return static_cast<std::size_t>(i % steps); };
 
   Kernels k;
-  k.rk4_jacobians_ns = ns_per_call([&](int i) {
-    rk4.step_with_jacobians(xs[at(i)], us[at(i)], x_next, data[at(i)].A, data[at(i)].B, ws);
+  k.rk4_jacobians_scalar_ns = ns_per_call([&](int i) {
+    rk4.step_with_jacobians(xs[at(i)], us[at(i)], x_next, A, B, ws);
     keep(x_next);
-    keep(data[at(i)]);
+    keep(A);
+    keep(B);
+  });
+  k.rk4_jacobians_ns = 0.25 * ns_per_call([&](int i) {
+    const auto b = static_cast<std::size_t>(i % blocks);
+    rk4.step_with_jacobians(lane_x[b], lane_u[b], lane_x_next, lane_A, lane_B, lane_ws);
+    keep(lane_x_next);
+    keep(lane_A);
+    keep(lane_B);
+  }, 500);
+  amc::optcon::RunningCostDerivatives<10, 3> expansion;
+  k.cost_expansion_ns = ns_per_call([&](int i) {
+    cost.running_derivatives(xs[at(i)], us[at(i)], expansion);
+    expansion.lxx *= 0.02;  // the solver scales every part by dt
+    expansion.lx *= 0.02;
+    expansion.luu *= 0.02;
+    expansion.lu *= 0.02;
+    expansion.lux *= 0.02;
+    expansion.l *= 0.02;
+    keep(expansion);
   });
   k.backward_step_ns = ns_per_call([&](int i) {
     const int j = steps - 1 - static_cast<int>(at(i));
@@ -201,6 +332,15 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
   });
   return k;
 }
+
+// Solves of the longest horizon under a time budget.
+struct BudgetRow {
+  double budget_ms = 0.0;  // 0: none
+  double median_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;
+  double mean_iterations = 0.0;
+  double cut_share = 0.0;           // solves that ended by the budget
+  double cost_excess_median = 0.0;  // J / J_unbudgeted - 1, median over the initial states and repeats
+};
 
 struct Row {
   double horizon_s = 0.0;
@@ -329,8 +469,78 @@ int main(int argc, char** argv) {
     rows.push_back(row);
   }
 
+  // Time budgets on the longest horizon: the same solver (its prediction of an
+  // iteration's duration carries over, as in the MPC), warmed up per budget.
+  const double budget_horizon = *std::max_element(o.horizons.begin(), o.horizons.end());
+  const int budget_steps = static_cast<int>(std::lround(budget_horizon / dt));
+  std::vector<BudgetRow> budget_rows;
+  std::vector<double> unbudgeted_cost;
+  for (const double budget_ms : [&] {
+         std::vector<double> b{0.0};
+         b.insert(b.end(), o.budgets_ms.begin(), o.budgets_ms.end());
+         return b;
+       }()) {
+    settings.profile = false;
+    settings.max_solve_time_s = budget_ms * 1e-3;
+    solver.set_settings(settings);
+    for (const auto& x0 : x0s) solver.solve(x0, budget_steps, lqr_policy);  // warm-up
+    BudgetRow row;
+    row.budget_ms = budget_ms;
+    std::vector<double> ms, excess;
+    double iterations = 0.0;
+    int cut = 0;
+    for (int rep = 0; rep < o.repeats; ++rep) {
+      for (std::size_t i = 0; i < x0s.size(); ++i) {
+        const auto start = Clock::now();
+        const auto& res = solver.solve(x0s[i], budget_steps, lqr_policy);
+        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+        iterations += res.iterations;
+        cut += res.status == amc::optcon::IlqgStatus::time_budget;
+        if (budget_ms == 0.0 && rep == 0) unbudgeted_cost.push_back(res.cost);
+        excess.push_back(res.cost / unbudgeted_cost[i] - 1.0);
+      }
+    }
+    row.median_ms = percentile(ms, 0.5);
+    row.p99_ms = percentile(ms, 0.99);
+    row.max_ms = *std::max_element(ms.begin(), ms.end());
+    row.mean_iterations = iterations / static_cast<double>(ms.size());
+    row.cut_share = static_cast<double>(cut) / static_cast<double>(ms.size());
+    row.cost_excess_median = percentile(excess, 0.5);
+    budget_rows.push_back(row);
+  }
+  settings.max_solve_time_s = 0.0;
+
+  const KernelFlops flops = count_kernel_flops(model);
+  const double peak = measure_peak_gflops();
+  struct KernelLine {
+    const char* name;
+    double ns;
+    long flops;
+  };
+  const KernelLine kernel_lines[] = {
+      {"RK4 step + Jacobians, 4 steps at once (per step)", kernels.rk4_jacobians_ns, flops.rk4_jacobians},
+      {"RK4 step + Jacobians, one step", kernels.rk4_jacobians_scalar_ns, flops.rk4_jacobians},
+      {"backward (Riccati) step", kernels.backward_step_ns, flops.backward_step},
+      {"forward step (RK4 step + cost)", kernels.forward_step_ns, flops.forward_step},
+      {"cost expansion", kernels.cost_expansion_ns, flops.cost_expansion},
+  };
+
   if (o.json) {
-    std::printf("{\"rows\":[");
+    std::printf("{\"peak_gflops\":%.2f,\"kernels\":[", peak);
+    for (std::size_t i = 0; i < std::size(kernel_lines); ++i) {
+      const KernelLine& k = kernel_lines[i];
+      std::printf("%s{\"kernel\":\"%s\",\"ns\":%.1f,\"flops\":%ld,\"gflops\":%.2f,\"share_of_peak\":%.3f}",
+                  i ? "," : "", k.name, k.ns, k.flops, k.flops / k.ns, k.flops / k.ns / peak);
+    }
+    std::printf("],\"budget_horizon_s\":%g,\"budgets\":[", budget_horizon);
+    for (std::size_t i = 0; i < budget_rows.size(); ++i) {
+      const BudgetRow& b = budget_rows[i];
+      std::printf("%s{\"budget_ms\":%g,\"solve_ms_median\":%.4f,\"solve_ms_p99\":%.4f,\"solve_ms_max\":%.4f,"
+                  "\"mean_iterations\":%.2f,\"cut_share\":%.3f,\"cost_excess_median\":%.3e}",
+                  i ? "," : "", b.budget_ms, b.median_ms, b.p99_ms, b.max_ms, b.mean_iterations, b.cut_share,
+                  b.cost_excess_median);
+    }
+    std::printf("],\"rows\":[");
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& w = rows[i];
       std::printf(
@@ -361,11 +571,30 @@ int main(int argc, char** argv) {
                 w.horizon_s, w.steps, w.median_ms, w.p90_ms, w.rate_hz, 100 * w.dynamics, 100 * w.backward,
                 100 * w.forward, 100 * w.cost, 100 * w.rest, w.floor_ratio);
   }
-  std::printf("\nkernels (ns per step, median): RK4 step + Jacobians %.0f, backward step %.0f, forward step %.0f; "
-              "sum %.0f\n",
-              kernels.rk4_jacobians_ns, kernels.backward_step_ns, kernels.forward_step_ns, kernels.sum());
-  std::printf("floor_ratio = median solve / (steps x iterations x kernel sum). forward+LS includes the initial\n"
-              "rollout; the paper's Fig. 6: dynamics and derivatives > 60%%, iLQG itself ~30%%, MPC overhead ~4%%.\n");
+  std::printf("\nfloor_ratio = median solve / (steps x iterations x (RK4 + Jacobians, 4 at once + backward + forward\n"
+              "step)) = median / (steps x iterations x %.0f ns). forward+LS includes the initial rollout; the paper's\n"
+              "Fig. 6: dynamics and derivatives > 60%%, iLQG itself ~30%%, MPC overhead ~4%%.\n",
+              kernels.sum());
+  std::printf("\nkernels (median ns per call; flops: + - * / counted, an FMA as two; peak: %d-wide FMA chains, this core)\n\n",
+              amc::model::Lanes::size);
+  std::printf("| kernel                                           | ns      | flops | GFLOP/s | share of peak |\n");
+  std::printf("|--------------------------------------------------|---------|-------|---------|---------------|\n");
+  for (const KernelLine& k : kernel_lines) {
+    std::printf("| %-48s | %7.0f | %5ld | %7.2f | %12.1f%% |\n", k.name, k.ns, k.flops, k.flops / k.ns,
+                100.0 * k.flops / k.ns / peak);
+  }
+  std::printf("| peak (FMA loop)                                  |         |       | %7.2f |        100.0%% |\n", peak);
+  std::printf("sin/cos per call, not in the flops: RK4 step + Jacobians %ld, forward step %ld\n",
+              flops.transcendental_rk4, flops.transcendental_forward);
+  std::printf("\ntime budget (max_solve_time_s) on the %.1f s horizon, %d iterations asked: %zu solves each\n\n",
+              budget_horizon, settings.iterations, static_cast<std::size_t>(o.repeats) * x0s.size());
+  std::printf("| budget (ms) | median (ms) | p99 (ms) | max (ms) | iterations | cut by budget | cost vs unbudgeted |\n");
+  std::printf("|-------------|-------------|----------|----------|------------|---------------|--------------------|\n");
+  for (const BudgetRow& b : budget_rows) {
+    std::printf("| %11s | %11.3f | %8.3f | %8.3f | %10.2f | %12.0f%% | %+17.2e |\n",
+                b.budget_ms > 0.0 ? (std::to_string(b.budget_ms).substr(0, 5)).c_str() : "none", b.median_ms,
+                b.p99_ms, b.max_ms, b.mean_iterations, 100.0 * b.cut_share, b.cost_excess_median);
+  }
   int not_finished = 0;
   for (const Row& w : rows) not_finished += w.not_finished;
   if (not_finished > 0) std::printf("warning: %d solves hit the regularization limit or diverged\n", not_finished);

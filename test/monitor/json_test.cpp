@@ -109,6 +109,7 @@ TEST_CASE("json: every message type parses back with its fields") {
     m.goal_state(std::vector<double>(10, 0.5));
     m.input_weight_scales({2, 2, 2});
     m.terminal_cost_to_go(0.75);
+    m.max_solve_time_s(0.002);
     m.iterations(4);
     const Json j = JsonParser::parse(to_json(m));
     CHECK(j["version"].num() == 3);
@@ -117,8 +118,9 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["input_weight_scales"].arr()[1].num() == 2);
     CHECK(j["terminal_weight_scales"].arr().empty());
     CHECK(j["terminal_cost_to_go"].num() == 0.75);
+    CHECK(j["max_solve_time_s"].num() == 0.002);
     CHECK(j["iterations"].num() == 4);
-    CHECK(j.obj().size() == 9);
+    CHECK(j.obj().size() == 10);
   }
   SECTION("MpcStatus") {
     amc::msg::MpcStatus m;

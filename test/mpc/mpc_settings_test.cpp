@@ -395,6 +395,38 @@ TEST_CASE("MpcSettings: iterations, 0 for to convergence", "[mpc][settings]") {
   CHECK(o.result.iterations < 100);
 }
 
+TEST_CASE("MpcSettings: a time budget reaches the solver, 0 keeps the configured one, a bad one is refused",
+          "[mpc][settings]") {
+  const BallbotRobot robot;
+  amc::optcon::MpcConfig config = shipped_config();
+  config.ilqg.max_solve_time_s = 0.004;
+  BallbotMpc mpc(robot, config);
+  mpc.set_goal(ball_at(1.0, 0.0));
+  BallbotMpc::Settings s = as_configured(1, mpc.goal());
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.solver().settings().max_solve_time_s == 0.004);
+  s.max_solve_time_s = 1e-9;  // spent by the initial rollout
+  const auto r = mpc.apply(s);
+  REQUIRE(r.applied);
+  CHECK(r.iterations_changed);
+  CHECK(mpc.solver().settings().max_solve_time_s == 1e-9);
+  const BallbotMpc::SolveOutcome& o = mpc.solve(tilted_state(), kT0, 0.0);
+  CHECK(o.success);  // the initial policy is a schedule too
+  CHECK(o.result.status == amc::optcon::IlqgStatus::time_budget);
+  CHECK(o.result.iterations == 0);
+  CHECK(std::string(o.message) == "time budget");
+  for (const double bad : {-1e-3, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    s.max_solve_time_s = bad;
+    const auto refused = mpc.apply(s);
+    CHECK_FALSE(refused.applied);
+    CHECK(std::string(refused.error) == "max_solve_time_s must be in [0, 1]");
+    CHECK(mpc.solver().settings().max_solve_time_s == 1e-9);
+  }
+  s.max_solve_time_s = 0.0;
+  REQUIRE(mpc.apply(s).applied);
+  CHECK(mpc.solver().settings().max_solve_time_s == 0.004);
+}
+
 TEST_CASE("MpcSettings: refused settings keep the ones in force", "[mpc][settings]") {
   const BallbotRobot robot;
   BallbotMpc mpc(robot, shipped_config());

@@ -8,6 +8,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
+#include <limits>
+
 #include <string>
 #include <vector>
 
@@ -233,6 +236,11 @@ TEST_CASE("bad solver settings are refused", "[optcon][ilqg]") {
   s = IlqgSettings{};
   s.threads = 0;
   CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  s = IlqgSettings{};
+  s.max_solve_time_s = -1e-3;
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
+  s.max_solve_time_s = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_AS(validate(s), std::invalid_argument);
   CHECK_NOTHROW(validate(IlqgSettings{}));
 }
 
@@ -326,4 +334,74 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
   for (const auto& x0 : x0s) team_ok += team_solver.solve(x0, config.steps(), lqr).iterations >= 1;
   CHECK(team_ok == static_cast<int>(x0s.size()));
   CHECK(amc::test::allocations() - before_team == 0);
+}
+
+TEST_CASE("a spent time budget returns the initial policy's rollout, and no budget changes nothing", "[optcon][ilqg]") {
+  const auto p = test::ballbot_problem();
+  const auto x0 = test::ballbot_initial_states()[0];
+  IlqgSettings tight, loose;
+  tight.max_solve_time_s = 1e-9;  // spent before the first iteration: the initial rollout alone takes longer
+  loose.max_solve_time_s = 10.0;  // never reached
+  BallbotIlqg unbudgeted(p.rk4, p.cost, 150), cut(p.rk4, p.cost, 150, tight), roomy(p.rk4, p.cost, 150, loose);
+  const IlqgResult reference = unbudgeted.solve(x0, 150, p.lqr.affine_gain());
+  REQUIRE((reference.status == IlqgStatus::iterations_done || reference.status == IlqgStatus::converged));
+  REQUIRE(reference.iterations > 0);
+
+  const IlqgResult& r = cut.solve(x0, 150, p.lqr.affine_gain());
+  CHECK(r.status == IlqgStatus::time_budget);
+  CHECK(r.iterations == 0);
+  CHECK(r.cost == r.initial_cost);
+  CHECK(r.cost == reference.initial_cost);
+  for (int k = 0; k < 150; ++k) REQUIRE(cut.policy(k).isApprox(p.lqr.affine_gain(), 1e-12));
+
+  const IlqgResult& q = roomy.solve(x0, 150, p.lqr.affine_gain());
+  CHECK(q.status == reference.status);
+  CHECK(q.iterations == reference.iterations);
+  CHECK(q.cost == reference.cost);
+  for (int k = 0; k < 150; ++k) REQUIRE(roomy.policy(k) == unbudgeted.policy(k));
+}
+
+TEST_CASE("a solve cut by its time budget returns an iterate of the unbudgeted solve", "[optcon][ilqg]") {
+  // Whatever the machine's speed: the budget allows some but (on any machine
+  // this runs on) not all of the four iterations, and what the solve returns
+  // is, to the bit, what the same number of accepted iterations gives.
+  const auto p = test::ballbot_problem();
+  BallbotIlqg reference(p.rk4, p.cost, 250);
+  const auto x0s = test::ballbot_initial_states();
+  double full_s = 1.0;  // the fastest of three: a slow one (a busy machine) would allow all four iterations
+  for (int i = 0; i < 3; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    reference.solve(x0s[0], 250, p.lqr.affine_gain());
+    full_s = std::min(full_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  IlqgSettings budgeted;
+  budgeted.max_solve_time_s = 0.5 * full_s;
+  BallbotIlqg solver(p.rk4, p.cost, 250, budgeted);
+  int cut = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (const auto& x0 : x0s) {
+      const IlqgResult r = solver.solve(x0, 250, p.lqr.affine_gain());
+      INFO("status " << to_string(r.status) << ", " << r.iterations << " iterations, " << r.accepted_steps
+                     << " accepted");
+      REQUIRE((r.status == IlqgStatus::time_budget || r.status == IlqgStatus::iterations_done ||
+               r.status == IlqgStatus::converged));
+      CHECK(r.cost <= r.initial_cost);
+      if (r.status != IlqgStatus::time_budget) continue;
+      ++cut;
+      CHECK(r.iterations < 4);
+      if (r.accepted_steps == 0) {
+        CHECK(r.cost == r.initial_cost);
+        continue;
+      }
+      // The same number of iterations without a budget (every one of them accepted there too).
+      IlqgSettings fixed;
+      fixed.iterations = r.accepted_steps;
+      reference.set_settings(fixed);
+      const IlqgResult& f = reference.solve(x0, 250, p.lqr.affine_gain());
+      REQUIRE(f.accepted_steps == r.accepted_steps);
+      CHECK(f.cost == r.cost);
+      for (int k = 0; k < 250; ++k) REQUIRE(reference.policy(k) == solver.policy(k));
+    }
+  }
+  CHECK(cut > 0);
 }

@@ -77,12 +77,14 @@ TEST_CASE("adaptation: a new task or a live goal publishes at once", "[superviso
   other.start_goal_m = p2(1.0, 0.0);
   other.state_weight_scales.assign(10, 2.0);
   other.iterations = 0;
+  other.max_solve_time_s = 0.002;
   a.set_task(other);
   REQUIRE(a.update(0.0, p2(1.0, 0.0)));  // same goal and distance, but a new task
   CHECK(a.settings().version == 2);
   CHECK(a.settings().horizon_s == Approx(0.6));
   CHECK(a.settings().state_weight_scales == std::vector<double>(10, 2.0));
   CHECK(a.settings().iterations == 0);
+  CHECK(a.settings().max_solve_time_s == 0.002);
 
   a.set_goal(p2(2.0, 2.0));
   REQUIRE(a.update(0.1, p2(1.0, 0.0)));

@@ -152,6 +152,7 @@ TEST_CASE("supervisor node, ballbot: a state makes settings with the goal state 
   CHECK(m.stamp_ns() == 3 * s_ns);
   CHECK(m.horizon_s() == Approx(1.12).margin(1e-12));
   CHECK(m.iterations() == 4);
+  CHECK(m.max_solve_time_s() == 0.0);  // the station-keeping task has no budget: the MPC's own
   CHECK(m.state_weight_scales().empty());
   // Ball at (r phi_y, -r phi_x): phi_y = 0.5 / 0.125 = 4, phi_x = 0.25 / 0.125 = 2; the rest zero.
   REQUIRE(m.goal_state().size() == 10);

@@ -145,6 +145,12 @@ TEST_CASE("a bad task file is refused at its position", "[supervisor][task][erro
   CHECK_THAT(refusal(kHead + "[goal]\nkind = \"waypoints\"\n"), Catch::Contains("goal.waypoint"));
   // Unknown keys, with a suggestion.
   CHECK_THAT(refusal(kHead + fixed + "lop = true\n"), Catch::Contains("t.toml:10:7: goal.lop: unknown key"));
+  // A time budget: seconds, at most 1.
+  const std::string budgeted = "[task]\nname = \"t\"\nmax_solve_time_s = 0.002\n[horizon]\ngain_s_per_m = 2\nmax_s = 3\n";
+  CHECK(parse(budgeted + fixed).max_solve_time_s == 0.002);
+  CHECK(parse(kHead + fixed).max_solve_time_s == 0.0);
+  CHECK_THAT(refusal("[task]\nname = \"t\"\nmax_solve_time_s = 2\n[horizon]\ngain_s_per_m = 2\nmax_s = 3\n" + fixed),
+             Catch::Contains("t.toml:3:20: task.max_solve_time_s"));
 }
 
 TEST_CASE("goal positions have exactly the robot's task_dim numbers", "[supervisor][task][errors]") {

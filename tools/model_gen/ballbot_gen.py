@@ -239,8 +239,9 @@ def generate():
         fn = lambda sig, outs, returns=None, generic=False: codegen.function_code(
             sig, shaped(outs), PRELUDE, derived, returns, generic)
         return [
-            fn("inline void mass_matrix_and_rhs%s(const Constants& c, %s, %s, %s M, %s rhs)"
-               % (suffix, state_t, input_t, m55, v5), f_outputs(d)),
+            fn("template <class StateVector, class InputVector, class Matrix55, class Vector5>\n"
+               "inline void mass_matrix_and_rhs%s(const Constants& c, const StateVector& x, const InputVector& u,\n"
+               "                                Matrix55& M, Vector5& rhs)" % suffix, f_outputs(d), generic=True),
             fn("template <class StateVector, class InputVector, class Matrix55, class Vector5, class Matrix53>\n"
                "inline void derivatives%s(const Constants& c, const StateVector& x, const InputVector& u,\n"
                "                        Matrix55& M, Vector5& rhs, Matrix55& dM_dth_x, Matrix55& dM_dth_y,\n"
@@ -267,8 +268,8 @@ def generate():
 // Matrices are in q order (rows: equations, columns: coordinates).
 // The body CoM sits at R (0, 0, l) from the ball centre in the functions without a suffix, at R (o_x, o_y, l)
 // in the *_offset ones (their constants: compute_offset_derived_constants); wheel_speeds serves both.
-// derivatives and derivatives_offset are templates over their argument types: Eigen matrices of double, or
-// LaneMatrix (amc/model/lanes.hpp) for four evaluations at once, with the same operations.
+// mass_matrix_and_rhs and derivatives (and their *_offset) are templates over their argument types: Eigen matrices
+// of double, or LaneMatrix (amc/model/lanes.hpp) for four evaluations at once, with the same operations.
 #pragma once
 
 #include <cmath>

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "generated/ballbot_dynamics.hpp"
+#include "amc/model/operation_count.hpp"
 #include "amc/model/small_ldlt.hpp"
 
 namespace amc::model {
@@ -48,6 +49,52 @@ void mass_matrix_and_rhs(bool com_offset, const gen::Constants& c, const Ballbot
 
 void write_state_derivative(const BallbotModel::State& x, const Vector5& qdd, BallbotModel::State& xdot) {
   for (int i = 0; i < 5; ++i) {
+    xdot(kPosition[i]) = x(kPosition[i] + 1);
+    xdot(kPosition[i] + 1) = qdd(i);
+  }
+}
+
+// acceleration_jacobians at four points at once (T = Lanes), or counting its
+// operations (T = CountedDouble): the scalar function's steps, element by element.
+template <class T>
+void lane_acceleration_jacobians(bool com_offset, const gen::Constants& c, const LaneMatrix<10, 1, T>& x,
+                                 const LaneMatrix<3, 1, T>& u, LaneMatrix<10, 1, T>& xdot, LaneMatrix<5, 10, T>& Ax,
+                                 LaneMatrix<5, 3, T>& Au) {
+  LaneMatrix<5, 5, T> M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
+  LaneMatrix<5, 1, T> rhs;
+  LaneMatrix<5, 3, T> drhs_dtau;
+  if (com_offset) {
+    gen::derivatives_offset(c, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  } else {
+    gen::derivatives(c, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
+  }
+
+  const LaneLdlt<5, T> ldlt(M);
+  LaneMatrix<5, 1, T> qdd = rhs;
+  ldlt.solveInPlace(qdd);
+
+  // As in the scalar function: M d(qdd) = d(rhs) - d(M) qdd.
+  LaneMatrix<5, 13, T> D;
+  const LaneMatrix<5, 5, T>* dM[3] = {&dM_dthx, &dM_dthy, &dM_dthz};
+  for (int i = 0; i < 5; ++i) {
+    D(i, 0) = drhs_dq(i, 0);
+    D(i, 1) = drhs_dq(i, 1);
+    for (int c = 0; c < 3; ++c) {
+      T dMqdd = (*dM[c])(i, 0) * qdd(0);
+      for (int j = 1; j < 5; ++j) dMqdd += (*dM[c])(i, j) * qdd(j);
+      D(i, 2 + c) = drhs_dq(i, 2 + c) - dMqdd;
+    }
+    for (int j = 0; j < 5; ++j) D(i, 5 + j) = drhs_ddq(i, j);
+    for (int k = 0; k < 3; ++k) D(i, 10 + k) = drhs_dtau(i, k);
+  }
+  ldlt.solveInPlace(D);
+
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      Ax(i, kPosition[j]) = D(i, j);
+      Ax(i, kPosition[j] + 1) = D(i, 5 + j);
+    }
+    for (int k = 0; k < 3; ++k) Au(i, k) = D(i, 10 + k);
     xdot(kPosition[i]) = x(kPosition[i] + 1);
     xdot(kPosition[i] + 1) = qdd(i);
   }
@@ -116,44 +163,29 @@ void BallbotModel::acceleration_jacobians(const State& x, const Input& u, State&
 void BallbotModel::acceleration_jacobians(const LaneMatrix<10, 1>& x, const LaneMatrix<3, 1>& u,
                                           LaneMatrix<10, 1>& xdot, LaneMatrix<5, 10>& Ax,
                                           LaneMatrix<5, 3>& Au) const {
-  LaneMatrix<5, 5> M, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq;
-  LaneMatrix<5, 1> rhs;
-  LaneMatrix<5, 3> drhs_dtau;
-  if (com_offset_) {
-    gen::derivatives_offset(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
-  } else {
-    gen::derivatives(constants_, x, u, M, rhs, dM_dthx, dM_dthy, dM_dthz, drhs_dq, drhs_ddq, drhs_dtau);
-  }
+  lane_acceleration_jacobians(com_offset_, constants_, x, u, xdot, Ax, Au);
+}
 
-  const LaneLdlt<5> ldlt(M);
-  LaneMatrix<5, 1> qdd = rhs;
-  ldlt.solveInPlace(qdd);
+OperationCount BallbotModel::dynamics_operations() const {
+  LaneMatrix<10, 1, CountedDouble> x;
+  LaneMatrix<3, 1, CountedDouble> u;
+  LaneMatrix<5, 5, CountedDouble> M;
+  LaneMatrix<5, 1, CountedDouble> rhs;
+  operation_counter() = OperationCount{};
+  if (com_offset_) gen::mass_matrix_and_rhs_offset(constants_, x, u, M, rhs);
+  else gen::mass_matrix_and_rhs(constants_, x, u, M, rhs);
+  LaneLdlt<5, CountedDouble>(M).solveInPlace(rhs);
+  return operation_counter();
+}
 
-  // As in the scalar function: M d(qdd) = d(rhs) - d(M) qdd.
-  LaneMatrix<5, 13> D;
-  const LaneMatrix<5, 5>* dM[3] = {&dM_dthx, &dM_dthy, &dM_dthz};
-  for (int i = 0; i < 5; ++i) {
-    D(i, 0) = drhs_dq(i, 0);
-    D(i, 1) = drhs_dq(i, 1);
-    for (int c = 0; c < 3; ++c) {
-      Lanes dMqdd = (*dM[c])(i, 0) * qdd(0);
-      for (int j = 1; j < 5; ++j) dMqdd += (*dM[c])(i, j) * qdd(j);
-      D(i, 2 + c) = drhs_dq(i, 2 + c) - dMqdd;
-    }
-    for (int j = 0; j < 5; ++j) D(i, 5 + j) = drhs_ddq(i, j);
-    for (int k = 0; k < 3; ++k) D(i, 10 + k) = drhs_dtau(i, k);
-  }
-  ldlt.solveInPlace(D);
-
-  for (int i = 0; i < 5; ++i) {
-    for (int j = 0; j < 5; ++j) {
-      Ax(i, kPosition[j]) = D(i, j);
-      Ax(i, kPosition[j] + 1) = D(i, 5 + j);
-    }
-    for (int k = 0; k < 3; ++k) Au(i, k) = D(i, 10 + k);
-    xdot(kPosition[i]) = x(kPosition[i] + 1);
-    xdot(kPosition[i] + 1) = qdd(i);
-  }
+OperationCount BallbotModel::acceleration_jacobians_operations() const {
+  LaneMatrix<10, 1, CountedDouble> x, xdot;
+  LaneMatrix<3, 1, CountedDouble> u;
+  LaneMatrix<5, 10, CountedDouble> Ax;
+  LaneMatrix<5, 3, CountedDouble> Au;
+  operation_counter() = OperationCount{};
+  lane_acceleration_jacobians(com_offset_, constants_, x, u, xdot, Ax, Au);
+  return operation_counter();
 }
 
 void BallbotModel::dynamics_with_body_force(const State& x, const Input& u, const Eigen::Vector2d& force_world,

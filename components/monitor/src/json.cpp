@@ -126,7 +126,8 @@ Json json_of(const msg::MpcSettings& m) {
           {"input_weight_scales", m.input_weight_scales()},
           {"terminal_weight_scales", m.terminal_weight_scales()},
           {"terminal_cost_to_go", m.terminal_cost_to_go()},
-          {"iterations", m.iterations()}};
+          {"iterations", m.iterations()},
+          {"max_solve_time_s", m.max_solve_time_s()}};
 }
 
 Json json_of(const msg::MpcStatus& m) {

@@ -40,6 +40,7 @@ IlqgSettings read_ilqg(TableReader& r) {
                                              in_range(0.0, 1.0, config::Bound::inclusive, config::Bound::exclusive));
   s.profile = r.optional<bool>("profile", s.profile);
   s.threads = r.optional<int>("threads", s.threads, in_range(1, 64));
+  s.max_solve_time_s = r.optional<double>("max_solve_time_s", s.max_solve_time_s, in_range(0.0, 1.0));
   return s;
 }
 

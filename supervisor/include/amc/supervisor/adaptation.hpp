@@ -30,6 +30,7 @@ struct MpcSettingsValues {
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
   double terminal_cost_to_go = 0;  // w of the terminal cost, from the task's TerminalCostLaw at horizon_s
   std::uint32_t iterations = 0;
+  double max_solve_time_s = 0;  // the task's iLQG time budget; 0: the MPC's configured one
 
   bool operator==(const MpcSettingsValues&) const = default;
 };

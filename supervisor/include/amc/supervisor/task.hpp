@@ -83,6 +83,7 @@ struct Task {
   HorizonLaw horizon;
   TerminalCostLaw terminal;
   int iterations = 4;          // iLQG iterations per solve; 0: to convergence
+  double max_solve_time_s = 0; // iLQG's wall-time budget per solve (s); 0: the MPC's configured one
   // Empty: as configured in mpc.toml; else nx / nu / nx factors on the diagonals.
   std::vector<double> state_weight_scales, input_weight_scales, terminal_weight_scales;
 

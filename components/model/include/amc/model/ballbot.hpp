@@ -27,6 +27,7 @@
 
 #include "amc/model/generated/ballbot_constants.hpp"
 #include "amc/model/model.hpp"
+#include "amc/model/operation_count.hpp"
 
 namespace amc::model {
 
@@ -84,6 +85,12 @@ class BallbotModel : public ModelTypes<10, 3> {
   // The same at four points at once, one per lane (LaneSecondOrderModel).
   void acceleration_jacobians(const LaneMatrix<10, 1>& x, const LaneMatrix<3, 1>& u, LaneMatrix<10, 1>& xdot,
                               LaneMatrix<5, 10>& Ax, LaneMatrix<5, 3>& Au) const;
+
+  // Floating-point operations of one evaluation of f and of the acceleration
+  // Jacobians, counted by running their code on CountedDouble (only a few
+  // operations on constants alone, done in doubles, go uncounted).
+  OperationCount dynamics_operations() const;
+  OperationCount acceleration_jacobians_operations() const;
 
   // Kinetic plus potential energy (J); potential zero with both centres at
   // ground level, so it is positive near upright.

@@ -15,7 +15,9 @@
 //
 // LaneMatrix<R, C> is a row-major R x C array of Lanes with the element
 // access of an Eigen matrix (m(i, j), v(i), v[i]), so that the same generated
-// model code takes either.
+// model code takes either. Its element type is a parameter: with
+// CountedDouble (amc/model/operation_count.hpp) the same code counts its own
+// operations.
 
 #include <cmath>
 
@@ -61,19 +63,19 @@ inline Lanes cos(const Lanes& a) {
   return Lanes(Lanes::Native{std::cos(a.v[0]), std::cos(a.v[1]), std::cos(a.v[2]), std::cos(a.v[3])});
 }
 
-template <int R, int C>
+template <int R, int C, class T = Lanes>
 struct LaneMatrix {
   static constexpr int rows = R;
   static constexpr int cols = C;
-  Lanes data[R * C];
+  T data[R * C];
 
-  Lanes& operator()(int i, int j) { return data[i * C + j]; }
-  const Lanes& operator()(int i, int j) const { return data[i * C + j]; }
+  T& operator()(int i, int j) { return data[i * C + j]; }
+  const T& operator()(int i, int j) const { return data[i * C + j]; }
   // Vectors (one column): v(i), v[i].
-  Lanes& operator()(int i) { return data[i]; }
-  const Lanes& operator()(int i) const { return data[i]; }
-  Lanes& operator[](int i) { return data[i]; }
-  const Lanes& operator[](int i) const { return data[i]; }
+  T& operator()(int i) { return data[i]; }
+  const T& operator()(int i) const { return data[i]; }
+  T& operator[](int i) { return data[i]; }
+  const T& operator[](int i) const { return data[i]; }
 
   // Lane `lane` of each element from / into an Eigen matrix of the same shape.
   template <class Matrix>

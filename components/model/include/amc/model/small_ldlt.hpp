@@ -58,19 +58,20 @@ class SmallLdlt {
 };
 
 // The same factorization and solves on four matrices at once, one per lane,
-// with SmallLdlt's operations in SmallLdlt's order.
-template <int N>
+// with SmallLdlt's operations in SmallLdlt's order (T: Lanes, or a counting
+// scalar).
+template <int N, class T = Lanes>
 class LaneLdlt {
  public:
-  explicit LaneLdlt(const LaneMatrix<N, N>& M) {
-    Lanes d[N];
+  explicit LaneLdlt(const LaneMatrix<N, N, T>& M) {
+    T d[N];
     for (int j = 0; j < N; ++j) {
-      Lanes dj = M(j, j);
+      T dj = M(j, j);
       for (int k = 0; k < j; ++k) dj -= L_(j, k) * L_(j, k) * d[k];
       d[j] = dj;
       inv_d_[j] = 1.0 / dj;
       for (int i = j + 1; i < N; ++i) {
-        Lanes s = M(i, j);
+        T s = M(i, j);
         for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k) * d[k];
         L_(i, j) = s * inv_d_[j];
       }
@@ -78,7 +79,7 @@ class LaneLdlt {
   }
 
   template <int C>
-  void solveInPlace(LaneMatrix<N, C>& X) const {
+  void solveInPlace(LaneMatrix<N, C, T>& X) const {
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < i; ++k)
         for (int c = 0; c < C; ++c) X(i, c) -= L_(i, k) * X(k, c);
@@ -90,8 +91,8 @@ class LaneLdlt {
   }
 
  private:
-  LaneMatrix<N, N> L_;  // strictly lower part used
-  Lanes inv_d_[N];
+  LaneMatrix<N, N, T> L_;  // strictly lower part used
+  T inv_d_[N];
 };
 
 }  // namespace amc::model

@@ -71,6 +71,7 @@ class MpcNode {
     settings_.terminal_weight_scales.assign(std::span<const double>(m.terminal_weight_scales()));
     settings_.terminal_cost_to_go = m.terminal_cost_to_go();
     settings_.iterations = m.iterations();
+    settings_.max_solve_time_s = m.max_solve_time_s();
     return solver_.apply(settings_);
   }
   const typename Solver::Settings& last_settings() const { return settings_; }
@@ -87,7 +88,8 @@ class MpcNode {
     return log::text("settings version ", settings_.version, " applied: horizon ", solver_.horizon(), " s",
                      solver_.terminal_cost_to_go() > 0.0 ? log::text(", terminal cost-to-go ", solver_.terminal_cost_to_go())
                                                           : std::string(),
-                     r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "", lqr);
+                     r.goal_changed ? ", new goal" : "", r.weights_changed ? ", new weights" : "",
+                     r.iterations_changed ? describe_iterations() : std::string(), lqr);
   }
 
   // A ModelEstimate (robots that have estimated parameters): the robot file's
@@ -226,6 +228,15 @@ class MpcNode {
   }
 
  private:
+  // ", 4 iterations" / ", to convergence", and the time budget when there is one.
+  std::string describe_iterations() const {
+    const optcon::IlqgSettings& ilqg = solver_.solver().settings();
+    return log::text(ilqg.mode == optcon::IterationMode::to_convergence ? std::string(", to convergence")
+                                                                         : log::text(", ", ilqg.iterations, " iterations"),
+                     ilqg.max_solve_time_s > 0.0 ? log::text(", time budget ", ilqg.max_solve_time_s * 1e3, " ms")
+                                                 : std::string());
+  }
+
   std::string describe_model_version() const {
     return model_version_ == 0 ? std::string("the robot file's model") : log::text("model version ", model_version_);
   }

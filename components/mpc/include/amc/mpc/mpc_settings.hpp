@@ -40,6 +40,7 @@ struct SettingsValues {
   SettingsVector<NX> terminal_weight_scales;    // diag H
   double terminal_cost_to_go = 0.0;             // w in [0, 1]: terminal weight (1 - w) s H + w P (MpcSolver::apply)
   std::uint32_t iterations = 0;                 // iLQG iterations per solve; 0: to convergence (max_iterations)
+  double max_solve_time_s = 0.0;                // iLQG's time budget (s), in [0, 1]; 0: the configured one
 };
 
 // What apply() did. Refused settings change nothing; error is static text.
@@ -50,7 +51,7 @@ struct SettingsResult {
   bool horizon_changed = false;
   bool goal_changed = false;
   bool weights_changed = false;
-  bool iterations_changed = false;
+  bool iterations_changed = false;   // the iterations or the time budget
   bool lqr_retargeted = false;   // the goal moved in ball position only: same gain, new x_eq
   bool lqr_recomputed = false;   // a Riccati equation was solved (weights, or the goal beyond ball position)
 };

@@ -433,6 +433,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
   if (s.iterations > static_cast<std::uint32_t>(configured_ilqg_.max_iterations)) {
     return refuse("iterations beyond the configured max_iterations");
   }
+  if (!(s.max_solve_time_s >= 0.0 && s.max_solve_time_s <= 1.0)) return refuse("max_solve_time_s must be in [0, 1]");
   optcon::IlqgSettings ilqg = configured_ilqg_;
   if (s.iterations == 0) {
     ilqg.mode = optcon::IterationMode::to_convergence;
@@ -440,6 +441,7 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
     ilqg.mode = optcon::IterationMode::fixed_iterations;
     ilqg.iterations = static_cast<int>(s.iterations);
   }
+  if (s.max_solve_time_s > 0.0) ilqg.max_solve_time_s = s.max_solve_time_s;
 
   const Cost& cost = solver_.cost();
   r.horizon_changed = static_cast<int>(n) != steps_;
@@ -448,7 +450,8 @@ SettingsResult MpcSolver<R>::apply(const Settings& s) {
                               rw != cost.running_input_weight().diagonal() || h != terminal_diag_;
   r.weights_changed = design_changed || w != cost_to_go_;
   const optcon::IlqgSettings& now = solver_.settings();
-  r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations;
+  r.iterations_changed = ilqg.mode != now.mode || ilqg.iterations != now.iterations ||
+                         ilqg.max_solve_time_s != now.max_solve_time_s;
 
   // The initial policy. The LQR's gain depends on the weights and on where
   // the model is linearized, and the dynamics do not depend on the robot's
@@ -589,7 +592,9 @@ const typename MpcSolver<R>::SolveOutcome& MpcSolver<R>::solve(const State& x_m,
   spare_ = old_previous;
   current_from_ns_ = 0;
   outcome_.success = true;
-  if (status == optcon::IlqgStatus::regularization_limit || status == optcon::IlqgStatus::iteration_limit) {
+  // A success with a note: the status' iterations say how far it got.
+  if (status == optcon::IlqgStatus::regularization_limit || status == optcon::IlqgStatus::iteration_limit ||
+      status == optcon::IlqgStatus::time_budget) {
     outcome_.message = optcon::to_string(status);
   }
   tracker_.expect(outcome_.seq, outcome_.start_ns, t_m_ns, outcome_.x_predicted, x_m);

@@ -80,6 +80,16 @@ struct IlqgSettings {
   // Threads of the linearization (StepTeam): the same result for any number,
   // only sooner. 1: the caller's thread alone.
   int threads = 1;
+
+  // Wall-time budget of a solve (s); 0: none. An iteration starts only when
+  // it is predicted to end within the budget (from the last iteration's
+  // duration, or, before the first, from the previous solve's time per step
+  // and iteration), and a line search tries a further step size only when
+  // one more trial fits; otherwise the solve returns its best accepted
+  // iterate with status time_budget. The first solve of a solver has nothing
+  // to predict its first iteration from: that one runs unless the budget is
+  // spent already.
+  double max_solve_time_s = 0.0;
 };
 
 // Throws std::invalid_argument naming the first bad field.
@@ -90,7 +100,9 @@ enum class IlqgStatus {
   converged,                // the convergence test holds (fixed_iterations: before the last iteration)
   iteration_limit,          // to_convergence: max_iterations ran without converging
   regularization_limit,     // mu exceeded mu_max; the last accepted trajectory is returned
-  initial_rollout_diverged  // the initial policy's rollout is not finite; policy = initial policy
+  initial_rollout_diverged, // the initial policy's rollout is not finite; policy = initial policy
+  time_budget               // the next iteration (or step size) would have crossed max_solve_time_s;
+                            // the best accepted trajectory is returned
 };
 
 inline const char* to_string(IlqgStatus status);
@@ -205,7 +217,9 @@ class Ilqg {
     if (steps < 1 || steps > capacity_) throw std::invalid_argument("Ilqg::solve: steps must be in [1, capacity]");
     using Clock = std::chrono::steady_clock;
     const bool profile = settings_.profile;
-    const Clock::time_point solve_start = profile ? Clock::now() : Clock::time_point{};
+    const double budget = settings_.max_solve_time_s;
+    const Clock::time_point solve_start = profile || budget > 0.0 ? Clock::now() : Clock::time_point{};
+    auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - solve_start).count(); };
     Clock::time_point mark = solve_start;
     // Seconds since the last mark, added to `phase`.
     auto lap = [&](double& phase) {
@@ -257,7 +271,19 @@ class Ilqg {
     const bool to_convergence = settings_.mode == IterationMode::to_convergence;
     const int max_iterations = to_convergence ? settings_.max_iterations : settings_.iterations;
     result_.status = to_convergence ? IlqgStatus::iteration_limit : IlqgStatus::iterations_done;
+    // With a budget: the predicted duration of an iteration up to its first
+    // line-search trial, and of one trial.
+    double iteration_s = seconds_per_step_iteration_ * steps;
+    double trial_s = 0.0;
+    double iteration_start = 0.0;
     while (result_.iterations < max_iterations) {
+      if (budget > 0.0) {
+        iteration_start = elapsed();
+        if (iteration_start + iteration_s > budget) {
+          result_.status = IlqgStatus::time_budget;
+          break;
+        }
+      }
       ++result_.iterations;
       linearize();
       lap(times.dynamics);
@@ -285,9 +311,26 @@ class Ilqg {
       }
 
       bool accepted = false;
+      bool out_of_time = false;
       double alpha = 1.0;
+      double trial_start = 0.0;
       for (int trial = 0; trial < settings_.line_search_steps; ++trial, alpha *= settings_.line_search_factor) {
+        if (budget > 0.0) {
+          trial_start = elapsed();
+          if (trial > 0 && trial_start + trial_s > budget) {
+            out_of_time = true;
+            break;
+          }
+        }
         const double J_new = forward_pass(alpha);
+        if (budget > 0.0) {
+          const double now = elapsed();
+          trial_s = now - trial_start;
+          if (trial == 0) {
+            iteration_s = now - iteration_start;
+            seconds_per_step_iteration_ = iteration_s / steps;
+          }
+        }
         const double expected = -alpha * (dV1 + alpha * dV2);
         const double actual = J - J_new;
         const double ratio = expected > 0.0 ? actual / expected : (actual > 0.0 ? 1.0 : -1.0);
@@ -304,6 +347,9 @@ class Ilqg {
         ++result_.accepted_steps;
         result_.last_step_size = alpha;
         decrease_mu();
+      } else if (out_of_time) {
+        result_.status = IlqgStatus::time_budget;
+        break;
       } else {
         increase_mu();
         if (mu > settings_.mu_max) {
@@ -508,6 +554,8 @@ class Ilqg {
   IlqgSettings settings_;
   int capacity_;
   int steps_ = 0;
+  // Measured by solves with a budget: an iteration up to its first trial, per step.
+  double seconds_per_step_iteration_ = 0.0;
 
   std::vector<StepData> steps_data_;
   std::vector<State> x_, x_trial_;
@@ -542,6 +590,7 @@ inline void validate(const IlqgSettings& s) {
   if (!(s.line_search_factor > 0.0 && s.line_search_factor < 1.0)) fail("line_search_factor must be in (0, 1)");
   if (!(s.min_reduction_ratio >= 0.0 && s.min_reduction_ratio < 1.0)) fail("min_reduction_ratio must be in [0, 1)");
   if (s.threads < 1 || s.threads > 64) fail("threads must be in [1, 64]");
+  if (!(s.max_solve_time_s >= 0.0 && s.max_solve_time_s <= 10.0)) fail("max_solve_time_s must be in [0, 10]");
 }
 
 inline const char* to_string(IlqgStatus status) {
@@ -551,6 +600,7 @@ inline const char* to_string(IlqgStatus status) {
     case IlqgStatus::iteration_limit: return "iteration limit";
     case IlqgStatus::regularization_limit: return "regularization limit";
     case IlqgStatus::initial_rollout_diverged: return "initial rollout diverged";
+    case IlqgStatus::time_budget: return "time budget";
   }
   return "unknown";
 }
