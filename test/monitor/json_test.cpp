@@ -140,7 +140,7 @@ TEST_CASE("json: every message type parses back with its fields") {
     CHECK(j["cost"].is_null());
     CHECK(j["predicted_trajectory"].arr().size() == 4);
     CHECK(j["prediction_error"].is_null());
-    CHECK(j.obj().size() == 18);
+    CHECK(j.obj().size() == 19);
   }
   SECTION("GainSchedule") {
     amc::msg::GainSchedule m;

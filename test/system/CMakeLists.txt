@@ -7,6 +7,14 @@ if(NOT AMC_UNIT_TESTS_ONLY)
                        PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 
+# The same demo with iLQG's time budget at half the solve time: cut short solves, the robot still balanced.
+if(NOT AMC_UNIT_TESTS_ONLY)
+  add_test(NAME "system: the demo with a time budget of half the solve time: solves cut short, no fall"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin 15 budget)
+  set_tests_properties("system: the demo with a time budget of half the solve time: solves cut short, no fall"
+                       PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+endif()
+
 # The cart-pole's system: swung up from hanging down by the same components.
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_test(NAME "system: cart-pole swung up and held under amc-launch (30 s: goal moves, pushes)"

@@ -19,6 +19,10 @@
 #   mismatch-no-estimation  the same without the estimator (amc-launch
 #             --without estimator, as deploy/amc demo --no-estimation): no
 #             estimate anywhere, the ball farther than 10 cm from the goal
+#   budget    ballbot with the MPC's [ilqg] max_solve_time_s at half the
+#             median 3 s solve of amc-bench on this machine: no fall, tilt
+#             below 0.35 rad, solves cut short by it (budget_cut in
+#             mpc_status.csv) and 99 % of them within 1.5 x the budget + 0.2 ms
 # For all: the MPC in charge, state prediction paying (but for the wrong
 # model of mismatch-no-estimation), and a clean
 # shutdown: SIGINT ends the launcher with status 0 within 2 s and leaves
@@ -31,6 +35,7 @@ kind="${4:-ballbot}"
 plant="" scenario="" launch_args=()
 case "$kind" in
   ballbot) system_file="$root/config/system.toml" robot_file="$root/config/robots/rezero.toml" domain=150 ;;
+  budget) system_file="$root/config/system.toml" robot_file="$root/config/robots/rezero.toml" domain=155 ;;
   cartpole) system_file="$root/config/cartpole/system.toml" robot_file="$root/config/robots/cartpole.toml" domain=158 ;;
   mismatch|mismatch-no-estimation)
     system_file="$root/config/system.toml" robot_file="$root/config/robots/rezero.toml"
@@ -71,6 +76,19 @@ sed -e "s/^robot = .*/robot = \"$robot\"/" \
     -e "s#{config_dir}#$(dirname "$system_file")#g" \
     "$system_file" >"$tmp/system.toml"
 [ -z "$plant" ] || grep -qF "\"--plant-robot\", \"$plant\"" "$tmp/system.toml" || fail "amc-sim was not given the plant"
+budget_ms=""
+if [ "$kind" = budget ]; then
+  full_ms=$("$bin/amc-bench" --json --horizons 3 --states 4 --repeats 2 --budgets 1 |
+    /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["rows"][0]["solve_ms_median"])') ||
+    fail "amc-bench failed"
+  budget_ms=$(/usr/bin/python3 -c "print(f'{0.5 * $full_ms:.4f}')")
+  sed "s/^max_solve_time_s = [0-9.]*/max_solve_time_s = $(/usr/bin/python3 -c "print($budget_ms / 1000)")/" \
+    "$root/config/mpc.toml" >"$tmp/mpc.toml"
+  grep -q "^max_solve_time_s = 0\.0*[1-9]" "$tmp/mpc.toml" || fail "no budget in the test's mpc.toml"
+  sed -i "s#\"$root/config/mpc.toml\"#\"$tmp/mpc.toml\"#g" "$tmp/system.toml"
+  grep -qF "\"$tmp/mpc.toml\"" "$tmp/system.toml" || fail "the MPC was not given the budgeted mpc.toml"
+  echo "budget: ${budget_ms} ms, half the median 3 s solve of amc-bench here (${full_ms} ms)"
+fi
 [ -z "$scenario" ] || grep -qF "\"--scenario\", \"$scenario\"" "$tmp/system.toml" || fail "amc-sim was not given the scenario"
 
 shm_before="$(ls /dev/shm | sort)"
@@ -110,12 +128,23 @@ case "$kind" in
     [ "$applied_mpc$applied_rt" = 00 ] || fail "an estimate was applied without the estimator"
     [ ! -e "$tmp/csv/model_estimates.csv" ] || fail "model_estimates.csv without the estimator" ;;
 esac
-/usr/bin/python3 - "$tmp/summary.json" "$duration" "$kind" "$tmp/csv/model_estimates.csv" <<'PY' || fail "summary out of bounds"
+/usr/bin/python3 - "$tmp/summary.json" "$duration" "$kind" "$tmp/csv/model_estimates.csv" "$tmp/csv/mpc_status.csv" \
+  "${budget_ms:-0}" <<'PY' || fail "summary out of bounds"
 import csv, json, os, sys
 s = json.load(open(sys.argv[1]))
 duration = float(sys.argv[2])
 kind = sys.argv[3]
 problems = []
+if kind == "budget":
+    budget_ms = float(sys.argv[6])
+    rows = [r for r in csv.DictReader(open(sys.argv[5])) if r["success"] == "1"]
+    times = sorted(float(r["solve_ms"]) for r in rows)
+    cut = sum(1 for r in rows if r["budget_cut"] == "1")
+    p99 = times[int(0.99 * (len(times) - 1))] if times else float("nan")
+    print(f"budget {budget_ms} ms: {len(rows)} solves, {cut} cut by it, "
+          f"solve_ms median {times[len(times) // 2] if times else float('nan')}, p99 {p99}, max {times[-1] if times else float('nan')}")
+    if cut == 0: problems.append("no solve was cut by the budget")
+    if not p99 <= 1.5 * budget_ms + 0.2: problems.append(f"p99 solve_ms {p99} beyond 1.5 x the budget {budget_ms} + 0.2")
 if s["falls"] != 0: problems.append(f"falls {s['falls']}")
 if kind != "cartpole":
     if not s["max_tilt_rad"] < 0.35: problems.append(f"max_tilt_rad {s['max_tilt_rad']} (bound 0.35)")

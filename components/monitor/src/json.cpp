@@ -138,6 +138,7 @@ Json json_of(const msg::MpcStatus& m) {
           {"message", str(m.message())},
           {"solve_time_ms", m.solve_time_ms()},
           {"iterations", m.iterations()},
+          {"budget_cut", m.budget_cut()},
           {"cost", m.cost()},
           {"horizon_s", m.horizon_s()},
           {"step_s", m.step_s()},

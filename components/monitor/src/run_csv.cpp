@@ -53,7 +53,7 @@ RunCsv::RunCsv(const std::filesystem::path& dir, std::shared_ptr<const robots::R
       input_(file(dir, "applied_input.csv"), "stamp_ns", columns(*robot_, "input")),
       settings_(file(dir, "mpc_settings.csv"), "received_ns", columns(*robot_, "settings")),
       status_(file(dir, "mpc_status.csv"), "stamp_ns",
-              std::vector<std::string>{"solve_seq", "settings_version", "success", "solve_ms", "iterations", "cost",
+              std::vector<std::string>{"solve_seq", "settings_version", "success", "solve_ms", "iterations", "budget_cut", "cost",
                                        "horizon_s", "steps", "measured_age_s", "predicted_delay_s", "measured_s",
                                        "start_s", "prediction_for_seq", "prediction_error",
                                        "prediction_error_without"}) {
@@ -104,7 +104,7 @@ void RunCsv::status(const msg::MpcStatus& m) {
   const bool has_error = m.prediction_for_seq() != 0;
   status_.row(m.stamp_ns() - origin_ns_,
               {static_cast<double>(m.solve_seq()), static_cast<double>(m.settings_version()), m.success() ? 1.0 : 0.0,
-               m.solve_time_ms(), static_cast<double>(m.iterations()), m.cost(), m.horizon_s(),
+               m.solve_time_ms(), static_cast<double>(m.iterations()), m.budget_cut() ? 1.0 : 0.0, m.cost(), m.horizon_s(),
                static_cast<double>(m.steps()), age_s, m.predicted_delay_s(), measured_s,
                measured_s + m.predicted_delay_s(), static_cast<double>(m.prediction_for_seq()),
                has_error ? m.prediction_error() : -1.0, has_error ? m.prediction_error_without() : -1.0});

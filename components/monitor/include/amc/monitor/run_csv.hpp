@@ -12,7 +12,8 @@
 //   mpc_settings.csv    received_ns, version, horizon_s, goal_x_m, goal_y_m, iterations, wanted_horizon_s
 //                       (nan when the writer does not know it), terminal_cost_to_go, state_age_s (the age
 //                       at received_ns of the state the settings were made from)
-//   mpc_status.csv      stamp_ns, solve_seq, settings_version, success, solve_ms, iterations, cost, horizon_s,
+//   mpc_status.csv      stamp_ns, solve_seq, settings_version, success, solve_ms, iterations, budget_cut (1: the
+//                       time budget ended the solve), cost, horizon_s,
 //                       steps, measured_age_s, predicted_delay_s, measured_s, start_s, prediction_for_seq,
 //                       prediction_error, prediction_error_without (-1: none)
 //   model_estimates.csv stamp_ns, version, p_1, p_1_std .. p_k, p_k_std, transitions, residual_rms,

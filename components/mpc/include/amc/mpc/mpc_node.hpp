@@ -249,6 +249,7 @@ class MpcNode {
     s.message(o.message);
     s.solve_time_ms(solve_ms);
     s.iterations(static_cast<std::uint32_t>(o.result.iterations));
+    s.budget_cut(o.result.status == optcon::IlqgStatus::time_budget);
     s.cost(o.result.cost);
     s.horizon_s(solver_.horizon());
     s.step_s(solver_.step_length());

@@ -84,7 +84,8 @@ struct IlqgSettings {
   // Wall-time budget of a solve (s); 0: none. An iteration starts only when
   // it is predicted to end within the budget (from the last iteration's
   // duration, or, before the first, from the previous solve's time per step
-  // and iteration), and a line search tries a further step size only when
+  // and iteration, lowered by a quarter at each solve it stops before its
+  // first iteration), and a line search tries a further step size only when
   // one more trial fits; otherwise the solve returns its best accepted
   // iterate with status time_budget. The first solve of a solver has nothing
   // to predict its first iteration from: that one runs unless the budget is
@@ -280,6 +281,10 @@ class Ilqg {
       if (budget > 0.0) {
         iteration_start = elapsed();
         if (iteration_start + iteration_s > budget) {
+          // Cut before any iteration by the last solve's figure alone: lower
+          // it, so that one slow iteration (a preempted thread) cannot stop
+          // every later solve from iterating and measuring again.
+          if (result_.iterations == 0) seconds_per_step_iteration_ *= 0.75;
           result_.status = IlqgStatus::time_budget;
           break;
         }
