@@ -84,12 +84,12 @@ struct IlqgSettings {
   // Wall-time budget of a solve (s); 0: none. An iteration starts only when
   // it is predicted to end within the budget (from the last iteration's
   // duration, or, before the first, from the previous solve's time per step
-  // and iteration, lowered by a quarter at each solve it stops before its
-  // first iteration), and a line search tries a further step size only when
-  // one more trial fits; otherwise the solve returns its best accepted
-  // iterate with status time_budget. The first solve of a solver has nothing
-  // to predict its first iteration from: that one runs unless the budget is
-  // spent already.
+  // and iteration, lowered by a quarter, down to the fastest one measured,
+  // at each solve it stops before its first iteration), and a line search
+  // tries a further step size only when one more trial fits; otherwise the
+  // solve returns its best accepted iterate with status time_budget. The
+  // first solve of a solver has nothing to predict its first iteration from:
+  // that one runs unless the budget is spent already.
   double max_solve_time_s = 0.0;
 };
 
@@ -282,9 +282,14 @@ class Ilqg {
         iteration_start = elapsed();
         if (iteration_start + iteration_s > budget) {
           // Cut before any iteration by the last solve's figure alone: lower
-          // it, so that one slow iteration (a preempted thread) cannot stop
-          // every later solve from iterating and measuring again.
-          if (result_.iterations == 0) seconds_per_step_iteration_ *= 0.75;
+          // it towards the fastest one measured, so that one slow iteration
+          // (a preempted thread) cannot stop every later solve from iterating
+          // and measuring again, while a budget too short for even the
+          // fastest iteration is never overrun by trying.
+          if (result_.iterations == 0) {
+            seconds_per_step_iteration_ =
+                std::max(fastest_seconds_per_step_iteration_, 0.75 * seconds_per_step_iteration_);
+          }
           result_.status = IlqgStatus::time_budget;
           break;
         }
@@ -334,6 +339,10 @@ class Ilqg {
           if (trial == 0) {
             iteration_s = now - iteration_start;
             seconds_per_step_iteration_ = iteration_s / steps;
+            fastest_seconds_per_step_iteration_ =
+                fastest_seconds_per_step_iteration_ > 0.0
+                    ? std::min(fastest_seconds_per_step_iteration_, seconds_per_step_iteration_)
+                    : seconds_per_step_iteration_;
           }
         }
         const double expected = -alpha * (dV1 + alpha * dV2);
@@ -559,8 +568,10 @@ class Ilqg {
   IlqgSettings settings_;
   int capacity_;
   int steps_ = 0;
-  // Measured by solves with a budget: an iteration up to its first trial, per step.
+  // Measured by solves with a budget: an iteration up to its first trial, per
+  // step; the last one (lowered after a cut before any iteration) and the fastest.
   double seconds_per_step_iteration_ = 0.0;
+  double fastest_seconds_per_step_iteration_ = 0.0;
 
   std::vector<StepData> steps_data_;
   std::vector<State> x_, x_trial_;
