@@ -110,7 +110,14 @@ TEST_CASE("amc-sim: paced states on the port, held torque, true state and pushes
 
   SECTION("states at the step rate, in real time, then a held torque and a push act") {
     // 1. Pacing: over ~1 s of wall time, stamps advance by whole steps and keep up with the clock.
+    // The window starts at a fresh state: a sim still making up steps a busy machine delayed (it
+    // runs them late, then catches up) would stretch the stamps' span against the clock's.
     Sample first = next_state(*port, 0);
+    const std::uint64_t settle_until = amc::process::now_ns() + 2'000'000'000ull;
+    while (first.read_ns - first.stamp_ns > 5'000'000ull) {
+      REQUIRE(amc::process::now_ns() < settle_until);  // caught up within 2 s
+      first = next_state(*port, first.stamp_ns);
+    }
     const std::uint64_t wall0 = amc::process::now_ns();
     Sample s = first;
     long reads = 0;
