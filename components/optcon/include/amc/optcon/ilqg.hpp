@@ -482,8 +482,9 @@ class Ilqg {
 
   void make_team() {
     team_ = std::make_unique<StepTeam>(settings_.threads);
-    rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
+    // One workspace per member, of the kind linearize() uses for this model.
     if constexpr (model::LaneSecondOrderModel<Model>) lane_ws_.resize(static_cast<std::size_t>(settings_.threads));
+    else rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
   }
 
   // The steps are independent: each member of the team takes a chunk, with its own workspace.
@@ -586,7 +587,7 @@ class Ilqg {
     model::LaneMatrix<nx, nu> B;
     model::Rk4LaneWorkspace<Model> rk4;
   };
-  std::vector<model::Rk4Workspace<Model>> rk4_ws_;  // one per member of the team
+  std::vector<model::Rk4Workspace<Model>> rk4_ws_;  // one per member of the team (other models)
   std::vector<LaneLinearization> lane_ws_;          // likewise, for a LaneSecondOrderModel
   std::unique_ptr<StepTeam> team_;
   BackwardWorkspace bws_;
