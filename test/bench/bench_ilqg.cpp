@@ -13,6 +13,10 @@
 // prints floor_ratio = solve time / (steps x iterations x kernel sum): how
 // close a solve is to doing nothing but its per-step work.
 //
+// Then the time budget (solves cut short, cost reached) and the control-limited
+// solve: each torque limit's solves alternate with unconstrained ones, so
+// that their ratio comes from one stretch of this machine's speed.
+//
 // Single-threaded; pin it to one core for figures (taskset -c N amc-bench).
 
 #include <algorithm>
@@ -53,6 +57,7 @@ inline void keep(T& value) {
 struct Options {
   std::vector<double> horizons{0.5, 1.0, 2.0, 3.0, 4.0, 5.0};
   std::vector<double> budgets_ms{0.25, 0.5, 1.0, 2.0};  // IlqgSettings::max_solve_time_s, on the longest horizon
+  std::vector<double> limits_nm{10.0, 2.0, 1.5};        // |tau_i| limits of the control-limited solves
   int states = 16;     // initial states
   int repeats = 8;     // timed solves per initial state and horizon
   unsigned seed = 1;   // of the initial states
@@ -63,14 +68,16 @@ struct Options {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: amc-bench [--json] [--horizons 0.5,1,2,3,4,5] [--budgets 0.25,0.5,1,2] [--states N]\n"
-               "                 [--repeats N] [--seed N] [--threads N]\n"
+               "usage: amc-bench [--json] [--horizons 0.5,1,2,3,4,5] [--budgets 0.25,0.5,1,2] [--limits 10,2,1.5]\n"
+               "                 [--states N] [--repeats N] [--seed N] [--threads N] [--robot FILE]\n"
                "  iLQG speed test of Neunert et al. (Sec. V-C, V-F): ballbot, paper cost, 4 iterations,\n"
                "  0.02 s RK4 steps, LQR initialization, seeded initial states 0.5-2 m from the goal.\n"
                "  --json       print {\"peak_gflops\":..,\"kernels\":[...],\"budgets\":[...],\"rows\":[...],...} instead of tables\n"
                "  --horizons   comma-separated horizons in seconds (multiples of 0.02)\n"
                "  --budgets    time budgets of a solve in ms (max_solve_time_s), run on the longest horizon:\n"
                "               iterations done, cost reached and solve times against each\n"
+               "  --limits     torque limits in N m (|tau_i| <= L) of control-limited solves on the 3 s horizon\n"
+               "               (the longest without one), each timed against unconstrained solves in turn\n"
                "  --states     number of initial states (default 16)\n"
                "  --repeats    timed solves per state and horizon (default 8)\n"
                "  --seed       seed of the initial states (default 1)\n"
@@ -109,11 +116,11 @@ bool parse_options(int argc, char** argv, Options& o) {
       const char* v = value();
       if (!v) return false;
       o.robot = v;
-    } else if (arg == "--horizons" || arg == "--budgets") {
+    } else if (arg == "--horizons" || arg == "--budgets" || arg == "--limits") {
       const char* v = value();
       if (!v) return false;
       const bool horizons = arg == "--horizons";
-      std::vector<double>& out = horizons ? o.horizons : o.budgets_ms;
+      std::vector<double>& out = horizons ? o.horizons : arg == "--budgets" ? o.budgets_ms : o.limits_nm;
       out.clear();
       std::stringstream list(v);
       std::string item;
@@ -342,6 +349,18 @@ struct BudgetRow {
   double cost_excess_median = 0.0;  // J / J_unbudgeted - 1, median over the initial states and repeats
 };
 
+// Control-limited solves against unconstrained ones of the same states.
+struct LimitRow {
+  double limit_nm = 0.0;
+  double median_ms = 0.0, p90_ms = 0.0;
+  double unconstrained_median_ms = 0.0;  // the solves alternating with these
+  double solves_at_limits = 0.0;         // share of solves whose plan has an input at a limit
+  double inputs_at_limits_mean = 0.0;    // entries u_k(i) at a limit per solve
+  double relaxed_starts = 0.0;           // share that started with an iteration without the limits
+  double cost_excess_median = 0.0;       // J / J_unconstrained - 1
+  int not_finished = 0;
+};
+
 struct Row {
   double horizon_s = 0.0;
   int steps = 0;
@@ -510,6 +529,55 @@ int main(int argc, char** argv) {
   }
   settings.max_solve_time_s = 0.0;
 
+  // Torque limits, on the paper's 3 s horizon when it is among the horizons.
+  const double limits_horizon =
+      std::find(o.horizons.begin(), o.horizons.end(), 3.0) != o.horizons.end() ? 3.0 : budget_horizon;
+  const int limits_steps = static_cast<int>(std::lround(limits_horizon / dt));
+  std::vector<LimitRow> limit_rows;
+  {
+    solver.set_settings(settings);
+    Solver limited(rk4, cost, capacity, settings);
+    for (const double limit : o.limits_nm) {
+      limited.set_input_limits(BallbotModel::Input::Constant(-limit), BallbotModel::Input::Constant(limit));
+      LimitRow row;
+      row.limit_nm = limit;
+      for (const auto& x0 : x0s) {  // warm-up
+        solver.solve(x0, limits_steps, lqr_policy);
+        limited.solve(x0, limits_steps, lqr_policy);
+      }
+      std::vector<double> ms, free_ms, excess;
+      int at_limits = 0, relaxed = 0;
+      long inputs_at_limits = 0;
+      for (int rep = 0; rep < o.repeats; ++rep) {
+        for (const auto& x0 : x0s) {
+          auto start = Clock::now();
+          const double J_free = solver.solve(x0, limits_steps, lqr_policy).cost;
+          free_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+          start = Clock::now();
+          const auto& res = limited.solve(x0, limits_steps, lqr_policy);
+          ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+          excess.push_back(res.cost / J_free - 1.0);
+          at_limits += res.inputs_at_limits > 0;
+          inputs_at_limits += res.inputs_at_limits;
+          relaxed += res.relaxed_start;
+          if (rep == 0 && (res.status == amc::optcon::IlqgStatus::regularization_limit ||
+                           res.status == amc::optcon::IlqgStatus::initial_rollout_diverged)) {
+            ++row.not_finished;
+          }
+        }
+      }
+      const double n = static_cast<double>(ms.size());
+      row.median_ms = percentile(ms, 0.5);
+      row.p90_ms = percentile(ms, 0.9);
+      row.unconstrained_median_ms = percentile(free_ms, 0.5);
+      row.solves_at_limits = at_limits / n;
+      row.inputs_at_limits_mean = static_cast<double>(inputs_at_limits) / n;
+      row.relaxed_starts = relaxed / n;
+      row.cost_excess_median = percentile(excess, 0.5);
+      limit_rows.push_back(row);
+    }
+  }
+
   const KernelFlops flops = count_kernel_flops(model);
   const double peak = measure_peak_gflops();
   struct KernelLine {
@@ -539,6 +607,15 @@ int main(int argc, char** argv) {
                   "\"mean_iterations\":%.2f,\"cut_share\":%.3f,\"cost_excess_median\":%.3e}",
                   i ? "," : "", b.budget_ms, b.median_ms, b.p99_ms, b.max_ms, b.mean_iterations, b.cut_share,
                   b.cost_excess_median);
+    }
+    std::printf("],\"limits_horizon_s\":%g,\"limits\":[", limits_horizon);
+    for (std::size_t i = 0; i < limit_rows.size(); ++i) {
+      const LimitRow& l = limit_rows[i];
+      std::printf("%s{\"limit_nm\":%g,\"solve_ms_median\":%.4f,\"solve_ms_p90\":%.4f,"
+                  "\"unconstrained_solve_ms_median\":%.4f,\"solves_at_limits\":%.3f,\"inputs_at_limits_mean\":%.2f,"
+                  "\"relaxed_starts\":%.3f,\"cost_excess_median\":%.3e,\"not_finished\":%d}",
+                  i ? "," : "", l.limit_nm, l.median_ms, l.p90_ms, l.unconstrained_median_ms, l.solves_at_limits,
+                  l.inputs_at_limits_mean, l.relaxed_starts, l.cost_excess_median, l.not_finished);
     }
     std::printf("],\"rows\":[");
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -595,8 +672,21 @@ int main(int argc, char** argv) {
                 b.budget_ms > 0.0 ? (std::to_string(b.budget_ms).substr(0, 5)).c_str() : "none", b.median_ms,
                 b.p99_ms, b.max_ms, b.mean_iterations, 100.0 * b.cut_share, b.cost_excess_median);
   }
+  std::printf("\ntorque limits |tau_i| <= L on the %.1f s horizon (control-limited iLQG), each solve followed by an\n"
+              "unconstrained one of the same state: %zu of each\n\n",
+              limits_horizon, static_cast<std::size_t>(o.repeats) * x0s.size());
+  std::printf("| L (N m) | median (ms) | p90 (ms) | unconstrained (ms) | ratio | plans at a limit | inputs at limits |"
+              " relaxed start | cost vs unconstrained |\n");
+  std::printf("|---------|-------------|----------|--------------------|-------|------------------|------------------|"
+              "---------------|-----------------------|\n");
+  for (const LimitRow& l : limit_rows) {
+    std::printf("| %7.2f | %11.3f | %8.3f | %18.3f | %5.2f | %15.0f%% | %16.1f | %12.0f%% | %+21.2e |\n", l.limit_nm,
+                l.median_ms, l.p90_ms, l.unconstrained_median_ms, l.median_ms / l.unconstrained_median_ms,
+                100.0 * l.solves_at_limits, l.inputs_at_limits_mean, 100.0 * l.relaxed_starts, l.cost_excess_median);
+  }
   int not_finished = 0;
   for (const Row& w : rows) not_finished += w.not_finished;
+  for (const LimitRow& l : limit_rows) not_finished += l.not_finished;
   if (not_finished > 0) std::printf("warning: %d solves hit the regularization limit or diverged\n", not_finished);
   return 0;
 }

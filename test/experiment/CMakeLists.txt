@@ -16,6 +16,14 @@ amc_add_test(NAME test_experiment_estimation
   LABEL integration
   SERIAL)
 
+# Control-limited MPC: the push-recovery scenario with 5 N m motors, planned
+# with and without the limits. Two minutes of simulated clock: integration.
+amc_add_test(NAME test_experiment_torque_limits
+  SOURCES torque_limits_test.cpp
+  LIBS amc_experiment
+  LABEL integration
+  SERIAL)
+
 # The far-setpoint comparison through amc-experiment (the paper's video claim).
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_test(NAME "experiment: far setpoints - plain LQR is lost beyond some distance, the adaptive MPC arrives from all"

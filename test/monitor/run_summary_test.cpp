@@ -340,18 +340,19 @@ TEST_CASE("run summary: the schedule link's windows, a window without schedules 
   CHECK_THAT(s.line(), Catch::Contains("link: 200 schedules/s median, slack p50 0.20 ms (p01 -6.00, p99 2.10)"));
 }
 
-TEST_CASE("run summary: counts the applied inputs that carried a non-finite torque") {
+TEST_CASE("run summary: counts the applied inputs that carried a non-finite torque, and those the RT loop clipped") {
   RunSummary run = ballbot_run();
   const double ok[3] = {0.1, -0.2, 0.3};
   const double nan[3] = {0.1, std::nan(""), 0.3};
   const double inf[3] = {0.0, 0.0, -std::numeric_limits<double>::infinity()};
-  run.on_applied_input(1 * s_ns, ControlMode::mpc, ok);
+  run.on_applied_input(1 * s_ns, ControlMode::mpc, ok, true);
   run.on_applied_input(2 * s_ns, ControlMode::mpc, nan);
   run.on_applied_input(3 * s_ns, ControlMode::lqr, inf);
   run.on_applied_input(4 * s_ns, std::nullopt, ok);  // a mode this build does not know: still an input
   run.on_applied_input(5 * s_ns, ControlMode::lqr);  // without torques: counted as an input, not as non-finite
   const Summary s = run.summary(6 * s_ns);
   CHECK(s.applied_inputs == 5);
+  CHECK(s.saturated_inputs == 1);
   CHECK(s.nonfinite_torques == 2);
   CHECK_THAT(s.json(), Catch::Contains("\"nonfinite_torques\": 2\n"));
 }

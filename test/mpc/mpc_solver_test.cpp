@@ -118,6 +118,32 @@ TEST_CASE("a solve from a tilted state makes a finite schedule from the predicte
   CHECK(mpc.schedule().id() == 3);
 }
 
+TEST_CASE("the solves plan within the robot's torque limits, or without them when told", "[mpc][solver][limits]") {
+  BallbotRobot::Parameters weak;
+  weak.max_motor_torque = 2.0;  // the tilted state's unconstrained plan asks for more
+  const BallbotRobot robot(weak);
+  amc::optcon::MpcConfig unlimited_config = test_config(3.0);
+  unlimited_config.input_limits = false;
+  BallbotMpc limited(robot, test_config(3.0)), unlimited(robot, unlimited_config);
+  CHECK(limited.input_limited());
+  CHECK_FALSE(unlimited.input_limited());
+  for (BallbotMpc* mpc : {&limited, &unlimited}) mpc->set_goal(ball_at(1.0, 0.0));
+  const BallbotMpc::SolveOutcome& a = limited.solve(tilted_state(), kT0, 0.005);
+  const BallbotMpc::SolveOutcome& b = unlimited.solve(tilted_state(), kT0, 0.005);
+  REQUIRE(a.success);
+  REQUIRE(b.success);
+  double max_limited = 0.0, max_unlimited = 0.0;
+  for (int k = 0; k < limited.steps(); ++k) {
+    max_limited = std::max(max_limited, limited.solver().input(k).cwiseAbs().maxCoeff());
+    max_unlimited = std::max(max_unlimited, unlimited.solver().input(k).cwiseAbs().maxCoeff());
+  }
+  INFO("max |u|: " << max_limited << " N m with the limits, " << max_unlimited << " N m without");
+  CHECK(max_limited == 2.0);
+  CHECK(max_unlimited > 2.5);
+  CHECK(a.result.inputs_at_limits > 0);
+  CHECK(b.result.inputs_at_limits == 0);
+}
+
 TEST_CASE("a warm start begins from the previous policy, shifted, and starts better than the LQR",
           "[mpc][solver]") {
   const BallbotRobot robot;

@@ -1,4 +1,5 @@
-# test_optcon: costs, LQR (against scipy's DARE solver), iLQG, the MPC file,
+# test_optcon: costs, LQR (against scipy's DARE solver), iLQG, the box QP of
+# its control-limited backward pass, the MPC file,
 # and that a solve allocates nothing. The LQR reference comes from
 # solve_dare.py run by the system interpreter (Debian's python3-scipy), not by
 # whatever python3 is first on PATH.
@@ -9,7 +10,7 @@ target_link_libraries(amc_optcon_test_support PUBLIC amc_optcon)
 target_include_directories(amc_optcon_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(amc_optcon_test_support PRIVATE ${AMC_TEST_OPTIMIZATION})
 amc_add_test(NAME test_optcon
-  SOURCES cost_test.cpp lqr_test.cpp ilqg_test.cpp mpc_config_test.cpp
+  SOURCES cost_test.cpp lqr_test.cpp ilqg_test.cpp box_qp_test.cpp mpc_config_test.cpp
   LIBS amc_optcon amc_optcon_test_support amc_test_allocation_counter
   LABEL unit)
 target_compile_definitions(test_optcon PRIVATE AMC_SCIPY_PYTHON="${AMC_SCIPY_PYTHON}")

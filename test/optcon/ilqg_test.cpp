@@ -319,9 +319,15 @@ TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {
   statuses_ok += solver.solve(x0s[2], 100, lqr).status == IlqgStatus::converged;
   solver.set_dynamics(p.rk4);
   statuses_ok += solver.solve(x0s[0], 50, lqr).status == IlqgStatus::converged;
+  // Control-limited, with the limits binding (the box QP runs).
+  solver.set_input_limits(amc::model::BallbotModel::Input::Constant(-3.0),
+                          amc::model::BallbotModel::Input::Constant(3.0));
+  const IlqgResult& limited = solver.solve(x0s[2], 50, lqr);
+  statuses_ok += limited.status == IlqgStatus::converged && limited.inputs_at_limits > 0;
+  solver.clear_input_limits();
   const long allocations = amc::test::allocations() - before;
 
-  CHECK(statuses_ok == 5);
+  CHECK(statuses_ok == 6);
   CHECK(allocations == 0);
 
   // With helper threads (created before counting): neither they nor the caller allocate.
@@ -404,4 +410,127 @@ TEST_CASE("a solve cut by its time budget returns an iterate of the unbudgeted s
     }
   }
   CHECK(cut > 0);
+}
+
+TEST_CASE("input limits that never bind change nothing, to the bit", "[optcon][ilqg][limits]") {
+  const auto p = test::ballbot_problem();
+  BallbotIlqg free_solver(p.rk4, p.cost, 150), limited(p.rk4, p.cost, 150);
+  const double inf = std::numeric_limits<double>::infinity();
+  limited.set_input_limits(BallbotModel::Input::Constant(-inf), BallbotModel::Input::Constant(inf));
+  CHECK_FALSE(limited.input_limited());
+  limited.set_input_limits(BallbotModel::Input::Constant(-100.0), BallbotModel::Input::Constant(100.0));
+  CHECK(limited.input_limited());
+  for (const auto& x0 : test::ballbot_initial_states()) {
+    const IlqgResult a = free_solver.solve(x0, 150, p.lqr.affine_gain());
+    const IlqgResult& b = limited.solve(x0, 150, p.lqr.affine_gain());
+    CHECK(b.inputs_at_limits == 0);
+    REQUIRE(a.cost == b.cost);
+    REQUIRE(a.iterations == b.iterations);
+    for (int k = 0; k < 150; ++k) REQUIRE(free_solver.policy(k) == limited.policy(k));
+  }
+}
+
+TEST_CASE("control-limited iLQG plans within the limits, with no feedback in the clamped inputs", "[optcon][ilqg][limits]") {
+  const auto p = test::ballbot_problem();
+  const auto x0 = test::ballbot_initial_states()[2];  // 2 m away: the unconstrained plan needs up to 8.8 N m
+  const double limit = 3.0;
+  const BallbotModel::Input lower = BallbotModel::Input::Constant(-limit), upper = BallbotModel::Input::Constant(limit);
+  BallbotIlqg unconstrained(p.rk4, p.cost, 50, test::converged_settings());
+  BallbotIlqg limited(p.rk4, p.cost, 50, test::converged_settings());
+  limited.set_input_limits(lower, upper);
+  const IlqgResult& u = unconstrained.solve(x0, 50, p.lqr.affine_gain());
+  const IlqgResult& r = limited.solve(x0, 50, p.lqr.affine_gain());
+  INFO("status " << to_string(r.status) << ", " << r.iterations << " iterations, J " << r.cost);
+  REQUIRE(r.status == IlqgStatus::converged);
+  CHECK(r.inputs_at_limits > 0);
+  int at_limit = 0, zero_rows = 0;
+  double mismatch = 0.0;
+  BallbotModel::State x = x0, x_next;
+  BallbotModel::Input v;
+  double clipped_cost = 0.0;  // the unconstrained policy, clipped after the fact as an RT loop would
+  for (int k = 0; k < 50; ++k) {
+    const BallbotModel::Input& uk = limited.input(k);
+    REQUIRE(((uk.array() >= -limit) && (uk.array() <= limit)).all());
+    for (int i = 0; i < 3; ++i) {
+      const bool at = std::abs(uk(i)) == limit;
+      const bool zero = limited.policy(k).row(i).tail<10>().isZero(0.0);
+      at_limit += at;
+      zero_rows += zero;
+      if (at) CHECK(zero);  // a clamped input gets no feedback
+      if (zero) CHECK(at);
+    }
+    // The returned policy, clamped, rolls out the nominal.
+    apply_affine_gain<10, 3>(limited.policy(k), k == 0 ? x0 : x, v);
+    v = v.cwiseMax(lower).cwiseMin(upper);
+    mismatch = std::max(mismatch, (v - uk).cwiseAbs().maxCoeff());
+    p.rk4.step(k == 0 ? x0 : x, v, x_next);
+    x = x_next;
+  }
+  CHECK(at_limit == r.inputs_at_limits);
+  CHECK(zero_rows == at_limit);
+  CHECK(mismatch < 1e-9);
+  x = x0;
+  for (int k = 0; k < 50; ++k) {
+    apply_affine_gain<10, 3>(unconstrained.policy(k), x, v);
+    v = v.cwiseMax(lower).cwiseMin(upper);
+    clipped_cost += p.rk4.step_length() * p.cost.running(x, v);
+    p.rk4.step(x, v, x_next);
+    x = x_next;
+  }
+  clipped_cost += p.cost.terminal(x);
+  INFO("limited J " << r.cost << ", unconstrained J " << u.cost << ", unconstrained clipped J " << clipped_cost);
+  CHECK(r.cost > u.cost);
+  CHECK(r.cost < clipped_cost);
+}
+
+TEST_CASE("input limits with lower above upper or NaN are refused", "[optcon][ilqg][limits]") {
+  const auto p = test::cartpole_problem();
+  Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 10);
+  using Input = CartPoleModel::Input;
+  CHECK_THROWS_AS(solver.set_input_limits(Input(1.0), Input(-1.0)), std::invalid_argument);
+  CHECK_THROWS_AS(solver.set_input_limits(Input(std::numeric_limits<double>::quiet_NaN()), Input(1.0)),
+                  std::invalid_argument);
+  CHECK_FALSE(solver.input_limited());
+  solver.set_input_limits(Input(-2.0), Input(2.0));
+  CHECK(solver.input_limited());
+  solver.clear_input_limits();
+  CHECK_FALSE(solver.input_limited());
+}
+
+TEST_CASE("a start whose clipped rollout falls is relaxed: the first iteration ignores the limits",
+          "[optcon][ilqg][limits]") {
+  // 3 s from state 1 with |u| <= 1 N m: the LQR asks for more; its clipped
+  // rollout tilts the robot away, and a solve from it ended at J = 17.7 in a
+  // local minimum (IPOPT from there: 982). From the clipped rollout of the
+  // unconstrained optimum both reach 2.4401 (ipopt_test).
+  const auto p = test::ballbot_problem();
+  const auto x0 = test::ballbot_initial_states()[1];
+  const BallbotModel::Input lower = BallbotModel::Input::Constant(-1.0), upper = BallbotModel::Input::Constant(1.0);
+  BallbotIlqg free_solver(p.rk4, p.cost, 150, test::converged_settings());
+  REQUIRE(free_solver.solve(x0, 150, p.lqr.affine_gain()).status == IlqgStatus::converged);
+  std::vector<AffineGain<10, 3>> optimum(150);
+  for (int k = 0; k < 150; ++k) optimum[static_cast<std::size_t>(k)] = free_solver.policy(k);
+  BallbotIlqg limited(p.rk4, p.cost, 150, test::converged_settings());
+  limited.set_input_limits(lower, upper);
+  const IlqgResult reference = limited.solve(x0, 150, optimum.data());
+  REQUIRE(reference.status == IlqgStatus::converged);
+  const IlqgResult& r = limited.solve(x0, 150, p.lqr.affine_gain());
+  INFO("from the LQR: J " << r.cost << " (" << to_string(r.status) << "), from the optimum: J " << reference.cost);
+  REQUIRE(r.status == IlqgStatus::converged);
+  CHECK(r.relaxed_start);
+  CHECK(r.cost == Approx(reference.cost).epsilon(1e-6));
+  CHECK(r.cost < r.initial_cost);
+  for (int k = 0; k < 150; ++k) REQUIRE(((limited.input(k).array() >= -1.0) && (limited.input(k).array() <= 1.0)).all());
+
+  // A budget spent before the first iteration: the clipped rollout of the initial policy.
+  IlqgSettings spent;
+  spent.max_solve_time_s = 1e-9;
+  BallbotIlqg cut(p.rk4, p.cost, 150, spent);
+  cut.set_input_limits(lower, upper);
+  const IlqgResult& c = cut.solve(x0, 150, p.lqr.affine_gain());
+  CHECK(c.status == IlqgStatus::time_budget);
+  CHECK(c.iterations == 0);
+  CHECK_FALSE(c.relaxed_start);
+  CHECK(c.inputs_at_limits > 0);
+  for (int k = 0; k < 150; ++k) REQUIRE(((cut.input(k).array() >= -1.0) && (cut.input(k).array() <= 1.0)).all());
 }

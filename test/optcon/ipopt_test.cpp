@@ -5,10 +5,15 @@
 // limited-memory Hessian of the Lagrangian. Both solvers start from the
 // rollout of the same LQR policy; iLQG runs to convergence and must reach
 // IPOPT's optimal cost within 1e-6 relative and its trajectory within 1e-4.
+// With input limits, IPOPT has them as bounds on the u_k and iLQG is the
+// control-limited one; both must also agree on which inputs are at a limit.
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include <IpIpoptApplication.hpp>
@@ -34,8 +39,16 @@ class ShootingNlp : public Ipopt::TNLP {
   using Cost = QuadraticCost<nx, nu>;
 
   ShootingNlp(const amc::model::Rk4Discretization<Model>& rk4, const Cost& cost, const State& x0, int steps,
-              const std::vector<State>& x_guess, const std::vector<Input>& u_guess)
-      : rk4_(rk4), cost_(cost), x0_(x0), steps_(steps), x_guess_(x_guess), u_guess_(u_guess) {}
+              const std::vector<State>& x_guess, const std::vector<Input>& u_guess, const Input& u_lower,
+              const Input& u_upper)
+      : rk4_(rk4),
+        cost_(cost),
+        x0_(x0),
+        steps_(steps),
+        x_guess_(x_guess),
+        u_guess_(u_guess),
+        u_lower_(u_lower),
+        u_upper_(u_upper) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = steps_ * block + nx;
@@ -50,6 +63,12 @@ class ShootingNlp : public Ipopt::TNLP {
     for (Index i = 0; i < n; ++i) {
       x_l[i] = -1e19;  // IPOPT's "no bound"
       x_u[i] = 1e19;
+    }
+    for (int k = 0; k < steps_; ++k) {
+      for (int i = 0; i < nu; ++i) {
+        if (std::isfinite(u_lower_(i))) x_l[k * block + nx + i] = u_lower_(i);
+        if (std::isfinite(u_upper_(i))) x_u[k * block + nx + i] = u_upper_(i);
+      }
     }
     for (Index i = 0; i < m; ++i) g_l[i] = g_u[i] = 0.0;
     return true;
@@ -166,6 +185,7 @@ class ShootingNlp : public Ipopt::TNLP {
   int steps_;
   std::vector<State> x_guess_;
   std::vector<Input> u_guess_;
+  Input u_lower_, u_upper_;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   double objective_ = 0.0;
   std::vector<State> x_;
@@ -180,30 +200,52 @@ struct Comparison {
   double max_input_difference = 0.0;
   int ilqg_iterations = 0;
   int ipopt_iterations = 0;
+  int inputs_at_limits = 0;           // iLQG's
+  int active_set_differences = 0;     // inputs at a limit in one solution and not in the other
+  double max_limit_violation = 0.0;   // iLQG's inputs beyond the limits
 };
 
+// Without limits when `limit` is infinite, else |u_i| <= limit. Both solvers
+// start from the rollout of the LQR policy; with limits, from the clipped
+// rollout of the unconstrained optimum's policy (iLQG's, solved first). The
+// problem is not convex: from the clipped LQR rollout, on which the robot
+// falls with tight limits, the two end in different local minima (3 s, 1 N m:
+// IPOPT at J = 982, iLQG at 17.7).
 template <class Model>
-Comparison compare(const test::Problem<Model>& p, const typename Model::State& x0, int steps) {
+Comparison compare(const test::Problem<Model>& p, const typename Model::State& x0, int steps,
+                   double limit = std::numeric_limits<double>::infinity()) {
   using State = typename Model::State;
   using Input = typename Model::Input;
+  using Gain = AffineGain<Model::nx, Model::nu>;
   Comparison c;
+  const Input u_lower = Input::Constant(-limit);
+  const Input u_upper = Input::Constant(limit);
 
   Ilqg<Model, QuadraticCost<Model::nx, Model::nu>> ilqg(p.rk4, p.cost, steps, test::converged_settings());
-  const IlqgResult& r = ilqg.solve(x0, steps, p.lqr.affine_gain());
+  std::vector<Gain> initial_policy(static_cast<std::size_t>(steps), p.lqr.affine_gain());
+  if (std::isfinite(limit)) {
+    REQUIRE(ilqg.solve(x0, steps, p.lqr.affine_gain()).status == IlqgStatus::converged);
+    for (int k = 0; k < steps; ++k) initial_policy[static_cast<std::size_t>(k)] = ilqg.policy(k);
+  }
+  ilqg.set_input_limits(u_lower, u_upper);
+  const IlqgResult& r = ilqg.solve(x0, steps, initial_policy.data());
   INFO("iLQG status " << to_string(r.status));
   REQUIRE(r.status == IlqgStatus::converged);
   c.cost_ilqg = r.cost;
   c.ilqg_iterations = r.iterations;
+  c.inputs_at_limits = r.inputs_at_limits;
 
-  // IPOPT starts from the rollout of the same LQR policy as iLQG.
+  // IPOPT starts from the (clipped) rollout of the same policy as iLQG.
   std::vector<State> x_guess(static_cast<std::size_t>(steps) + 1);
   std::vector<Input> u_guess(static_cast<std::size_t>(steps));
   x_guess[0] = x0;
   for (std::size_t k = 0; k < u_guess.size(); ++k) {
-    p.lqr.input(x_guess[k], u_guess[k]);
+    apply_affine_gain<Model::nx, Model::nu>(initial_policy[k], x_guess[k], u_guess[k]);
+    u_guess[k] = u_guess[k].cwiseMax(u_lower).cwiseMin(u_upper);
     p.rk4.step(x_guess[k], u_guess[k], x_guess[k + 1]);
   }
-  Ipopt::SmartPtr<ShootingNlp<Model>> nlp = new ShootingNlp<Model>(p.rk4, p.cost, x0, steps, x_guess, u_guess);
+  Ipopt::SmartPtr<ShootingNlp<Model>> nlp =
+      new ShootingNlp<Model>(p.rk4, p.cost, x0, steps, x_guess, u_guess, u_lower, u_upper);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetStringValue("hessian_approximation", "limited-memory");
   // A long history: with 50 pairs a 1e-16 change of the dynamics' Jacobians
@@ -228,22 +270,37 @@ Comparison compare(const test::Problem<Model>& p, const typename Model::State& x
     const auto i = static_cast<std::size_t>(k);
     c.max_state_difference = std::max(c.max_state_difference, (ilqg.state(k) - nlp->states()[i]).cwiseAbs().maxCoeff());
     if (k < steps) {
-      c.max_input_difference = std::max(c.max_input_difference, (ilqg.input(k) - nlp->inputs()[i]).cwiseAbs().maxCoeff());
+      const Input& u = ilqg.input(k);
+      const Input& u_ipopt = nlp->inputs()[i];
+      c.max_input_difference = std::max(c.max_input_difference, (u - u_ipopt).cwiseAbs().maxCoeff());
+      c.max_limit_violation = std::max(
+          {c.max_limit_violation, (u - u_upper).maxCoeff(), (u_lower - u).maxCoeff()});
+      // At a limit: iLQG's clamped input is exactly there; IPOPT's interior
+      // point stops within its tolerance of it.
+      for (int j = 0; j < Model::nu; ++j) {
+        const bool ilqg_at = u(j) == u_lower(j) || u(j) == u_upper(j);
+        const bool ipopt_at = std::abs(u_ipopt(j) - u_lower(j)) < 1e-6 || std::abs(u_ipopt(j) - u_upper(j)) < 1e-6;
+        if (ilqg_at != ipopt_at) ++c.active_set_differences;
+      }
     }
   }
   return c;
 }
 
 void report(const char* name, const Comparison& c) {
-  std::printf("%s: J_ilqg %.12g (%d it), J_ipopt %.12g (%d it), rel. diff %.2e, max |dx| %.2e, max |du| %.2e\n", name,
-              c.cost_ilqg, c.ilqg_iterations, c.cost_ipopt, c.ipopt_iterations, c.relative_cost_difference,
-              c.max_state_difference, c.max_input_difference);
+  std::printf(
+      "%s: J_ilqg %.12g (%d it), J_ipopt %.12g (%d it), rel. diff %.2e, max |dx| %.2e, max |du| %.2e, "
+      "%d inputs at limits, %d differ\n",
+      name, c.cost_ilqg, c.ilqg_iterations, c.cost_ipopt, c.ipopt_iterations, c.relative_cost_difference,
+      c.max_state_difference, c.max_input_difference, c.inputs_at_limits, c.active_set_differences);
 }
 
 void check_agreement(const Comparison& c) {
   CHECK(c.relative_cost_difference < 1e-6);
   CHECK(c.max_state_difference < 1e-4);
   CHECK(c.max_input_difference < 1e-4);
+  CHECK(c.active_set_differences == 0);
+  CHECK(c.max_limit_violation <= 0.0);
 }
 
 }  // namespace
@@ -273,4 +330,42 @@ TEST_CASE("iLQG reaches IPOPT's optimum on the cart-pole", "[optcon][ipopt]") {
   const Comparison c = compare(p, test::cartpole_initial_state(), 100);
   report("cart-pole 2 s", c);
   check_agreement(c);
+}
+
+// The limits bind: the unconstrained optima above need up to 5.5-8.8 N m over
+// 1 s and 1.1-2.5 N m over 3 s, the cart-pole 14.6 N.
+TEST_CASE("control-limited iLQG reaches IPOPT's optimum with torque bounds on the ballbot, 1 s horizon",
+          "[optcon][ipopt][limits]") {
+  const auto p = test::ballbot_problem();
+  const auto x0s = test::ballbot_initial_states();
+  for (std::size_t i = 0; i < x0s.size(); ++i) {
+    const Comparison c = compare(p, x0s[i], 50, 3.0);
+    report(("ballbot 1 s, |u| <= 3 N m, state " + std::to_string(i)).c_str(), c);
+    check_agreement(c);
+    CHECK(c.inputs_at_limits > 0);
+  }
+}
+
+TEST_CASE("control-limited iLQG reaches IPOPT's optimum with torque bounds on the ballbot, 3 s horizon",
+          "[optcon][ipopt][limits]") {
+  const auto p = test::ballbot_problem();
+  const auto x0s = test::ballbot_initial_states();
+  const double limits[] = {1.5, 1.0, 1.25};
+  for (std::size_t i = 0; i < x0s.size(); ++i) {
+    const Comparison c = compare(p, x0s[i], 150, limits[i]);
+    char name[64];
+    std::snprintf(name, sizeof name, "ballbot 3 s, |u| <= %g N m, state %zu", limits[i], i);
+    report(name, c);
+    check_agreement(c);
+    CHECK(c.inputs_at_limits > 0);
+  }
+}
+
+TEST_CASE("control-limited iLQG reaches IPOPT's optimum with a force bound on the cart-pole",
+          "[optcon][ipopt][limits]") {
+  const auto p = test::cartpole_problem();
+  const Comparison c = compare(p, test::cartpole_initial_state(), 100, 8.0);
+  report("cart-pole 2 s, |u| <= 8 N", c);
+  check_agreement(c);
+  CHECK(c.inputs_at_limits > 0);
 }

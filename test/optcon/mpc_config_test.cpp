@@ -65,6 +65,7 @@ TEST_CASE("config/mpc.toml is the paper's setup for Rezero", "[optcon][config]")
   CHECK(c.ilqg.iterations == 4);
   CHECK_NOTHROW(amc::optcon::validate(c.ilqg));
   CHECK_FALSE(c.warm_start);
+  CHECK(c.input_limits);
   CHECK(c.prediction.enabled);
   CHECK(c.prediction.fixed_delay_s == 0.002);
   CHECK(c.prediction.step_s == 0.005);
@@ -104,11 +105,13 @@ TEST_CASE("an MPC file of another model size loads with that size", "[optcon][co
   CHECK_THROWS_AS(amc::optcon::apply_cost_config(c.cost, wrong_size), std::invalid_argument);
 }
 
-TEST_CASE("the prediction table and warm_start are read", "[optcon][config]") {
+TEST_CASE("the prediction table, warm_start and input_limits are read", "[optcon][config]") {
+  CHECK(load_text(kGood).input_limits);  // absent: the robot's limits hold
   const amc::optcon::MpcConfig c = load_text(
-      replaced(kGood, "max_horizon = 2.0", "max_horizon = 2.0\nwarm_start = true") +
+      replaced(kGood, "max_horizon = 2.0", "max_horizon = 2.0\nwarm_start = true\ninput_limits = false") +
       "\n[prediction]\nenabled = false\nfixed_delay_s = 0.0\nstep_s = 0.001\n");
   CHECK(c.warm_start);
+  CHECK_FALSE(c.input_limits);
   CHECK_FALSE(c.prediction.enabled);
   CHECK(c.prediction.fixed_delay_s == 0.0);
   CHECK(c.prediction.step_s == 0.001);

@@ -325,7 +325,7 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
       plant.true_state(t, true_state);
       observer.on_tick(true_state, input_msg);
       summary.on_true_state(t, true_state.x());
-      summary.on_applied_input(t, dds::from_message(input_msg.mode()), input_msg.u());
+      summary.on_applied_input(t, dds::from_message(input_msg.mode()), input_msg.u(), input_msg.saturated());
       if (has_state) {
         to_supervisor.push_back({t + latency_ns, state_msg});
         if (use_mpc) to_mpc.push_back({t + latency_ns, state_msg});

@@ -71,9 +71,11 @@ void RunSummary::on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bo
   }
 }
 
-void RunSummary::on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u) {
+void RunSummary::on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u,
+                                  bool saturated) {
   start(stamp_ns);
   ++inputs_;
+  if (saturated) ++saturated_inputs_;
   for (const double v : u) {
     if (!std::isfinite(v)) {
       ++nonfinite_inputs_;
@@ -179,6 +181,7 @@ Summary RunSummary::summary(std::uint64_t now_ns) const {
   s.rt_period_error_us_max = max_us_;
   s.rt_ticks = ticks_;
   s.applied_inputs = inputs_;
+  s.saturated_inputs = saturated_inputs_;
   s.nonfinite_torques = nonfinite_inputs_;
   s.model_estimate = model_estimate_;
   if (link_last_) {
@@ -221,6 +224,7 @@ Json Summary::json_value() const {
             {"rt_period_error_us_max", rounded(rt_period_error_us_max, "%.1f")},
             {"rt_ticks", rt_ticks},
             {"applied_inputs", applied_inputs},
+            {"saturated_inputs", saturated_inputs},
             {"nonfinite_torques", nonfinite_torques}};
   if (model_estimate) {
     Json values = Json::array(), std_devs = Json::array();

@@ -94,6 +94,7 @@ MpcConfig read_mpc_config(TableReader& root, int nx, int nu) {
     const std::string initial =
         mpc.optional<std::string>("initial_policy", "lqr", config::one_of({"lqr", "zero"}));
     c.initial_policy = initial == "zero" ? InitialPolicy::zero : InitialPolicy::lqr;
+    c.input_limits = mpc.optional<bool>("input_limits", c.input_limits);
   }
   {
     TableReader ilqg = root.table("ilqg");

@@ -87,7 +87,7 @@ int summary_command(int argc, const char* const* argv) {
         if (csv) csv->status(status);
       }
       while (applied.take(input)) {
-        run.on_applied_input(input.stamp_ns(), dds::from_message(input.mode()), input.u());
+        run.on_applied_input(input.stamp_ns(), dds::from_message(input.mode()), input.u(), input.saturated());
         if (csv) csv->applied_input(input);
       }
       while (settings_reader.take(mpc_settings)) {

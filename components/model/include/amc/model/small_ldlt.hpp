@@ -19,8 +19,13 @@ namespace amc::model {
 template <int N>
 class SmallLdlt {
  public:
+  // Not factored: positive_definite() is false until compute().
+  SmallLdlt() = default;
   // Reads the lower triangle of M.
-  explicit SmallLdlt(const Eigen::Matrix<double, N, N>& M) {
+  explicit SmallLdlt(const Eigen::Matrix<double, N, N>& M) { compute(M); }
+
+  void compute(const Eigen::Matrix<double, N, N>& M) {
+    positive_definite_ = true;
     double d[N];
     for (int j = 0; j < N; ++j) {
       double dj = M(j, j);
@@ -54,7 +59,7 @@ class SmallLdlt {
  private:
   Eigen::Matrix<double, N, N> L_;  // strictly lower part used
   double inv_d_[N];
-  bool positive_definite_ = true;
+  bool positive_definite_ = false;
 };
 
 // The same factorization and solves on four matrices at once, one per lane,

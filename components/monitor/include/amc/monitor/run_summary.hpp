@@ -69,6 +69,7 @@ struct Summary {
   double rt_period_error_us_max = 0;
   std::uint64_t rt_ticks = 0;
   std::uint64_t applied_inputs = 0;     // AppliedInput samples seen
+  std::uint64_t saturated_inputs = 0;   // of them, how many the RT loop clipped to the actuators' limits
   std::uint64_t nonfinite_torques = 0;  // of them, how many carried a NaN or infinite torque
   // The last estimate the estimator published; none without an estimator or before its first.
   std::optional<ModelEstimateSummary> model_estimate;
@@ -106,7 +107,9 @@ class RunSummary {
   void on_mpc_status(std::uint64_t now_ns, std::uint64_t solve_seq, bool success, double solve_ms, double horizon_s,
                      std::uint64_t prediction_for_seq, double prediction_error, double prediction_error_without);
   // u: the inputs applied at that tick; a non-finite one is counted. No mode: one this build does not know.
-  void on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u = {});
+  // saturated: the RT loop clipped the law's input to the actuators' limits.
+  void on_applied_input(std::uint64_t stamp_ns, std::optional<ControlMode> mode, std::span<const double> u = {},
+                        bool saturated = false);
   void on_rt_status(std::uint64_t now_ns, std::uint64_t ticks, std::uint64_t overruns, double p99_us, double max_us);
   void on_component_status(const std::string& name, std::uint32_t pid);
   // The estimator's newest estimate; does not start the run's clock (a
@@ -146,7 +149,7 @@ class RunSummary {
   bool seen_mpc_ = false;
   std::uint64_t last_input_ns_ = 0;
   double fallback_s_ = 0;
-  std::uint64_t inputs_ = 0, nonfinite_inputs_ = 0;
+  std::uint64_t inputs_ = 0, nonfinite_inputs_ = 0, saturated_inputs_ = 0;
   std::uint64_t ticks_ = 0, overruns_ = 0;
   double p99_us_ = 0, max_us_ = 0;
   // heartbeats

@@ -126,6 +126,9 @@ class MpcSolver {
   double terminal_cost_to_go() const { return cost_to_go_; }
   void set_warm_start(bool on) { warm_start_ = on; }
   bool warm_start() const { return warm_start_; }
+  // Whether the solves plan within the robot's input limits (mpc.toml's
+  // input_limits); the limits follow set_robot.
+  bool input_limited() const { return solver_.input_limited(); }
 
   // delta for the next solve: the fixed delay plus the last solve's measured
   // duration (the paper assumes it constant over two solves); 0 when
@@ -210,6 +213,7 @@ class MpcSolver {
   Solver solver_;
   int steps_;
   bool warm_start_;
+  bool input_limits_;
   optcon::InitialPolicy initial_policy_;
   optcon::LqrController<Model> lqr_;
   Gain lqr_gain_;
@@ -302,6 +306,7 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
               detail::checked_steps(config, &optcon::MpcConfig::capacity, "max_horizon"), config.ilqg),
       steps_(detail::checked_steps(config, &optcon::MpcConfig::steps, "horizon")),
       warm_start_(config.warm_start),
+      input_limits_(config.input_limits),
       initial_policy_(config.initial_policy),
       lqr_(detail::goal_lqr(robot.model(), solver_.cost(), solver_.cost().goal(), robot.equilibrium_input(),
                            config.step_length)),
@@ -320,6 +325,7 @@ MpcSolver<R>::MpcSolver(const R& robot, const optcon::MpcConfig& config)
       configured_ilqg_(config.ilqg),
       terminal_diag_(configured_h_) {
   if (steps_ > solver_.capacity()) throw std::invalid_argument("MpcSolver: horizon beyond max_horizon");
+  if (input_limits_) solver_.set_input_limits(robot.input_lower(), robot.input_upper());
   solver_.cost().set_running_reference(running_reference_for(solver_.cost().goal()), solver_.cost().running_input_reference());
   schedules_.reserve(3);
   for (int i = 0; i < 3; ++i) schedules_.emplace_back(solver_.capacity());
@@ -349,6 +355,7 @@ void MpcSolver<R>::retarget(const R& robot, const State& goal) {
   if (&robot != &robot_) {
     robot_ = robot;
     solver_.set_dynamics(model::Rk4Discretization<Model>(robot_.model(), step_length()));
+    if (input_limits_) solver_.set_input_limits(robot_.input_lower(), robot_.input_upper());
     predictor_.set_model(robot_.model());
   }
   solver_.cost().set_goal(goal);

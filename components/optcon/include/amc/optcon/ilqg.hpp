@@ -7,6 +7,17 @@
 //   min J = h(x_N) + sum_{k<N} dt l(x_k, u_k)   s.t.  x_{k+1} = F(x_k, u_k),  x_0 given,
 // with F the RK4 step; the dynamics enter through their exact first
 // derivatives (no second-order dynamics terms, as in Tassa et al.).
+// With input limits (set_input_limits) the problem also has
+// lower <= u_k <= upper, solved as in Tassa, Mansard & Todorov 2014
+// ("Control-limited differential dynamic programming"): each backward step
+// minimizes its quadratic model of Q over the box (box_qp.hpp), the feedback
+// gains are zero in the inputs clamped at a limit, and every rollout clamps
+// its inputs to the limits. When the initial policy asks for more than the
+// limits somewhere, its clipped rollout can be a poor start (a robot that
+// falls because its LQR saturates): then the first iteration ignores the
+// limits, and the solve goes on from the better of two feasible
+// trajectories, the clipped rollouts of the initial policy and of that
+// iteration's (see solve_from).
 //
 // One iteration: linearize F along the nominal trajectory (exact RK4
 // Jacobians; four steps at once for a LaneSecondOrderModel), expand the cost
@@ -41,6 +52,7 @@
 #include "amc/model/model.hpp"
 #include "amc/model/rk4_discretization.hpp"
 #include "amc/model/small_ldlt.hpp"
+#include "amc/optcon/box_qp.hpp"
 #include "amc/optcon/cost.hpp"
 #include "amc/optcon/policy.hpp"
 #include "amc/optcon/step_team.hpp"
@@ -126,6 +138,9 @@ struct IlqgResult {
   double expected_reduction = 0.0;    // full-step prediction of the last backward pass
   double last_step_size = 0.0;        // alpha of the last accepted step (0 when none)
   double mu = 0.0;                    // regularization at the end
+  int inputs_at_limits = 0;           // entries u_k(i) of the returned nominal at an input limit
+  bool relaxed_start = false;         // with limits: the first iteration ran without them (the initial
+                                      // policy's rollout left them) and its clipped rollout was the better start
   IlqgPhaseTimes times;
 };
 
@@ -167,6 +182,7 @@ class Ilqg {
     Eigen::Matrix<double, nu, nx, Eigen::RowMajor> Qux;  // row-major as FeedbackGain
     Eigen::Matrix<double, nu, nx> QuuK_Qux;
     Input Quuk_Qu;
+    BoxQpSolution<nu> qp;  // with input limits, when the unconstrained step leaves them
   };
 
   Ilqg(const Dynamics& dynamics, const Cost& cost, int capacity, const IlqgSettings& settings = {})
@@ -197,6 +213,26 @@ class Ilqg {
     if (new_team) make_team();
   }
   int capacity() const { return capacity_; }
+
+  // Input limits lower <= u <= upper (entries may be infinite); throws
+  // std::invalid_argument unless lower <= upper and neither is NaN. Without
+  // a finite entry the solver is the unconstrained one.
+  void set_input_limits(const Input& lower, const Input& upper) {
+    for (int i = 0; i < nu; ++i) {
+      if (!(lower(i) <= upper(i))) throw std::invalid_argument("Ilqg::set_input_limits: needs lower <= upper, not NaN");
+    }
+    u_lower_ = lower;
+    u_upper_ = upper;
+    limited_ = lower.array().isFinite().any() || upper.array().isFinite().any();
+  }
+  void clear_input_limits() {
+    u_lower_.setConstant(-std::numeric_limits<double>::infinity());
+    u_upper_.setConstant(std::numeric_limits<double>::infinity());
+    limited_ = false;
+  }
+  bool input_limited() const { return limited_; }
+  const Input& input_lower() const { return u_lower_; }
+  const Input& input_upper() const { return u_upper_; }
 
   // Optimize the policy over `steps` steps of dynamics().step_length() from x0,
   // starting from the rollout of a time-constant affine policy (e.g. LQR).
@@ -246,16 +282,56 @@ class Ilqg {
       s.K = policy_at(k).template rightCols<nx>();
       s.k.setZero();
     }
-    double J = rollout_affine(policy_at);
-    result_.initial_cost = J;
-    lap(times.forward);
-    if (!std::isfinite(J)) {
+    // The initial policy as the result: its rollout diverged (J not finite).
+    auto diverged = [&](double J_bad) -> const IlqgResult& {
       result_.status = IlqgStatus::initial_rollout_diverged;
       for (int k = 0; k < steps; ++k) policy_[static_cast<std::size_t>(k)] = policy_at(k);
-      result_.cost = J;
+      result_.cost = J_bad;
       if (profile) times.total = std::chrono::duration<double>(Clock::now() - solve_start).count();
       return result_;
+    };
+    // With limits, the initial policy's rollout as it is when it keeps within
+    // them; else iterate once without them (relaxed) from that rollout, unless
+    // it diverges: then from the clipped one.
+    double J = rollout_affine(policy_at, false, x_, u_);
+    bool relaxed = false;
+    if (limited_ && outside_limits()) {
+      relaxed = std::isfinite(J);
+      if (!relaxed) J = rollout_affine(policy_at, true, x_, u_);
     }
+    result_.initial_cost = J;
+    lap(times.forward);
+    if (!std::isfinite(J)) return diverged(J);
+    // Leaves the relaxed iteration: the nominal becomes the better of the
+    // clipped rollouts of the policy it made (alpha = 0: u_k + K_k (x - x_k))
+    // and of the initial policy (the latter alone when the budget stopped the
+    // solve before the iteration). False when neither is finite.
+    auto leave_relaxed = [&]() -> bool {
+      relaxed = false;
+      if (result_.iterations == 0) {
+        J = rollout_affine(policy_at, true, x_, u_);
+        result_.initial_cost = J;
+        return std::isfinite(J);
+      }
+      const double J_relaxed = forward_pass(0.0, true);
+      std::swap(x_, x_trial_);
+      std::swap(u_, u_trial_);
+      const double J_initial = rollout_affine(policy_at, true, x_trial_, u_trial_);
+      result_.initial_cost = J_initial;
+      if (std::isfinite(J_relaxed) && !(J_initial < J_relaxed)) {
+        J = J_relaxed;
+        result_.relaxed_start = true;
+        return true;
+      }
+      std::swap(x_, x_trial_);
+      std::swap(u_, u_trial_);
+      for (int k = 0; k < steps; ++k) {
+        StepData& s = steps_data_[static_cast<std::size_t>(k)];
+        s.K = policy_at(k).template rightCols<nx>();
+      }
+      J = J_initial;
+      return std::isfinite(J);
+    };
 
     double mu = settings_.mu_initial;
     double delta = 1.0;
@@ -301,10 +377,11 @@ class Ilqg {
       lap(times.cost);
 
       double dV1 = 0.0, dV2 = 0.0;
-      bool backward_ok = backward_pass(mu, dV1, dV2);
+      const bool with_limits = limited_ && !relaxed;
+      bool backward_ok = backward_pass(mu, with_limits, dV1, dV2);
       while (!backward_ok && mu <= settings_.mu_max) {
         increase_mu();
-        backward_ok = mu <= settings_.mu_max && backward_pass(mu, dV1, dV2);
+        backward_ok = mu <= settings_.mu_max && backward_pass(mu, with_limits, dV1, dV2);
       }
       lap(times.backward);
       if (!backward_ok) {
@@ -316,6 +393,12 @@ class Ilqg {
       // rounding, so the iterations left would only burn time (a line search
       // of rejected trials each, at the goal).
       if (result_.expected_reduction <= settings_.tolerance * std::max(1.0, std::abs(J))) {
+        // Converged without the limits: go on with them from the clipped trajectory.
+        if (relaxed) {
+          if (!leave_relaxed()) break;
+          skip();
+          continue;
+        }
         result_.status = IlqgStatus::converged;
         break;
       }
@@ -332,7 +415,7 @@ class Ilqg {
             break;
           }
         }
-        const double J_new = forward_pass(alpha);
+        const double J_new = forward_pass(alpha, with_limits);
         if (budget > 0.0) {
           const double now = elapsed();
           trial_s = now - trial_start;
@@ -354,17 +437,20 @@ class Ilqg {
           break;
         }
       }
-      lap(times.forward);
       if (accepted) {
         std::swap(x_, x_trial_);
         std::swap(u_, u_trial_);
         ++result_.accepted_steps;
         result_.last_step_size = alpha;
         decrease_mu();
-      } else if (out_of_time) {
+      }
+      if (relaxed && !leave_relaxed()) break;
+      lap(times.forward);
+      if (!accepted && out_of_time) {
         result_.status = IlqgStatus::time_budget;
         break;
-      } else {
+      }
+      if (!accepted) {
         increase_mu();
         if (mu > settings_.mu_max) {
           result_.status = IlqgStatus::regularization_limit;
@@ -373,12 +459,23 @@ class Ilqg {
       }
       skip();
     }
+    // Stopped within the relaxed iteration (budget, regularization,
+    // convergence): its nominal may leave the limits.
+    if (relaxed) leave_relaxed();
+    if (!std::isfinite(J)) return diverged(J);
 
     // u = u_k + K_k (x - x_k) around the nominal: the rollout of this policy
     // from x0 is the nominal trajectory (the accepted step, alpha included).
     for (int k = 0; k < steps; ++k) {
       const auto i = static_cast<std::size_t>(k);
       affine_gain_around<nx, nu>(steps_data_[i].K, x_[i], u_[i], policy_[i]);
+    }
+    if (limited_) {
+      for (int k = 0; k < steps; ++k) {
+        const Input& u = u_[static_cast<std::size_t>(k)];
+        result_.inputs_at_limits +=
+            static_cast<int>(((u.array() == u_lower_.array()) || (u.array() == u_upper_.array())).count());
+      }
     }
     result_.cost = J;
     result_.mu = mu;
@@ -407,6 +504,50 @@ class Ilqg {
   // writes K, k into s and adds to the expected-reduction terms. False when
   // Q_uu + mu I is not positive definite.
   static bool backward_step(StepData& s, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
+    expand_q(s, mu, ws);
+    const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
+    if (!ldlt.positive_definite()) return false;
+    s.k = -ws.Qu;
+    ldlt.solveInPlace(s.k);
+    s.K = -ws.Qux;
+    ldlt.solveInPlace(s.K);
+    update_value(s, ws, dV1, dV2);
+    return true;
+  }
+
+  // The same with lower <= u + k <= upper (u: the nominal input of the step):
+  // k minimizes the quadratic model of Q over the box, and K is zero in the
+  // rows of the inputs clamped at a limit. When the unconstrained k keeps
+  // within the limits it is that minimum, and the step is backward_step's.
+  static bool backward_step(StepData& s, const Input& u, const Input& lower, const Input& upper, double mu,
+                            BackwardWorkspace& ws, double& dV1, double& dV2) {
+    expand_q(s, mu, ws);
+    const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
+    if (!ldlt.positive_definite()) return false;
+    s.k = -ws.Qu;
+    ldlt.solveInPlace(s.k);
+    const Input k_lower = lower - u;
+    const Input k_upper = upper - u;
+    if (((s.k.array() >= k_lower.array()) && (s.k.array() <= k_upper.array())).all()) {
+      s.K = -ws.Qux;
+      ldlt.solveInPlace(s.K);
+    } else {
+      solve_box_qp<nu>(ws.Quu_reg, ws.Qu, k_lower, k_upper, s.k, ws.qp);
+      if (!ws.qp.ok()) return false;
+      s.k = ws.qp.x;
+      s.K = -ws.Qux;
+      for (int i = 0; i < nu; ++i) {
+        if (ws.qp.clamped & (1u << i)) s.K.row(i).setZero();
+      }
+      ws.qp.free_factor.solveInPlace(s.K);
+    }
+    update_value(s, ws, dV1, dV2);
+    return true;
+  }
+
+ private:
+  // Q's expansion at step k from V_x, V_xx of step k+1; Q_uu + mu I into Quu_reg.
+  static void expand_q(const StepData& s, double mu, BackwardWorkspace& ws) {
     // lazyProduct throughout: Eigen's default product would send these small
     // fixed-size products to its GEMM kernel, about twice as slow here.
     ws.VxxA.noalias() = ws.Vxx.lazyProduct(s.A);
@@ -423,12 +564,10 @@ class Ilqg {
     ws.Quu.noalias() += s.B.transpose().lazyProduct(ws.VxxB);
     ws.Quu_reg = ws.Quu;
     ws.Quu_reg.diagonal().array() += mu;
-    const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
-    if (!ldlt.positive_definite()) return false;
-    s.k = -ws.Qu;
-    ldlt.solveInPlace(s.k);
-    s.K = -ws.Qux;
-    ldlt.solveInPlace(s.K);
+  }
+
+  // V_x, V_xx of step k from Q and the gains (into ws), and the expected-reduction terms.
+  static void update_value(const StepData& s, BackwardWorkspace& ws, double& dV1, double& dV2) {
     // Tassa et al. eq. (11): the value function of the regularized gains under the true Q.
     ws.Quuk_Qu.noalias() = ws.Quu.lazyProduct(s.k);
     dV1 += s.k.dot(ws.Qu);
@@ -450,9 +589,9 @@ class Ilqg {
         ws.Vxx(j, i) = v;
       }
     }
-    return true;
   }
 
+ public:
   // One forward step: u_new = u + alpha k + K (x_new - x), x_next = F(x_new, u_new);
   // returns dt l(x_new, u_new).
   static double forward_step(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
@@ -465,19 +604,44 @@ class Ilqg {
     return dynamics.step_length() * cost.running(x_new, u_new);
   }
 
+  // The same with u_new clamped to [lower, upper].
+  static double forward_step(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
+                            const Input& u, double alpha, const State& x_new, const Input& lower,
+                            const Input& upper, Input& u_new, State& x_next) {
+    const State dx = x_new - x;
+    u_new = u;
+    u_new += alpha * s.k;
+    u_new.noalias() += s.K.lazyProduct(dx);
+    u_new = u_new.cwiseMax(lower).cwiseMin(upper);
+    dynamics.step(x_new, u_new, x_next);
+    return dynamics.step_length() * cost.running(x_new, u_new);
+  }
+
  private:
-  // x_k, u_k from x_0 under u = G_k [1; x], G_k = policy_at(k); returns J.
+  // x_k, u_k from x_0 = x_[0] under u = G_k [1; x], G_k = policy_at(k), with
+  // u clamped to the limits when `clamp`; returns J.
   template <class PolicyAt>
-  double rollout_affine(PolicyAt& policy_at) {
+  double rollout_affine(PolicyAt& policy_at, bool clamp, std::vector<State>& x, std::vector<Input>& u) {
     const double dt = dynamics_.step_length();
     double J = 0.0;
+    x[0] = x_[0];
     for (int k = 0; k < steps_; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      apply_affine_gain<nx, nu>(policy_at(k), x_[i], u_[i]);
-      dynamics_.step(x_[i], u_[i], x_[i + 1]);
-      J += dt * cost_.running(x_[i], u_[i]);
+      apply_affine_gain<nx, nu>(policy_at(k), x[i], u[i]);
+      if (clamp) u[i] = u[i].cwiseMax(u_lower_).cwiseMin(u_upper_);
+      dynamics_.step(x[i], u[i], x[i + 1]);
+      J += dt * cost_.running(x[i], u[i]);
     }
-    return J + cost_.terminal(x_[static_cast<std::size_t>(steps_)]);
+    return J + cost_.terminal(x[static_cast<std::size_t>(steps_)]);
+  }
+
+  // Whether an input of the nominal leaves the limits.
+  bool outside_limits() const {
+    for (int k = 0; k < steps_; ++k) {
+      const Input& u = u_[static_cast<std::size_t>(k)];
+      if (((u.array() < u_lower_.array()) || (u.array() > u_upper_.array())).any()) return true;
+    }
+    return false;
   }
 
   void make_team() {
@@ -541,25 +705,42 @@ class Ilqg {
     cost_.terminal_derivatives(x_[static_cast<std::size_t>(steps_)], terminal_);
   }
 
-  bool backward_pass(double mu, double& dV1, double& dV2) {
+  // with_limits: the control-limited steps (box QP), else the unconstrained ones.
+  bool backward_pass(double mu, bool with_limits, double& dV1, double& dV2) {
     dV1 = 0.0;
     dV2 = 0.0;
     bws_.Vx = terminal_.hx;
     bws_.Vxx = terminal_.hxx;
+    if (with_limits) {
+      for (int k = steps_ - 1; k >= 0; --k) {
+        const auto i = static_cast<std::size_t>(k);
+        if (!backward_step(steps_data_[i], u_[i], u_lower_, u_upper_, mu, bws_, dV1, dV2)) return false;
+      }
+      return true;
+    }
     for (int k = steps_ - 1; k >= 0; --k) {
       if (!backward_step(steps_data_[static_cast<std::size_t>(k)], mu, bws_, dV1, dV2)) return false;
     }
     return true;
   }
 
-  // Trial trajectory into x_trial_, u_trial_; returns its J (inf/NaN when it diverges).
-  double forward_pass(double alpha) {
+  // Trial trajectory into x_trial_, u_trial_, its inputs clamped to the
+  // limits when `clamp`; returns its J (inf/NaN when it diverges).
+  double forward_pass(double alpha, bool clamp) {
     x_trial_[0] = x_[0];
     double J = 0.0;
-    for (int k = 0; k < steps_; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
-                       x_trial_[i + 1]);
+    if (clamp) {
+      for (int k = 0; k < steps_; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_lower_, u_upper_,
+                         u_trial_[i], x_trial_[i + 1]);
+      }
+    } else {
+      for (int k = 0; k < steps_; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
+                         x_trial_[i + 1]);
+      }
     }
     return J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
   }
@@ -568,6 +749,9 @@ class Ilqg {
   Cost cost_;
   IlqgSettings settings_;
   int capacity_;
+  Input u_lower_ = Input::Constant(-std::numeric_limits<double>::infinity());
+  Input u_upper_ = Input::Constant(std::numeric_limits<double>::infinity());
+  bool limited_ = false;
   int steps_ = 0;
   // Measured by solves with a budget: an iteration up to its first trial, per
   // step; the last one (lowered after a cut before any iteration) and the fastest.

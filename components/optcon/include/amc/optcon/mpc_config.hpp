@@ -54,6 +54,10 @@ struct MpcConfig {
   double max_horizon = 5.0;   // s, >= horizon; sizes the solver
   bool warm_start = false;    // initialize a solve from the previous policy, shifted (else initial_policy)
   InitialPolicy initial_policy = InitialPolicy::lqr;
+  // Plan within the robot's actuator limits (control-limited iLQG), so that
+  // the plan and its gains know when an actuator saturates; false: plan
+  // without them and leave the clipping to the RT loop.
+  bool input_limits = true;
   IlqgSettings ilqg;
   PredictionConfig prediction;
   CostConfig cost;
