@@ -278,6 +278,31 @@ TEST_CASE("the linearization's threads change nothing in the result, to the bit"
       }
     }
   }
+  // With input limits (clamped trials, box QPs), and to convergence.
+  const BallbotModel::Input limit = BallbotModel::Input::Constant(2.0);
+  a.set_input_limits(-limit, limit);
+  b.set_input_limits(-limit, limit);
+  for (const auto& x0 : test::ballbot_initial_states()) {
+    const IlqgResult& ra = a.solve(x0, 150, p.lqr.affine_gain());
+    const IlqgResult& rb = b.solve(x0, 150, p.lqr.affine_gain());
+    REQUIRE(ra.cost == rb.cost);
+    REQUIRE(ra.inputs_at_limits == rb.inputs_at_limits);
+    for (int k = 0; k < 150; ++k) REQUIRE(a.policy(k) == b.policy(k));
+  }
+  a.clear_input_limits();
+  b.clear_input_limits();
+  IlqgSettings converge_one = test::converged_settings(), converge_three = test::converged_settings();
+  converge_three.threads = 3;
+  a.set_settings(converge_one);
+  b.set_settings(converge_three);
+  const auto x_far = test::ballbot_initial_states()[2];
+  const IlqgResult& ca = a.solve(x_far, 150, p.lqr.affine_gain());
+  const IlqgResult& cb = b.solve(x_far, 150, p.lqr.affine_gain());
+  REQUIRE(ca.iterations > 4);
+  CHECK(ca.cost == cb.cost);
+  CHECK(ca.iterations == cb.iterations);
+  a.set_settings(one);
+
   // A new thread count between solves: a new team, the same answer.
   three.threads = 2;
   b.set_settings(three);

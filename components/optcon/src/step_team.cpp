@@ -12,12 +12,6 @@ namespace {
 // pass, ~0.1-0.5 ms; a futex wake-up costs tens of microseconds on a VM.
 constexpr std::chrono::microseconds kSpin{500};
 
-inline void pause() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#endif
-}
-
 }  // namespace
 
 StepTeam::StepTeam(int threads) {
@@ -44,7 +38,7 @@ void StepTeam::wait_for_helpers() {
   int spins = 0;
   for (int p; (p = pending_.load(std::memory_order_acquire)) != 0;) {
     if ((++spins & 63) != 0 || std::chrono::steady_clock::now() < until) {
-      pause();
+      cpu_relax();
     } else {
       pending_.wait(p, std::memory_order_acquire);
     }
@@ -58,7 +52,7 @@ void StepTeam::help(int member) {
     const auto until = std::chrono::steady_clock::now() + kSpin;
     for (int spins = 0; g == seen; g = generation_.load(std::memory_order_acquire)) {
       if ((++spins & 63) != 0 || std::chrono::steady_clock::now() < until) {
-        pause();
+        cpu_relax();
       } else {
         generation_.wait(seen, std::memory_order_acquire);
       }

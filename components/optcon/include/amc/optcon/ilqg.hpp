@@ -38,6 +38,7 @@
 // policy from x_0.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -90,7 +91,9 @@ struct IlqgSettings {
   bool profile = false;
 
   // Threads of the linearization (StepTeam): the same result for any number,
-  // only sooner. 1: the caller's thread alone.
+  // only sooner. 1: the caller's thread alone. With more, the line search's
+  // trial also runs with the helpers linearizing it behind it (the next
+  // iteration's linearization, kept when the trial is accepted).
   int threads = 1;
 
   // Wall-time budget of a solve (s); 0: none. An iteration starts only when
@@ -125,7 +128,9 @@ struct IlqgPhaseTimes {
   double dynamics = 0.0;  // linearization: RK4 steps with exact Jacobians
   double cost = 0.0;      // second-order cost expansion
   double backward = 0.0;  // Riccati pass, including retries with larger mu
-  double forward = 0.0;   // rollouts: the initial one and every line-search trial (RK4 steps + cost values)
+  double forward = 0.0;   // rollouts: the initial one and every line-search trial (RK4 steps + cost values);
+                          // with a team, also the next iteration's linearization and cost expansion, which
+                          // then run behind the trial (pipelined)
   double total = 0.0;     // the whole solve; total minus the four phases is bookkeeping (policy assembly, swaps)
 };
 
@@ -294,6 +299,8 @@ class Ilqg {
     // them; else iterate once without them (relaxed) from that rollout, unless
     // it diverges: then from the clipped one.
     double J = rollout_affine(policy_at, false, x_, u_);
+    // With a budget: what a rollout takes (leaving the relaxed iteration takes two).
+    const double rollout_s = budget > 0.0 ? elapsed() : 0.0;
     bool relaxed = false;
     if (limited_ && outside_limits()) {
       relaxed = std::isfinite(J);
@@ -353,10 +360,14 @@ class Ilqg {
     double iteration_s = seconds_per_step_iteration_ * steps;
     double trial_s = 0.0;
     double iteration_start = 0.0;
+    // The nominal's linearization and cost expansion are done already: the
+    // accepted trial of the last iteration was pipelined (a team of threads,
+    // and an iteration to follow).
+    bool linearized = false;
     while (result_.iterations < max_iterations) {
       if (budget > 0.0) {
         iteration_start = elapsed();
-        if (iteration_start + iteration_s > budget) {
+        if (iteration_start + iteration_s + (relaxed ? 2.0 * rollout_s : 0.0) > budget) {
           // Cut before any iteration by the last solve's figure alone: lower
           // it towards the fastest one measured, so that one slow iteration
           // (a preempted thread) cannot stop every later solve from iterating
@@ -371,10 +382,13 @@ class Ilqg {
         }
       }
       ++result_.iterations;
-      linearize();
-      lap(times.dynamics);
-      expand_cost();
-      lap(times.cost);
+      if (!linearized) {
+        linearize();
+        lap(times.dynamics);
+        expand_cost();
+        lap(times.cost);
+      }
+      linearized = false;
 
       double dV1 = 0.0, dV2 = 0.0;
       const bool with_limits = limited_ && !relaxed;
@@ -407,6 +421,8 @@ class Ilqg {
       bool out_of_time = false;
       double alpha = 1.0;
       double trial_start = 0.0;
+      const bool pipeline =
+          team_->size() > 1 && !relaxed && (to_convergence || result_.iterations < max_iterations);
       for (int trial = 0; trial < settings_.line_search_steps; ++trial, alpha *= settings_.line_search_factor) {
         if (budget > 0.0) {
           trial_start = elapsed();
@@ -415,7 +431,16 @@ class Ilqg {
             break;
           }
         }
-        const double J_new = forward_pass(alpha, with_limits);
+        const double expected = -alpha * (dV1 + alpha * dV2);
+        auto acceptable = [&](double J_new) {
+          const double actual = J - J_new;
+          const double ratio = expected > 0.0 ? actual / expected : (actual > 0.0 ? 1.0 : -1.0);
+          return std::isfinite(J_new) && ratio > settings_.min_reduction_ratio;
+        };
+        bool ok = false;
+        const double J_new =
+            pipeline ? forward_pass_linearizing(alpha, with_limits, acceptable, ok) : forward_pass(alpha, with_limits);
+        if (!pipeline) ok = acceptable(J_new);
         if (budget > 0.0) {
           const double now = elapsed();
           trial_s = now - trial_start;
@@ -428,12 +453,10 @@ class Ilqg {
                     : seconds_per_step_iteration_;
           }
         }
-        const double expected = -alpha * (dV1 + alpha * dV2);
-        const double actual = J - J_new;
-        const double ratio = expected > 0.0 ? actual / expected : (actual > 0.0 ? 1.0 : -1.0);
-        if (std::isfinite(J_new) && ratio > settings_.min_reduction_ratio) {
+        if (ok) {
           J = J_new;
           accepted = true;
+          linearized = pipeline;
           break;
         }
       }
@@ -651,57 +674,115 @@ class Ilqg {
     else rk4_ws_.resize(static_cast<std::size_t>(settings_.threads));
   }
 
-  // The steps are independent: each member of the team takes a chunk, with its own workspace.
-  void linearize() {
+  // Steps of a linearization block: four (one per lane of a
+  // LaneSecondOrderModel), the same whatever the team's size, so that the
+  // result does not depend on it.
+  static constexpr int kBlock = model::Lanes::size;
+  int blocks() const { return (steps_ + kBlock - 1) / kBlock; }
+
+  // A and B of the steps of block b along (x, u), with member's workspace.
+  // For a lane model the last block repeats its last step in the lanes past
+  // the horizon.
+  void linearize_block(int b, int member, const std::vector<State>& x, const std::vector<Input>& u) {
     if constexpr (model::LaneSecondOrderModel<Model>) {
-      // Blocks of four steps, one per lane, always the same four whatever the
-      // team's size (so the result does not depend on it); the last block
-      // repeats its last step in the lanes past the horizon.
-      constexpr int lanes = model::Lanes::size;
-      auto chunk = [this](int begin, int end, int member) {
-        LaneLinearization& w = lane_ws_[static_cast<std::size_t>(member)];
-        for (int b = begin; b < end; ++b) {
-          for (int l = 0; l < lanes; ++l) {
-            const auto i = static_cast<std::size_t>(std::min(lanes * b + l, steps_ - 1));
-            w.x.set_lane(l, x_[i]);
-            w.u.set_lane(l, u_[i]);
-          }
-          dynamics_.step_with_jacobians(w.x, w.u, w.x_next, w.A, w.B, w.rk4);
-          for (int l = 0; l < lanes && lanes * b + l < steps_; ++l) {
-            StepData& s = steps_data_[static_cast<std::size_t>(lanes * b + l)];
-            w.A.get_lane(l, s.A);
-            w.B.get_lane(l, s.B);
-          }
-        }
-      };
-      team_->run((steps_ + lanes - 1) / lanes, chunk);
+      LaneLinearization& w = lane_ws_[static_cast<std::size_t>(member)];
+      for (int l = 0; l < kBlock; ++l) {
+        const auto i = static_cast<std::size_t>(std::min(kBlock * b + l, steps_ - 1));
+        w.x.set_lane(l, x[i]);
+        w.u.set_lane(l, u[i]);
+      }
+      dynamics_.step_with_jacobians(w.x, w.u, w.x_next, w.A, w.B, w.rk4);
+      for (int l = 0; l < kBlock && kBlock * b + l < steps_; ++l) {
+        StepData& s = steps_data_[static_cast<std::size_t>(kBlock * b + l)];
+        w.A.get_lane(l, s.A);
+        w.B.get_lane(l, s.B);
+      }
     } else {
-      auto chunk = [this](int begin, int end, int member) {
-        model::Rk4Workspace<Model>& ws = rk4_ws_[static_cast<std::size_t>(member)];
-        State x_next;
-        for (int k = begin; k < end; ++k) {
-          const auto i = static_cast<std::size_t>(k);
-          StepData& s = steps_data_[i];
-          dynamics_.step_with_jacobians(x_[i], u_[i], x_next, s.A, s.B, ws);
-        }
-      };
-      team_->run(steps_, chunk);
+      model::Rk4Workspace<Model>& ws = rk4_ws_[static_cast<std::size_t>(member)];
+      State x_next;
+      for (int k = kBlock * b; k < std::min(kBlock * (b + 1), steps_); ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        StepData& s = steps_data_[i];
+        dynamics_.step_with_jacobians(x[i], u[i], x_next, s.A, s.B, ws);
+      }
     }
   }
 
-  void expand_cost() {
+  // The blocks are independent: each member of the team takes a chunk of them.
+  void linearize() {
+    auto chunk = [this](int begin, int end, int member) {
+      for (int b = begin; b < end; ++b) linearize_block(b, member, x_, u_);
+    };
+    team_->run(blocks(), chunk);
+  }
+
+  // The running cost's expansion at step i of (x, u), times dt, into steps_data_[i].cost.
+  void expand_cost_at(std::size_t i, const std::vector<State>& x, const std::vector<Input>& u) {
     const double dt = dynamics_.step_length();
-    for (int k = 0; k < steps_; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      RunningCostDerivatives<nx, nu>& d = steps_data_[i].cost;
-      cost_.running_derivatives(x_[i], u_[i], d);
-      d.l *= dt;
-      d.lx *= dt;
-      d.lu *= dt;
-      d.lxx *= dt;
-      d.luu *= dt;
-      d.lux *= dt;
-    }
+    RunningCostDerivatives<nx, nu>& d = steps_data_[i].cost;
+    cost_.running_derivatives(x[i], u[i], d);
+    d.l *= dt;
+    d.lx *= dt;
+    d.lu *= dt;
+    d.lxx *= dt;
+    d.luu *= dt;
+    d.lux *= dt;
+  }
+
+  // A line-search trial (forward_pass) on the calling thread while the
+  // helpers linearize it and expand its cost behind it, a block as soon as
+  // the trial has passed it: the next iteration's first two phases, done
+  // when the trial is accepted (accept(J_new)), else abandoned. With the
+  // trial accepted the caller helps with the blocks left. The blocks are
+  // linearize()'s and the expansion expand_cost()'s, so the result is the
+  // same to the bit. Returns the trial's J; `accepted` says what accept said.
+  template <class Accept>
+  double forward_pass_linearizing(double alpha, bool clamp, Accept&& accept, bool& accepted) {
+    const int n_blocks = blocks();
+    trial_ready_.store(0, std::memory_order_relaxed);
+    next_block_.store(0, std::memory_order_relaxed);
+    trial_cancelled_.store(false, std::memory_order_relaxed);
+    double J_new = 0.0;
+    accepted = false;
+    auto body = [&](int, int, int member) {
+      if (member == 0) {
+        x_trial_[0] = x_[0];
+        double J = 0.0;
+        for (int k = 0; k < steps_; ++k) {
+          const auto i = static_cast<std::size_t>(k);
+          J += clamp ? forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_lower_,
+                                    u_upper_, u_trial_[i], x_trial_[i + 1])
+                     : forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i],
+                                    u_trial_[i], x_trial_[i + 1]);
+          if (k % kBlock == kBlock - 1 || k == steps_ - 1) trial_ready_.store(k + 1, std::memory_order_release);
+        }
+        J_new = J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
+        accepted = accept(J_new);
+        if (!accepted) {
+          trial_cancelled_.store(true, std::memory_order_relaxed);
+          return;
+        }
+        cost_.terminal_derivatives(x_trial_[static_cast<std::size_t>(steps_)], terminal_);
+      }
+      for (;;) {
+        const int b = next_block_.fetch_add(1, std::memory_order_relaxed);
+        if (b >= n_blocks) return;
+        const int needed = std::min(kBlock * (b + 1), steps_);
+        while (trial_ready_.load(std::memory_order_acquire) < needed) {
+          if (trial_cancelled_.load(std::memory_order_relaxed)) return;
+          cpu_relax();
+        }
+        if (trial_cancelled_.load(std::memory_order_relaxed)) return;
+        linearize_block(b, member, x_trial_, u_trial_);
+        for (int k = kBlock * b; k < needed; ++k) expand_cost_at(static_cast<std::size_t>(k), x_trial_, u_trial_);
+      }
+    };
+    team_->run(2 * team_->size(), body);
+    return J_new;
+  }
+
+  void expand_cost() {
+    for (int k = 0; k < steps_; ++k) expand_cost_at(static_cast<std::size_t>(k), x_, u_);
     cost_.terminal_derivatives(x_[static_cast<std::size_t>(steps_)], terminal_);
   }
 
@@ -774,6 +855,11 @@ class Ilqg {
   std::vector<model::Rk4Workspace<Model>> rk4_ws_;  // one per member of the team (other models)
   std::vector<LaneLinearization> lane_ws_;          // likewise, for a LaneSecondOrderModel
   std::unique_ptr<StepTeam> team_;
+  // A pipelined trial (forward_pass_linearizing): steps the trial has done,
+  // the next block to take, and whether the trial was rejected.
+  std::atomic<int> trial_ready_{0};
+  std::atomic<int> next_block_{0};
+  std::atomic<bool> trial_cancelled_{false};
   BackwardWorkspace bws_;
   IlqgResult result_;
 };

@@ -17,6 +17,13 @@
 
 namespace amc::optcon {
 
+// A spin-wait's pause: lets the other hyperthread of the core run meanwhile.
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 class StepTeam {
  public:
   // threads >= 1 (throws std::invalid_argument otherwise): threads - 1 helpers.
