@@ -619,22 +619,25 @@ class Ilqg {
   // returns dt l(x_new, u_new).
   static double forward_step(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
                             const Input& u, double alpha, const State& x_new, Input& u_new, State& x_next) {
+    trial_input(s, x, u, alpha, x_new, u_new);
+    dynamics.step(x_new, u_new, x_next);
+    return dynamics.step_length() * cost.running(x_new, u_new);
+  }
+
+  // u_new = u + alpha k + K (x_new - x)
+  static void trial_input(const StepData& s, const State& x, const Input& u, double alpha, const State& x_new,
+                          Input& u_new) {
     const State dx = x_new - x;
     u_new = u;
     u_new += alpha * s.k;
     u_new.noalias() += s.K.lazyProduct(dx);
-    dynamics.step(x_new, u_new, x_next);
-    return dynamics.step_length() * cost.running(x_new, u_new);
   }
 
   // The same with u_new clamped to [lower, upper].
   static double forward_step(const Dynamics& dynamics, const Cost& cost, const StepData& s, const State& x,
                             const Input& u, double alpha, const State& x_new, const Input& lower,
                             const Input& upper, Input& u_new, State& x_next) {
-    const State dx = x_new - x;
-    u_new = u;
-    u_new += alpha * s.k;
-    u_new.noalias() += s.K.lazyProduct(dx);
+    trial_input(s, x, u, alpha, x_new, u_new);
     u_new = u_new.cwiseMax(lower).cwiseMin(upper);
     dynamics.step(x_new, u_new, x_next);
     return dynamics.step_length() * cost.running(x_new, u_new);
@@ -750,10 +753,7 @@ class Ilqg {
         double J = 0.0;
         for (int k = 0; k < steps_; ++k) {
           const auto i = static_cast<std::size_t>(k);
-          J += clamp ? forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_lower_,
-                                    u_upper_, u_trial_[i], x_trial_[i + 1])
-                     : forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i],
-                                    u_trial_[i], x_trial_[i + 1]);
+          J += trial_step(i, alpha, clamp);
           if (k % kBlock == kBlock - 1 || k == steps_ - 1) trial_ready_.store(k + 1, std::memory_order_release);
         }
         J_new = J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
@@ -810,20 +810,16 @@ class Ilqg {
   double forward_pass(double alpha, bool clamp) {
     x_trial_[0] = x_[0];
     double J = 0.0;
-    if (clamp) {
-      for (int k = 0; k < steps_; ++k) {
-        const auto i = static_cast<std::size_t>(k);
-        J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_lower_, u_upper_,
-                         u_trial_[i], x_trial_[i + 1]);
-      }
-    } else {
-      for (int k = 0; k < steps_; ++k) {
-        const auto i = static_cast<std::size_t>(k);
-        J += forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
-                         x_trial_[i + 1]);
-      }
-    }
+    for (int k = 0; k < steps_; ++k) J += trial_step(static_cast<std::size_t>(k), alpha, clamp);
     return J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
+  }
+
+  // Step i of a trial, from x_trial_[i] into u_trial_[i], x_trial_[i + 1]; returns its running cost.
+  double trial_step(std::size_t i, double alpha, bool clamp) {
+    return clamp ? forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_lower_,
+                                u_upper_, u_trial_[i], x_trial_[i + 1])
+                 : forward_step(dynamics_, cost_, steps_data_[i], x_[i], u_[i], alpha, x_trial_[i], u_trial_[i],
+                                x_trial_[i + 1]);
   }
 
   Dynamics dynamics_;
