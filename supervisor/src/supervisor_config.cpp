@@ -9,6 +9,7 @@ SupervisorConfig read_supervisor_config(config::TableReader& root) {
   if (std::optional<config::TableReader> t = root.optional_table("watchdog")) {
     WatchdogSettings& w = c.watchdog;
     w.status_timeout_s = t->optional<double>("status_timeout_s", w.status_timeout_s, in_range(0.001, 10.0));
+    w.liveliness_grace_s = t->optional<double>("liveliness_grace_s", w.liveliness_grace_s, in_range(0.0, 10.0));
     w.solve_budget_ms = t->optional<double>("solve_budget_ms", w.solve_budget_ms, in_range(0.01, 10000.0));
     w.max_cost = t->optional<double>("max_cost", w.max_cost, greater_than(0.0));
     w.cost_growth_factor = t->optional<double>("cost_growth_factor", w.cost_growth_factor, greater_than(1.0));

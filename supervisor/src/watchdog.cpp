@@ -23,6 +23,8 @@ std::string format(const char* fmt, double a, double b) {
 
 void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
   last_status_ns_ = now_ns;
+  // A sample taken after the count fell to zero: some writer lives.
+  if (now_ns > liveliness_lost_ns_) liveliness_lost_ns_ = 0;
   std::string problem;
   if (!r.success) {
     problem = "solve ";
@@ -66,8 +68,8 @@ void Watchdog::on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& r) {
   }
 }
 
-void Watchdog::on_mpc_liveliness(std::uint64_t, int alive_writers) {
-  if (alive_writers <= 0) raise("MPC liveliness lost");
+void Watchdog::on_mpc_liveliness(std::uint64_t now_ns, int alive_writers) {
+  liveliness_lost_ns_ = alive_writers <= 0 ? std::max<std::uint64_t>(now_ns, 1) : 0;
 }
 
 void Watchdog::on_mpc_deadline_missed(std::uint64_t) { raise("MPC status deadline missed"); }
@@ -88,6 +90,11 @@ void Watchdog::on_operator_mode(ControlMode mode, const std::string& issuer) {
 }
 
 void Watchdog::tick(std::uint64_t now_ns) {
+  if (liveliness_lost_ns_ != 0 &&
+      static_cast<double>(now_ns - liveliness_lost_ns_) * 1e-9 >= settings_.liveliness_grace_s) {
+    liveliness_lost_ns_ = 0;
+    raise("MPC liveliness lost");
+  }
   if (last_status_ns_ == 0 || !fault_.empty()) return;
   if (static_cast<double>(now_ns - last_status_ns_) * 1e-9 > settings_.status_timeout_s) {
     raise(format("MPC silent for %.0f ms (limit %.0f ms)", static_cast<double>(now_ns - last_status_ns_) * 1e-6,

@@ -13,6 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::require(fuzz::finite_positive(w.status_timeout_s) && fuzz::finite_positive(w.solve_budget_ms) &&
                           fuzz::finite_positive(w.max_cost),
                       "a watchdog limit that is not positive");
+        fuzz::require(w.liveliness_grace_s >= 0 && std::isfinite(w.liveliness_grace_s),
+                      "a liveliness grace that is negative");
         fuzz::require(w.cost_growth_factor > 1 && std::isfinite(w.cost_growth_factor) && w.cost_growth_solves >= 1 &&
                           w.healthy_solves_to_return >= 1,
                       "a divergence rule that cannot be met or always is");

@@ -347,7 +347,8 @@ TEST_CASE("supervisor node: the watchdog's mode changes as ModeCommands, unknown
   node.on_mpc_liveliness(t, 1);  // a writer coming is no fault
   CHECK(node.fault().empty());
   node.on_mpc_liveliness(t, 0);
-  REQUIRE(node.tick(t, out));
+  CHECK_FALSE(node.tick(t, out));  // believed only when no status follows within 20 ms
+  REQUIRE(node.tick(t += 20 * ms_ns, out));
   CHECK(out.mode() == msg::MODE_LQR);
   CHECK(node.faults() == 2);
   for (int i = 0; i < 3; ++i) node.on_mpc_status(t += 5 * ms_ns, status_msg(++seq, true));

@@ -228,6 +228,7 @@ TEST_CASE("the shipped supervisor.toml loads with the defaults it documents", "[
   const SupervisorConfig c = load_supervisor_config(std::string(AMC_SOURCE_DIR) + "/config/supervisor.toml");
   const SupervisorConfig d;
   CHECK(c.watchdog.status_timeout_s == d.watchdog.status_timeout_s);
+  CHECK(c.watchdog.liveliness_grace_s == d.watchdog.liveliness_grace_s);
   CHECK(c.watchdog.solve_budget_ms == d.watchdog.solve_budget_ms);
   CHECK(c.watchdog.max_cost == d.watchdog.max_cost);
   CHECK(c.watchdog.cost_growth_factor == d.watchdog.cost_growth_factor);

@@ -120,8 +120,23 @@ TEST_CASE("watchdog: silence, lost liveliness and a missed deadline are faults",
   w.on_mpc_liveliness(t, 1);
   CHECK_FALSE(change(w).changed);
   CHECK(w.fault().empty());
+  // No writer counted alive, yet a status follows: the samples win.
   w.on_mpc_liveliness(t, 0);
+  w.tick(t + 1 * ms);
+  CHECK_FALSE(change(w).changed);
+  t = healthy(w, t + 5 * ms, 1, seq);
+  w.tick(t + 50 * ms);
+  CHECK_FALSE(change(w).changed);
+  CHECK(w.fault().empty());
+  // None alive and silence after: a fault once the grace (20 ms) is over,
+  // before the silence limit (100 ms).
+  w.on_mpc_liveliness(t, 1);
+  w.on_mpc_liveliness(t + 1 * ms, 0);
+  w.tick(t + 20 * ms);
+  CHECK_FALSE(change(w).changed);
+  w.tick(t + 21 * ms);
   c = change(w);
+  REQUIRE(c.changed);
   CHECK(c.mode == amc::ControlMode::lqr);
   CHECK_THAT(c.reason, Catch::Contains("liveliness lost"));
 

@@ -24,6 +24,11 @@ namespace amc::supervisor {
 
 struct WatchdogSettings {
   double status_timeout_s = 0.1;      // no MpcStatus for this long: the MPC is silent
+  // DDS says no MPC status writer is alive: believed when no status follows
+  // within this. Fast DDS's count can reach zero while a writer publishes (a
+  // restarted MPC's predecessor's lease running out), and the samples are
+  // the better witness. Well above the status period (5 ms at 200 Hz).
+  double liveliness_grace_s = 0.02;
   double solve_budget_ms = 50.0;      // a solve slower than this is a fault (half the RT loop's 0.1 s staleness limit)
   double max_cost = 1e8;              // a (finite) cost above this is a fault
   // Diverging: the cost rose at every one of cost_growth_solves solves in a
@@ -49,13 +54,14 @@ class Watchdog {
 
   // Inputs.
   void on_mpc_status(std::uint64_t now_ns, const MpcSolveReport& report);
-  // The number of live MPC status writers changed. A fault when none is left;
-  // one going while another lives is a restarted MPC's predecessor, whose
-  // lease runs out seconds after the new one took over.
+  // The number of live MPC status writers changed. A fault when none is left
+  // and no status arrives within liveliness_grace_s (checked by tick); one
+  // going while another lives is a restarted MPC's predecessor, whose lease
+  // runs out seconds after the new one took over.
   void on_mpc_liveliness(std::uint64_t now_ns, int alive_writers);
   void on_mpc_deadline_missed(std::uint64_t now_ns);
   void on_operator_mode(ControlMode mode, const std::string& issuer);
-  // Time passes (checks silence); call often (every few ms).
+  // Time passes (checks silence and lost liveliness); call often (every few ms).
   void tick(std::uint64_t now_ns);
 
   // Outputs. The mode the RT loop should be in; a change since the last
@@ -81,6 +87,7 @@ class Watchdog {
   int healthy_ = 0;
   bool operator_hold_ = false;  // an operator asked for lqr/hold: do not switch to the MPC by ourselves
   std::uint64_t last_status_ns_ = 0;
+  std::uint64_t liveliness_lost_ns_ = 0;  // when DDS last counted no live writer; 0: not pending
   // The current run of rising costs.
   double last_cost_ = NAN, rise_from_ = NAN;
   int rises_ = 0;
