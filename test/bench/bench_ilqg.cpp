@@ -222,10 +222,11 @@ KernelFlops count_kernel_flops(const BallbotModel& model) {
   const long running_cost = nx + nu + nx * (2 * nx - 1) + 2 * nx - 1 + nu * (2 * nu - 1) + 2 * nu - 1 + 1;
   c.forward_step = nx + 2 * nu + nu * 2 * nx + 4 * f.flops + 3 * 2 * nx + 8 * nx + running_cost + 1;
   c.transcendental_forward = 4 * f.transcendental;
-  // Cost expansion (running_derivatives, then dt times each part): dx, du,
-  // l, l_x = 2 Q dx, l_u = 2 R du, l_xx = 2 Q, l_uu = 2 R, and the scaling by dt.
-  c.cost_expansion = running_cost + nx * (2 * nx - 1) + nx + nu * (2 * nu - 1) + nu + nx * nx + nu * nu +
-                     (1 + nx + nu + nx * nx + nu * nu + nu * nx);
+  // Cost expansion per step (running_gradient, then dt times each part; the
+  // constant Hessians are the solve's, once): dx, du, l_x = 2 Q dx,
+  // l_u = 2 R du, l = (dx . l_x + du . l_u) / 2, and the scaling by dt.
+  c.cost_expansion = nx + nu + nx * (2 * nx - 1) + nx + nu * (2 * nu - 1) + nu + (2 * nx - 1) + (2 * nu - 1) + 2 +
+                     (1 + nx + nu);
   return c;
 }
 
@@ -272,7 +273,7 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
     rk4.step_with_jacobians(xs[i], us[i], x_next, A, B, ws);
     data[i].A = A;
     data[i].B = B;
-    cost.running_derivatives(xs[i], us[i], data[i].cost);
+    cost.running_gradient(xs[i], us[i], data[i].cost);
   }
   // Four consecutive steps per lane block, as the solve's linearization has them.
   const int blocks = steps / 4;
@@ -309,14 +310,11 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
     keep(lane_A);
     keep(lane_B);
   }, 500);
-  amc::optcon::RunningCostDerivatives<10, 3> expansion;
+  amc::optcon::RunningCostGradient<10, 3> expansion;
   k.cost_expansion_ns = ns_per_call([&](int i) {
-    cost.running_derivatives(xs[at(i)], us[at(i)], expansion);
-    expansion.lxx *= 0.02;  // the solver scales every part by dt
-    expansion.lx *= 0.02;
-    expansion.luu *= 0.02;
+    cost.running_gradient(xs[at(i)], us[at(i)], expansion);
+    expansion.lx *= 0.02;  // the solver scales every part by dt
     expansion.lu *= 0.02;
-    expansion.lux *= 0.02;
     expansion.l *= 0.02;
     keep(expansion);
   });
@@ -326,7 +324,7 @@ Kernels time_kernels(Solver& solver, const BallbotModel::State& x0, const amc::o
       bws.Vx = terminal.hx;
       bws.Vxx = terminal.hxx;
     }
-    Solver::backward_step(data[static_cast<std::size_t>(j)], 0.0, bws, dV1, dV2);
+    Solver::backward_step(data[static_cast<std::size_t>(j)], solver.hessians(), 0.0, bws, dV1, dV2);
     keep(bws);
   });
   BallbotModel::Input u_new;

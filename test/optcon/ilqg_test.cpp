@@ -197,17 +197,18 @@ TEST_CASE("the backward step refuses an indefinite Q_uu until regularized", "[op
   s.B(1, 0) = 0.1;
   s.cost.lx.setZero();
   s.cost.lu.setConstant(1.0);
-  s.cost.lxx.setIdentity();
-  s.cost.luu.setConstant(-1.0);  // concave in u
-  s.cost.lux.setZero();
+  Solver::RunningHessians h;
+  h.lxx.setIdentity();
+  h.luu.setConstant(-1.0);  // concave in u
+  h.lux.setZero();
   Solver::BackwardWorkspace ws;
   ws.Vx.setZero();
   ws.Vxx.setIdentity();  // B^T Vxx B = 0.01
   double dV1 = 0.0, dV2 = 0.0;
-  CHECK_FALSE(Solver::backward_step(s, 0.0, ws, dV1, dV2));
+  CHECK_FALSE(Solver::backward_step(s, h, 0.0, ws, dV1, dV2));
   ws.Vx.setZero();
   ws.Vxx.setIdentity();
-  REQUIRE(Solver::backward_step(s, 2.0, ws, dV1, dV2));
+  REQUIRE(Solver::backward_step(s, h, 2.0, ws, dV1, dV2));
   // k = -(Q_uu + mu)^-1 Q_u with Q_uu = -0.99: -(1 / 1.01).
   CHECK(s.k(0) == Approx(-1.0 / 1.01));
 }
@@ -308,6 +309,58 @@ TEST_CASE("the linearization's threads change nothing in the result, to the bit"
   b.set_settings(three);
   const auto x0 = test::ballbot_initial_states()[1];
   CHECK(a.solve(x0, 100, p.lqr.affine_gain()).cost == b.solve(x0, 100, p.lqr.affine_gain()).cost);
+}
+
+namespace {
+// The paper's cost without its constant-Hessians interface: iLQG then keeps
+// the Hessians in every step, as for any other cost.
+struct PerStepHessiansCost {
+  static constexpr int nx = 10;
+  static constexpr int nu = 3;
+  BallbotCost cost;
+  double running(const BallbotModel::State& x, const BallbotModel::Input& u) const { return cost.running(x, u); }
+  void running_derivatives(const BallbotModel::State& x, const BallbotModel::Input& u,
+                           RunningCostDerivatives<10, 3>& d) const {
+    cost.running_derivatives(x, u, d);
+  }
+  double terminal(const BallbotModel::State& x) const { return cost.terminal(x); }
+  void terminal_derivatives(const BallbotModel::State& x, TerminalCostDerivatives<10>& t) const {
+    cost.terminal_derivatives(x, t);
+  }
+};
+static_assert(CostFunction<PerStepHessiansCost> && !ConstantRunningHessians<PerStepHessiansCost>);
+}  // namespace
+
+TEST_CASE("constant Hessians kept once per solve change nothing, to the bit", "[optcon][ilqg]") {
+  const auto p = test::ballbot_problem();
+  using PerStep = Ilqg<BallbotModel, PerStepHessiansCost>;
+  static_assert(BallbotIlqg::kConstantHessians && !PerStep::kConstantHessians);
+  static_assert(sizeof(PerStep::StepData) - sizeof(BallbotIlqg::StepData) >= sizeof(RunningCostHessians<10, 3>));
+  IlqgSettings two;
+  two.threads = 2;  // the pipelined expansion too
+  for (const IlqgSettings& settings : {IlqgSettings{}, two}) {
+    BallbotIlqg a(p.rk4, p.cost, 150, settings);
+    PerStep b(p.rk4, PerStepHessiansCost{p.cost}, 150, settings);
+    for (const bool limited : {false, true}) {
+      if (limited) {
+        const BallbotModel::Input limit = BallbotModel::Input::Constant(2.0);
+        a.set_input_limits(-limit, limit);
+        b.set_input_limits(-limit, limit);
+      }
+      for (const auto& x0 : test::ballbot_initial_states()) {
+        INFO((limited ? "limited, " : "") << settings.threads << " threads");
+        const IlqgResult& ra = a.solve(x0, 150, p.lqr.affine_gain());
+        const IlqgResult& rb = b.solve(x0, 150, p.lqr.affine_gain());
+        REQUIRE(ra.iterations == 4);
+        REQUIRE(ra.cost == rb.cost);
+        REQUIRE(ra.expected_reduction == rb.expected_reduction);
+        for (int k = 0; k < 150; ++k) {
+          REQUIRE(a.policy(k) == b.policy(k));
+          REQUIRE(a.state(k + 1) == b.state(k + 1));
+        }
+      }
+    }
+  }
 }
 
 TEST_CASE("iLQG solves allocate nothing", "[optcon][ilqg][allocation]") {

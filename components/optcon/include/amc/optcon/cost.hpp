@@ -17,16 +17,25 @@
 
 namespace amc::optcon {
 
-// First and second derivatives of l at one (x, u); l_ux = d^2 l / du dx.
+// l and its first derivatives at one (x, u).
 template <int NX, int NU>
-struct RunningCostDerivatives {
+struct RunningCostGradient {
   double l = 0.0;
   Eigen::Matrix<double, NX, 1> lx;
   Eigen::Matrix<double, NU, 1> lu;
+};
+
+// The second derivatives of l at one (x, u); l_ux = d^2 l / du dx.
+template <int NX, int NU>
+struct RunningCostHessians {
   Eigen::Matrix<double, NX, NX> lxx;
   Eigen::Matrix<double, NU, NU> luu;
   Eigen::Matrix<double, NU, NX> lux;
 };
+
+// First and second derivatives of l at one (x, u).
+template <int NX, int NU>
+struct RunningCostDerivatives : RunningCostGradient<NX, NU>, RunningCostHessians<NX, NU> {};
 
 template <int NX>
 struct TerminalCostDerivatives {
@@ -36,7 +45,7 @@ struct TerminalCostDerivatives {
 };
 
 // A cost for NX states and NU inputs:
-//   running(x, u) -> l                running derivatives(x, u, d): d.l and all derivatives
+//   running(x, u) -> l                running_derivatives(x, u, d): d.l and all derivatives
 //   terminal(x) -> h                  terminal_derivatives(x, t):    t.h, t.hx, t.hxx
 template <class C>
 concept CostFunction =
@@ -102,14 +111,22 @@ class QuadraticCost {
   }
 
   void running_derivatives(const State& x, const Input& u, RunningCostDerivatives<NX, NU>& d) const {
+    running_gradient(x, u, d);
+    running_hessians(d);
+  }
+
+  void running_gradient(const State& x, const Input& u, RunningCostGradient<NX, NU>& g) const {
     const State dx = x - x_ref_;
     const Input du = u - u_ref_;
-    d.lx.noalias() = 2.0 * Q_.lazyProduct(dx);
-    d.lu.noalias() = 2.0 * R_.lazyProduct(du);
-    d.l = 0.5 * (dx.dot(d.lx) + du.dot(d.lu));
-    d.lxx = 2.0 * Q_;
-    d.luu = 2.0 * R_;
-    d.lux.setZero();
+    g.lx.noalias() = 2.0 * Q_.lazyProduct(dx);
+    g.lu.noalias() = 2.0 * R_.lazyProduct(du);
+    g.l = 0.5 * (dx.dot(g.lx) + du.dot(g.lu));
+  }
+
+  void running_hessians(RunningCostHessians<NX, NU>& h) const {
+    h.lxx = 2.0 * Q_;
+    h.luu = 2.0 * R_;
+    h.lux.setZero();
   }
 
   double terminal(const State& x) const {
@@ -134,6 +151,19 @@ class QuadraticCost {
   double scale_ = 1.0;
 };
 
-static_assert(CostFunction<QuadraticCost<10, 3>>);
+// A cost whose running Hessians do not depend on (x, u), and says so:
+//   running_gradient(x, u, g): g.l, g.lx, g.lu    running_hessians(h): h.lxx, h.luu, h.lux
+// both as running_derivatives would give them. iLQG then keeps the Hessians
+// once per solve instead of once per step: less than half the data per step.
+template <class C>
+concept ConstantRunningHessians =
+    CostFunction<C> && requires(const C& cost, const Eigen::Matrix<double, C::nx, 1>& x,
+                                const Eigen::Matrix<double, C::nu, 1>& u, RunningCostGradient<C::nx, C::nu>& g,
+                                RunningCostHessians<C::nx, C::nu>& h) {
+      cost.running_gradient(x, u, g);
+      cost.running_hessians(h);
+    };
+
+static_assert(ConstantRunningHessians<QuadraticCost<10, 3>>);
 
 }  // namespace amc::optcon

@@ -45,6 +45,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -164,11 +165,17 @@ class Ilqg {
   using FeedbackGain = Eigen::Matrix<double, nu, nx, Eigen::RowMajor>;
   using Dynamics = model::Rk4Discretization<Model>;
 
+  // A cost with constant running Hessians has them once per solve (hessians()),
+  // and each step only its gradient.
+  static constexpr bool kConstantHessians = ConstantRunningHessians<Cost>;
+  using RunningHessians = RunningCostHessians<nx, nu>;
+  using StepCost = std::conditional_t<kConstantHessians, RunningCostGradient<nx, nu>, RunningCostDerivatives<nx, nu>>;
+
   // Everything the backward pass needs at step k, and what it leaves there.
-  struct StepData {
+  struct alignas(64) StepData {
     StateMatrix A;                           // dF/dx at (x_k, u_k)
     InputMatrix B;                           // dF/du
-    RunningCostDerivatives<nx, nu> cost;     // of dt l, at (x_k, u_k)
+    StepCost cost;                           // of dt l, at (x_k, u_k)
     FeedbackGain K;                          // du = k + K dx
     Input k;
   };
@@ -207,6 +214,9 @@ class Ilqg {
   // --- the description; changes take effect at the next solve -------------
   Cost& cost() { return cost_; }
   const Cost& cost() const { return cost_; }
+  // The running Hessians of dt l every step shares, with kConstantHessians;
+  // set at each solve's start.
+  const RunningHessians& hessians() const { return hessians_; }
   const Dynamics& dynamics() const { return dynamics_; }
   void set_dynamics(const Dynamics& dynamics) { dynamics_ = dynamics; }
   const IlqgSettings& settings() const { return settings_; }
@@ -278,6 +288,14 @@ class Ilqg {
     steps_ = steps;
     result_ = IlqgResult{};
     IlqgPhaseTimes& times = result_.times;
+    if constexpr (kConstantHessians) {
+      // As expand_cost_at scales them: dt l.
+      const double dt = dynamics_.step_length();
+      cost_.running_hessians(hessians_);
+      hessians_.lxx *= dt;
+      hessians_.luu *= dt;
+      hessians_.lux *= dt;
+    }
 
     // The initial policy as "nominal + feedback", so that the policy assembled
     // at the end is the initial one if no iteration succeeds.
@@ -525,9 +543,11 @@ class Ilqg {
   // --- the per-step kernels, public so that the benchmark times exactly them ---
   // One backward step: from V_x, V_xx of step k+1 in ws to those of step k;
   // writes K, k into s and adds to the expected-reduction terms. False when
-  // Q_uu + mu I is not positive definite.
-  static bool backward_step(StepData& s, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
-    expand_q(s, mu, ws);
+  // Q_uu + mu I is not positive definite. h: the step's running Hessians
+  // (dt l), hessians() or s.cost.
+  static bool backward_step(StepData& s, const RunningHessians& h, double mu, BackwardWorkspace& ws, double& dV1,
+                            double& dV2) {
+    expand_q(s, h, mu, ws);
     const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
     if (!ldlt.positive_definite()) return false;
     s.k = -ws.Qu;
@@ -542,9 +562,9 @@ class Ilqg {
   // k minimizes the quadratic model of Q over the box, and K is zero in the
   // rows of the inputs clamped at a limit. When the unconstrained k keeps
   // within the limits it is that minimum, and the step is backward_step's.
-  static bool backward_step(StepData& s, const Input& u, const Input& lower, const Input& upper, double mu,
-                            BackwardWorkspace& ws, double& dV1, double& dV2) {
-    expand_q(s, mu, ws);
+  static bool backward_step(StepData& s, const RunningHessians& h, const Input& u, const Input& lower,
+                            const Input& upper, double mu, BackwardWorkspace& ws, double& dV1, double& dV2) {
+    expand_q(s, h, mu, ws);
     const model::SmallLdlt<nu> ldlt(ws.Quu_reg);
     if (!ldlt.positive_definite()) return false;
     s.k = -ws.Qu;
@@ -570,7 +590,7 @@ class Ilqg {
 
  private:
   // Q's expansion at step k from V_x, V_xx of step k+1; Q_uu + mu I into Quu_reg.
-  static void expand_q(const StepData& s, double mu, BackwardWorkspace& ws) {
+  static void expand_q(const StepData& s, const RunningHessians& h, double mu, BackwardWorkspace& ws) {
     // lazyProduct throughout: Eigen's default product would send these small
     // fixed-size products to its GEMM kernel, about twice as slow here.
     ws.VxxA.noalias() = ws.Vxx.lazyProduct(s.A);
@@ -579,11 +599,11 @@ class Ilqg {
     ws.Qx.noalias() += s.A.transpose().lazyProduct(ws.Vx);
     ws.Qu = s.cost.lu;
     ws.Qu.noalias() += s.B.transpose().lazyProduct(ws.Vx);
-    ws.Qxx = s.cost.lxx;
+    ws.Qxx = h.lxx;
     ws.Qxx.noalias() += s.A.transpose().lazyProduct(ws.VxxA);
-    ws.Qux = s.cost.lux;
+    ws.Qux = h.lux;
     ws.Qux.noalias() += s.B.transpose().lazyProduct(ws.VxxA);
-    ws.Quu = s.cost.luu;
+    ws.Quu = h.luu;
     ws.Quu.noalias() += s.B.transpose().lazyProduct(ws.VxxB);
     ws.Quu_reg = ws.Quu;
     ws.Quu_reg.diagonal().array() += mu;
@@ -687,6 +707,15 @@ class Ilqg {
   // For a lane model the last block repeats its last step in the lanes past
   // the horizon.
   void linearize_block(int b, int member, const std::vector<State>& x, const std::vector<Input>& u) {
+    // What this block writes (A, B, the cost's part), fetched for writing at
+    // once: with a team the lines are often in another core's cache, and
+    // fetching them one store at a time costs more than the block's arithmetic.
+    for (int k = kBlock * b; k < std::min(kBlock * (b + 1), steps_); ++k) {
+      const StepData& s = steps_data_[static_cast<std::size_t>(k)];
+      const char* begin = reinterpret_cast<const char*>(&s.A);
+      const char* end = reinterpret_cast<const char*>(&s.K);
+      for (const char* p = begin; p < end; p += 64) __builtin_prefetch(p, 1);
+    }
     if constexpr (model::LaneSecondOrderModel<Model>) {
       LaneLinearization& w = lane_ws_[static_cast<std::size_t>(member)];
       for (int l = 0; l < kBlock; ++l) {
@@ -719,17 +748,27 @@ class Ilqg {
     team_->run(blocks(), chunk);
   }
 
-  // The running cost's expansion at step i of (x, u), times dt, into steps_data_[i].cost.
+  // The running cost's expansion at step i of (x, u), times dt, into
+  // steps_data_[i].cost: the gradient, and the Hessians unless constant.
   void expand_cost_at(std::size_t i, const std::vector<State>& x, const std::vector<Input>& u) {
     const double dt = dynamics_.step_length();
-    RunningCostDerivatives<nx, nu>& d = steps_data_[i].cost;
-    cost_.running_derivatives(x[i], u[i], d);
+    StepCost& d = steps_data_[i].cost;
+    if constexpr (kConstantHessians) {
+      cost_.running_gradient(x[i], u[i], d);
+    } else {
+      cost_.running_derivatives(x[i], u[i], d);
+      d.lxx *= dt;
+      d.luu *= dt;
+      d.lux *= dt;
+    }
     d.l *= dt;
     d.lx *= dt;
     d.lu *= dt;
-    d.lxx *= dt;
-    d.luu *= dt;
-    d.lux *= dt;
+  }
+
+  const RunningHessians& hessians_at(std::size_t i) const {
+    if constexpr (kConstantHessians) return hessians_;
+    else return steps_data_[i].cost;
   }
 
   // A line-search trial (forward_pass) on the calling thread while the
@@ -764,15 +803,24 @@ class Ilqg {
         }
         cost_.terminal_derivatives(x_trial_[static_cast<std::size_t>(steps_)], terminal_);
       }
+      // The trial's progress is read again only when a block needs more of it:
+      // each read takes the line from the core running the trial.
+      int ready = 0;
       for (;;) {
         const int b = next_block_.fetch_add(1, std::memory_order_relaxed);
         if (b >= n_blocks) return;
         const int needed = std::min(kBlock * (b + 1), steps_);
-        while (trial_ready_.load(std::memory_order_acquire) < needed) {
+        while (ready < needed) {
           if (trial_cancelled_.load(std::memory_order_relaxed)) return;
-          cpu_relax();
+          ready = trial_ready_.load(std::memory_order_acquire);
+          if (ready < needed) cpu_relax();
         }
         if (trial_cancelled_.load(std::memory_order_relaxed)) return;
+        // The next block's trial states, if done, on their way while this one is computed.
+        for (int k = needed; k < std::min(needed + kBlock, ready); ++k) {
+          __builtin_prefetch(&x_trial_[static_cast<std::size_t>(k)]);
+          __builtin_prefetch(&u_trial_[static_cast<std::size_t>(k)]);
+        }
         linearize_block(b, member, x_trial_, u_trial_);
         for (int k = kBlock * b; k < needed; ++k) expand_cost_at(static_cast<std::size_t>(k), x_trial_, u_trial_);
       }
@@ -795,14 +843,25 @@ class Ilqg {
     if (with_limits) {
       for (int k = steps_ - 1; k >= 0; --k) {
         const auto i = static_cast<std::size_t>(k);
-        if (!backward_step(steps_data_[i], u_[i], u_lower_, u_upper_, mu, bws_, dV1, dV2)) return false;
+        if (!backward_step(steps_data_[i], hessians_at(i), u_[i], u_lower_, u_upper_, mu, bws_, dV1, dV2)) {
+          return false;
+        }
       }
       return true;
     }
     for (int k = steps_ - 1; k >= 0; --k) {
-      if (!backward_step(steps_data_[static_cast<std::size_t>(k)], mu, bws_, dV1, dV2)) return false;
+      const auto i = static_cast<std::size_t>(k);
+      if (k >= 2) prefetch_step(i - 2);
+      if (!backward_step(steps_data_[i], hessians_at(i), mu, bws_, dV1, dV2)) return false;
     }
     return true;
+  }
+
+  // A step's data into the cache ahead of the backward step that reads it
+  // (with a team, from the core that linearized it).
+  void prefetch_step(std::size_t i) const {
+    const char* p = reinterpret_cast<const char*>(&steps_data_[i]);
+    for (std::size_t b = 0; b < sizeof(StepData); b += 64) __builtin_prefetch(p + b);
   }
 
   // Trial trajectory into x_trial_, u_trial_, its inputs clamped to the
@@ -840,6 +899,7 @@ class Ilqg {
   std::vector<Input> u_, u_trial_;
   std::vector<Gain> policy_;
   TerminalCostDerivatives<nx> terminal_;
+  RunningHessians hessians_;  // of dt l, with kConstantHessians
   // Four steps' linearization at once (LaneSecondOrderModel).
   struct LaneLinearization {
     model::LaneMatrix<nx, 1> x, x_next;
@@ -852,10 +912,11 @@ class Ilqg {
   std::vector<LaneLinearization> lane_ws_;          // likewise, for a LaneSecondOrderModel
   std::unique_ptr<StepTeam> team_;
   // A pipelined trial (forward_pass_linearizing): steps the trial has done,
-  // the next block to take, and whether the trial was rejected.
-  std::atomic<int> trial_ready_{0};
-  std::atomic<int> next_block_{0};
-  std::atomic<bool> trial_cancelled_{false};
+  // the next block to take, and whether the trial was rejected. A line each:
+  // the trial's thread writes the first while a helper takes blocks.
+  alignas(64) std::atomic<int> trial_ready_{0};
+  alignas(64) std::atomic<int> next_block_{0};
+  alignas(64) std::atomic<bool> trial_cancelled_{false};
   BackwardWorkspace bws_;
   IlqgResult result_;
 };
