@@ -213,6 +213,55 @@ TEST_CASE("the backward step refuses an indefinite Q_uu until regularized", "[op
   CHECK(s.k(0) == Approx(-1.0 / 1.01));
 }
 
+TEST_CASE("the backward step without regularization leaves out what vanishes: within 1e-12 of the full step",
+          "[optcon][ilqg]") {
+  // Along the LQR policy's rollout, 1.5 m from the goal (far from optimal, so
+  // that k is large), from the terminal cost: mu = 0 (the terms of
+  // Q_uu k + Q_u and Q_uu K + Q_ux left out) against mu = 1e-300, which runs
+  // the full eq. (11) with the same Q_uu + mu I to the bit.
+  const auto p = test::ballbot_problem();
+  const int steps = 150;
+  std::vector<BallbotModel::State> x(steps + 1);
+  std::vector<BallbotModel::Input> u(steps);
+  x[0] = test::ballbot_initial_states()[2];
+  for (int k = 0; k < steps; ++k) {
+    apply_affine_gain<10, 3>(p.lqr.affine_gain(), x[k], u[k]);
+    p.rk4.step(x[k], u[k], x[k + 1]);
+  }
+  const double dt = p.rk4.step_length();
+  BallbotIlqg::RunningHessians h;
+  p.cost.running_hessians(h);
+  h.lxx *= dt;
+  h.luu *= dt;
+  h.lux *= dt;
+  TerminalCostDerivatives<10> terminal;
+  p.cost.terminal_derivatives(x[steps], terminal);
+  BallbotIlqg::BackwardWorkspace exact, full;
+  exact.Vx = full.Vx = terminal.hx;
+  exact.Vxx = full.Vxx = terminal.hxx;
+  double dV1e = 0, dV2e = 0, dV1f = 0, dV2f = 0, worst = 0;
+  amc::model::Rk4Workspace<BallbotModel> ws;
+  BallbotModel::State x_next;
+  for (int k = steps - 1; k >= 0; --k) {
+    BallbotIlqg::StepData se, sf;
+    p.rk4.step_with_jacobians(x[k], u[k], x_next, se.A, se.B, ws);
+    p.cost.running_gradient(x[k], u[k], se.cost);
+    se.cost.lx *= dt;
+    se.cost.lu *= dt;
+    sf = se;
+    REQUIRE(BallbotIlqg::backward_step(se, h, 0.0, exact, dV1e, dV2e));
+    REQUIRE(BallbotIlqg::backward_step(sf, h, 1e-300, full, dV1f, dV2f));
+    REQUIRE(full.Quu_reg == full.Quu);
+    auto rel = [](const auto& a, const auto& b) { return (a - b).norm() / b.norm(); };
+    worst = std::max({worst, rel(se.K, sf.K), rel(se.k, sf.k), rel(exact.Vx, full.Vx), rel(exact.Vxx, full.Vxx)});
+  }
+  INFO("largest relative difference " << worst);
+  CHECK(worst < 1e-12);
+  CHECK(worst > 0.0);  // the two are different arithmetic
+  CHECK(std::abs(dV1e - dV1f) <= 1e-12 * std::abs(dV1f));
+  CHECK(std::abs(dV2e - dV2f) <= 1e-12 * std::abs(dV2f));
+}
+
 TEST_CASE("an initial policy whose rollout diverges is reported", "[optcon][ilqg]") {
   const auto p = test::cartpole_problem();
   Ilqg<CartPoleModel, QuadraticCost<4, 1>> solver(p.rk4, p.cost, 100);

@@ -554,7 +554,7 @@ class Ilqg {
     ldlt.solveInPlace(s.k);
     s.K = -ws.Qux;
     ldlt.solveInPlace(s.K);
-    update_value(s, ws, dV1, dV2);
+    update_value(s, ws, mu == 0.0, dV1, dV2);
     return true;
   }
 
@@ -571,10 +571,12 @@ class Ilqg {
     ldlt.solveInPlace(s.k);
     const Input k_lower = lower - u;
     const Input k_upper = upper - u;
+    bool exact_gains = mu == 0.0;
     if (((s.k.array() >= k_lower.array()) && (s.k.array() <= k_upper.array())).all()) {
       s.K = -ws.Qux;
       ldlt.solveInPlace(s.K);
     } else {
+      exact_gains = false;
       solve_box_qp<nu>(ws.Quu_reg, ws.Qu, k_lower, k_upper, s.k, ws.qp);
       if (!ws.qp.ok()) return false;
       s.k = ws.qp.x;
@@ -584,7 +586,7 @@ class Ilqg {
       }
       ws.qp.free_factor.solveInPlace(s.K);
     }
-    update_value(s, ws, dV1, dV2);
+    update_value(s, ws, exact_gains, dV1, dV2);
     return true;
   }
 
@@ -610,20 +612,26 @@ class Ilqg {
   }
 
   // V_x, V_xx of step k from Q and the gains (into ws), and the expected-reduction terms.
-  static void update_value(const StepData& s, BackwardWorkspace& ws, double& dV1, double& dV2) {
-    // Tassa et al. eq. (11): the value function of the regularized gains under the true Q.
+  // exact_gains: k = -Q_uu^-1 Q_u and K = -Q_uu^-1 Q_ux (no regularization,
+  // no clamped input), where the terms in Q_uu k + Q_u and Q_uu K + Q_ux
+  // vanish (to rounding, ~1e-16 relative) and are left out: 15 % of the step.
+  static void update_value(const StepData& s, BackwardWorkspace& ws, bool exact_gains, double& dV1, double& dV2) {
     ws.Quuk_Qu.noalias() = ws.Quu.lazyProduct(s.k);
     dV1 += s.k.dot(ws.Qu);
     dV2 += 0.5 * s.k.dot(ws.Quuk_Qu);
-    ws.Quuk_Qu += ws.Qu;
-    ws.QuuK_Qux.noalias() = ws.Quu.lazyProduct(s.K);
-    ws.QuuK_Qux += ws.Qux;
     ws.Vx = ws.Qx;
-    ws.Vx.noalias() += s.K.transpose().lazyProduct(ws.Quuk_Qu);
     ws.Vx.noalias() += ws.Qux.transpose().lazyProduct(s.k);
     ws.Vxx = ws.Qxx;
-    ws.Vxx.noalias() += s.K.transpose().lazyProduct(ws.QuuK_Qux);
     ws.Vxx.noalias() += ws.Qux.transpose().lazyProduct(s.K);
+    if (!exact_gains) {
+      // Tassa et al. eq. (11): the value function of the regularized (or
+      // clamped) gains under the true Q.
+      ws.Quuk_Qu += ws.Qu;
+      ws.QuuK_Qux.noalias() = ws.Quu.lazyProduct(s.K);
+      ws.QuuK_Qux += ws.Qux;
+      ws.Vx.noalias() += s.K.transpose().lazyProduct(ws.Quuk_Qu);
+      ws.Vxx.noalias() += s.K.transpose().lazyProduct(ws.QuuK_Qux);
+    }
     // Keep V_xx exactly symmetric; rounding asymmetry would grow over the horizon.
     for (int j = 0; j < nx; ++j) {
       for (int i = j + 1; i < nx; ++i) {
@@ -771,15 +779,19 @@ class Ilqg {
     else return steps_data_[i].cost;
   }
 
-  // A line-search trial (forward_pass) on the calling thread while the
-  // helpers linearize it and expand its cost behind it, a block as soon as
-  // the trial has passed it: the next iteration's first two phases, done
-  // when the trial is accepted (accept(J_new)), else abandoned. With the
-  // trial accepted the caller helps with the blocks left. The blocks are
-  // linearize()'s and the expansion expand_cost()'s, so the result is the
-  // same to the bit. Returns the trial's J; `accepted` says what accept said.
+  // A line-search trial (forward_pass) on a helper while the caller (and the
+  // other helpers) linearize it and expand its cost behind it, a block as
+  // soon as the trial has passed it: the next iteration's first two phases,
+  // done when the trial is accepted (accept(J_new)), else abandoned. With the
+  // trial accepted its thread helps with the blocks left. The trial runs on
+  // a helper so that A, B and the cost, the most data, are written where the
+  // backward pass reads them: the trial's thread reads only K, k and writes
+  // x, u. The blocks are linearize()'s and the expansion expand_cost()'s, so
+  // the result is the same to the bit. Returns the trial's J; `accepted` says
+  // what accept said.
   template <class Accept>
   double forward_pass_linearizing(double alpha, bool clamp, Accept&& accept, bool& accepted) {
+    constexpr int trial_member = 1;
     const int n_blocks = blocks();
     trial_ready_.store(0, std::memory_order_relaxed);
     next_block_.store(0, std::memory_order_relaxed);
@@ -787,11 +799,12 @@ class Ilqg {
     double J_new = 0.0;
     accepted = false;
     auto body = [&](int, int, int member) {
-      if (member == 0) {
+      if (member == trial_member) {
         x_trial_[0] = x_[0];
         double J = 0.0;
         for (int k = 0; k < steps_; ++k) {
           const auto i = static_cast<std::size_t>(k);
+          if (k + 2 < steps_) prefetch_trial_step(i + 2);
           J += trial_step(i, alpha, clamp);
           if (k % kBlock == kBlock - 1 || k == steps_ - 1) trial_ready_.store(k + 1, std::memory_order_release);
         }
@@ -843,6 +856,7 @@ class Ilqg {
     if (with_limits) {
       for (int k = steps_ - 1; k >= 0; --k) {
         const auto i = static_cast<std::size_t>(k);
+        if (k >= 2) prefetch_backward_step(i - 2);
         if (!backward_step(steps_data_[i], hessians_at(i), u_[i], u_lower_, u_upper_, mu, bws_, dV1, dV2)) {
           return false;
         }
@@ -851,17 +865,35 @@ class Ilqg {
     }
     for (int k = steps_ - 1; k >= 0; --k) {
       const auto i = static_cast<std::size_t>(k);
-      if (k >= 2) prefetch_step(i - 2);
+      if (k >= 2) prefetch_backward_step(i - 2);
       if (!backward_step(steps_data_[i], hessians_at(i), mu, bws_, dV1, dV2)) return false;
     }
     return true;
   }
 
-  // A step's data into the cache ahead of the backward step that reads it
-  // (with a team, from the core that linearized it).
-  void prefetch_step(std::size_t i) const {
-    const char* p = reinterpret_cast<const char*>(&steps_data_[i]);
-    for (std::size_t b = 0; b < sizeof(StepData); b += 64) __builtin_prefetch(p + b);
+  // A step's data into the cache ahead of the backward step at it, the gains
+  // for writing. With a team the lines are often in another core's cache (A
+  // and B from a linearization, K and k read by the trial), and a miss the
+  // step waits for costs more than the step's arithmetic.
+  void prefetch_backward_step(std::size_t i) const {
+    const StepData& s = steps_data_[i];
+    const char* gains = reinterpret_cast<const char*>(&s.K);
+    const char* end = reinterpret_cast<const char*>(&s + 1);
+    for (const char* p = reinterpret_cast<const char*>(&s); p < gains; p += 64) __builtin_prefetch(p);
+    for (const char* p = gains; p < end; p += 64) __builtin_prefetch(p, 1);
+  }
+
+  // Likewise ahead of a trial step: the gains it reads, the states it writes.
+  void prefetch_trial_step(std::size_t i) const {
+    const StepData& s = steps_data_[i];
+    const char* gains = reinterpret_cast<const char*>(&s.K);
+    const char* end = reinterpret_cast<const char*>(&s + 1);
+    for (const char* p = gains; p < end; p += 64) __builtin_prefetch(p);
+    __builtin_prefetch(&x_[i]);
+    __builtin_prefetch(&u_[i]);
+    __builtin_prefetch(&x_trial_[i + 1], 1);
+    __builtin_prefetch(reinterpret_cast<const char*>(&x_trial_[i + 1]) + 64, 1);
+    __builtin_prefetch(&u_trial_[i], 1);
   }
 
   // Trial trajectory into x_trial_, u_trial_, its inputs clamped to the
