@@ -197,25 +197,26 @@ KernelFlops count_kernel_flops(const BallbotModel& model) {
   c.rk4_jacobians = 4 * jac.flops + 3 * stage + nx * nx + nx + nx * nu + 8 * nx;
   c.transcendental_rk4 = 4 * jac.transcendental;
 
-  // Backward step: the products V_xx A, V_xx B (inner products of nx terms),
-  // Q_x, Q_u, Q_xx, Q_ux, Q_uu (nx terms plus the cost's term), the LDL^T of
-  // Q_uu + mu I and its solves for k and K (counted), the gains' value terms,
-  // V_x and V_xx (2 nu terms each, plus their Q), the symmetrization.
+  // Backward step without regularization (mu = 0, as the kernel is timed and
+  // most solves run): the products V_xx A, V_xx B (inner products of nx
+  // terms), Q_x, Q_u, Q_ux, Q_uu and the lower triangle of Q_xx (nx terms
+  // plus the cost's term), the LDL^T of Q_uu + mu I and its solves for k and K
+  // (counted), Q_uu k and the expected-reduction terms, V_x = Q_x + Q_ux^T k
+  // and the lower triangle of V_xx = Q_xx + Q_ux^T K (nu terms each), mirrored.
   amc::model::LaneMatrix<nu, nu, amc::model::CountedDouble> Quu;
   amc::model::LaneMatrix<nu, 1 + nx, amc::model::CountedDouble> rhs;
   for (int i = 0; i < nu; ++i) Quu(i, i) = 1.0;
   amc::model::operation_counter() = amc::model::OperationCount{};
   amc::model::LaneLdlt<nu, amc::model::CountedDouble>(Quu).solveInPlace(rhs);
   const long ldlt = amc::model::operation_counter().flops;
+  const long lower = nx * (nx + 1) / 2;
   c.backward_step = (nx * nx + nx * nu) * (2 * nx - 1)            // V_xx A, V_xx B
                     + (nx + nu) * 2 * nx                           // Q_x, Q_u
-                    + (nx * nx + nu * nx + nu * nu) * 2 * nx       // Q_xx, Q_ux, Q_uu
+                    + (lower + nu * nx + nu * nu) * 2 * nx         // Q_xx (lower), Q_ux, Q_uu
                     + nu + ldlt + nu + nu * nx                     // + mu I, factor and solves, negations
-                    + nu * (2 * nu - 1) + 2 * nu + 2 * nu + 1 + nu // Q_uu k, dV1, dV2, + Q_u
-                    + nu * nx * 2 * nu                             // Q_uu K + Q_ux
-                    + 2 * nx * 2 * nu                              // V_x
-                    + 2 * nx * nx * 2 * nu                         // V_xx
-                    + nx * (nx - 1);                               // symmetrization
+                    + nu * (2 * nu - 1) + 2 * nu + 2 * nu + 1      // Q_uu k, dV1, dV2
+                    + nx * 2 * nu                                  // V_x
+                    + lower * 2 * nu;                              // V_xx (lower)
   // Forward step: dx (nx), u + alpha k + K dx (nu + nu + nu 2 nx), the RK4
   // step (4 f, 3 stage states of 2 nx, the update 8 nx), dt l: dx, du, the
   // two quadratic forms (nx (2 nx - 1) + 2 nx - 1, likewise for nu), + and dt.

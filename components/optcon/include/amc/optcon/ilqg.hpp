@@ -591,7 +591,19 @@ class Ilqg {
   }
 
  private:
-  // Q's expansion at step k from V_x, V_xx of step k+1; Q_uu + mu I into Quu_reg.
+  // out += L^T R in the lower triangle of out (the columns J.. of it), L and R
+  // with nx columns: half the products of a symmetric result.
+  template <int J = 0, class L, class R>
+  static void add_lower_product(StateMatrix& out, const L& left, const R& right) {
+    if constexpr (J < nx) {
+      out.col(J).template tail<nx - J>().noalias() +=
+          left.template rightCols<nx - J>().transpose().lazyProduct(right.col(J));
+      add_lower_product<J + 1>(out, left, right);
+    }
+  }
+
+  // Q's expansion at step k from V_x, V_xx of step k+1; Q_uu + mu I into
+  // Quu_reg; of Q_xx (symmetric) only the lower triangle.
   static void expand_q(const StepData& s, const RunningHessians& h, double mu, BackwardWorkspace& ws) {
     // lazyProduct throughout: Eigen's default product would send these small
     // fixed-size products to its GEMM kernel, about twice as slow here.
@@ -602,7 +614,7 @@ class Ilqg {
     ws.Qu = s.cost.lu;
     ws.Qu.noalias() += s.B.transpose().lazyProduct(ws.Vx);
     ws.Qxx = h.lxx;
-    ws.Qxx.noalias() += s.A.transpose().lazyProduct(ws.VxxA);
+    add_lower_product(ws.Qxx, s.A, ws.VxxA);
     ws.Qux = h.lux;
     ws.Qux.noalias() += s.B.transpose().lazyProduct(ws.VxxA);
     ws.Quu = h.luu;
@@ -614,15 +626,18 @@ class Ilqg {
   // V_x, V_xx of step k from Q and the gains (into ws), and the expected-reduction terms.
   // exact_gains: k = -Q_uu^-1 Q_u and K = -Q_uu^-1 Q_ux (no regularization,
   // no clamped input), where the terms in Q_uu k + Q_u and Q_uu K + Q_ux
-  // vanish (to rounding, ~1e-16 relative) and are left out: 15 % of the step.
+  // vanish (to rounding, ~1e-16 relative) and are left out.
   static void update_value(const StepData& s, BackwardWorkspace& ws, bool exact_gains, double& dV1, double& dV2) {
     ws.Quuk_Qu.noalias() = ws.Quu.lazyProduct(s.k);
     dV1 += s.k.dot(ws.Qu);
     dV2 += 0.5 * s.k.dot(ws.Quuk_Qu);
     ws.Vx = ws.Qx;
     ws.Vx.noalias() += ws.Qux.transpose().lazyProduct(s.k);
+    // V_xx is symmetric (the sum of the terms, not each one): its lower
+    // triangle, then mirrored, so that it is exactly symmetric; rounding
+    // asymmetry would grow over the horizon.
     ws.Vxx = ws.Qxx;
-    ws.Vxx.noalias() += ws.Qux.transpose().lazyProduct(s.K);
+    add_lower_product(ws.Vxx, ws.Qux, s.K);
     if (!exact_gains) {
       // Tassa et al. eq. (11): the value function of the regularized (or
       // clamped) gains under the true Q.
@@ -630,16 +645,9 @@ class Ilqg {
       ws.QuuK_Qux.noalias() = ws.Quu.lazyProduct(s.K);
       ws.QuuK_Qux += ws.Qux;
       ws.Vx.noalias() += s.K.transpose().lazyProduct(ws.Quuk_Qu);
-      ws.Vxx.noalias() += s.K.transpose().lazyProduct(ws.QuuK_Qux);
+      add_lower_product(ws.Vxx, s.K, ws.QuuK_Qux);
     }
-    // Keep V_xx exactly symmetric; rounding asymmetry would grow over the horizon.
-    for (int j = 0; j < nx; ++j) {
-      for (int i = j + 1; i < nx; ++i) {
-        const double v = 0.5 * (ws.Vxx(i, j) + ws.Vxx(j, i));
-        ws.Vxx(i, j) = v;
-        ws.Vxx(j, i) = v;
-      }
-    }
+    ws.Vxx.template triangularView<Eigen::StrictlyUpper>() = ws.Vxx.transpose();
   }
 
  public:
