@@ -316,13 +316,30 @@ class Ilqg {
     // With limits, the initial policy's rollout as it is when it keeps within
     // them; else iterate once without them (relaxed) from that rollout, unless
     // it diverges: then from the clipped one.
-    double J = rollout_affine(policy_at, false, x_, u_);
+    // The nominal's linearization and cost expansion are done already: the
+    // rollout (or, later, the accepted trial of the last iteration) was
+    // pipelined, with a team of threads. The rollout is not with a budget:
+    // alone, it tells how long a solve's steps take before any iteration.
+    double J = 0.0;
+    bool linearized = false;
+    if (team_->size() > 1 && budget <= 0.0) {
+      auto rollout = [&](auto&& step_done) {
+        J = rollout_affine(policy_at, false, x_, u_, step_done);
+        return std::isfinite(J);
+      };
+      linearized = run_linearizing(rollout, x_, u_);
+    } else {
+      J = rollout_affine(policy_at, false, x_, u_);
+    }
     // With a budget: what a rollout takes (leaving the relaxed iteration takes two).
     const double rollout_s = budget > 0.0 ? elapsed() : 0.0;
     bool relaxed = false;
     if (limited_ && outside_limits()) {
       relaxed = std::isfinite(J);
-      if (!relaxed) J = rollout_affine(policy_at, true, x_, u_);
+      if (!relaxed) {
+        J = rollout_affine(policy_at, true, x_, u_);
+        linearized = false;
+      }
     }
     result_.initial_cost = J;
     lap(times.forward);
@@ -378,10 +395,6 @@ class Ilqg {
     double iteration_s = seconds_per_step_iteration_ * steps;
     double trial_s = 0.0;
     double iteration_start = 0.0;
-    // The nominal's linearization and cost expansion are done already: the
-    // accepted trial of the last iteration was pipelined (a team of threads,
-    // and an iteration to follow).
-    bool linearized = false;
     while (result_.iterations < max_iterations) {
       if (budget > 0.0) {
         iteration_start = elapsed();
@@ -681,9 +694,13 @@ class Ilqg {
 
  private:
   // x_k, u_k from x_0 = x_[0] under u = G_k [1; x], G_k = policy_at(k), with
-  // u clamped to the limits when `clamp`; returns J.
-  template <class PolicyAt>
-  double rollout_affine(PolicyAt& policy_at, bool clamp, std::vector<State>& x, std::vector<Input>& u) {
+  // u clamped to the limits when `clamp`; step_done(k) after step k; returns J.
+  struct NoStepDone {
+    void operator()(int) const {}
+  };
+  template <class PolicyAt, class StepDone = NoStepDone>
+  double rollout_affine(PolicyAt& policy_at, bool clamp, std::vector<State>& x, std::vector<Input>& u,
+                        const StepDone& step_done = {}) {
     const double dt = dynamics_.step_length();
     double J = 0.0;
     x[0] = x_[0];
@@ -693,6 +710,7 @@ class Ilqg {
       if (clamp) u[i] = u[i].cwiseMax(u_lower_).cwiseMin(u_upper_);
       dynamics_.step(x[i], u[i], x[i + 1]);
       J += dt * cost_.running(x[i], u[i]);
+      step_done(k);
     }
     return J + cost_.terminal(x[static_cast<std::size_t>(steps_)]);
   }
@@ -787,42 +805,57 @@ class Ilqg {
     else return steps_data_[i].cost;
   }
 
-  // A line-search trial (forward_pass) on a helper while the caller (and the
-  // other helpers) linearize it and expand its cost behind it, a block as
-  // soon as the trial has passed it: the next iteration's first two phases,
-  // done when the trial is accepted (accept(J_new)), else abandoned. With the
-  // trial accepted its thread helps with the blocks left. The trial runs on
-  // a helper so that A, B and the cost, the most data, are written where the
-  // backward pass reads them: the trial's thread reads only K, k and writes
-  // x, u. The blocks are linearize()'s and the expansion expand_cost()'s, so
-  // the result is the same to the bit. Returns the trial's J; `accepted` says
-  // what accept said.
+  // A line-search trial (forward_pass) with the next iteration's first two
+  // phases behind it (run_linearizing), kept when accept(J_new) accepts it.
+  // Returns the trial's J; `accepted` says what accept said.
   template <class Accept>
   double forward_pass_linearizing(double alpha, bool clamp, Accept&& accept, bool& accepted) {
+    double J_new = 0.0;
+    auto trial = [&](auto&& step_done) {
+      x_trial_[0] = x_[0];
+      double J = 0.0;
+      for (int k = 0; k < steps_; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        if (k + 2 < steps_) prefetch_trial_step(i + 2);
+        J += trial_step(i, alpha, clamp);
+        step_done(k);
+      }
+      J_new = J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
+      return accept(J_new);
+    };
+    accepted = run_linearizing(trial, x_trial_, u_trial_);
+    return J_new;
+  }
+
+  // trial(step_done) on a helper, computing (x, u) and calling step_done(k)
+  // after step k, while the caller (and the other helpers) linearize (x, u)
+  // and expand its cost behind it, a block as soon as the trial has passed
+  // it; its thread joins them when trial returns true (accepted: the
+  // terminal cost expanded too), else the work is abandoned. The trial runs
+  // on a helper so that A, B and the cost, the most data, are written where
+  // the backward pass reads them: the trial's thread reads only K, k and
+  // writes x, u. The blocks are linearize()'s and the expansion
+  // expand_cost()'s, so the result is the same to the bit. Returns what
+  // trial returned.
+  template <class Trial>
+  bool run_linearizing(Trial& trial, const std::vector<State>& x, const std::vector<Input>& u) {
     constexpr int trial_member = 1;
     const int n_blocks = blocks();
     trial_ready_.store(0, std::memory_order_relaxed);
     next_block_.store(0, std::memory_order_relaxed);
     trial_cancelled_.store(false, std::memory_order_relaxed);
-    double J_new = 0.0;
-    accepted = false;
+    bool accepted = false;
     auto body = [&](int, int, int member) {
       if (member == trial_member) {
-        x_trial_[0] = x_[0];
-        double J = 0.0;
-        for (int k = 0; k < steps_; ++k) {
-          const auto i = static_cast<std::size_t>(k);
-          if (k + 2 < steps_) prefetch_trial_step(i + 2);
-          J += trial_step(i, alpha, clamp);
+        auto step_done = [this](int k) {
           if (k % kBlock == kBlock - 1 || k == steps_ - 1) trial_ready_.store(k + 1, std::memory_order_release);
-        }
-        J_new = J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
-        accepted = accept(J_new);
+        };
+        accepted = trial(step_done);
         if (!accepted) {
           trial_cancelled_.store(true, std::memory_order_relaxed);
           return;
         }
-        cost_.terminal_derivatives(x_trial_[static_cast<std::size_t>(steps_)], terminal_);
+        cost_.terminal_derivatives(x[static_cast<std::size_t>(steps_)], terminal_);
       }
       // The trial's progress is read again only when a block needs more of it:
       // each read takes the line from the core running the trial.
@@ -839,15 +872,15 @@ class Ilqg {
         if (trial_cancelled_.load(std::memory_order_relaxed)) return;
         // The next block's trial states, if done, on their way while this one is computed.
         for (int k = needed; k < std::min(needed + kBlock, ready); ++k) {
-          __builtin_prefetch(&x_trial_[static_cast<std::size_t>(k)]);
-          __builtin_prefetch(&u_trial_[static_cast<std::size_t>(k)]);
+          __builtin_prefetch(&x[static_cast<std::size_t>(k)]);
+          __builtin_prefetch(&u[static_cast<std::size_t>(k)]);
         }
-        linearize_block(b, member, x_trial_, u_trial_);
-        for (int k = kBlock * b; k < needed; ++k) expand_cost_at(static_cast<std::size_t>(k), x_trial_, u_trial_);
+        linearize_block(b, member, x, u);
+        for (int k = kBlock * b; k < needed; ++k) expand_cost_at(static_cast<std::size_t>(k), x, u);
       }
     };
     team_->run(2 * team_->size(), body);
-    return J_new;
+    return accepted;
   }
 
   void expand_cost() {
