@@ -744,7 +744,7 @@ class Ilqg {
     // What this block writes (A, B, the cost's part), fetched for writing at
     // once: with a team the lines are often in another core's cache, and
     // fetching them one store at a time costs more than the block's arithmetic.
-    for (int k = kBlock * b; k < std::min(kBlock * (b + 1), steps_); ++k) {
+    for (int k = kBlock * b; team_->size() > 1 && k < std::min(kBlock * (b + 1), steps_); ++k) {
       const StepData& s = steps_data_[static_cast<std::size_t>(k)];
       const char* begin = reinterpret_cast<const char*>(&s.A);
       const char* end = reinterpret_cast<const char*>(&s.K);
@@ -894,10 +894,11 @@ class Ilqg {
     dV2 = 0.0;
     bws_.Vx = terminal_.hx;
     bws_.Vxx = terminal_.hxx;
+    const bool prefetch = team_->size() > 1;
     if (with_limits) {
       for (int k = steps_ - 1; k >= 0; --k) {
         const auto i = static_cast<std::size_t>(k);
-        if (k >= 2) prefetch_backward_step(i - 2);
+        if (prefetch && k >= 2) prefetch_backward_step(i - 2);
         if (!backward_step(steps_data_[i], hessians_at(i), u_[i], u_lower_, u_upper_, mu, bws_, dV1, dV2)) {
           return false;
         }
@@ -906,7 +907,7 @@ class Ilqg {
     }
     for (int k = steps_ - 1; k >= 0; --k) {
       const auto i = static_cast<std::size_t>(k);
-      if (k >= 2) prefetch_backward_step(i - 2);
+      if (prefetch && k >= 2) prefetch_backward_step(i - 2);
       if (!backward_step(steps_data_[i], hessians_at(i), mu, bws_, dV1, dV2)) return false;
     }
     return true;
