@@ -651,6 +651,11 @@ int main(int argc, char** argv) {
               "step)) = median / (steps x iterations x %.0f ns). forward+LS includes the initial rollout; the paper's\n"
               "Fig. 6: dynamics and derivatives > 60%%, iLQG itself ~30%%, MPC overhead ~4%%.\n",
               kernels.sum());
+  if (settings.threads > 1) {
+    std::printf("With %d threads the linearization and the cost expansion run beside the rollouts and the line\n"
+                "search's trials (one thread rolls out, the others linearize behind it): their time is in forward+LS.\n",
+                settings.threads);
+  }
   std::printf("\nkernels (median ns per call; flops: + - * / counted, an FMA as two; peak: %d-wide FMA chains, this core)\n\n",
               amc::model::Lanes::size);
   std::printf("| kernel                                           | ns      | flops | GFLOP/s | share of peak |\n");
