@@ -41,6 +41,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -289,12 +290,8 @@ class Ilqg {
     result_ = IlqgResult{};
     IlqgPhaseTimes& times = result_.times;
     if constexpr (kConstantHessians) {
-      // As expand_cost_at scales them: dt l.
-      const double dt = dynamics_.step_length();
       cost_.running_hessians(hessians_);
-      hessians_.lxx *= dt;
-      hessians_.luu *= dt;
-      hessians_.lux *= dt;
+      scale_hessians(hessians_);
     }
 
     // The initial policy as "nominal + feedback", so that the policy assembled
@@ -313,17 +310,15 @@ class Ilqg {
       if (profile) times.total = std::chrono::duration<double>(Clock::now() - solve_start).count();
       return result_;
     };
-    // With limits, the initial policy's rollout as it is when it keeps within
-    // them; else iterate once without them (relaxed) from that rollout, unless
-    // it diverges: then from the clipped one.
-    // The nominal's linearization and cost expansion are done already: the
-    // rollout (or, later, the accepted trial of the last iteration) was
-    // pipelined, with a team of threads. The rollout is not with a budget:
-    // alone, it tells how long a solve's steps take before any iteration.
+    // linearized: the nominal's linearization and cost expansion are done
+    // already, the rollout (or, later, the accepted trial of the last
+    // iteration) was pipelined, with a team of threads. The rollout is not
+    // with a budget: alone, it tells how long a solve's steps take before any
+    // iteration.
     double J = 0.0;
     bool linearized = false;
     if (team_->size() > 1 && budget <= 0.0) {
-      auto rollout = [&](auto&& step_done) {
+      auto rollout = [&](const auto& step_done) {
         J = rollout_affine(policy_at, false, x_, u_, step_done);
         return std::isfinite(J);
       };
@@ -333,6 +328,9 @@ class Ilqg {
     }
     // With a budget: what a rollout takes (leaving the relaxed iteration takes two).
     const double rollout_s = budget > 0.0 ? elapsed() : 0.0;
+    // With limits, the initial policy's rollout as it is when it keeps within
+    // them; else iterate once without them (relaxed) from that rollout, unless
+    // it diverges: then from the clipped one.
     bool relaxed = false;
     if (limited_ && outside_limits()) {
       relaxed = std::isfinite(J);
@@ -744,11 +742,11 @@ class Ilqg {
     // What this block writes (A, B, the cost's part), fetched for writing at
     // once: with a team the lines are often in another core's cache, and
     // fetching them one store at a time costs more than the block's arithmetic.
-    for (int k = kBlock * b; team_->size() > 1 && k < std::min(kBlock * (b + 1), steps_); ++k) {
-      const StepData& s = steps_data_[static_cast<std::size_t>(k)];
-      const char* begin = reinterpret_cast<const char*>(&s.A);
-      const char* end = reinterpret_cast<const char*>(&s.K);
-      for (const char* p = begin; p < end; p += 64) __builtin_prefetch(p, 1);
+    if (team_->size() > 1) {
+      for (int k = kBlock * b; k < std::min(kBlock * (b + 1), steps_); ++k) {
+        const StepData& s = steps_data_[static_cast<std::size_t>(k)];
+        prefetch_lines<true>(&s.A, &s.K);
+      }
     }
     if constexpr (model::LaneSecondOrderModel<Model>) {
       LaneLinearization& w = lane_ws_[static_cast<std::size_t>(member)];
@@ -791,13 +789,19 @@ class Ilqg {
       cost_.running_gradient(x[i], u[i], d);
     } else {
       cost_.running_derivatives(x[i], u[i], d);
-      d.lxx *= dt;
-      d.luu *= dt;
-      d.lux *= dt;
+      scale_hessians(d);
     }
     d.l *= dt;
     d.lx *= dt;
     d.lu *= dt;
+  }
+
+  // Hessians of l into those of dt l.
+  void scale_hessians(RunningHessians& h) const {
+    const double dt = dynamics_.step_length();
+    h.lxx *= dt;
+    h.luu *= dt;
+    h.lux *= dt;
   }
 
   const RunningHessians& hessians_at(std::size_t i) const {
@@ -811,16 +815,8 @@ class Ilqg {
   template <class Accept>
   double forward_pass_linearizing(double alpha, bool clamp, Accept&& accept, bool& accepted) {
     double J_new = 0.0;
-    auto trial = [&](auto&& step_done) {
-      x_trial_[0] = x_[0];
-      double J = 0.0;
-      for (int k = 0; k < steps_; ++k) {
-        const auto i = static_cast<std::size_t>(k);
-        if (k + 2 < steps_) prefetch_trial_step(i + 2);
-        J += trial_step(i, alpha, clamp);
-        step_done(k);
-      }
-      J_new = J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
+    auto trial = [&](const auto& step_done) {
+      J_new = forward_pass(alpha, clamp, step_done);
       return accept(J_new);
     };
     accepted = run_linearizing(trial, x_trial_, u_trial_);
@@ -919,31 +915,44 @@ class Ilqg {
   // step waits for costs more than the step's arithmetic.
   void prefetch_backward_step(std::size_t i) const {
     const StepData& s = steps_data_[i];
-    const char* gains = reinterpret_cast<const char*>(&s.K);
-    const char* end = reinterpret_cast<const char*>(&s + 1);
-    for (const char* p = reinterpret_cast<const char*>(&s); p < gains; p += 64) __builtin_prefetch(p);
-    for (const char* p = gains; p < end; p += 64) __builtin_prefetch(p, 1);
+    prefetch_lines<false>(&s, &s.K);
+    prefetch_lines<true>(&s.K, &s + 1);
   }
 
   // Likewise ahead of a trial step: the gains it reads, the states it writes.
   void prefetch_trial_step(std::size_t i) const {
     const StepData& s = steps_data_[i];
-    const char* gains = reinterpret_cast<const char*>(&s.K);
-    const char* end = reinterpret_cast<const char*>(&s + 1);
-    for (const char* p = gains; p < end; p += 64) __builtin_prefetch(p);
-    __builtin_prefetch(&x_[i]);
-    __builtin_prefetch(&u_[i]);
-    __builtin_prefetch(&x_trial_[i + 1], 1);
-    __builtin_prefetch(reinterpret_cast<const char*>(&x_trial_[i + 1]) + 64, 1);
-    __builtin_prefetch(&u_trial_[i], 1);
+    prefetch_lines<false>(&s.K, &s + 1);
+    prefetch_lines<false>(&x_[i], &x_[i] + 1);
+    prefetch_lines<false>(&u_[i], &u_[i] + 1);
+    prefetch_lines<true>(&x_trial_[i + 1], &x_trial_[i + 1] + 1);
+    prefetch_lines<true>(&u_trial_[i], &u_trial_[i] + 1);
+  }
+
+  // The cache lines of [begin, end), for reading or for writing.
+  template <bool for_writing>
+  static void prefetch_lines(const void* begin, const void* end) {
+    for (auto p = reinterpret_cast<std::uintptr_t>(begin) & ~std::uintptr_t{63};
+         p < reinterpret_cast<std::uintptr_t>(end); p += 64) {
+      __builtin_prefetch(reinterpret_cast<const void*>(p), for_writing ? 1 : 0);
+    }
   }
 
   // Trial trajectory into x_trial_, u_trial_, its inputs clamped to the
   // limits when `clamp`; returns its J (inf/NaN when it diverges).
-  double forward_pass(double alpha, bool clamp) {
+  // step_done(k) after step k; with a team, what a step needs is prefetched
+  // two steps ahead.
+  template <class StepDone = NoStepDone>
+  double forward_pass(double alpha, bool clamp, const StepDone& step_done = {}) {
+    const bool prefetch = team_->size() > 1;
     x_trial_[0] = x_[0];
     double J = 0.0;
-    for (int k = 0; k < steps_; ++k) J += trial_step(static_cast<std::size_t>(k), alpha, clamp);
+    for (int k = 0; k < steps_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      if (prefetch && k + 2 < steps_) prefetch_trial_step(i + 2);
+      J += trial_step(i, alpha, clamp);
+      step_done(k);
+    }
     return J + cost_.terminal(x_trial_[static_cast<std::size_t>(steps_)]);
   }
 
