@@ -355,7 +355,12 @@ TEST_CASE("secure participants: matched with permission, refused without, stoppe
   CHECK(mpc.identity() == "mpc");
   auto writer = mpc.writer(amc::dds::topics::mpc_status);
   auto reader = supervisor.sample_reader(amc::dds::topics::mpc_status);
+  // Each side matches once it holds the other's crypto tokens, and the two
+  // sides get them at different times: a sample written when only the writer
+  // has matched is dropped by the reader and resent only at the writer's next
+  // heartbeat. Both sides are waited for.
   REQUIRE(writer.wait_for_matched(1, amc::test::kMatchTimeout));
+  REQUIRE(reader.wait_for_matched(1, amc::test::kMatchTimeout));
 
   SECTION("a sample crosses") {
     amc::msg::MpcStatus status;
