@@ -63,6 +63,14 @@ find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # JSON the monitor and amc-experiment write
 find_package(Catch2 2 REQUIRED)
 find_package(CLI11 2 REQUIRED CONFIG)  # header-only; amc_command_line (components/process)
+# libmujoco-dev (the MuJoCo plant: components/sim, components/robots/mujoco). Its
+# CMake target mujoco::mujoco names /usr/include/libqhull_r/, which only
+# libqhull-dev brings, so the header and library are found directly.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+add_library(mujoco::mujoco SHARED IMPORTED)
+set_target_properties(mujoco::mujoco PROPERTIES IMPORTED_LOCATION "${MUJOCO_LIBRARY}"
+                                                INTERFACE_INCLUDE_DIRECTORIES "${MUJOCO_INCLUDE_DIR}")
 find_package(Threads REQUIRED)
 
 # Where the shipped configuration lives; binaries fall back to it when no path is given.

@@ -4,7 +4,7 @@
 add_library(amc_experiment src/experiment_file.cpp src/runner.cpp src/csv_recorder.cpp src/mcap_recorder.cpp
             src/output.cpp src/progress_bar.cpp)
 target_include_directories(amc_experiment PUBLIC include)
-target_link_libraries(amc_experiment PUBLIC amc_sim_node amc_rt_loop_node amc_mpc_node amc_estimator_node amc_supervisor amc_monitor amc_robots amc_shm amc_model
+target_link_libraries(amc_experiment PUBLIC amc_sim_node amc_sim_mujoco amc_rt_loop_node amc_mpc_node amc_estimator_node amc_supervisor amc_monitor amc_robots amc_shm amc_model
                                             amc_optcon amc_config Eigen3::Eigen)
 
 if(NOT AMC_UNIT_TESTS_ONLY)

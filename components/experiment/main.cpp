@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
       .option("--plant-robot", "FILE",
               "the simulated plant's robot file (the robot's kind); default: the file's plant_robot, else the robot file",
               "")
+      .option("--plant", "ENGINE",
+              "what integrates the plant: model (the robot's own equations) or mujoco (MuJoCo on the MJCF model the\n"
+              "plant's robot file names in [mujoco])",
+              "model")
       .flag("--no-estimation",
             "the same run without the parameter estimator: the MPC and the RT loop keep the robot file's model")
       .option_repeated("--corrupt-estimator", "SPEC",
@@ -74,6 +78,11 @@ int main(int argc, char** argv) {
     file = experiment::load_experiment_file(cl.get("SCENARIO"), cl.get("--config-dir"), cl.get("--robot"));
     if (!cl.get("--plant-robot").empty()) file.plant_robot_file = cl.get("--plant-robot");
     setup = experiment::load_run_setup(file, cl.get("--task"));
+    try {
+      setup.plant_engine = sim::plant_engine_from_string(cl.get("--plant"));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--plant: ") + e.what());
+    }
     options.controller = cl.get("--controller").empty() ? file.controller
                                                         : experiment::controller_from_string(cl.get("--controller"));
     const std::string& delay = cl.get("--delay");

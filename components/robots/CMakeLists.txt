@@ -11,6 +11,11 @@ add_library(amc::robots ALIAS amc_robots)
 target_include_directories(amc_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(amc_robots PUBLIC amc_model Eigen3::Eigen)
 
+# amc_robots_mujoco: where each robot's state, inputs and pushes sit in its
+# MuJoCo model (include/amc/robots/mujoco_binding.hpp), for the MuJoCo plant.
+add_library(amc_robots_mujoco mujoco/mujoco_binding.cpp)
+target_link_libraries(amc_robots_mujoco PUBLIC amc_robots mujoco::mujoco)
+
 # amc-model: evaluate f, A, B at a state, or linearize at the goal state, of
 # the robot a robot file describes (amc-model --help). Here rather than in
 # components/model because it picks the robot through the registry.

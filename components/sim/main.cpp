@@ -1,7 +1,9 @@
 // amc-sim: the simulated robot behind the hardware port, in real time, for
 // the robot its robot file describes; with --plant-robot, a plant of the
 // same kind with the parameters of that file (the port, the messages and
-// their units stay the robot file's robot's).
+// their units stay the robot file's robot's). With --engine mujoco, MuJoCo
+// integrates the plant on the MJCF model the (plant's) robot file names:
+// the same shell, port, scenarios, noise and pushes around another physics.
 //
 // One thread, paced on CLOCK_MONOTONIC with absolute deadlines every step_s.
 // Each step: the latest input command from the port (held; the robot's
@@ -32,6 +34,7 @@
 #include "amc/process/service_notifier.hpp"
 #include "amc/robots/registry.hpp"
 #include "amc/shm/hardware_port.hpp"
+#include "amc/sim/mujoco_plant.hpp"
 #include "amc/sim/plant.hpp"
 #include "amc/sim/sensor_dropout.hpp"
 #include "amc/sim/sim_node.hpp"
@@ -44,15 +47,18 @@ constexpr double kMaxCatchUp_s = 0.1;  // behind by more, the missed steps are d
 std::atomic<int> g_dropouts{0};
 void on_usr1(int) { g_dropouts.fetch_add(1, std::memory_order_relaxed); }
 
-// plant: what is simulated; plant_note: the start-up line's word on it.
+// plant: what is simulated; plant_note: the start-up line's word on it;
+// plant_robot_file: the plant's robot file (its [mujoco] names the MJCF model).
 template <robots::Robot R>
-int run(const R& plant, const std::string& plant_note, const process::CommandLine& cl,
-        const config::SystemConfig& system) {
+int run(const R& plant, const std::string& plant_note, const std::filesystem::path& plant_robot_file,
+        const process::CommandLine& cl, const config::SystemConfig& system) {
   constexpr int nx = R::Model::nx, nu = R::Model::nu;
   const sim::SimConfig config = sim::load_sim_config(cl.get("--config"));
   const sim::Scenario scenario =
       cl.get("--scenario").empty() ? sim::Scenario{} : sim::load_scenario(cl.get("--scenario"), nx, R::task_dim);
-  sim::SimNode<R> node(plant, config, scenario);
+  sim::SimNode<R> node(plant, config, scenario,
+                       sim::make_plant_engine(sim::plant_engine_from_string(cl.get("--engine")), plant,
+                                              plant_robot_file, config.step_s));
   auto& sim = node.sim();
   const std::string port_name = process::segment_name(system, "port");
   shm::HardwarePort<nx, nu> port(port_name, shm::HardwarePortBase::Side::robot);
@@ -69,7 +75,7 @@ int run(const R& plant, const std::string& plant_note, const process::CommandLin
   node.true_state(pacing.valid_ns(0), true_state);
   true_state_writer.write(true_state);
   log::info("simulating the ", R::kind, " at ", 1.0 / config.step_s, " Hz on ", port_name, ", ",
-            sim::describe(scenario), plant_note);
+            sim::describe(scenario), plant_note, "; integrated by ", sim.describe_plant());
   heartbeat.set(node.health(pacing));
   // The port exists and holds the first state, the participant is up: the RT loop may start.
   process::ServiceNotifier service;
@@ -163,6 +169,10 @@ int main(int argc, char** argv) {
       .option("--plant-robot", "FILE",
               "the simulated plant's robot file: --robot's kind of robot, parameters of its own; default: the robot file",
               "")
+      .option("--engine", "NAME",
+              "what integrates the plant: model (the robot's own equations, RK4) or mujoco (MuJoCo on the MJCF model\n"
+              "the plant's robot file names in [mujoco])",
+              "model")
       .option("--scenario", "FILE", "initial state and timed pushes (none: the goal state at the origin, no pushes)", "")
       .option("--sensor-dropout-s", "S",
               "fault injection, for tests: at each SIGUSR1 the port gets no new state for S s (the plant runs on)", "")
@@ -170,13 +180,19 @@ int main(int argc, char** argv) {
       .epilog("exit status: 0 after SIGINT/SIGTERM, 1 when the port or DDS cannot be set up or the state\n"
               "diverges, 2 for bad arguments or a refused configuration.");
   cl.parse(argc, argv);
+  try {
+    sim::plant_engine_from_string(cl.get("--engine"));
+  } catch (const std::invalid_argument& e) {
+    cl.fail(std::string("--engine: ") + e.what());
+  }
   return process::run_component([&] {
     const config::SystemConfig system = config::load_system_config(cl.get("--system"));
     log::set_level(system.log.level);
     const std::filesystem::path robot_file = process::robot_file(system, cl.get("--robot"));
     const std::filesystem::path plant_file = cl.get("--plant-robot");
     return robots::with_robot(robot_file, [&](const auto& robot) {
-      return run(sim::load_plant(robot, plant_file), sim::describe_plant(robot_file, plant_file), cl, system);
+      return run(sim::load_plant(robot, plant_file), sim::describe_plant(robot_file, plant_file),
+                 plant_file.empty() ? robot_file : plant_file, cl, system);
     });
   });
 }

@@ -127,7 +127,7 @@ TEST_CASE("a run's line, summary.json and comparison row", "[experiment][output]
                                          "fell", "settle_s", "robot", "robot_file", "plant_robot_file",
                                          "final_goal_m", "mpc_compute_ms_median",
                                          "mpc_solve_wall_ms_median", "settings_refused", "mode_requests", "estimation",
-                                         "summary"});
+                                         "summary", "plant_engine", "plant"});
 }
 
 TEST_CASE("write_text replaces a file, or says it cannot", "[experiment][output]") {

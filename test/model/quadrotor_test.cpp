@@ -14,6 +14,7 @@
 #include "amc/config/error.hpp"
 #include "amc/config/reader.hpp"
 #include "amc/model/quadrotor.hpp"
+#include "amc/model/robot_file.hpp"
 #include "model_test_support.hpp"
 
 using amc::model::QuadrotorModel;
@@ -181,6 +182,7 @@ TEST_CASE("quadrotor parameter table: every key read, checked, unknown and missi
 TEST_CASE("config/robots/quadrotor.toml equals the QuadrotorParameters defaults", "[model][quadrotor][config]") {
   const QuadrotorParameters p = amc::config::load_file(std::string(AMC_SOURCE_DIR) + "/config/robots/quadrotor.toml",
                                                        [](amc::config::TableReader& root) {
+                                                         amc::model::leave_plant_tables(root);
                                                          amc::config::TableReader t = root.table("quadrotor");
                                                          return amc::model::read_quadrotor_parameters(t);
                                                        });

@@ -264,3 +264,61 @@ TEST_CASE("amc-sim --plant-robot: the start-up line names the plant file, the po
   }
   CHECK(!fs::exists("/dev/shm/amc_" + robot + "_port"));
 }
+
+TEST_CASE("amc-sim --engine mujoco: MuJoCo named at start-up and integrating the plant file's MJCF model, "
+          "a plant file without one, or another engine, refused with status 2",
+          "[sim][process][mujoco]") {
+  TempDir dir;
+  const std::string robot = "simmujoco" + std::to_string(::getpid());
+  const int domain = 150 + static_cast<int>(::getpid() % 10);
+  const fs::path system_file = dir.path / "system.toml";
+  std::ofstream(system_file) << "robot = \"" << robot << "\"\n[dds]\ndomain_id = " << domain << "\nprofiles_file = \""
+                             << AMC_SOURCE_DIR << "/config/dds/profiles.xml\"\n";
+  const fs::path sim_file = dir.path / "sim.toml";
+  std::ofstream(sim_file) << "[sim]\nstep_s = 0.001\ninput_noise_sigma = [0, 0, 0]\nseed = 1\n"
+                             "true_state_rate_hz = 50\nfall_tilt_rad = 0.8\n";
+  const std::string robots = std::string(AMC_SOURCE_DIR) + "/config/robots/";
+  auto start = [&](const std::string& engine, const std::string& plant) {
+    return std::make_unique<amc::test::ChildProcess>(
+        "/bin/sh", std::vector<std::string>{"-c", "exec \"$0\" \"$@\" 2>&1", AMC_SIM_BIN, "--system",
+                                            system_file.string(), "--config", sim_file.string(), "--robot",
+                                            robots + "rezero.toml", "--plant-robot", plant, "--engine", engine});
+  };
+  auto line_with = [](amc::test::ChildProcess& p, const std::string& text) {
+    for (std::string line = p.read_line(); !line.empty(); line = p.read_line()) {
+      if (line.find(text) != std::string::npos) return line;
+    }
+    return std::string();
+  };
+
+  SECTION("the 8 mm plant on MuJoCo: named, balanced leaning, held there by no torque at all") {
+    auto sim = start("mujoco", robots + "rezero_com_8mm.toml");
+    const std::string line = line_with(*sim, "simulating the ballbot");
+    INFO(line);
+    CHECK(line.find("integrated by MuJoCo 2.2.2, " + robots + "rezero_com_8mm.xml, 2000 Hz") != std::string::npos);
+    // Its CoM above the ball: th_y = -atan2(0.008, 0.1956) = -0.0409 rad, and at rest it stays there.
+    Port port("/amc_" + robot + "_port", Port::Side::controller);
+    const Sample first = next_state(port, 0);
+    CHECK(first.x(I::theta_y) == Approx(-0.0409).margin(2e-4));
+    std::this_thread::sleep_for(300ms);
+    const Sample later = next_state(port, first.stamp_ns);
+    CHECK(later.x(I::theta_y) == Approx(-0.0409).margin(2e-3));
+    CHECK(sim->stop(SIGINT, 5000ms) == 0);
+  }
+  SECTION("a plant file that names no MuJoCo model: refused, status 2") {
+    auto sim = start("mujoco", robots + "rezero_mismatch.toml");
+    const std::string line = line_with(*sim, "ERROR");
+    INFO(line);
+    CHECK(line.find("rezero_mismatch.toml") != std::string::npos);
+    CHECK(line.find("names no MuJoCo model") != std::string::npos);
+    CHECK(sim->wait() == 2);
+  }
+  SECTION("an engine it does not know: refused, status 2") {
+    auto sim = start("bullet", robots + "rezero.toml");
+    const std::string line = line_with(*sim, "--engine");
+    INFO(line);
+    CHECK(line.find("'bullet' is neither model nor mujoco") != std::string::npos);
+    CHECK(sim->wait() == 2);
+  }
+  CHECK(!fs::exists("/dev/shm/amc_" + robot + "_port"));
+}

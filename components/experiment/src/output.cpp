@@ -92,7 +92,9 @@ monitor::Json run_json(const Run& run, const RunResult& r) {
           {"settings_refused", r.settings_refused},
           {"mode_requests", r.mode_requests},
           {"estimation", estimation_json(r)},
-          {"summary", r.summary.json_value()}};
+          {"summary", r.summary.json_value()},
+          {"plant_engine", std::string(sim::to_string(setup.plant_engine))},
+          {"plant", r.plant}};
 }
 
 std::string describe(const Run& run, const RunResult& r) {

@@ -15,6 +15,7 @@
 #include "amc/rt_loop/rt_loop_node.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
+#include "amc/sim/mujoco_plant.hpp"
 #include "amc/sim/plant.hpp"
 #include "amc/sim/sim_node.hpp"
 #include "amc/supervisor/supervisor_node.hpp"
@@ -82,7 +83,10 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
 
   // --- the plant: the plant file's robot, the robot file's by default -------
   const R plant_robot = sim::load_plant(robot, setup.plant_robot_file);
-  sim::SimNode<R> plant(plant_robot, setup.sim, scenario);
+  sim::SimNode<R> plant(plant_robot, setup.sim, scenario,
+                        sim::make_plant_engine(setup.plant_engine, plant_robot,
+                                               setup.plant_robot_file.empty() ? setup.robot_file : setup.plant_robot_file,
+                                               setup.sim.step_s));
   auto& sim = plant.sim();
 
   // --- the supervisor: a fixed-goal task holds the scenario's goal ---------
@@ -129,6 +133,7 @@ RunResult run_robot(const R& robot, const RunSetup& setup, const RunOptions& opt
 
   monitor::RunSummary summary({setup.robot, goal0, setup.sim.fall_tilt_rad});
   RunResult result;
+  result.plant = sim.describe_plant();
   if constexpr (estimable) {
     result.estimation = estimator_node.has_value();
     for (const double v : plant_robot.estimated_parameters()) result.plant_parameters.push_back(v);
@@ -403,6 +408,10 @@ ExperimentRunner::ExperimentRunner(const RunSetup& setup, const RunOptions& opti
     throw std::invalid_argument("the state latency must be in [0, 1] s");
   if (!(setup.scenario.duration_s > 0.0)) throw std::invalid_argument("the scenario has no duration");
   if (!setup.robot) throw std::invalid_argument("the run has no robot");
+  // A MuJoCo plant needs its MJCF file: refused here, before any run starts.
+  if (setup.plant_engine == sim::PlantEngineKind::mujoco) {
+    sim::mujoco_model_file(setup.plant_robot_file.empty() ? setup.robot_file : setup.plant_robot_file);
+  }
 }
 
 RunResult ExperimentRunner::run(RunObserver& observer, const std::function<void(double)>& progress) {

@@ -61,8 +61,13 @@ CartPoleParameters read_cartpole_parameters(TableReader& t) {
 
 #undef AMC_READ_POSITIVE
 
+void leave_plant_tables(TableReader& root) {
+  for (const std::string_view table : kPlantTables) root.leave_to_others(table);
+}
+
 BallbotParameters load_ballbot_parameters(const std::filesystem::path& file) {
   return amc::config::load_file(file, [](TableReader& root) {
+    leave_plant_tables(root);
     TableReader table = root.table("ballbot");
     return read_ballbot_parameters(table);
   });
@@ -70,6 +75,7 @@ BallbotParameters load_ballbot_parameters(const std::filesystem::path& file) {
 
 CartPoleParameters load_cartpole_parameters(const std::filesystem::path& file) {
   return amc::config::load_file(file, [](TableReader& root) {
+    leave_plant_tables(root);
     TableReader table = root.table("cartpole");
     return read_cartpole_parameters(table);
   });

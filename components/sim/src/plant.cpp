@@ -25,6 +25,14 @@ bool plant_differs(const std::filesystem::path& robot_file, const std::filesyste
   return ec || !same;  // a file that cannot be compared is named: loading it says what is wrong
 }
 
+PlantEngineKind plant_engine_from_string(std::string_view name) {
+  if (name == "model") return PlantEngineKind::model;
+  if (name == "mujoco") return PlantEngineKind::mujoco;
+  throw std::invalid_argument("'" + std::string(name) + "' is neither model nor mujoco");
+}
+
+std::string_view to_string(PlantEngineKind kind) { return kind == PlantEngineKind::mujoco ? "mujoco" : "model"; }
+
 std::string describe_plant(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file) {
   if (!plant_differs(robot_file, plant_file)) return "";
   return "; the plant from " + plant_file.string() + ", not the robot file";

@@ -45,6 +45,7 @@
 #include "amc/optcon/mpc_config.hpp"
 #include "amc/robots/registry.hpp"
 #include "amc/rt_loop/rt_loop_config.hpp"
+#include "amc/sim/plant.hpp"
 #include "amc/sim/scenario.hpp"
 #include "amc/sim/simulator.hpp"
 #include "amc/supervisor/supervisor_config.hpp"
@@ -59,6 +60,9 @@ struct RunSetup {
   // The simulated plant's robot file (the same kind); empty: robot_file. The
   // MPC, the RT loop and the supervisor have robot_file's robot.
   std::filesystem::path plant_robot_file;
+  // What integrates the plant: the robot's model, or MuJoCo on the MJCF
+  // model the plant's robot file names ([mujoco]).
+  sim::PlantEngineKind plant_engine = sim::PlantEngineKind::model;
   sim::Scenario scenario;
   supervisor::Task task;
   sim::SimConfig sim;
@@ -170,6 +174,7 @@ class ObserverList final : public RunObserver {
 
 struct RunResult {
   monitor::Summary summary;  // as the demo's (RT period figures: exact in simulated time)
+  std::string plant;  // what integrated the plant (Simulator::describe_plant)
   double simulated_s = 0;
   double wall_s = 0;
   double speed_factor = 0;   // simulated / wall

@@ -4,8 +4,10 @@
 // structs through amc_config, so a wrong file is refused with
 // "file:line:column: key: what is wrong" before any model is built.
 //
-// A robot file holds exactly one top-level table, named after its robot (the
-// robot registry, components/robots/.../registry.hpp, picks the robot by it);
+// A robot file holds exactly one robot table, named after its robot (the
+// robot registry, components/robots/.../registry.hpp, picks the robot by it),
+// and may hold the tables of kPlantTables, which the plants that need them
+// read ([mujoco]: the robot's MuJoCo model, components/sim/.../mujoco_plant.hpp);
 // the readers here fill two robots' parameters from theirs:
 //   [ballbot]   the keys of BallbotParameters  (config/robots/rezero.toml)
 //   [cartpole]  the keys of CartPoleParameters (config/robots/cartpole.toml)
@@ -16,7 +18,9 @@
 // a misspelt key is reported with "did you mean ...?" rather than as the key
 // it replaces being missing.
 
+#include <array>
 #include <filesystem>
+#include <string_view>
 
 #include "amc/config/reader.hpp"
 #include "amc/model/ballbot.hpp"
@@ -37,7 +41,12 @@ inline constexpr double kMaxBodyComOffset_m = 0.05;
 BallbotParameters read_ballbot_parameters(amc::config::TableReader& ballbot_table);
 CartPoleParameters read_cartpole_parameters(amc::config::TableReader& cartpole_table);
 
-// A file with a [ballbot] (resp. [cartpole]) table and nothing else.
+// The tables of a robot file that are not the robot's: its plants read them.
+inline constexpr std::array<std::string_view, 1> kPlantTables{"mujoco"};
+// Makes them known to root's finish(), their contents left to their readers.
+void leave_plant_tables(amc::config::TableReader& root);
+
+// A file with a [ballbot] (resp. [cartpole]) table and the plant tables.
 // Throws amc::config::ConfigError.
 BallbotParameters load_ballbot_parameters(const std::filesystem::path& file);
 CartPoleParameters load_cartpole_parameters(const std::filesystem::path& file);

@@ -47,6 +47,7 @@ decltype(auto) dispatch(const std::string& kind, const std::filesystem::path& fi
     if (kind != R::kind) return dispatch<Rest...>(kind, file, std::forward<F>(f));
   }
   const R robot(config::load_file(file, [](config::TableReader& root) {
+    model::leave_plant_tables(root);
     config::TableReader table = root.table(R::kind);
     return R::read_parameters(table);
   }));
@@ -63,6 +64,7 @@ decltype(auto) dispatch_list(const std::string& kind, const std::filesystem::pat
 // The kind of robot a robot file describes. Throws config::ConfigError.
 inline std::string robot_kind(const std::filesystem::path& file) {
   return config::load_file(file, [](config::TableReader& root) {
+    model::leave_plant_tables(root);
     std::string kind = detail::robot_kind(root, RegisteredRobots::kinds);
     root.leave_to_others(kind);  // its keys are read by the robot, not here
     return kind;
@@ -82,6 +84,7 @@ decltype(auto) with_robot(const std::filesystem::path& file, F&& f) {
 template <Robot R>
 R load_robot(const std::filesystem::path& file) {
   return R(config::load_file(file, [](config::TableReader& root) {
+    model::leave_plant_tables(root);
     config::TableReader table = root.table(R::kind);
     return R::read_parameters(table);
   }));

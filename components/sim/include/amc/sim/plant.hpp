@@ -38,6 +38,13 @@ R load_plant(const R& robot, const std::filesystem::path& plant_file) {
 // file named twice, by another path too, is not other).
 bool plant_differs(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file);
 
+// What integrates the plant: the robot's own model (RK4, Simulator), or
+// MuJoCo on the MJCF model the plant's robot file names (mujoco_plant.hpp).
+enum class PlantEngineKind { model, mujoco };
+// "model", "mujoco"; throws std::invalid_argument "'x' is neither model nor mujoco" for anything else.
+PlantEngineKind plant_engine_from_string(std::string_view name);
+std::string_view to_string(PlantEngineKind kind);
+
 // "; the plant from FILE, not the robot file" when it differs, else "": for start-up lines.
 std::string describe_plant(const std::filesystem::path& robot_file, const std::filesystem::path& plant_file);
 

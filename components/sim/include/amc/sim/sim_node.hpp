@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -33,9 +34,11 @@ class SimNode {
 
   // The scenario's initial state, or the robot's goal state at the task
   // space's origin (a scenario whose goal is elsewhere starts away from it).
-  SimNode(const R& robot, const SimConfig& config, const Scenario& scenario)
+  // With an engine, it integrates the plant (Simulator).
+  SimNode(const R& robot, const SimConfig& config, const Scenario& scenario,
+          std::unique_ptr<PlantEngine<typename R::Model>> engine = nullptr)
       : scenario_(scenario),
-        sim_(robot, config, initial_state(robot, scenario)),
+        sim_(robot, config, initial_state(robot, scenario), std::move(engine)),
         fall_told_(sim_.fallen()),
         end_told_(scenario_.name.empty()) {}
 

@@ -2,7 +2,8 @@
 
 // The simulated robot, for any robot description (robots::Robot): its
 // nonlinear model integrated with Boost.Odeint's runge_kutta4 at a fixed
-// step, under the commanded input plus zero-mean Gaussian input noise (the
+// step -- or another physics engine behind PlantEngine (MuJoCo,
+// mujoco_plant.hpp) --, under the commanded input plus zero-mean Gaussian input noise (the
 // paper's eq. 1, xdot = f(x) + g(x)(u + eps)), saturated at the robot's
 // actuator limits as motors are (a rotor does not pull), and scripted or
 // commanded pushes (what a push does is the robot's: robots::PushKind).
@@ -16,8 +17,10 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +64,27 @@ SimConfig read_sim_config(config::TableReader& root);
 // A file with a [sim] table and nothing else (config/sim.toml); throws config::ConfigError.
 SimConfig load_sim_config(const std::filesystem::path& file);
 
+// A plant integrated by something other than the robot's own equations: a
+// physics engine with a state of its own, read back in the robot's state
+// conventions after each step. The Simulator keeps what is the same on every
+// plant (noise, saturation, pushes, falls) and hands the engine the input
+// and the force push of each step.
+template <class Model>
+class PlantEngine {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  virtual ~PlantEngine() = default;
+  // Puts the plant in state x: at the start, and after a push that sets the state.
+  virtual void set_state(const State& x) = 0;
+  // Advances by the step the engine was made for, input u and force push f
+  // held over it; x: the state after it (non-finite when the engine's state
+  // went bad). Does not allocate.
+  virtual void step(const Input& u, const Eigen::Vector2d& f, State& x) = 0;
+  // For start-up lines and summaries: "MuJoCo 2.2.2, config/robots/rezero.xml, 2000 Hz".
+  virtual std::string describe() const = 0;
+};
+
 template <robots::Robot R>
 class Simulator {
  public:
@@ -71,9 +95,13 @@ class Simulator {
   static constexpr int kMaxActiveForces = 16;
 
   // Throws std::invalid_argument for a non-positive step, a noise level that
-  // is negative, non-finite or not one per input, or a non-finite x0.
-  Simulator(const R& robot, const SimConfig& config, const State& x0)
+  // is negative, non-finite or not one per input, or a non-finite x0. With
+  // an engine, it integrates the plant (made for config.step_s); else the
+  // robot's model does.
+  Simulator(const R& robot, const SimConfig& config, const State& x0,
+            std::unique_ptr<PlantEngine<Model>> engine = nullptr)
       : robot_(robot),
+        engine_(std::move(engine)),
         step_s_(config.step_s),
         limits_(config.push_limits),
         fall_tilt_rad_(config.fall_tilt_rad >= 0 ? config.fall_tilt_rad : R::fall_tilt_rad),
@@ -94,6 +122,7 @@ class Simulator {
     if (!sigma_.allFinite() || (sigma_.array() < 0.0).any())
       throw std::invalid_argument("Simulator: input_noise_sigma must be finite and >= 0");
     if (!x0.allFinite()) throw std::invalid_argument("Simulator: initial state must be finite");
+    if (engine_) engine_->set_state(x_);
     update_fall();
   }
 
@@ -126,6 +155,7 @@ class Simulator {
     }
     if (p.kind == PushEvent::Kind::body_rate || p.kind == PushEvent::Kind::place) {
       robot_.push(p.kind == PushEvent::Kind::place ? robots::PushKind::place : robots::PushKind::velocity, p.x, p.y, x_);
+      if (engine_) engine_->set_state(x_);
       return;
     }
     if (!(p.duration_s > 0.0) || !std::isfinite(p.duration_s))
@@ -151,7 +181,8 @@ class Simulator {
     for (int i = 0; i < Model::nu; ++i) {
       applied_(i) = std::clamp(commanded_(i) + sigma_(i) * normal_(rng_), lower_(i), upper_(i));
     }
-    stepper_.do_step(System{&robot_, &applied_, &force_}, x_, t0, t1 - t0);
+    if (engine_) engine_->step(applied_, force_, x_);
+    else stepper_.do_step(System{&robot_, &applied_, &force_}, x_, t0, t1 - t0);
     ++steps_;
     // Forces that have ended by t1 leave (order among the rest does not matter).
     for (int i = 0; i < n_forces_;) {
@@ -185,6 +216,10 @@ class Simulator {
   double tilt_rad() const { return robot_.tilt(x_); }
   const R& robot() const { return robot_; }
   const Model& model() const { return robot_.model(); }
+  // What integrates the plant: "the robot's model (RK4, 1000 Hz)" or the engine's describe().
+  std::string describe_plant() const {
+    return engine_ ? engine_->describe() : log::text("the robot's model (RK4, ", 1.0 / step_s_, " Hz)");
+  }
 
  private:
   struct ActiveForce {
@@ -207,6 +242,7 @@ class Simulator {
   }
 
   R robot_;
+  std::unique_ptr<PlantEngine<Model>> engine_;
   double step_s_;
   PushLimits limits_;
   Input sigma_;
