@@ -15,6 +15,9 @@ run experiment2
 run far_setpoint
 run model_mismatch
 run model_mismatch model_mismatch_without --no-estimation
+# The same scenarios on the MuJoCo plant (README "Running on MuJoCo").
+run push_recovery
+for s in experiment1 experiment2 push_recovery; do run "$s" "${s}_mujoco" --plant mujoco; done
 "$bin/amc-bench" --json --repeats 3 >"$out/bench.json"
 # Fig. 3-5 of the paper: the return from 3 m (the last place push, at 38 s).
 "${plot[@]}" "$out/experiment1" --out "$root/docs" --small --prefix experiment1 --window 37.5 46
@@ -24,5 +27,8 @@ cp "$out/experiment1/whole/experiment1_timeline.png" "$root/docs/experiment1_tim
 "${plot[@]}" "$out/far_setpoint" --out "$root/docs" --small --prefix far_setpoint --bench "$out/bench.json"
 mv "$root/docs/far_setpoint_runtime_shares.png" "$root/docs/runtime_shares.png"
 /usr/bin/python3 "$root/tools/plot_estimation.py" "$out/model_mismatch" "$out/model_mismatch_without" --out "$root/docs"
+/usr/bin/python3 "$root/tools/plot_plants.py" --out "$root/docs/mujoco_vs_model.png" \
+  experiment1 "$out/experiment1" "$out/experiment1_mujoco" experiment2 "$out/experiment2" "$out/experiment2_mujoco" \
+  push_recovery "$out/push_recovery" "$out/push_recovery_mujoco"
 rm -f "$root/docs/experiment2_horizon.png" "$root/docs/experiment2_gains.png" "$root/docs/"*_task_timeline.png
 ls -l "$root/docs"

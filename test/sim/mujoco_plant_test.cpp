@@ -92,7 +92,7 @@ TEST_CASE("near upright the MuJoCo plant moves as the model does", "[mujoco]") {
     worst_position = std::max(worst_position, (robot.task_position(model.state()) - robot.task_position(mujoco.state())).norm());
   }
   // In 0.4 s the lean grows from 0.05 to ~0.1 rad and the ball travels ~0.1 m; the
-  // soft contact (it settles ~0.3 mm into the floor at the start) and the
+  // soft contact (it settles 0.13 mm into the floor at the start) and the
   // ball's spin keep the two apart by well under a percent of that.
   INFO("tilt " << worst_tilt << " rad, position " << worst_position << " m");
   CHECK(model.tilt_rad() > 0.08);
