@@ -130,9 +130,12 @@ struct Timeline : RunObserver {
 
 }  // namespace
 
-TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical CSV files", "[experiment]") {
+TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical CSV files, on either plant",
+          "[experiment]") {
   RunSetup setup = shipped_setup();
   setup.scenario = short_return(1.5);
+  setup.plant_engine = GENERATE(amc::sim::PlantEngineKind::model, amc::sim::PlantEngineKind::mujoco);
+  INFO("plant engine " << amc::sim::to_string(setup.plant_engine));
   RunOptions options;
   TempDir a("det_a"), b("det_b");
   for (const fs::path* dir : {&a.path, &b.path}) {
@@ -141,6 +144,8 @@ TEST_CASE("experiment runner: with a fixed delay two runs write byte-identical C
     const RunResult r = ExperimentRunner(setup, options).run(recorder);
     recorder.close();
     REQUIRE_FALSE(r.fell);
+    CHECK(r.plant.rfind(setup.plant_engine == amc::sim::PlantEngineKind::mujoco ? "MuJoCo 2.2.2, " : "the robot's model",
+                        0) == 0);
   }
   int files = 0;
   for (const auto& entry : fs::directory_iterator(a.path)) {
