@@ -75,9 +75,10 @@ void usage(std::FILE* out) {
                "  --json       print {\"peak_gflops\":..,\"kernels\":[...],\"budgets\":[...],\"rows\":[...],...} instead of tables\n"
                "  --horizons   comma-separated horizons in seconds (multiples of 0.02)\n"
                "  --budgets    time budgets of a solve in ms (max_solve_time_s), run on the longest horizon:\n"
-               "               iterations done, cost reached and solve times against each\n"
+               "               iterations done, cost reached and solve times against each (\"\": no budget table)\n"
                "  --limits     torque limits in N m (|tau_i| <= L) of control-limited solves on the 3 s horizon\n"
                "               (the longest without one), each timed against unconstrained solves in turn\n"
+               "               (\"\": no limits table)\n"
                "  --states     number of initial states (default 16)\n"
                "  --repeats    timed solves per state and horizon (default 8)\n"
                "  --seed       seed of the initial states (default 1)\n"
@@ -131,7 +132,7 @@ bool parse_options(int argc, char** argv, Options& o) {
         if (horizons ? !(h >= 0.02) || h > 60.0 : !(h > 0.0) || h > 1000.0) return false;
         out.push_back(h);
       }
-      if (out.empty()) return false;
+      if (out.empty() && horizons) return false;  // "" skips the budgets' or the limits' table
     } else {
       return false;
     }
@@ -493,8 +494,11 @@ int main(int argc, char** argv) {
   const int budget_steps = static_cast<int>(std::lround(budget_horizon / dt));
   std::vector<BudgetRow> budget_rows;
   std::vector<double> unbudgeted_cost;
+  // The unbudgeted solve first, as the reference of the others; none without budgets.
   for (const double budget_ms : [&] {
-         std::vector<double> b{0.0};
+         std::vector<double> b;
+         if (o.budgets_ms.empty()) return b;
+         b.push_back(0.0);
          b.insert(b.end(), o.budgets_ms.begin(), o.budgets_ms.end());
          return b;
        }()) {
@@ -667,22 +671,26 @@ int main(int argc, char** argv) {
   std::printf("| peak (FMA loop)                                  |         |       | %7.2f |        100.0%% |\n", peak);
   std::printf("sin/cos per call, not in the flops: RK4 step + Jacobians %ld, forward step %ld\n",
               flops.transcendental_rk4, flops.transcendental_forward);
-  std::printf("\ntime budget (max_solve_time_s) on the %.1f s horizon, %d iterations asked: %zu solves each\n\n",
-              budget_horizon, settings.iterations, static_cast<std::size_t>(o.repeats) * x0s.size());
-  std::printf("| budget (ms) | median (ms) | p99 (ms) | max (ms) | iterations | cut by budget | cost vs unbudgeted |\n");
-  std::printf("|-------------|-------------|----------|----------|------------|---------------|--------------------|\n");
+  if (!budget_rows.empty()) {
+    std::printf("\ntime budget (max_solve_time_s) on the %.1f s horizon, %d iterations asked: %zu solves each\n\n",
+                budget_horizon, settings.iterations, static_cast<std::size_t>(o.repeats) * x0s.size());
+    std::printf("| budget (ms) | median (ms) | p99 (ms) | max (ms) | iterations | cut by budget | cost vs unbudgeted |\n");
+    std::printf("|-------------|-------------|----------|----------|------------|---------------|--------------------|\n");
+  }
   for (const BudgetRow& b : budget_rows) {
     std::printf("| %11s | %11.3f | %8.3f | %8.3f | %10.2f | %12.0f%% | %+17.2e |\n",
                 b.budget_ms > 0.0 ? (std::to_string(b.budget_ms).substr(0, 5)).c_str() : "none", b.median_ms,
                 b.p99_ms, b.max_ms, b.mean_iterations, 100.0 * b.cut_share, b.cost_excess_median);
   }
-  std::printf("\ntorque limits |tau_i| <= L on the %.1f s horizon (control-limited iLQG), each solve followed by an\n"
-              "unconstrained one of the same state: %zu of each\n\n",
-              limits_horizon, static_cast<std::size_t>(o.repeats) * x0s.size());
-  std::printf("| L (N m) | median (ms) | p90 (ms) | unconstrained (ms) | ratio | plans at a limit | inputs at limits |"
-              " relaxed start | cost vs unconstrained |\n");
-  std::printf("|---------|-------------|----------|--------------------|-------|------------------|------------------|"
-              "---------------|-----------------------|\n");
+  if (!limit_rows.empty()) {
+    std::printf("\ntorque limits |tau_i| <= L on the %.1f s horizon (control-limited iLQG), each solve followed by an\n"
+                "unconstrained one of the same state: %zu of each\n\n",
+                limits_horizon, static_cast<std::size_t>(o.repeats) * x0s.size());
+    std::printf("| L (N m) | median (ms) | p90 (ms) | unconstrained (ms) | ratio | plans at a limit | inputs at limits |"
+                " relaxed start | cost vs unconstrained |\n");
+    std::printf("|---------|-------------|----------|--------------------|-------|------------------|------------------|"
+                "---------------|-----------------------|\n");
+  }
   for (const LimitRow& l : limit_rows) {
     std::printf("| %7.2f | %11.3f | %8.3f | %18.3f | %5.2f | %15.0f%% | %16.1f | %12.0f%% | %+21.2e |\n", l.limit_nm,
                 l.median_ms, l.p90_ms, l.unconstrained_median_ms, l.median_ms / l.unconstrained_median_ms,

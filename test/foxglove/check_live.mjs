@@ -46,7 +46,8 @@ if (refused !== 400) fail(`a client without the subprotocol got ${refused}, not 
 const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
 const report = { refused_without_subprotocol: refused, channels: 0, states: 0, scenes: 0, plots: 0 };
 const states = new Map();  // seq -> { x, stamp }
-const stateTimes = [];
+const stateTimes = [];   // the server's receive times (wall clock)
+const stateStamps = [];  // the samples' own stamps (the robot's clock)
 const decoded = [];
 let stateDecoder;
 const subs = {};
@@ -88,6 +89,7 @@ const done = new Promise((resolve, reject) => {
       states.set(m.header.seq, { x: Array.from(m.x), stamp: m.header.stamp_ns });
       decoded.push(m);
       stateTimes.push(timestamp);
+      stateStamps.push(BigInt(m.header.stamp_ns));
       report.states = states.size;
     } else if (kind === "scene") {
       const scene = JSON.parse(new TextDecoder().decode(bytes));
@@ -124,11 +126,16 @@ try {
 }
 client.close();
 
-const span_s = Number(stateTimes[stateTimes.length - 1] - stateTimes[0]) / 1e9;
-const rate = (stateTimes.length - 1) / span_s;
+// The rate of the states forwarded, over their own stamps: the receive times
+// of a loaded machine come in bursts (a 0.3 s stall and its catch-up read as
+// 290 Hz over 200 samples), the stamps say what was published and reached the client.
+const span_s = Number(stateStamps[stateStamps.length - 1] - stateStamps[0]) / 1e9;
+const rate = (stateStamps.length - 1) / span_s;
+const receiveSpan_s = Number(stateTimes[stateTimes.length - 1] - stateTimes[0]) / 1e9;
 Object.assign(report, {
   server: serverInfo?.name,
   state_rate_hz: +rate.toFixed(2),
+  state_receive_rate_hz: +((stateTimes.length - 1) / receiveSpan_s).toFixed(2),
   state_rate_ratio: +(rate / stateHz).toFixed(4),
   scenes_matched: scenesMatched,
   scene_tilt_max_error_rad: maxSceneError,
