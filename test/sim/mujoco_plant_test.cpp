@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -161,6 +162,22 @@ TEST_CASE("the MuJoCo plant is repeatable and its step does not allocate", "[muj
   const long before = amc::test::allocations();
   for (int k = 0; k < 100; ++k) a.step();
   CHECK(amc::test::allocations() == before);
+}
+
+TEST_CASE("a bad number in MuJoCo's step leaves a non-finite state, as on the model", "[mujoco]") {
+  const BallbotRobot robot;
+  Simulator<BallbotRobot> model(robot, noise_free(), leaning(robot));
+  Simulator<BallbotRobot> mujoco(robot, noise_free(), leaning(robot), mujoco_rezero(robot));
+  mujoco.step();
+  REQUIRE(mujoco.state().allFinite());
+  // A NaN torque: MuJoCo would zero it and step on; the plant says the state is gone, as the model's does.
+  const Input bad(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+  model.set_torque(bad);
+  mujoco.set_torque(bad);
+  model.step();
+  mujoco.step();
+  CHECK_FALSE(model.state().allFinite());
+  CHECK_FALSE(mujoco.state().allFinite());
 }
 
 TEST_CASE("the cart-pole on MuJoCo swings as the model does", "[mujoco]") {

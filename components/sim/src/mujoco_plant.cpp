@@ -43,7 +43,7 @@ MujocoModel::~MujocoModel() {
 
 bool MujocoModel::take_bad_numbers() {
   const int seen = data_->warning[mjWARN_BADQPOS].number + data_->warning[mjWARN_BADQVEL].number +
-                   data_->warning[mjWARN_BADQACC].number;
+                   data_->warning[mjWARN_BADQACC].number + data_->warning[mjWARN_BADCTRL].number;
   const bool news = seen != bad_seen_;
   bad_seen_ = seen;
   return news;

@@ -11,12 +11,16 @@
 // MuJoCo steps at the MJCF's timestep, a whole number of times per
 // simulator step (2 kHz for Rezero: two per 1 ms step); the input and the
 // force push are held over the simulator step. A step in which MuJoCo finds
-// a bad number (and would reset its state: its warnings BADQPOS, BADQVEL,
-// BADQACC) leaves a non-finite state, which the processes report as
+// a bad number (its warnings BADQPOS, BADQVEL, BADQACC, after which it resets
+// its state, and BADCTRL, after which it zeroes the controls) leaves a
+// non-finite state, as the robot's model would: the processes report it as
 // divergence.
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <mujoco/mujoco.h>
