@@ -23,7 +23,8 @@ struct FakeSpawner : ProcessSpawner {
   int next_pid = 100;
   std::vector<std::string> spawned;        // names, in spawn order
   std::map<int, std::string> names;        // pid -> component
-  std::vector<std::pair<int, int>> signals;  // (pid, signal), in order
+  std::vector<std::pair<int, int>> signals;  // (pid, signal), in order; SIGCONT apart:
+  std::vector<int> continued;                // the pids sent SIGCONT, in order
   std::set<std::string> failing;           // components whose spawn fails
 
   Result spawn(const ComponentSpec& spec) override {
@@ -32,7 +33,13 @@ struct FakeSpawner : ProcessSpawner {
     names[next_pid] = spec.name;
     return {next_pid++, ""};
   }
-  void signal(int pid, int sig) override { signals.emplace_back(pid, sig); }
+  void signal(int pid, int sig) override {
+    if (sig == SIGCONT) {
+      continued.push_back(pid);
+    } else {
+      signals.emplace_back(pid, sig);
+    }
+  }
 };
 
 ComponentSpec spec(std::string name, RestartPolicy restart = RestartPolicy::on_failure) {
@@ -249,6 +256,7 @@ TEST_CASE("a stop runs in reverse order, SIGTERM first and SIGKILL after the tim
 
   f.launcher.request_stop(t);
   CHECK(f.spawner.signals == std::vector<std::pair<int, int>>{{mpc, SIGTERM}});  // one at a time
+  CHECK(f.spawner.continued == std::vector<int>{mpc});  // a stopped process acts on SIGTERM too
   CHECK(f.state("mpc") == State::stopping);
   CHECK(f.launcher.next_deadline() == t + 2s);
 
@@ -377,6 +385,7 @@ TEST_CASE("no READY=1 within start_timeout: SIGABRT, SIGKILL, a failed start tha
   CHECK(f.spawner.signals.empty());
   f.launcher.advance(t0 + 3s);
   REQUIRE(f.spawner.signals == std::vector<std::pair<int, int>>{{first, SIGABRT}});
+  CHECK(f.spawner.continued == std::vector<int>{first});  // a stopped process acts on it too
   CHECK(f.state("a") == State::aborting);
   CHECK(f.launcher.next_deadline() == t0 + 5s);
   f.launcher.advance(t0 + 5s);  // it ignored SIGABRT

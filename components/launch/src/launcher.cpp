@@ -227,7 +227,10 @@ bool Launcher::on_notify(int pid, std::string_view message, TimePoint now) {
 void Launcher::abort(Component& c, TimePoint now, const std::string& why) {
   ++c.watchdog_expiries;
   amc::log::error(c.spec.name, " (pid ", c.pid, "): ", why, ": SIGABRT, SIGKILL after ", seconds(stop_timeout_), " s");
+  // SIGCONT after it, as systemd does: a stopped process acts on SIGABRT (a hung one is often stopped)
+  // instead of waiting for the SIGKILL.
   spawner_.signal(c.pid, SIGABRT);
+  spawner_.signal(c.pid, SIGCONT);
   c.state = State::aborting;
   c.watchdog_armed = false;
   c.kill_at = now + stop_timeout_;
@@ -264,6 +267,7 @@ void Launcher::stop_next(TimePoint now) {
     amc::log::info("stopping ", c.spec.name, " (pid ", c.pid, "): SIGTERM, SIGKILL after ",
                    seconds(stop_timeout_), " s");
     spawner_.signal(c.pid, SIGTERM);
+    spawner_.signal(c.pid, SIGCONT);  // as systemd does: a stopped process can act on SIGTERM
     c.state = State::stopping;
     c.kill_at = now + stop_timeout_;
     return;

@@ -31,7 +31,9 @@
 //   "simple"); when one is late it gets SIGABRT, then SIGKILL after
 //   stop_timeout, and its end counts as a failure (restarted by its policy).
 // - stop: components are stopped one at a time, last started first: SIGTERM,
-//   then SIGKILL after stop_timeout, then the next. A second stop request
+//   then SIGKILL after stop_timeout, then the next. SIGABRT and SIGTERM are
+//   followed by SIGCONT, as systemd does, so a stopped process acts on them
+//   at once. A second stop request
 //   sends SIGKILL to everything still alive at once.
 #pragma once
 
