@@ -5,7 +5,6 @@ add_library(amc_launch
   src/launcher.cpp
   src/plan.cpp
   src/child_processes.cpp
-  src/segment_cleanup.cpp
   src/notify_socket.cpp
   src/supervision.cpp
   src/units.cpp)

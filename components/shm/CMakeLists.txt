@@ -1,5 +1,5 @@
 # Lock-free shared-memory channels: the MPC's gain schedule, the hardware port.
-add_library(amc_shm src/segment.cpp src/gain_schedule.cpp src/hardware_port.cpp)
+add_library(amc_shm src/segment.cpp src/gain_schedule.cpp src/hardware_port.cpp src/segment_cleanup.cpp)
 target_include_directories(amc_shm PUBLIC include)
 target_link_libraries(amc_shm PUBLIC Eigen3::Eigen Boost::headers Threads::Threads rt)
 

@@ -21,18 +21,23 @@ for f in "$unitdir"/*@.service; do units+=("$(basename "${f%@.service}")@$robot.
 [ ${#units[@]} -eq 5 ] || fail "expected 5 services, found: ${units[*]}"
 [ -f "$unitdir/amc.target" ] || fail "no amc.target"
 
-# ExecStart= must name the installed executables, which must run.
+# ExecStart= and ExecStopPost= name the installed executables as the system in the root sees them.
 for f in "$unitdir"/*@.service; do
-  exe="$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$f")"
-  [ -x "$exe" ] || fail "$(basename "$f"): ExecStart= names $exe, not an executable"
-  case "$exe" in "$tmp/root/opt/amc/bin/"*) ;; *) fail "$(basename "$f"): $exe is not under the install root" ;; esac
+  for key in ExecStart ExecStopPost; do
+    exe="$(sed -n "s/^$key=\([^ ]*\).*/\1/p" "$f")"
+    case "$exe" in /opt/amc/bin/*) ;; *) fail "$(basename "$f"): $key= names $exe, not /opt/amc/bin/..." ;; esac
+    [ -x "$tmp/root$exe" ] || fail "$(basename "$f"): $key= names $exe, not an executable in the root"
+  done
 done
 
-verify() { SYSTEMD_UNIT_PATH="$unitdir:" systemd-analyze verify "$@" 2>&1; }
+# The root as a system: systemd's own units beside AMC's, so verify and security read it as its root.
+mkdir -p "$tmp/root/usr/lib/systemd"
+cp -a /usr/lib/systemd/system "$tmp/root/usr/lib/systemd/"
+verify() { systemd-analyze verify --root="$tmp/root" "$@" 2>&1; }
 # The check can fail: a unit with an unknown key makes verify speak.
 cp "$unitdir/amc-mpc@.service" "$tmp/amc-mpc@.service.good"
 sed -i 's/^\[Service\]/[Service]\nNoSuchKey=1/' "$unitdir/amc-mpc@.service"
-[ -n "$(verify "amc-mpc@$robot.service")" ] || fail "systemd-analyze verify ignores the unit files (SYSTEMD_UNIT_PATH)"
+[ -n "$(verify "amc-mpc@$robot.service")" ] || fail "systemd-analyze verify ignores the unit files (--root)"
 cp "$tmp/amc-mpc@.service.good" "$unitdir/amc-mpc@.service"
 
 for u in "${units[@]}" amc.target; do
@@ -42,7 +47,7 @@ for u in "${units[@]}" amc.target; do
 done
 
 for u in "${units[@]}"; do
-  line="$(SYSTEMD_UNIT_PATH="$unitdir:" systemd-analyze security --offline=true --no-pager "$u" 2>&1 | tail -n 1)"
+  line="$(systemd-analyze security --root="$tmp/root" --offline=true --no-pager "$u" 2>&1 | tail -n 1)"
   echo "security: $line"
   score="$(sed -n 's/.*: \([0-9.]*\) [A-Z]*.*/\1/p' <<<"$line")"
   [ -n "$score" ] || fail "no exposure score for $u: $line"
@@ -67,6 +72,6 @@ grep -q -- "--robot $cart/etc/amc/cartpole/cartpole/../robots/cartpole.toml" "$t
 for f in $(grep -o "$cart/etc/amc/[^ ]*\.\(toml\|xml\)" "$tmp/plan_cart.txt" | sort -u); do
   [ -f "$f" ] || fail "the installed cart-pole plan names $f, which was not installed"
 done
-grep -q "^ExecStart=.*--system $cart/etc/amc/%i/cartpole/system.toml" "$cart/etc/systemd/system/amc-mpc@.service" ||
+grep -q "^ExecStart=.*--system /etc/amc/%i/cartpole/system.toml" "$cart/etc/systemd/system/amc-mpc@.service" ||
   fail "the cart-pole's units do not run its installed system file: $(grep ExecStart "$cart/etc/systemd/system/amc-mpc@.service")"
 echo "PASS"

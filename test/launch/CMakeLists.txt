@@ -1,6 +1,6 @@
 # The Launcher's logic on a fake spawner and a fake clock; the stale-segment cleanup.
 amc_add_test(NAME test_launch
-  SOURCES launcher_test.cpp plan_test.cpp segment_cleanup_test.cpp units_test.cpp
+  SOURCES launcher_test.cpp plan_test.cpp units_test.cpp
   LIBS amc_launch amc_shm)
 if(NOT AMC_UNIT_TESTS_ONLY)
   # A component to launch: prints, fails, ignores SIGTERM or holds a gain schedule, as told.

@@ -80,6 +80,8 @@ cpu_affinity = [1, 3]
   // Specifiers and variables of the arguments are escaped, the config dir's %i is not.
   CHECK(has_line(sim, "ExecStart=/opt/amc/bin/amc-sim --system /etc/amc/%i/system.toml --config "
                       "/etc/amc/%i/sim.toml --label \"50%% of it\" $$HOME"));
+  // What amc-launch does after a component ended: the robot's stale segments go.
+  CHECK(has_line(sim, "ExecStopPost=/opt/amc/bin/amc-shm clean %i"));
   CHECK(has_line(sim, "User=amc"));  // hardening.conf went in
   CHECK(sim.text.find('@' + std::string("HARDENING@")) == std::string::npos);
 

@@ -1,4 +1,4 @@
-amc_add_test(NAME test_shm SOURCES gain_schedule_test.cpp hardware_port_test.cpp LIBS amc_shm amc_test_allocation_counter)
+amc_add_test(NAME test_shm SOURCES gain_schedule_test.cpp hardware_port_test.cpp segment_cleanup_test.cpp LIBS amc_shm amc_test_allocation_counter)
 if(NOT AMC_UNIT_TESTS_ONLY)
   add_executable(test_shm_peer shm_peer.cpp)
   target_link_libraries(test_shm_peer PRIVATE amc_shm)

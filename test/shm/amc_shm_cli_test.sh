@@ -6,6 +6,8 @@
 #              segment that is not AMC's (1), one that does not exist (1)
 #   remove     refused while the writer lives (1), done with --force or once
 #              it is dead (0), and the segment is gone after it
+#   clean      keeps a live writer's segment, removes a dead one's, quiet
+#              when there is nothing to remove
 # Arguments: BIN_DIR (amc-shm and test_shm_peer).
 set -uo pipefail
 bin="$1"
@@ -94,4 +96,20 @@ printf 'not a segment header' >"/dev/shm${name}_junk"
 expect 1 inspect "${name}_junk"
 has err "not an AMC segment (unknown magic"
 expect 0 remove "${name}_junk"
-echo "amc-shm: usage, inspect and remove as expected"
+# clean ROBOT: the robot's segments ($name is /amc_<robot>_<pid> for robot shm_cli_test): one with a live
+# writer stays (and is said), a dead writer's goes, and with nothing left it says nothing of the robot.
+robot=shm_cli_test
+expect 2 clean
+has err "ROBOT is required"
+start_writer
+expect 0 clean "$robot"
+has out "left $name: its writer (pid $peer_pid) is alive"
+[ -e "/dev/shm$name" ] || fail "clean removed a live writer's segment"
+stop_writer
+expect 0 clean "$robot"
+has out "removed $name"
+[ -e "/dev/shm$name" ] && fail "clean left a dead writer's segment"
+expect 0 clean "$robot"
+# (Fast DDS segments of other dead processes on this machine may still be reported.)
+grep -q "amc_$robot" "$tmp/out" && fail "clean with nothing of the robot's left printed: $(cat "$tmp/out")"
+echo "amc-shm: usage, inspect, remove and clean as expected"

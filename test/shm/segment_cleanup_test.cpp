@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "amc/launch/segment_cleanup.hpp"
+#include "amc/shm/segment_cleanup.hpp"
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
 
-using namespace amc::launch;
+using namespace amc::shm;
 namespace shm = amc::shm;
 
 namespace {

@@ -17,7 +17,7 @@
 #include "amc/common/log.hpp"
 #include "amc/launch/child_processes.hpp"
 #include "amc/launch/notify_socket.hpp"
-#include "amc/launch/segment_cleanup.hpp"
+#include "amc/shm/segment_cleanup.hpp"
 
 namespace amc::launch {
 
@@ -32,7 +32,7 @@ int poll_timeout_ms(const std::optional<TimePoint>& deadline, TimePoint now) {
 }
 
 void remove_dead_participants() {
-  const std::vector<std::string> removed = remove_dead_fastdds_segments();
+  const std::vector<std::string> removed = shm::remove_dead_fastdds_segments();
   if (!removed.empty()) {
     log::info("removed ", removed.size(), " Fast DDS shared-memory segments of dead processes (", removed.front(),
               removed.size() > 1 ? ", ..." : "", ")");
@@ -72,9 +72,9 @@ int signal_fd() {
 }
 
 void report_cleanup(const std::string& robot) {
-  const SegmentCleanup cleanup = remove_stale_segments(robot);
+  const shm::SegmentCleanup cleanup = shm::remove_stale_segments(robot);
   for (const std::string& name : cleanup.removed) log::info("removed stale shared-memory segment ", name);
-  for (const SegmentCleanup::Kept& k : cleanup.kept) log::warn("left shared-memory segment ", k.name, " alone: ", k.why);
+  for (const shm::SegmentCleanup::Kept& k : cleanup.kept) log::warn("left shared-memory segment ", k.name, " alone: ", k.why);
 }
 
 }  // namespace

@@ -137,6 +137,7 @@ std::vector<UnitFile> make_units(const config::SystemConfig& system, const UnitS
                                      .string());
     for (const std::string& a : c.args) exec.append(" ").append(exec_word(a, settings.config_dir));
     fill(text, "ExecStart", exec);
+    fill(text, "ExecStopPost", unit_word((settings.bin_dir / "amc-shm").lexically_normal().string()) + " clean %i");
     fill(text, "Type", c.type == config::ServiceType::notify ? "notify" : "simple");
     fill(text, "TimeoutStartSec", seconds(c.start_timeout_s));
     fill(text, "TimeoutStopSec", seconds(system.launch.stop_timeout_s));

@@ -1,4 +1,4 @@
-#include "amc/launch/segment_cleanup.hpp"
+#include "amc/shm/segment_cleanup.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -14,7 +14,7 @@
 #include "amc/shm/gain_schedule.hpp"
 #include "amc/shm/hardware_port.hpp"
 
-namespace amc::launch {
+namespace amc::shm {
 
 namespace {
 
@@ -128,4 +128,4 @@ std::vector<std::string> remove_dead_fastdds_segments(const std::filesystem::pat
   return removed;
 }
 
-}  // namespace amc::launch
+}  // namespace amc::shm

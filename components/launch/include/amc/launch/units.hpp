@@ -1,7 +1,8 @@
 // systemd units from the same [launch] table amc-launch runs: the settings
 // both have (Type=, TimeoutStartSec=, WatchdogSec=, Restart=, RestartSec=,
 // StartLimitBurst=, StartLimitIntervalSec=, TimeoutStopSec=, CPUAffinity=,
-// ExecStart= and the start order as After=) come from system.toml; what only
+// ExecStart= and the start order as After=; ExecStopPost= runs amc-shm clean,
+// the cleanup amc-launch does itself) come from system.toml; what only
 // systemd has (binding, scheduling, the sandbox, the user) from the
 // hand-written templates in deploy/systemd/.
 //

@@ -1,6 +1,8 @@
-// After the last component ended: remove the robot's shared-memory segments
-// that nobody writes any more, so a stopped system leaves nothing in /dev/shm;
-// after a component died by a signal: the Fast DDS segments it left.
+// What a stopped or killed process leaves in /dev/shm: the robot's segments
+// that nobody writes any more, and the Fast DDS segments of a participant
+// whose process died by a signal. amc-launch removes them after a component
+// died and after its last one ended; under systemd each unit's ExecStopPost=
+// runs amc-shm clean, which does the same.
 #pragma once
 
 #include <cstdint>
@@ -8,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace amc::launch {
+namespace amc::shm {
 
 struct SegmentCleanup {
   struct Kept {
@@ -39,4 +41,4 @@ SegmentCleanup remove_stale_segments(const std::string& robot);
 std::vector<std::string> remove_dead_fastdds_segments(const std::filesystem::path& dir = "/dev/shm",
                                                       double min_age_s = 5.0);
 
-}  // namespace amc::launch
+}  // namespace amc::shm
