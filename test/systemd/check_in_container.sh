@@ -53,7 +53,16 @@ check_running() {
       "RLIMIT_MEMLOCK $(awk '/^Max locked memory/ { print $4 }' "/proc/$pid/limits")"
   done
   ls -l /dev/shm | grep " amc_" | sed 's/^/segment: /'
-  journalctl -b -u "amc-*@*" -o cat --no-pager | grep -E "real time: " | sed 's/^/  /'
+  [ -e "/dev/shm/amc_${robot}_gains" ] && [ -e "/dev/shm/amc_${robot}_port" ] ||
+    { echo "the services did not make /dev/shm/amc_${robot}_gains and _port"; return 1; }
+  # Real time granted, or cleanly done without: each of sim and RT loop says which.
+  for c in sim rt-loop; do
+    local line
+    line=$(journalctl -b -u "amc-$c@$robot.service" -o cat --no-pager | grep -m1 "real time: " || true)
+    [[ -n "$line" && ( "$line" != *"refused"* || "$line" == *"(running without)" ) ]] ||
+      { echo "amc-$c@$robot.service did not say what real time it got: ${line:-no line}"; return 1; }
+    echo "  ${line#*INFO  }" | sed "s/^  /  amc-$c: /"
+  done
 }
 export -f check_running
 export amc_uid
