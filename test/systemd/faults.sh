@@ -153,6 +153,21 @@ monitor_for() {
 # The time of the first line matching $1 after line $2, within $3 s, or fail with $4.
 event() { wait_line "$1" "$2" "$3" || fail "$4"; }
 mpc_mode="amc-rt-loop +INFO +mode MPC requested by supervisor"
+# Fault $1 begins: once the RT loop is steadily in MPC mode, signal $2 to the MPC. Sets pid (the MPC's),
+# mark (the log's line count before) and t_fault.
+fault() {
+  wait_mpc_steady || fail "$1: the RT loop is not steadily in MPC mode"
+  pid=$(b_pid mpc)
+  mark=$(lines)
+  t_fault=$(now)
+  kill "-$2" "$pid"
+}
+# Fault $1 ends with the MPC restarted: sets t_ready (ready again) and t_back (MPC mode again).
+restarted() {
+  t_ready=$(event "$(b_ready mpc)" "$mark" 10 "$1: the MPC was not ready again")
+  t_back=$(event "$mpc_mode" "$mark" 10 "$1: MPC mode never came back")
+  [ "$(b_pid mpc)" != "$pid" ] || fail "$1: the MPC's process is still $pid"
+}
 
 # start
 t0=$(now)
@@ -173,29 +188,19 @@ say "start: ${order[*]} ready in that order, each started after the one before w
 if declare -F check_running >/dev/null; then check_running "$backend" || fail "start: the running system's checks"; fi
 
 # kill
-wait_mpc_steady || fail "kill: the RT loop is not steadily in MPC mode"
-pid=$(b_pid mpc)
-mark=$(lines)
-t_kill=$(now)
-kill -KILL "$pid"
-t_lqr=$(rt_lqr_after "$t_kill") || fail "kill: the RT loop did not fall back to LQR"
+fault kill KILL
+t_lqr=$(rt_lqr_after "$t_fault") || fail "kill: the RT loop did not fall back to LQR"
 event "$(b_failed mpc)" "$mark" 5 "kill: the MPC's end was not seen" >/dev/null
 event "$(b_restart mpc)" "$mark" 5 "kill: no restart of the MPC was scheduled" >/dev/null
-t_ready=$(event "$(b_ready mpc)" "$mark" 10 "kill: the MPC was not ready again")
-t_back=$(event "$mpc_mode" "$mark" 10 "kill: MPC mode never came back")
-[ "$(b_pid mpc)" != "$pid" ] || fail "kill: the MPC's process is still $pid"
-figure kill_to_lqr "$(ms "$t_lqr" "$t_kill")"
-figure kill_to_ready "$(ms "$t_ready" "$t_kill")"
-figure kill_to_mpc "$(ms "$t_back" "$t_kill")"
+restarted kill
+figure kill_to_lqr "$(ms "$t_lqr" "$t_fault")"
+figure kill_to_ready "$(ms "$t_ready" "$t_fault")"
+figure kill_to_mpc "$(ms "$t_back" "$t_fault")"
 
 # pause: 3 s, no restart
-wait_mpc_steady || fail "pause: the RT loop is not steadily in MPC mode"
-pid=$(b_pid mpc)
-mark=$(lines)
-t_stop=$(now)
-kill -STOP "$pid"
-t_lqr=$(rt_lqr_after "$t_stop") || { kill -CONT "$pid"; fail "pause: the RT loop did not fall back to LQR"; }
-sleep_until $(( t_stop + 3000000000 ))
+fault pause STOP
+t_lqr=$(rt_lqr_after "$t_fault") || { kill -CONT "$pid"; fail "pause: the RT loop did not fall back to LQR"; }
+sleep_until $(( t_fault + 3000000000 ))
 t_cont=$(now)
 kill -CONT "$pid"
 t_back=$(event "$mpc_mode" "$mark" 10 "pause: MPC mode never came back")
@@ -204,20 +209,14 @@ for p in "$(b_watchdog mpc)" "$(b_failed mpc)" "$(b_restart mpc)"; do
   ! tail -n +"$((mark + 1))" "$log" | grep -qE "$p" || fail "pause: a 3 s stop ended the MPC: $(grep -E "$p" "$log" | tail -n 1)"
 done
 [ "$(b_pid mpc)" = "$pid" ] || fail "pause: the MPC's process changed"
-figure pause_to_lqr "$(ms "$t_lqr" "$t_stop")"
+figure pause_to_lqr "$(ms "$t_lqr" "$t_fault")"
 figure cont_to_mpc "$(ms "$t_back" "$t_cont")"
 
 # watchdog
-wait_mpc_steady || fail "watchdog: the RT loop is not steadily in MPC mode"
-pid=$(b_pid mpc)
-mark=$(lines)
-t_stop=$(now)
-kill -STOP "$pid"
+fault watchdog STOP
 t_dog=$(event "$(b_watchdog mpc)" "$mark" 13 "watchdog: it did not fire within 13 s of the SIGSTOP")
-t_ready=$(event "$(b_ready mpc)" "$mark" 10 "watchdog: the MPC was not ready again")
-t_back=$(event "$mpc_mode" "$mark" 10 "watchdog: MPC mode never came back")
-[ "$(b_pid mpc)" != "$pid" ] || fail "watchdog: the MPC's process is still $pid"
-figure stop_to_watchdog "$(ms "$t_dog" "$t_stop")"
+restarted watchdog
+figure stop_to_watchdog "$(ms "$t_dog" "$t_fault")"
 figure watchdog_to_ready "$(ms "$t_ready" "$t_dog")"
 figure watchdog_to_mpc "$(ms "$t_back" "$t_dog")"
 
@@ -232,10 +231,7 @@ timeout -s KILL 80 "${as_amc[@]}" "$bin/amc-monitor" summary --system "$cfg/syst
   --json "$out/monitor/${backend}_limit.json" --quiet >"$out/${backend}_limit_monitor.log" 2>&1 &
 monitor=$!
 sleep 2
-pid=$(b_pid mpc)
-mark=$(lines)
-t_kill=$(now)
-kill -KILL "$pid"
+fault limit KILL
 t_limit=$(event "$(b_limit mpc)" "$mark" 20 "limit: the start limit was never reached")
 starts=$(tail -n +"$((mark + 1))" "$log" | grep -cE "$(b_starting mpc)" || true)
 refused=$(tail -n +"$((mark + 1))" "$log" | grep -cE "no_such_key" || true)
@@ -244,7 +240,7 @@ if [ "$backend" = systemd ]; then
   [ "$(systemctl show -p ActiveState --value "$(unit mpc)")" = failed ] || fail "limit: $(unit mpc) is not failed"
   say "limit: $(unit mpc) $(systemctl show -p ActiveState --value "$(unit mpc)"), result $(systemctl show -p Result --value "$(unit mpc)")"
 fi
-figure kill_to_start_limit "$(ms "$t_limit" "$t_kill")"
+figure kill_to_start_limit "$(ms "$t_limit" "$t_fault")"
 echo "limit_starts $starts" >>"$figures"
 say "limit: $starts starts after the kill, each refused at start; then the start limit"
 sleep_until $(( t_limit + 30000000000 ))
@@ -253,7 +249,7 @@ wait "$monitor" || fail "limit: amc-monitor failed: $(tail -n 3 "$out/${backend}
 monitor=""
 say "limit: $(grep "^summary:" "$out/${backend}_limit_monitor.log" | cut -c1-160)"
 echo "limit_hold_ms $(ms "$(now)" "$t_limit")" >>"$figures"
-echo "limit_watched_after_kill_ms $(ms "$(now)" "$t_kill")" >>"$figures"
+echo "limit_watched_after_kill_ms $(ms "$(now)" "$t_fault")" >>"$figures"
 left=$(tail -n +"$((mark + 1))" "$log" | grep -E "$mpc_mode|$(b_ready mpc)" || true)
 [ -z "$left" ] || fail "limit: the MPC came back: $left"
 last_mode=$(rt_modes | tail -n 1)
