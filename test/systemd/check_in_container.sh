@@ -34,8 +34,8 @@ lo_before=$(lo_bytes)
 check_running() {
   [ "$1" = systemd ] || return 0
   local c unit pid
-  for c in sim rt_loop mpc supervisor estimator; do
-    unit="amc-${c//_/-}@$robot.service"
+  for c in "${order[@]}"; do  # faults.sh's: this runs in it
+    unit=$(unit "$c")
     pid=$(systemctl show -p MainPID --value "$unit")
     [ "$pid" -gt 0 ] || { echo "$unit has no main process"; return 1; }
     local uid caps nnp seccomp sched

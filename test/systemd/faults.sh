@@ -9,9 +9,9 @@
 #              again, MPC mode again.
 #   pause      SIGSTOP of the MPC for 3 s (under its WatchdogSec = 10 s, a
 #              WATCHDOG=1 due every 5 s): LQR, no restart; MPC mode after SIGCONT.
-#   watchdog   SIGSTOP of the MPC until the watchdog fires: SIGABRT, then
-#              SIGKILL (the stopped process cannot act on SIGABRT) after the
-#              stop timeout; restarted, MPC mode again.
+#   watchdog   SIGSTOP of the MPC until the watchdog fires: SIGABRT and
+#              SIGCONT (both managers), so it dies at once; restarted, MPC
+#              mode again.
 #   limit      the MPC's configuration made unreadable and the MPC killed:
 #              every restart fails at start until the start limit (5 in 10 s)
 #              ends it failed; the RT loop in LQR holds the robot for 30 s
@@ -45,7 +45,11 @@ fail() {
   exit 1
 }
 figure() { echo "$1 $2" >>"$figures"; say "$1 = $2 ms"; }
-order=(sim rt_loop mpc supervisor estimator)
+# The components in system.toml's [[launch.component]] order; each runs as the unit of its executable.
+mapfile -t order < <(sed -n 's/^name = "\([a-z_]*\)"/\1/p' "$cfg/system.toml")
+for c in sim rt_loop mpc; do  # what the faults act on and read
+  [[ " ${order[*]} " == *" $c "* ]] || fail "no component $c in $cfg/system.toml: ${order[*]}"
+done
 # Every process beside the services runs as their user: Fast DDS's shared-memory segments (and AMC's) are
 # their creator's, and a root participant's would shut the amc user's processes out of them.
 # (An array, not a function: a background function is a subshell, and $! would be it, not the process.)
